@@ -1,0 +1,10 @@
+# Google Benchmark programs: name_benchmark.cc measures name.h.
+function(gridppo_benchmark name)
+  add_executable(${name} ${name}.cc)
+  target_link_libraries(${name} PRIVATE ${ARGN} benchmark::benchmark benchmark::benchmark_main gridppo_flags)
+endfunction()
+foreach(module engine nn ppo)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}.cmake)
+    include(${CMAKE_CURRENT_SOURCE_DIR}/${module}.cmake)
+  endif()
+endforeach()

@@ -1,0 +1,1 @@
+#include "engine/env_config.h"
