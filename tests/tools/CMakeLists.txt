@@ -1,0 +1,7 @@
+# tools_tests: every tests/tools/*_test.cc in one GoogleTest executable.
+file(GLOB GRIDPPO_tools_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+if(GRIDPPO_tools_TESTS)
+  add_executable(tools_tests ${GRIDPPO_tools_TESTS})
+  target_link_libraries(tools_tests PRIVATE gridppo::ppo nlohmann_json::nlohmann_json gridppo_test_support gridppo_flags)
+  gtest_discover_tests(tools_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS tools)
+endif()
