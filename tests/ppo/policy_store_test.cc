@@ -1,0 +1,110 @@
+// PolicyStore: one learner publishing versions while actors read; every snapshot must be one whole version.
+#include "ppo/policy_store.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
+#include <vector>
+
+namespace gridppo::ppo {
+namespace {
+
+// Weights of version v: every entry is a function of (v, index), and the last entry is the sum of the others, so a
+// snapshot mixing two versions fails both checks.
+void FillWeights(std::vector<float>& w, uint32_t v) {
+  double sum = 0;
+  for (size_t i = 0; i + 1 < w.size(); ++i) {
+    w[i] = static_cast<float>((v * 7919u + i * 31u) % 1000u);
+    sum += w[i];
+  }
+  w.back() = static_cast<float>(sum);
+}
+
+bool SnapshotIsWhole(const float* w, size_t n, uint32_t v) {
+  double sum = 0;
+  for (size_t i = 0; i + 1 < n; ++i) {
+    if (w[i] != static_cast<float>((v * 7919u + i * 31u) % 1000u)) return false;
+    sum += w[i];
+  }
+  return w[n - 1] == static_cast<float>(sum);
+}
+
+TEST(PolicyStoreTest, EmptyBeforeFirstPublish) {
+  PolicyStore store(4, 1);
+  EXPECT_FALSE(store.Acquire());
+}
+
+TEST(PolicyStoreTest, SnapshotsAreNeverTornUnderConcurrentPublishing) {
+  constexpr size_t kParams = 4096;
+  constexpr int kReaders = 3;
+  constexpr uint32_t kVersions = 3000;
+  PolicyStore store(kParams, kReaders);
+  std::vector<float> w(kParams);
+  FillWeights(w, 0);
+  store.Publish(w.data(), 0);
+  std::atomic<bool> done{false};
+  std::atomic<uint64_t> torn{0}, reads{0}, went_backwards{0};
+  std::vector<std::thread> readers;
+  for (int r = 0; r < kReaders; ++r) {
+    readers.emplace_back([&] {
+      uint32_t last = 0;
+      while (!done.load(std::memory_order_acquire)) {
+        PolicyStore::Snapshot snap = store.Acquire();
+        if (!SnapshotIsWhole(snap.data(), kParams, snap.version())) ++torn;
+        if (snap.version() < last) ++went_backwards;
+        last = snap.version();
+        ++reads;
+      }
+    });
+  }
+  for (uint32_t v = 1; v <= kVersions; ++v) {
+    FillWeights(w, v);
+    store.Publish(w.data(), v);
+  }
+  done = true;
+  for (auto& t : readers) t.join();
+  EXPECT_EQ(torn.load(), 0u);
+  EXPECT_EQ(went_backwards.load(), 0u);
+  EXPECT_GT(reads.load(), 0u);
+  EXPECT_EQ(store.latest_version(), kVersions);
+}
+
+TEST(PolicyStoreTest, PinnedSnapshotSurvivesLaterPublishes) {
+  PolicyStore store(8, 1);
+  std::vector<float> w(8);
+  FillWeights(w, 1);
+  store.Publish(w.data(), 1);
+  PolicyStore::Snapshot held = store.Acquire();
+  for (uint32_t v = 2; v < 50; ++v) {
+    FillWeights(w, v);
+    store.Publish(w.data(), v);
+  }
+  EXPECT_EQ(held.version(), 1u);
+  EXPECT_TRUE(SnapshotIsWhole(held.data(), 8, 1));
+  EXPECT_EQ(store.Acquire().version(), 49u);
+}
+
+TEST(PolicyStoreTest, WaitForVersionWakesOnPublishAndOnStop) {
+  PolicyStore store(2, 1);
+  std::vector<float> w(2, 0.0f);
+  std::atomic<int> result{-1};
+  std::thread waiter([&] { result = store.WaitForVersion(3) ? 1 : 0; });
+  store.Publish(w.data(), 2);
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_EQ(result.load(), -1);
+  store.Publish(w.data(), 3);
+  waiter.join();
+  EXPECT_EQ(result.load(), 1);
+
+  std::thread stopped_waiter([&] { result = store.WaitForVersion(100) ? 1 : 0; });
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  const auto start = std::chrono::steady_clock::now();
+  store.Stop();
+  stopped_waiter.join();
+  EXPECT_EQ(result.load(), 0);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(1));
+}
+
+}  // namespace
+}  // namespace gridppo::ppo
