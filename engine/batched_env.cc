@@ -1,0 +1,126 @@
+// BatchedEnv: argument checks, owned output buffers, and the deterministic block split of Step.
+#include "engine/batched_env.h"
+
+#include <fmt/format.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+
+#include <algorithm>
+
+#include "engine/obs_encoder.h"
+
+namespace gridppo::engine {
+namespace {
+
+const EnvConfig& Checked(const EnvConfig& config, int num_envs, int block_size) {
+  config.Validate();
+  if (num_envs < 1 || num_envs > BatchedEnv::kMaxEnvs) {
+    throw EnvConfigError(fmt::format("num_envs must be in [1, {}] (got {})", BatchedEnv::kMaxEnvs, num_envs));
+  }
+  if (block_size < 1) throw EnvConfigError(fmt::format("block_size must be >= 1 (got {})", block_size));
+  return config;
+}
+
+}  // namespace
+
+BatchedEnv::BatchedEnv(const EnvConfig& config, int num_envs, uint64_t seed, int block_size)
+    : batch_(Checked(config, num_envs, block_size), num_envs, seed),
+      block_size_(block_size),
+      obs_size_(config.ObsSize()),
+      obs_(static_cast<size_t>(num_envs) * obs_size_, 0),
+      terminal_obs_(static_cast<size_t>(num_envs) * obs_size_, 0),
+      terminated_(num_envs, 0),
+      truncated_(num_envs, 0),
+      reward_(num_envs, 0.0),
+      episode_return_(num_envs, 0.0),
+      episode_length_(num_envs, 0) {
+  Reset();
+}
+
+StepOutputs BatchedEnv::outputs() {
+  return StepOutputs{obs_.data(),          reward_.data(),         terminated_.data(),   truncated_.data(),
+                     terminal_obs_.data(), episode_return_.data(), episode_length_.data()};
+}
+
+void BatchedEnv::Reset() {
+  std::fill(batch_.episode_index.begin(), batch_.episode_index.end(), 0);
+  const int n = num_envs();
+  const int blocks = (n + block_size_ - 1) / block_size_;
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, blocks, 1),
+      [&](const tbb::blocked_range<int>& r) {
+        for (int blk = r.begin(); blk < r.end(); ++blk) {
+          ResetRange(batch_, blk * block_size_, std::min(n, (blk + 1) * block_size_), obs_.data());
+        }
+      },
+      tbb::simple_partitioner());
+  std::fill(reward_.begin(), reward_.end(), 0.0);
+  std::fill(terminated_.begin(), terminated_.end(), 0);
+  std::fill(truncated_.begin(), truncated_.end(), 0);
+}
+
+void BatchedEnv::ResetEnvs(std::span<const int> envs) {
+  for (int e : envs) {
+    if (e < 0 || e >= num_envs()) {
+      throw std::invalid_argument(fmt::format("env index must be in [0, {}) (got {})", num_envs(), e));
+    }
+  }
+  for (int e : envs) {
+    ++batch_.episode_index[e];
+    ResetRange(batch_, e, e + 1, obs_.data());
+    reward_[e] = 0.0;
+    terminated_[e] = truncated_[e] = 0;
+  }
+}
+
+void BatchedEnv::SetLayout(int env, const Layout& layout) {
+  if (env < 0 || env >= num_envs()) {
+    throw std::invalid_argument(fmt::format("env index must be in [0, {}) (got {})", num_envs(), env));
+  }
+  if (layout.size != config().size) {
+    throw std::invalid_argument(fmt::format("layout size must be {} (got {})", config().size, layout.size));
+  }
+  batch_.SetEnvLayout(env, layout);
+  EncodeObs(batch_, env, obs_.data() + static_cast<size_t>(env) * obs_size_);
+  reward_[env] = 0.0;
+  terminated_[env] = truncated_[env] = 0;
+}
+
+void BatchedEnv::Step(std::span<const uint8_t> actions) {
+  const int n = num_envs();
+  if (actions.size() != static_cast<size_t>(n)) {
+    throw std::invalid_argument(fmt::format("actions.size() must be num_envs = {} (got {})", n, actions.size()));
+  }
+  const StepOutputs out = outputs();
+  const int blocks = (n + block_size_ - 1) / block_size_;
+  if (blocks == 1) {  // skip the scheduler for small batches
+    StepRange(batch_, 0, n, actions.data(), out);
+    return;
+  }
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, blocks, 1),
+      [&](const tbb::blocked_range<int>& r) {
+        for (int blk = r.begin(); blk < r.end(); ++blk) {
+          StepRange(batch_, blk * block_size_, std::min(n, (blk + 1) * block_size_), actions.data(), out);
+        }
+      },
+      tbb::simple_partitioner());
+}
+
+void BatchedEnv::StepBlock(int begin, int end, const uint8_t* actions, const StepOutputs& out) {
+  StepRange(batch_, begin, end, actions, out);
+}
+
+std::vector<StateColumn> BatchedEnv::StateColumns() {
+  std::vector<StateColumn> cols = batch_.Columns();
+  cols.push_back({"obs", std::as_writable_bytes(std::span<uint8_t>(obs_))});
+  return cols;
+}
+
+size_t BatchedEnv::MemoryBytes() const {
+  return batch_.StateBytes() + obs_.size() + terminal_obs_.size() + terminated_.size() + truncated_.size() +
+         reward_.size() * 8 + episode_return_.size() * 8 + episode_length_.size() * 4;
+}
+
+}  // namespace gridppo::engine

@@ -1,0 +1,89 @@
+// BatchedEnv: the facade over N RobotToExit envs. actions[N] -> Step -> TBB parallel_for over fixed env blocks ->
+// StepRange per block -> owned, preallocated outputs (obs, reward, flags, terminal obs, episode stats).
+//
+// Example:
+//   gridppo::engine::BatchedEnv env(gridppo::engine::EnvConfig{}, 4096, /*seed=*/42);
+//   env.Reset();
+//   std::vector<uint8_t> actions(env.num_envs(), gridppo::engine::kForward);
+//   env.Step(actions);            // env.obs() is now [4096, 147] uint8, env.reward() [4096] double, ...
+//
+// Threading: one thread at a time calls Reset/ResetEnvs/SetLayout/Step and reads the outputs; Step fans the work
+// out to TBB workers itself. StepBlock may be called from several threads at once on disjoint [begin, end).
+#pragma once
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "engine/actions.h"
+#include "engine/env_config.h"
+#include "engine/grid_batch.h"
+#include "engine/layout.h"
+#include "engine/step.h"
+
+namespace gridppo::engine {
+
+class BatchedEnv {
+ public:
+  static constexpr int kDefaultBlockSize = 256;
+  static constexpr int kMaxEnvs = 1 << 24;
+
+  // Throws EnvConfigError for a bad config, num_envs outside [1, kMaxEnvs] or block_size < 1.
+  BatchedEnv(const EnvConfig& config, int num_envs, uint64_t seed, int block_size = kDefaultBlockSize);
+
+  int num_envs() const { return batch_.num_envs; }
+  const EnvConfig& config() const { return batch_.config; }
+  int obs_size() const { return obs_size_; }
+  int block_size() const { return block_size_; }
+  uint64_t seed() const { return batch_.seed; }
+
+  // Every env starts episode 0 (layout from (seed, env, 0)); writes obs, clears reward and flags.
+  void Reset();
+  // The chosen envs begin their next episode (episode index + 1); their obs is rewritten, reward/flags cleared.
+  void ResetEnvs(std::span<const int> envs);
+  // Replay: force a layout on env and restart its episode there (episode index unchanged); obs rewritten.
+  void SetLayout(int env, const Layout& layout);
+  // Steps all envs; actions.size() must be num_envs() (else std::invalid_argument).
+  void Step(std::span<const uint8_t> actions);
+  // One block for an external pipeline; writes only [begin, end) of out (absolute indices).
+  void StepBlock(int begin, int end, const uint8_t* actions, const StepOutputs& out);
+  // The owned outputs, as StepOutputs pointers.
+  StepOutputs outputs();
+
+  // Outputs of the last Reset/Step. Shapes: obs [N, obs_size], terminal_obs [N, obs_size], others [N].
+  std::span<const uint8_t> obs() const { return obs_; }
+  std::span<const double> reward() const { return reward_; }
+  std::span<const uint8_t> terminated() const { return terminated_; }
+  std::span<const uint8_t> truncated() const { return truncated_; }
+  std::span<const uint8_t> terminal_obs() const { return terminal_obs_; }    // valid where terminated|truncated
+  std::span<const double> episode_return() const { return episode_return_; }  // valid where done
+  std::span<const int32_t> episode_length() const { return episode_length_; }  // valid where done
+  std::span<const uint8_t> obs(int env) const {
+    return std::span<const uint8_t>(obs_).subspan(static_cast<size_t>(env) * obs_size_, obs_size_);
+  }
+
+  // State, for replay traces, evaluation and rendering.
+  int agent_x(int env) const { return batch_.agent_x[env]; }
+  int agent_y(int env) const { return batch_.agent_y[env]; }
+  int agent_dir(int env) const { return batch_.agent_dir[env]; }
+  int step_count(int env) const { return batch_.step_count[env]; }
+  uint64_t episode_index(int env) const { return batch_.episode_index[env]; }
+  Layout layout(int env) const { return batch_.EnvLayout(env); }
+  const GridBatch& batch() const { return batch_; }
+
+  // Whole state (GridBatch columns plus the current obs), as named byte spans: writing saved bytes back into
+  // these spans resumes bit-exactly mid-episode.
+  std::vector<StateColumn> StateColumns();
+  // Bytes of state plus all owned outputs (for the memory budget).
+  size_t MemoryBytes() const;
+
+ private:
+  GridBatch batch_;
+  int block_size_;
+  int obs_size_;
+  std::vector<uint8_t> obs_, terminal_obs_, terminated_, truncated_;
+  std::vector<double> reward_, episode_return_;
+  std::vector<int32_t> episode_length_;
+};
+
+}  // namespace gridppo::engine

@@ -1,0 +1,63 @@
+// GridBatch: the structure-of-arrays state of N envs. ResetEnv/SetEnvLayout fill the columns from a Layout; the
+// step kernels (step.h) read and write them; Columns() exports them as named byte spans for checkpoints.
+//
+// Walls are stored per env as padded bitmasks, so the obs encoder reads any view cell without bounds checks:
+//   row mask    r (0 <= r < mask_count): world row y = r - half_view,   bit (x + view_size - 1) = wall at (x, y)
+//   column mask c (0 <= c < mask_count): world column x = c - half_view, bit (y + view_size - 1) = wall at (x, y)
+// where mask_count = size + 2 * half_view; everything outside the grid reads as wall.
+// Threading: a GridBatch is plain data; concurrent writers must touch disjoint env ranges.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "engine/env_config.h"
+#include "engine/layout.h"
+
+namespace gridppo::engine {
+
+// One exported column: name and the raw bytes of all N envs (row-major per env).
+struct StateColumn {
+  std::string_view name;
+  std::span<std::byte> bytes;
+};
+
+struct GridBatch {
+  GridBatch(const EnvConfig& config, int num_envs, uint64_t seed);
+
+  EnvConfig config;
+  int num_envs;
+  uint64_t seed;
+  int half_view;     // view_size / 2
+  int bit_offset;    // view_size - 1: bit index of world coordinate 0 in a mask
+  int mask_count;    // size + 2 * half_view masks of each kind
+  int max_steps;     // config.MaxSteps()
+
+  // Columns, one entry per env (walls: 2 * mask_count words per env: rows first, then columns).
+  std::vector<uint64_t> walls;
+  std::vector<uint8_t> agent_x, agent_y, agent_dir;
+  std::vector<int32_t> step_count;
+  std::vector<double> episode_return;
+  std::vector<int32_t> episode_length;
+  std::vector<uint64_t> episode_index;  // the per-env RNG state: layouts draw from (seed, env, episode_index)
+
+  const uint64_t* RowMasks(int env) const { return walls.data() + static_cast<size_t>(env) * 2 * mask_count; }
+  const uint64_t* ColumnMasks(int env) const { return RowMasks(env) + mask_count; }
+  bool IsWall(int env, int x, int y) const {
+    return (RowMasks(env)[y + half_view] >> (x + bit_offset)) & 1;
+  }
+
+  // Starts episode episode_index[env] on its generated layout (agent at (1,1) facing right, counters zero).
+  void ResetEnv(int env);
+  // Forces a layout (replay) and restarts the env's episode on it; episode_index is left unchanged.
+  void SetEnvLayout(int env, const Layout& layout);
+  Layout EnvLayout(int env) const;
+
+  // Every state column, for checkpointing: copying these bytes out and back in resumes bit-exactly.
+  std::vector<StateColumn> Columns();
+  size_t StateBytes() const;
+};
+
+}  // namespace gridppo::engine

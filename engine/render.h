@@ -1,0 +1,29 @@
+// Rendering: (Layout, agent pose, EnvConfig) -> RenderFrame -> RGB8 Image in Minigrid's look -> WritePng (libpng).
+// The frame renderer is reusable per step (a GIF writer can draw whole episodes with it).
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "engine/env_config.h"
+#include "engine/layout.h"
+
+namespace gridppo::engine {
+
+// Row-major RGB8 pixels, 3 bytes per pixel.
+struct Image {
+  int width = 0, height = 0;
+  std::vector<uint8_t> rgb;
+  const uint8_t* Pixel(int x, int y) const { return rgb.data() + (static_cast<size_t>(y) * width + x) * 3; }
+};
+
+// Minigrid's full render: black tiles with grey grid lines, grey walls, a green goal, the agent as a red triangle
+// pointing along dir, and the cells the agent sees (after occlusion when see_through_walls is false) lightened by
+// 30 % towards white. 3x3 supersampling per pixel, as Minigrid does. tile_px must be in [4, 256].
+Image RenderFrame(const Layout& layout, int agent_x, int agent_y, int agent_dir, const EnvConfig& config,
+                  int tile_px = 32);
+
+// Writes an 8-bit RGB PNG; throws std::runtime_error naming the path on failure.
+void WritePng(const std::string& path, const Image& image);
+
+}  // namespace gridppo::engine
