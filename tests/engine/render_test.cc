@@ -1,0 +1,73 @@
+// RenderFrame: tile colours, the agent triangle's orientation and the view highlight; WritePng errors.
+#include "engine/render.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+
+namespace gridppo::engine {
+namespace {
+
+std::array<int, 3> At(const Image& img, int tile, int tx, int ty, double fx, double fy) {
+  const uint8_t* p = img.Pixel(static_cast<int>(tx * tile + fx * tile), static_cast<int>(ty * tile + fy * tile));
+  return {p[0], p[1], p[2]};
+}
+
+TEST(Render, MinigridLook) {
+  EnvConfig c;
+  Layout l = EmptyLayout(10);
+  l.SetWall(5, 7, true);
+  const Image img = RenderFrame(l, 1, 1, 0, c, 32);
+  ASSERT_EQ(img.width, 320);
+  ASSERT_EQ(img.height, 320);
+  // Agent at (1,1) facing right: view covers x 1..7, y -2..4; highlighted = lightened by 30 %.
+  EXPECT_EQ(At(img, 32, 0, 5, 0.5, 0.5), (std::array<int, 3>{100, 100, 100}));  // wall outside the view
+  EXPECT_EQ(At(img, 32, 0, 1, 0.5, 0.5), (std::array<int, 3>{100, 100, 100}));  // wall, not in the view (x=0)
+  EXPECT_EQ(At(img, 32, 3, 0, 0.5, 0.5), (std::array<int, 3>{146, 146, 146}));  // wall in the view, highlighted
+  EXPECT_EQ(At(img, 32, 5, 7, 0.5, 0.5), (std::array<int, 3>{100, 100, 100}));  // inner wall
+  EXPECT_EQ(At(img, 32, 8, 8, 0.5, 0.5), (std::array<int, 3>{0, 255, 0}));      // goal
+  EXPECT_EQ(At(img, 32, 4, 6, 0.5, 0.5), (std::array<int, 3>{0, 0, 0}));        // empty floor
+  EXPECT_EQ(At(img, 32, 4, 3, 0.5, 0.5), (std::array<int, 3>{76, 76, 76}));     // empty floor in the view
+  EXPECT_EQ(At(img, 32, 4, 6, 0.0, 0.5)[0], 100);                               // grid line on the left edge
+  EXPECT_EQ(At(img, 32, 1, 1, 0.6, 0.5), (std::array<int, 3>{255, 76, 76}));    // inside the triangle, towards its tip
+  EXPECT_EQ(At(img, 32, 1, 1, 0.5, 0.9), (std::array<int, 3>{76, 76, 76}));     // below the triangle
+  const Image down = RenderFrame(l, 1, 1, 1, c, 32);
+  EXPECT_EQ(At(down, 32, 1, 1, 0.5, 0.7)[0], 255);  // tip now points down
+  EXPECT_EQ(At(down, 32, 1, 1, 0.7, 0.5)[0], 76);
+  EXPECT_EQ(At(img, 32, 1, 1, 0.5, 0.7)[0], 76);  // and the right-facing one does not cover that spot
+}
+
+TEST(Render, OcclusionLimitsTheHighlight) {
+  EnvConfig c;
+  c.see_through_walls = false;
+  Layout l = EmptyLayout(10);
+  l.SetWall(2, 1, true);
+  l.SetWall(2, 2, true);
+  l.SetWall(1, 2, true);
+  // Walled in: only the agent's cell and its wall neighbours are seen; (4,1) is hidden.
+  const Image img = RenderFrame(l, 1, 1, 0, c, 16);
+  EXPECT_EQ(At(img, 16, 4, 1, 0.5, 0.5), (std::array<int, 3>{0, 0, 0}));
+  EXPECT_EQ(At(img, 16, 2, 1, 0.5, 0.5), (std::array<int, 3>{146, 146, 146}));
+}
+
+TEST(Render, WritesAPngAndNamesTheBadPath) {
+  const Image img = RenderFrame(EmptyLayout(10), 1, 1, 0, EnvConfig{}, 8);
+  const std::string path = testing::TempDir() + "render_test.png";
+  WritePng(path, img);
+  std::ifstream in(path, std::ios::binary);
+  char sig[8];
+  in.read(sig, 8);
+  EXPECT_EQ(std::string(sig + 1, 3), "PNG");
+  std::remove(path.c_str());
+  try {
+    WritePng("no/such/dir/x.png", img);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("cannot write PNG 'no/such/dir/x.png': ", 0), 0u) << e.what();
+  }
+  EXPECT_THROW(RenderFrame(EmptyLayout(10), 1, 1, 0, EnvConfig{}, 2), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace gridppo::engine
