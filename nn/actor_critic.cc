@@ -1,0 +1,253 @@
+// SB3-layout actor-critic MLP; see actor_critic.h.
+#include "nn/actor_critic.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+
+#include "nn/linear.h"
+
+namespace gridppo::nn {
+namespace {
+
+std::string WidthsString(const std::vector<int>& w) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < w.size(); ++i) s += (i ? ", " : "") + std::to_string(w[i]);
+  return s + "]";
+}
+
+void ValidateWidths(const char* field, const std::vector<int>& widths) {
+  for (int w : widths) {
+    if (w <= 0) {
+      throw std::invalid_argument(std::string("nn.") + field + " entries must be > 0 (got " + WidthsString(widths) +
+                                  ")");
+    }
+  }
+}
+
+}  // namespace
+
+void Validate(const ActorCriticConfig& c) {
+  if (c.obs_dim <= 0) throw std::invalid_argument("nn.obs_dim must be > 0 (got " + std::to_string(c.obs_dim) + ")");
+  if (c.n_actions < 2) {
+    throw std::invalid_argument("nn.n_actions must be >= 2 (got " + std::to_string(c.n_actions) + ")");
+  }
+  ValidateWidths("pi_widths", c.pi_widths);
+  ValidateWidths("vf_widths", c.vf_widths);
+}
+
+std::string ToJson(const ActorCriticConfig& c) {
+  nlohmann::json j;
+  j["obs_dim"] = c.obs_dim;
+  j["n_actions"] = c.n_actions;
+  j["pi_widths"] = c.pi_widths;
+  j["vf_widths"] = c.vf_widths;
+  j["activation"] = std::string(ToString(c.activation));
+  j["shared_trunk"] = c.shared_trunk;
+  j["init"] = std::string(ToString(c.init));
+  return j.dump();
+}
+
+ActorCriticConfig ActorCriticConfigFromJson(const std::string& json) {
+  ActorCriticConfig c;
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(json);
+    c.obs_dim = j.at("obs_dim").get<int>();
+    c.n_actions = j.at("n_actions").get<int>();
+    c.pi_widths = j.at("pi_widths").get<std::vector<int>>();
+    c.vf_widths = j.at("vf_widths").get<std::vector<int>>();
+    c.shared_trunk = j.at("shared_trunk").get<bool>();
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(std::string("nn config JSON is invalid: ") + e.what());
+  }
+  try {
+    c.activation = ParseActivation(j.at("activation").get<std::string>());
+    c.init = ParseInit(j.at("init").get<std::string>());
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(std::string("nn config JSON is invalid: ") + e.what());
+  }
+  Validate(c);
+  return c;
+}
+
+ActorCritic::ActorCritic(const ActorCriticConfig& config, std::uint64_t init_seed) : config_(config) {
+  Validate(config_);
+  // Layout in policy.parameters() order: trunk(s), action_net, value_net.
+  pi_ = Mlp(config_.obs_dim, config_.pi_widths, config_.activation, 0);
+  std::size_t offset = pi_.param_end();
+  if (!config_.shared_trunk) {
+    vf_ = Mlp(config_.obs_dim, config_.vf_widths, config_.activation, offset);
+    offset = vf_.param_end();
+  }
+  auto head = [&offset](int in, int out) {
+    LinearSlot s{in, out, offset, offset + static_cast<std::size_t>(in) * static_cast<std::size_t>(out)};
+    offset = s.b_offset + static_cast<std::size_t>(out);
+    return s;
+  };
+  action_ = head(pi_.out_dim(), config_.n_actions);
+  value_ = head(vf_chain().out_dim(), 1);
+  num_params_ = offset;
+
+  auto add = [this](const std::string& prefix, const LinearSlot& s) {
+    tensors_.push_back({prefix + ".weight", {s.out, s.in}, s.w_offset, static_cast<std::size_t>(s.out) * s.in});
+    tensors_.push_back({prefix + ".bias", {s.out}, s.b_offset, static_cast<std::size_t>(s.out)});
+  };
+  const std::string pi_name = config_.shared_trunk ? "mlp_extractor.shared_net." : "mlp_extractor.policy_net.";
+  for (int i = 0; i < pi_.num_layers(); ++i) add(pi_name + std::to_string(2 * i), pi_.layer(i));
+  for (int i = 0; i < vf_.num_layers(); ++i) add("mlp_extractor.value_net." + std::to_string(2 * i), vf_.layer(i));
+  add("action_net", action_);
+  add("value_net", value_);
+
+  params_ = Vector::Zero(static_cast<Eigen::Index>(num_params_));
+  grads_ = Vector::Zero(static_cast<Eigen::Index>(num_params_));
+
+  // One stream per Linear layer, numbered in parameter order.
+  std::uint64_t layer_index = 0;
+  auto init_layer = [&](const LinearSlot& s, double gain) {
+    InitStream stream(init_seed, layer_index);
+    ++layer_index;
+    if (config_.init == Init::kOrthogonal) {
+      InitLinearOrthogonal(WeightT(params_.data(), s), Bias(params_.data(), s), gain, stream);
+    } else {
+      InitLinearDefault(WeightT(params_.data(), s), Bias(params_.data(), s), stream);
+    }
+  };
+  const double hidden_gain = std::sqrt(2.0);  // SB3 uses sqrt(2) for mlp_extractor whatever the activation
+  for (int i = 0; i < pi_.num_layers(); ++i) init_layer(pi_.layer(i), hidden_gain);
+  for (int i = 0; i < vf_.num_layers(); ++i) init_layer(vf_.layer(i), hidden_gain);
+  init_layer(action_, 0.01);
+  init_layer(value_, 1.0);
+}
+
+const TensorSlot& ActorCritic::tensor(const std::string& name) const {
+  for (const TensorSlot& t : tensors_) {
+    if (t.name == name) return t;
+  }
+  throw std::invalid_argument("unknown parameter tensor '" + name + "'");
+}
+
+MatrixMap ActorCritic::ParamMap(const std::string& name) {
+  const TensorSlot& t = tensor(name);
+  const Eigen::Index rows = t.shape.size() == 2 ? t.shape[1] : t.shape[0];
+  const Eigen::Index cols = t.shape.size() == 2 ? t.shape[0] : 1;
+  return MatrixMap(params_.data() + t.offset, rows, cols);
+}
+
+void ActorCritic::ReserveInference(InferenceWorkspace& ws, int max_batch) const {
+  if (max_batch <= ws.capacity) return;
+  ws.pi.Reserve(pi_, max_batch);
+  ws.vf.Reserve(vf_, max_batch);
+  ws.logits.resize(config_.n_actions, max_batch);
+  ws.values.resize(1, max_batch);
+  ws.capacity = max_batch;
+}
+
+void ActorCritic::ForwardImpl(const float* params, const ConstMatrixRef& obs, InferenceWorkspace& ws) const {
+  assert(obs.rows() == config_.obs_dim);
+  const Eigen::Index batch = obs.cols();
+  ReserveInference(ws, static_cast<int>(batch));
+  pi_.Forward(params, obs, ws.pi);
+  if (!config_.shared_trunk) vf_.Forward(params, obs, ws.vf);
+  auto logits = ws.logits.leftCols(batch);
+  auto values = ws.values.leftCols(batch);
+  LinearForward(WeightT(params, action_), Bias(params, action_), pi_.Output(obs, ws.pi, static_cast<int>(batch)),
+                logits);
+  LinearForward(WeightT(params, value_), Bias(params, value_),
+                vf_chain().Output(obs, vf_ws(ws), static_cast<int>(batch)), values);
+}
+
+void ActorCritic::InferImpl(const float* params, const ConstMatrixRef& obs, InferenceWorkspace& ws,
+                            MatrixRef& logits_out, MatrixRef& values_out, MatrixRef* latent_out) const {
+  assert(obs.rows() == config_.obs_dim && logits_out.cols() == obs.cols() && values_out.cols() == obs.cols());
+  ReserveInference(ws, kInferChunk);
+  if (ws.obs_chunk.rows() != config_.obs_dim) ws.obs_chunk.resize(config_.obs_dim, kInferChunk);
+  const Eigen::Index batch = obs.cols();
+  for (Eigen::Index c0 = 0; c0 < batch; c0 += kInferChunk) {
+    const Eigen::Index n = std::min<Eigen::Index>(kInferChunk, batch - c0);
+    if (n == kInferChunk) {
+      ForwardImpl(params, obs.middleCols(c0, kInferChunk), ws);
+    } else {
+      ws.obs_chunk.leftCols(n) = obs.middleCols(c0, n);
+      ws.obs_chunk.rightCols(kInferChunk - n).setZero();
+      ForwardImpl(params, ws.obs_chunk, ws);
+    }
+    logits_out.middleCols(c0, n) = ws.logits.leftCols(n);
+    values_out.middleCols(c0, n) = ws.values.leftCols(n);
+    if (latent_out != nullptr) {
+      if (vf_chain().num_layers() == 0) {
+        latent_out->middleCols(c0, n) = obs.middleCols(c0, n);
+      } else {
+        latent_out->middleCols(c0, n) = vf_ws(ws).h.back().leftCols(n);
+      }
+    }
+  }
+}
+
+void ActorCritic::Infer(const float* params, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef logits_out,
+                        MatrixRef values_out) const {
+  InferImpl(params, obs, ws, logits_out, values_out, nullptr);
+}
+
+void ActorCritic::Infer(const float* params, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef logits_out,
+                        MatrixRef values_out, MatrixRef latent_out) const {
+  InferImpl(params, obs, ws, logits_out, values_out, &latent_out);
+}
+
+void ActorCritic::Reserve(int max_batch) {
+  ReserveInference(ws_, max_batch);
+  if (dpi_.cols() < max_batch) {
+    dpi_.resize(pi_.out_dim(), max_batch);
+    dvf_.resize(vf_chain().out_dim(), max_batch);
+  }
+}
+
+void ActorCritic::Forward(const ConstMatrixRef& obs) {
+  assert(obs.outerStride() == obs.rows());
+  Reserve(static_cast<int>(obs.cols()));
+  ForwardImpl(params_.data(), obs, ws_);
+  obs_data_ = obs.data();
+  obs_stride_ = obs.outerStride();
+  batch_ = static_cast<int>(obs.cols());
+}
+
+ConstMatrixRef ActorCritic::value_latent() const {
+  return vf_chain().Output(ConstMatrixMap(obs_data_, config_.obs_dim, batch_), vf_ws(ws_), batch_);
+}
+
+ConstMatrixRef ActorCritic::policy_latent() const {
+  return pi_.Output(ConstMatrixMap(obs_data_, config_.obs_dim, batch_), ws_.pi, batch_);
+}
+
+void ActorCritic::Backward(const ConstMatrixRef& dlogits, const ConstMatrixRef& dvalues) {
+  assert(dlogits.cols() == batch_ && dvalues.cols() == batch_);
+  const ConstMatrixMap obs(obs_data_, config_.obs_dim, batch_);
+  const float* p = params_.data();
+  float* g = grads_.data();
+  auto dpi = dpi_.leftCols(batch_);
+  MatrixRef dpi_ref(dpi);
+  // Heads: dL/dW = dz * latent^T, dL/db = sum dz, dL/dlatent = W^T dz.
+  LinearBackward(WeightT(p, action_), pi_.Output(obs, ws_.pi, batch_), dlogits, WeightT(g, action_), Bias(g, action_),
+                 &dpi_ref);
+  if (config_.shared_trunk) {
+    // Both heads read the shared latent: dL/dh = Wa^T dlogits + Wv^T dvalues.
+    auto dvf = dvf_.leftCols(batch_);
+    MatrixRef dvf_ref(dvf);
+    LinearBackward(WeightT(p, value_), pi_.Output(obs, ws_.pi, batch_), dvalues, WeightT(g, value_), Bias(g, value_),
+                   &dvf_ref);
+    dpi += dvf;
+    pi_.Backward(p, obs, ws_.pi, dpi, g, nullptr);
+    return;
+  }
+  auto dvf = dvf_.leftCols(batch_);
+  MatrixRef dvf_ref(dvf);
+  LinearBackward(WeightT(p, value_), vf_.Output(obs, ws_.vf, batch_), dvalues, WeightT(g, value_), Bias(g, value_),
+                 &dvf_ref);
+  pi_.Backward(p, obs, ws_.pi, dpi, g, nullptr);
+  vf_.Backward(p, obs, ws_.vf, dvf, g, nullptr);
+}
+
+}  // namespace gridppo::nn

@@ -1,0 +1,134 @@
+// SB3 ActorCriticPolicy (MlpPolicy) in float32: obs [obs_dim x B] -> pi trunk -> action_net -> logits [A x B]
+//                                                                  -> vf trunk -> value_net  -> values [1 x B]
+//
+// All parameters sit in ONE flat float vector (grads in another of the same layout), tensor by tensor in SB3's
+// policy.parameters() order, each tensor in PyTorch's row-major [out, in] layout:
+//   separate trunks (default):
+//     mlp_extractor.policy_net.{0,2,4,..}.weight [w_i, w_{i-1}], .bias [w_i]   (Sequential index 2*i: Linear, act)
+//     mlp_extractor.value_net.{0,2,..}.weight / .bias
+//     action_net.weight [n_actions, last_pi], action_net.bias [n_actions]
+//     value_net.weight [1, last_vf], value_net.bias [1]
+//   shared_trunk = true: mlp_extractor.shared_net.{0,2,..}.weight/.bias built from pi_widths (vf_widths is
+//     unused), then action_net.* and value_net.* both read the shared latent.
+// So Adam, clipping, checkpoints and publishing the policy to actor threads are contiguous copies, and a vector
+// is byte-for-byte torch's parameters_to_vector(policy.parameters()).
+//
+// Threading: Forward/Backward and the parameter/grad accessors are for the one learner thread. Infer() is const
+// and may be called concurrently from any number of threads, each with its own InferenceWorkspace and a params
+// snapshot nobody writes while it runs.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "nn/activation.h"
+#include "nn/init.h"
+#include "nn/mlp.h"
+#include "nn/types.h"
+
+namespace gridppo::nn {
+
+struct ActorCriticConfig {
+  int obs_dim = 147;                 // width of one flattened observation (7x7x3 Minigrid image here)
+  int n_actions = 7;                 // categorical action count
+  std::vector<int> pi_widths{64, 64};  // hidden widths of the policy trunk (or of the shared trunk)
+  std::vector<int> vf_widths{64, 64};  // hidden widths of the value trunk (ignored when shared_trunk)
+  Activation activation = Activation::kTanh;
+  bool shared_trunk = false;         // one trunk feeding both heads
+  Init init = Init::kOrthogonal;     // kOrthogonal = SB3 ortho_init (gains sqrt 2 / 0.01 / 1, zero biases)
+};
+
+// Throws std::invalid_argument naming the field, e.g. `nn.obs_dim must be > 0 (got 0)`.
+void Validate(const ActorCriticConfig& config);
+// Compact JSON (stored in checkpoints' __metadata__.config) and back; parse errors throw std::invalid_argument.
+std::string ToJson(const ActorCriticConfig& config);
+ActorCriticConfig ActorCriticConfigFromJson(const std::string& json);
+
+// Name, PyTorch shape and place of one tensor in the flat vector.
+struct TensorSlot {
+  std::string name;
+  std::vector<std::int64_t> shape;
+  std::size_t offset = 0;
+  std::size_t size = 0;
+};
+
+// Per-thread buffers for Infer (and, inside ActorCritic, for Forward). Sized by Reserve; no allocation after.
+struct InferenceWorkspace {
+  MlpWorkspace pi, vf;
+  Matrix logits, values;
+  Matrix obs_chunk;  // zero-padded last chunk of Infer
+  int capacity = 0;
+};
+
+// Infer runs the batch in chunks of exactly this many columns (the last one zero-padded), so every sample goes
+// through the same GEMM shape: its logits and value are bit-identical whatever the batch it arrives in. That is
+// what keeps rollouts bit-identical across actor thread counts and env block sizes.
+inline constexpr int kInferChunk = 16;
+
+class ActorCritic {
+ public:
+  // Deterministic: the same (config, seed) gives bit-identical parameters.
+  ActorCritic(const ActorCriticConfig& config, std::uint64_t init_seed);
+
+  const ActorCriticConfig& config() const { return config_; }
+  std::size_t num_params() const { return num_params_; }
+  const std::vector<TensorSlot>& tensors() const { return tensors_; }
+  const TensorSlot& tensor(const std::string& name) const;  // throws std::invalid_argument if unknown
+
+  std::span<float> params() { return {params_.data(), num_params_}; }
+  std::span<const float> params() const { return {params_.data(), num_params_}; }
+  std::span<float> grads() { return {grads_.data(), num_params_}; }
+  std::span<const float> grads() const { return {grads_.data(), num_params_}; }
+  // A tensor's values as PyTorch's row-major [out, in] == column-major [in, out] (W^T) map.
+  MatrixMap ParamMap(const std::string& name);
+
+  // --- Training path (learner thread) ---
+  // Grows the training workspaces to max_batch columns (Forward calls it too; call it up front to keep the first
+  // minibatch allocation-free).
+  void Reserve(int max_batch);
+  // Caches activations for Backward.
+  void Forward(const ConstMatrixRef& obs);
+  int batch() const { return batch_; }
+  auto logits() const { return ws_.logits.leftCols(batch_); }   // [n_actions x B]
+  auto values() const { return ws_.values.leftCols(batch_); }   // [1 x B]
+  ConstMatrixRef value_latent() const;                          // phi(s) [last vf width x B]
+  ConstMatrixRef policy_latent() const;                         // [last pi width x B]
+  // dlogits [n_actions x B], dvalues [1 x B]: gradients of the (already batch-averaged) loss w.r.t. the outputs
+  // of the last Forward. Overwrites grads() (zero_grad + backward). dlogits/dvalues are not modified.
+  void Backward(const ConstMatrixRef& dlogits, const ConstMatrixRef& dvalues);
+
+  // --- Inference path (any thread) ---
+  void ReserveInference(InferenceWorkspace& ws, int max_batch) const;
+  // params: a flat snapshot in this network's layout (num_params() floats). Any batch size; ws is sized on
+  // first use (kInferChunk columns), nothing is allocated afterwards. Results per sample do not depend on the
+  // batch (see kInferChunk); they agree with Forward() to float rounding, not bitwise.
+  void Infer(const float* params, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef logits_out,
+             MatrixRef values_out) const;
+  void Infer(const float* params, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef logits_out,
+             MatrixRef values_out, MatrixRef latent_out) const;
+
+ private:
+  void ForwardImpl(const float* params, const ConstMatrixRef& obs, InferenceWorkspace& ws) const;
+  void InferImpl(const float* params, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef& logits_out,
+                 MatrixRef& values_out, MatrixRef* latent_out) const;
+  const Mlp& vf_chain() const { return config_.shared_trunk ? pi_ : vf_; }
+  const MlpWorkspace& vf_ws(const InferenceWorkspace& ws) const { return config_.shared_trunk ? ws.pi : ws.vf; }
+
+  ActorCriticConfig config_;
+  Mlp pi_, vf_;  // vf_ is empty when shared
+  LinearSlot action_, value_;
+  std::vector<TensorSlot> tensors_;
+  std::size_t num_params_ = 0;
+  Vector params_, grads_;
+
+  // Training state.
+  InferenceWorkspace ws_;
+  const float* obs_data_ = nullptr;  // the obs of the last Forward (caller keeps it alive until Backward)
+  Eigen::Index obs_stride_ = 0;
+  int batch_ = 0;
+  Matrix dpi_, dvf_;  // dL/d(latent) of each trunk
+};
+
+}  // namespace gridppo::nn

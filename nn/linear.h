@@ -1,0 +1,21 @@
+// One fully connected layer over a batch: x [in x B] -> z = W x + b [out x B], and its backward.
+//
+// Storage: W lives in the flat parameter vector in PyTorch's row-major [out, in] order. Those same bytes read
+// column-major are W^T [in x out], so every kernel here takes `wt` = W^T as an [in x out] map; no copy, no
+// transpose in memory, and the flat vector stays byte-compatible with SB3's policy.parameters().
+#pragma once
+#include "nn/types.h"
+
+namespace gridppo::nn {
+
+// z = W x + b.
+void LinearForward(const ConstMatrixMap& wt, const ConstVectorMap& b, const ConstMatrixRef& x, MatrixRef z);
+
+// Given dz = dL/dz [out x B] (already including any 1/B of a mean loss):
+//   dL/dW   = dz * x^T        stored transposed: dL/dW^T = x * dz^T   [in x out]   (overwrites grad_wt)
+//   dL/db   = sum_cols(dz)                                             [out]        (overwrites grad_b)
+//   dL/dx   = W^T * dz                                                 [in x B]     (only if dx != nullptr)
+void LinearBackward(const ConstMatrixMap& wt, const ConstMatrixRef& x, const ConstMatrixRef& dz, MatrixMap grad_wt,
+                    VectorMap grad_b, MatrixRef* dx);
+
+}  // namespace gridppo::nn

@@ -1,0 +1,90 @@
+// Chain of Linear+activation layers; see mlp.h.
+#include "nn/mlp.h"
+
+#include <cassert>
+
+#include "nn/linear.h"
+
+namespace gridppo::nn {
+
+void MlpWorkspace::Reserve(const Mlp& mlp, int max_batch) {
+  if (max_batch <= capacity_ && static_cast<int>(h.size()) == mlp.num_layers()) return;
+  h.resize(static_cast<std::size_t>(mlp.num_layers()));
+  int widest = mlp.in_dim();
+  for (int i = 0; i < mlp.num_layers(); ++i) {
+    h[static_cast<std::size_t>(i)].resize(mlp.layer(i).out, max_batch);
+    widest = std::max(widest, mlp.layer(i).out);
+  }
+  d0.resize(widest, max_batch);
+  d1.resize(widest, max_batch);
+  capacity_ = max_batch;
+}
+
+Mlp::Mlp(int in_dim, std::span<const int> widths, Activation activation, std::size_t param_offset)
+    : in_dim_(in_dim), activation_(activation) {
+  std::size_t offset = param_offset;
+  int prev = in_dim;
+  for (int w : widths) {
+    LinearSlot s;
+    s.in = prev;
+    s.out = w;
+    s.w_offset = offset;
+    offset += static_cast<std::size_t>(prev) * static_cast<std::size_t>(w);
+    s.b_offset = offset;
+    offset += static_cast<std::size_t>(w);
+    layers_.push_back(s);
+    prev = w;
+  }
+  param_end_ = offset;
+}
+
+void Mlp::Forward(const float* params, const ConstMatrixRef& x, MlpWorkspace& ws) const {
+  const Eigen::Index batch = x.cols();
+  assert(ws.capacity() >= batch && static_cast<int>(ws.h.size()) == num_layers());
+  for (int i = 0; i < num_layers(); ++i) {
+    const LinearSlot& s = layers_[static_cast<std::size_t>(i)];
+    auto out = ws.h[static_cast<std::size_t>(i)].leftCols(batch);
+    if (i == 0) {
+      out.noalias() = WeightT(params, s).transpose() * x;
+    } else {
+      out.noalias() = WeightT(params, s).transpose() * ws.h[static_cast<std::size_t>(i - 1)].leftCols(batch);
+    }
+    BiasActivationForward(activation_, Bias(params, s), out);  // h = f(W h_prev + b)
+  }
+}
+
+void Mlp::Backward(const float* params, const ConstMatrixRef& x, MlpWorkspace& ws, MatrixRef dh_top, float* grads,
+                   MatrixRef* dx) const {
+  const Eigen::Index batch = x.cols();
+  if (layers_.empty()) {
+    if (dx != nullptr) *dx = dh_top;
+    return;
+  }
+  assert(dh_top.outerStride() == dh_top.rows());
+  // dz lives in dh_top for the top layer, then alternates between the two scratch buffers (a Map is re-pointed
+  // with placement new, the way Eigen documents it).
+  MatrixMap dz(dh_top.data(), dh_top.rows(), batch);
+  float* scratch[2] = {ws.d0.data(), ws.d1.data()};
+  int next = 0;
+  for (int i = num_layers() - 1; i >= 0; --i) {
+    const LinearSlot& s = layers_[static_cast<std::size_t>(i)];
+    ActivationBackward(activation_, ws.h[static_cast<std::size_t>(i)].leftCols(batch), dz);  // dL/dz = dL/dh * f'(z)
+    if (i > 0) {
+      MatrixMap dprev(scratch[next], s.in, batch);
+      MatrixRef dprev_ref(dprev);
+      LinearBackward(WeightT(params, s), ws.h[static_cast<std::size_t>(i - 1)].leftCols(batch), dz,
+                     WeightT(grads, s), Bias(grads, s), &dprev_ref);
+      new (&dz) MatrixMap(scratch[next], s.in, batch);
+      next ^= 1;
+    } else {
+      LinearBackward(WeightT(params, s), x, dz, WeightT(grads, s), Bias(grads, s), dx);
+    }
+  }
+}
+
+ConstMatrixRef Mlp::Output(const ConstMatrixRef& x, const MlpWorkspace& ws, int batch) const {
+  if (layers_.empty()) return x;
+  return ws.h.back().leftCols(batch);
+}
+
+}  // namespace gridppo::nn

@@ -1,0 +1,80 @@
+// A chain of Linear+activation layers built from a list of widths: x [in x B] -> h_1 -> ... -> h_k [out x B].
+//
+// An Mlp owns no numbers: it knows where each layer's W^T and b sit inside a flat parameter vector (offsets), so
+// the same Mlp runs on the learner's live parameters or on any published snapshot of them. Activations are kept
+// in an MlpWorkspace (one per thread) whose buffers are sized once for a maximum batch.
+#pragma once
+#include <cstddef>
+#include <span>
+#include <vector>
+
+#include "nn/activation.h"
+#include "nn/types.h"
+
+namespace gridppo::nn {
+
+// Where one Linear layer's tensors live in the flat vector (W^T [in x out] == PyTorch W [out, in], then b [out]).
+struct LinearSlot {
+  int in = 0;
+  int out = 0;
+  std::size_t w_offset = 0;
+  std::size_t b_offset = 0;
+};
+
+class Mlp;
+
+// Per-thread buffers: h[i] is layer i's post-activation output [width_i x capacity]; d0/d1 hold dL/dh while
+// walking backwards. Reserve() allocates; afterwards batches up to capacity() allocate nothing.
+class MlpWorkspace {
+ public:
+  void Reserve(const Mlp& mlp, int max_batch);
+  int capacity() const { return capacity_; }
+  std::vector<Matrix> h;
+  Matrix d0, d1;
+
+ private:
+  int capacity_ = 0;
+};
+
+class Mlp {
+ public:
+  Mlp() = default;
+  // widths: hidden widths h_1..h_k (may be empty: the chain is then the identity). param_offset: where the first
+  // layer's weight starts in the flat vector; layers follow as W_1, b_1, W_2, b_2, ...
+  Mlp(int in_dim, std::span<const int> widths, Activation activation, std::size_t param_offset);
+
+  int in_dim() const { return in_dim_; }
+  int out_dim() const { return layers_.empty() ? in_dim_ : layers_.back().out; }
+  int num_layers() const { return static_cast<int>(layers_.size()); }
+  const LinearSlot& layer(int i) const { return layers_[static_cast<std::size_t>(i)]; }
+  Activation activation() const { return activation_; }
+  std::size_t param_end() const { return param_end_; }
+
+  // ws.h[i].leftCols(B) = f(W_i h_{i-1} + b_i), h_0 = x. Requires ws reserved for >= B columns.
+  void Forward(const float* params, const ConstMatrixRef& x, MlpWorkspace& ws) const;
+
+  // Backward from dL/dh_k (`dh_top`, [out_dim x B], overwritten as scratch). Overwrites this chain's slice of
+  // `grads`. If dx is non-null it receives dL/dx (skipped otherwise: the first layer's input is the observation,
+  // whose gradient nobody needs, and W_1^T dz is the second-largest product of the pass).
+  void Backward(const float* params, const ConstMatrixRef& x, MlpWorkspace& ws, MatrixRef dh_top, float* grads,
+                MatrixRef* dx) const;
+
+  // Output of the chain after Forward (x itself if the chain is empty).
+  ConstMatrixRef Output(const ConstMatrixRef& x, const MlpWorkspace& ws, int batch) const;
+
+ private:
+  int in_dim_ = 0;
+  Activation activation_ = Activation::kTanh;
+  std::vector<LinearSlot> layers_;
+  std::size_t param_end_ = 0;
+};
+
+// Maps of one layer's tensors inside a flat vector.
+inline ConstMatrixMap WeightT(const float* flat, const LinearSlot& s) {
+  return ConstMatrixMap(flat + s.w_offset, s.in, s.out);
+}
+inline ConstVectorMap Bias(const float* flat, const LinearSlot& s) { return ConstVectorMap(flat + s.b_offset, s.out); }
+inline MatrixMap WeightT(float* flat, const LinearSlot& s) { return MatrixMap(flat + s.w_offset, s.in, s.out); }
+inline VectorMap Bias(float* flat, const LinearSlot& s) { return VectorMap(flat + s.b_offset, s.out); }
+
+}  // namespace gridppo::nn

@@ -1,0 +1,301 @@
+// safetensors reader/writer; see safetensors.h for the format and the guarantees.
+#include "nn/safetensors.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <bit>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <set>
+
+namespace gridppo::nn {
+namespace {
+
+static_assert(std::endian::native == std::endian::little, "safetensors payloads are little-endian");
+
+constexpr std::uint64_t kMaxHeaderBytes = 100'000'000;  // the safetensors package's own limit
+
+std::uint32_t Crc32(const unsigned char* data, std::size_t n) {
+  uLong crc = crc32(0L, Z_NULL, 0);
+  while (n > 0) {  // zlib takes uInt lengths
+    const uInt chunk = static_cast<uInt>(std::min<std::size_t>(n, 1u << 30));
+    crc = crc32(crc, data, chunk);
+    data += chunk;
+    n -= chunk;
+  }
+  return static_cast<std::uint32_t>(crc);
+}
+
+std::string Hex8(std::uint32_t v) {
+  char buf[9];
+  std::snprintf(buf, sizeof buf, "%08x", v);
+  return buf;
+}
+
+bool ParseDType(const std::string& s, DType* out) {
+  static const std::pair<const char*, DType> kAll[] = {{"F32", DType::kF32}, {"F64", DType::kF64},
+                                                       {"I32", DType::kI32}, {"I64", DType::kI64},
+                                                       {"U8", DType::kU8},   {"U64", DType::kU64}};
+  for (const auto& [name, d] : kAll) {
+    if (s == name) {
+      *out = d;
+      return true;
+    }
+  }
+  return false;
+}
+
+[[noreturn]] void Fail(const std::string& path, const std::string& what) { throw CheckpointError(path + ": " + what); }
+
+void WriteAll(int fd, const void* data, std::size_t n, const std::string& tmp) {
+  const char* p = static_cast<const char*>(data);
+  while (n > 0) {
+    const ssize_t w = ::write(fd, p, n);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      Fail(tmp, std::string("write failed: ") + std::strerror(errno));
+    }
+    p += w;
+    n -= static_cast<std::size_t>(w);
+  }
+}
+
+}  // namespace
+
+std::string_view ToString(DType dtype) {
+  switch (dtype) {
+    case DType::kF32: return "F32";
+    case DType::kF64: return "F64";
+    case DType::kI32: return "I32";
+    case DType::kI64: return "I64";
+    case DType::kU8: return "U8";
+    case DType::kU64: return "U64";
+  }
+  return "?";
+}
+
+std::size_t SizeOf(DType dtype) {
+  switch (dtype) {
+    case DType::kF32: case DType::kI32: return 4;
+    case DType::kF64: case DType::kI64: case DType::kU64: return 8;
+    case DType::kU8: return 1;
+  }
+  return 0;
+}
+
+std::string ShapeString(const std::vector<std::int64_t>& shape) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < shape.size(); ++i) s += (i ? ", " : "") + std::to_string(shape[i]);
+  return s + "]";
+}
+
+void WriteSafetensors(const std::string& path, const std::vector<TensorToWrite>& tensors,
+                      const std::map<std::string, std::string>& metadata) {
+  for (const char* reserved : {"crc32", "format"}) {
+    if (metadata.count(reserved)) {
+      throw std::invalid_argument(std::string("safetensors metadata key '") + reserved + "' is reserved");
+    }
+  }
+  std::set<std::string> names;
+  std::size_t payload_bytes = 0;
+  std::vector<std::size_t> sizes;
+  for (const TensorToWrite& t : tensors) {
+    if (t.name == "__metadata__" || !names.insert(t.name).second) {
+      throw std::invalid_argument("safetensors tensor name '" + t.name + "' is duplicated or reserved");
+    }
+    std::size_t n = SizeOf(t.dtype);
+    for (std::int64_t d : t.shape) {
+      if (d < 0) throw std::invalid_argument("safetensors tensor '" + t.name + "' has a negative dimension");
+      n *= static_cast<std::size_t>(d);
+    }
+    sizes.push_back(n);
+    payload_bytes += n;
+  }
+  std::vector<unsigned char> payload(payload_bytes);
+  nlohmann::json header = nlohmann::json::object();
+  std::size_t offset = 0;
+  for (std::size_t i = 0; i < tensors.size(); ++i) {
+    if (sizes[i] > 0) std::memcpy(payload.data() + offset, tensors[i].data, sizes[i]);
+    header[tensors[i].name] = {{"dtype", std::string(ToString(tensors[i].dtype))},
+                               {"shape", tensors[i].shape},
+                               {"data_offsets", {offset, offset + sizes[i]}}};
+    offset += sizes[i];
+  }
+  nlohmann::json meta(metadata);
+  meta["crc32"] = Hex8(Crc32(payload.data(), payload.size()));
+  meta["format"] = "pt";
+  header["__metadata__"] = meta;
+  std::string header_text = header.dump();
+  header_text.append((8 - header_text.size() % 8) % 8, ' ');
+  unsigned char len_bytes[8];
+  std::uint64_t len = header_text.size();
+  std::memcpy(len_bytes, &len, 8);
+
+  const std::filesystem::path target(path);
+  const std::filesystem::path dir = target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
+  std::string tmp = (dir / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
+  std::vector<char> tmpl(tmp.begin(), tmp.end());
+  tmpl.push_back('\0');
+  const int fd = ::mkstemp(tmpl.data());
+  if (fd < 0) Fail(path, std::string("cannot create a temporary file: ") + std::strerror(errno));
+  tmp = tmpl.data();
+  try {
+    WriteAll(fd, len_bytes, 8, tmp);
+    WriteAll(fd, header_text.data(), header_text.size(), tmp);
+    WriteAll(fd, payload.data(), payload.size(), tmp);
+    if (::fsync(fd) != 0) Fail(tmp, std::string("fsync failed: ") + std::strerror(errno));
+  } catch (...) {
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw;
+  }
+  if (::close(fd) != 0) {
+    ::unlink(tmp.c_str());
+    Fail(tmp, std::string("close failed: ") + std::strerror(errno));
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    Fail(path, std::string("cannot rename the temporary file into place: ") + std::strerror(err));
+  }
+  // The rename is durable only once the directory entry is on disk.
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+}
+
+SafetensorsFile SafetensorsFile::Read(const std::string& path) {
+  SafetensorsFile f;
+  f.path_ = path;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) Fail(path, "cannot open for reading");
+  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) Fail(path, "read error");
+  if (bytes.size() < 8) {
+    Fail(path, "truncated: " + std::to_string(bytes.size()) + " bytes, less than the 8-byte header length");
+  }
+  std::uint64_t header_len = 0;
+  std::memcpy(&header_len, bytes.data(), 8);
+  const std::uint64_t rest = bytes.size() - 8;
+  if (header_len > kMaxHeaderBytes) {
+    Fail(path, "header length " + std::to_string(header_len) + " exceeds the 100000000-byte limit");
+  }
+  if (header_len > rest) {
+    Fail(path, "truncated: header length " + std::to_string(header_len) + " but only " + std::to_string(rest) +
+                   " bytes follow");
+  }
+  nlohmann::json header;
+  try {
+    header = nlohmann::json::parse(bytes.begin() + 8, bytes.begin() + 8 + static_cast<std::ptrdiff_t>(header_len));
+  } catch (const nlohmann::json::exception&) {
+    Fail(path, "header is not valid JSON");
+  }
+  if (!header.is_object()) Fail(path, "header is not a JSON object");
+  const std::size_t payload_size = static_cast<std::size_t>(rest - header_len);
+
+  std::vector<std::pair<std::size_t, std::string>> by_begin;
+  for (auto it = header.begin(); it != header.end(); ++it) {
+    const std::string& name = it.key();
+    const nlohmann::json& v = it.value();
+    if (name == "__metadata__") {
+      if (!v.is_object()) Fail(path, "__metadata__ is not a JSON object");
+      for (auto m = v.begin(); m != v.end(); ++m) {
+        if (!m.value().is_string()) Fail(path, "__metadata__." + m.key() + " is not a string");
+        f.metadata_[m.key()] = m.value().get<std::string>();
+      }
+      continue;
+    }
+    const std::string where = "tensor '" + name + "'";
+    if (!v.is_object() || !v.contains("dtype") || !v.contains("shape") || !v.contains("data_offsets") ||
+        !v["dtype"].is_string() || !v["shape"].is_array() || !v["data_offsets"].is_array() ||
+        v["data_offsets"].size() != 2) {
+      Fail(path, where + " needs \"dtype\" (string), \"shape\" (array) and \"data_offsets\" ([begin, end])");
+    }
+    Entry e;
+    if (!ParseDType(v["dtype"].get<std::string>(), &e.dtype)) {
+      Fail(path, where + " has unsupported dtype '" + v["dtype"].get<std::string>() +
+                     "' (supported: F32, F64, I32, I64, U8, U64)");
+    }
+    std::uint64_t bytes_needed = SizeOf(e.dtype);
+    for (const nlohmann::json& d : v["shape"]) {
+      if (!d.is_number_unsigned()) Fail(path, where + " has a shape entry that is not a non-negative integer");
+      const std::uint64_t dim = d.get<std::uint64_t>();
+      if (dim != 0 && bytes_needed > std::numeric_limits<std::uint64_t>::max() / dim) {
+        Fail(path, where + " declares a size that overflows 64 bits");
+      }
+      bytes_needed *= dim;
+      e.shape.push_back(static_cast<std::int64_t>(dim));
+    }
+    if (e.shape.empty()) bytes_needed = SizeOf(e.dtype);  // a scalar holds one element
+    for (const nlohmann::json& o : v["data_offsets"]) {
+      if (!o.is_number_unsigned()) Fail(path, where + " has data_offsets that are not non-negative integers");
+    }
+    const std::uint64_t begin = v["data_offsets"][0].get<std::uint64_t>();
+    const std::uint64_t end = v["data_offsets"][1].get<std::uint64_t>();
+    if (begin > end || end > payload_size) {
+      Fail(path, where + " has data_offsets [" + std::to_string(begin) + ", " + std::to_string(end) +
+                     ") outside the " + std::to_string(payload_size) + "-byte payload");
+    }
+    if (end - begin != bytes_needed) {
+      Fail(path, where + " has shape " + ShapeString(e.shape) + " and dtype " + std::string(ToString(e.dtype)) +
+                     " (" + std::to_string(bytes_needed) + " bytes) but data_offsets span " +
+                     std::to_string(end - begin) + " bytes");
+    }
+    e.begin = static_cast<std::size_t>(begin);
+    e.end = static_cast<std::size_t>(end);
+    by_begin.emplace_back(e.begin, name);
+    f.entries_.emplace(name, std::move(e));
+  }
+  // Tensors must tile the payload exactly: no overlap (aliasing) and no hole (unaccounted bytes).
+  std::sort(by_begin.begin(), by_begin.end(), [&f](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first < b.first : f.entries_.at(a.second).end < f.entries_.at(b.second).end;
+  });
+  std::size_t cursor = 0;
+  for (const auto& [begin, name] : by_begin) {
+    if (begin < cursor) Fail(path, "tensor '" + name + "' overlaps the previous tensor's data");
+    if (begin > cursor) Fail(path, "payload has a hole before tensor '" + name + "'");
+    cursor = f.entries_.at(name).end;
+  }
+  if (cursor != payload_size) {
+    Fail(path, "payload has " + std::to_string(payload_size - cursor) + " bytes after the last tensor");
+  }
+  f.payload_.assign(bytes.begin() + 8 + static_cast<std::ptrdiff_t>(header_len), bytes.end());
+  const auto crc = f.metadata_.find("crc32");
+  if (crc == f.metadata_.end()) Fail(path, "__metadata__.crc32 is missing");
+  const std::string actual = Hex8(Crc32(f.payload_.data(), f.payload_.size()));
+  if (crc->second != actual) {
+    Fail(path, "payload CRC32 is " + actual + " but the header says " + crc->second + " (corrupted file)");
+  }
+  return f;
+}
+
+const SafetensorsFile::Entry& SafetensorsFile::Require(const std::string& name, DType dtype,
+                                                       const std::vector<std::int64_t>* shape) const {
+  const auto it = entries_.find(name);
+  if (it == entries_.end()) Fail(path_, "tensor '" + name + "' is missing");
+  if (it->second.dtype != dtype) {
+    Fail(path_, "tensor '" + name + "' has dtype " + std::string(ToString(it->second.dtype)) + " but " +
+                    std::string(ToString(dtype)) + " was expected");
+  }
+  if (shape != nullptr && it->second.shape != *shape) {
+    Fail(path_, "tensor '" + name + "' has shape " + ShapeString(it->second.shape) + " but " + ShapeString(*shape) +
+                    " was expected");
+  }
+  return it->second;
+}
+
+void SafetensorsFile::CopyOut(const Entry& e, void* dst) const {
+  if (e.end > e.begin) std::memcpy(dst, payload_.data() + e.begin, e.end - e.begin);
+}
+
+}  // namespace gridppo::nn

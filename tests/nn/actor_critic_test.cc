@@ -1,0 +1,223 @@
+// ActorCritic: SB3 parameter layout, forward against a plain re-implementation, Infer == Forward (also from
+// several threads at once), finite-difference checks of Backward for separate and shared trunks, config errors.
+#include "nn/actor_critic.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <thread>
+
+#include "nn/categorical.h"
+#include "test_util.h"
+
+namespace gridppo::nn {
+namespace {
+
+using testing::RandomMatrix;
+
+TEST(ActorCriticTest, LayoutIsSb3ParameterOrder) {
+  const ActorCritic net(ActorCriticConfig{}, 1);
+  const std::vector<std::pair<std::string, std::vector<std::int64_t>>> expect = {
+      {"mlp_extractor.policy_net.0.weight", {64, 147}}, {"mlp_extractor.policy_net.0.bias", {64}},
+      {"mlp_extractor.policy_net.2.weight", {64, 64}},  {"mlp_extractor.policy_net.2.bias", {64}},
+      {"mlp_extractor.value_net.0.weight", {64, 147}},  {"mlp_extractor.value_net.0.bias", {64}},
+      {"mlp_extractor.value_net.2.weight", {64, 64}},   {"mlp_extractor.value_net.2.bias", {64}},
+      {"action_net.weight", {7, 64}},                   {"action_net.bias", {7}},
+      {"value_net.weight", {1, 64}},                    {"value_net.bias", {1}}};
+  ASSERT_EQ(net.tensors().size(), expect.size());
+  std::size_t offset = 0;
+  for (std::size_t i = 0; i < expect.size(); ++i) {
+    EXPECT_EQ(net.tensors()[i].name, expect[i].first);
+    EXPECT_EQ(net.tensors()[i].shape, expect[i].second);
+    EXPECT_EQ(net.tensors()[i].offset, offset) << "tensors must be packed back to back";
+    offset += net.tensors()[i].size;
+  }
+  EXPECT_EQ(net.num_params(), offset);
+  EXPECT_EQ(net.num_params(), 2u * (64 * 147 + 64 + 64 * 64 + 64) + 7 * 64 + 7 + 64 + 1);
+}
+
+TEST(ActorCriticTest, SharedTrunkLayout) {
+  ActorCriticConfig cfg;
+  cfg.shared_trunk = true;
+  cfg.pi_widths = {32};
+  const ActorCritic net(cfg, 1);
+  ASSERT_EQ(net.tensors().size(), 6u);
+  EXPECT_EQ(net.tensors()[0].name, "mlp_extractor.shared_net.0.weight");
+  EXPECT_EQ(net.tensors()[4].name, "value_net.weight");
+  EXPECT_EQ(net.tensors()[4].shape, (std::vector<std::int64_t>{1, 32}));
+}
+
+// y = W x + b with W read as PyTorch row-major [out, in] from the flat vector, in double.
+Eigen::MatrixXd TorchLinear(const ActorCritic& net, const std::string& name, const Eigen::MatrixXd& x) {
+  const TensorSlot& w = net.tensor(name + ".weight");
+  const TensorSlot& b = net.tensor(name + ".bias");
+  Eigen::MatrixXd out(w.shape[0], x.cols());
+  for (std::int64_t o = 0; o < w.shape[0]; ++o) {
+    for (Eigen::Index c = 0; c < x.cols(); ++c) {
+      double s = net.params()[b.offset + static_cast<std::size_t>(o)];
+      for (std::int64_t i = 0; i < w.shape[1]; ++i) {
+        s += static_cast<double>(net.params()[w.offset + static_cast<std::size_t>(o * w.shape[1] + i)]) * x(i, c);
+      }
+      out(o, c) = s;
+    }
+  }
+  return out;
+}
+
+TEST(ActorCriticTest, ForwardMatchesPlainPyTorchFormula) {
+  ActorCriticConfig cfg;
+  cfg.init = Init::kDefault;  // non-zero biases, so bias handling is checked too
+  ActorCritic net(cfg, 11);
+  const Matrix obs = RandomMatrix(147, 10, 12);
+  net.Forward(obs);
+  const Eigen::MatrixXd x = obs.cast<double>();
+  const Eigen::MatrixXd hp =
+      TorchLinear(net, "mlp_extractor.policy_net.2", TorchLinear(net, "mlp_extractor.policy_net.0", x).array().tanh().matrix())
+          .array().tanh().matrix();
+  const Eigen::MatrixXd hv =
+      TorchLinear(net, "mlp_extractor.value_net.2", TorchLinear(net, "mlp_extractor.value_net.0", x).array().tanh().matrix())
+          .array().tanh().matrix();
+  EXPECT_LT((net.logits().cast<double>() - TorchLinear(net, "action_net", hp)).cwiseAbs().maxCoeff(), 2e-6);
+  EXPECT_LT((net.values().cast<double>() - TorchLinear(net, "value_net", hv)).cwiseAbs().maxCoeff(), 2e-6);
+  EXPECT_LT((net.value_latent().cast<double>() - hv).cwiseAbs().maxCoeff(), 1e-6);
+}
+
+TEST(ActorCriticTest, InferMatchesForwardAndDoesNotDependOnTheBatch) {
+  ActorCritic net(ActorCriticConfig{}, 3);
+  const Matrix obs = RandomMatrix(147, 37, 4);
+  net.Forward(obs);
+  const std::vector<float> snapshot(net.params().begin(), net.params().end());
+  InferenceWorkspace ws;
+  Matrix logits(7, 37), values(1, 37), latent(64, 37);
+  net.Infer(snapshot.data(), obs, ws, logits, values, latent);
+  EXPECT_LT((logits - net.logits()).cwiseAbs().maxCoeff(), 1e-6f);
+  EXPECT_LT((values - net.values()).cwiseAbs().maxCoeff(), 1e-6f);
+  EXPECT_LT((latent - net.value_latent()).cwiseAbs().maxCoeff(), 1e-6f);
+  // Bitwise: each sample alone, and inside other batches at other positions, gives the same numbers.
+  for (Eigen::Index c = 0; c < 37; ++c) {
+    Matrix l1(7, 1), v1(1, 1);
+    net.Infer(snapshot.data(), obs.col(c), ws, l1, v1);
+    ASSERT_TRUE(l1 == logits.col(c) && v1 == values.col(c)) << "column " << c;
+  }
+  Matrix l5(7, 5), v5(1, 5);
+  net.Infer(snapshot.data(), obs.middleCols(13, 5), ws, l5, v5);
+  EXPECT_TRUE(l5 == logits.middleCols(13, 5) && v5 == values.middleCols(13, 5));
+}
+
+TEST(ActorCriticTest, InferRunsConcurrentlyFromManyThreads) {
+  const ActorCritic net(ActorCriticConfig{}, 3);
+  const Matrix obs = RandomMatrix(147, 40, 5);
+  InferenceWorkspace ws0;
+  Matrix logits(7, 40), values(1, 40);
+  net.Infer(net.params().data(), obs, ws0, logits, values);
+  std::vector<int> ok(4, 0);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&, t] {
+      InferenceWorkspace ws;
+      Matrix l(7, 40), v(1, 40);
+      bool same = true;
+      for (int rep = 0; rep < 50; ++rep) {
+        net.Infer(net.params().data(), obs, ws, l, v);
+        same = same && l == logits && v == values;
+      }
+      ok[static_cast<std::size_t>(t)] = same;
+    });
+  }
+  for (auto& th : threads) th.join();
+  for (int t = 0; t < 4; ++t) EXPECT_TRUE(ok[static_cast<std::size_t>(t)]) << "thread " << t;
+}
+
+// L = sum_i (c_lp * logp(a_i) + c_ent * H_i + c_v * V_i^2): exercises both heads and both trunks.
+void CheckFullGradient(const ActorCriticConfig& cfg) {
+  ActorCritic net(cfg, 21);
+  const int b = 6;
+  const Matrix obs = RandomMatrix(cfg.obs_dim, b, 22);
+  std::vector<std::int32_t> actions(b);
+  std::vector<float> c_lp(b), c_ent(b, 0.05f);
+  for (int i = 0; i < b; ++i) {
+    actions[static_cast<std::size_t>(i)] = (i * 2) % cfg.n_actions;
+    c_lp[static_cast<std::size_t>(i)] = 0.5f - 0.2f * static_cast<float>(i);
+  }
+  const float c_v = 0.3f;
+  auto loss = [&]() {
+    net.Forward(obs);
+    Matrix logp(cfg.n_actions, b);
+    LogSoftmax(net.logits(), logp);
+    std::vector<float> lp(b), h(b);
+    LogProb(logp, actions, lp);
+    Entropy(logp, h);
+    double s = 0;
+    for (int i = 0; i < b; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      s += c_lp[k] * lp[k] + c_ent[k] * h[k] + c_v * static_cast<double>(net.values()(0, i)) * net.values()(0, i);
+    }
+    return s;
+  };
+  loss();
+  Matrix logp(cfg.n_actions, b), dlogits(cfg.n_actions, b);
+  LogSoftmax(net.logits(), logp);
+  CategoricalBackward(logp, actions, c_lp, c_ent, dlogits);
+  const Matrix dvalues = 2.0f * c_v * net.values();
+  net.Backward(dlogits, dvalues);
+  const std::vector<float> grads(net.grads().begin(), net.grads().end());
+  testing::ExpectGradientMatches(net.params().data(), net.num_params(), loss, grads.data(), 1e-3f, 5e-4, 5e-3,
+                                 "actor-critic params");
+}
+
+TEST(ActorCriticTest, BackwardMatchesFiniteDifferencesSeparateTrunks) {
+  ActorCriticConfig cfg;
+  cfg.obs_dim = 9;
+  cfg.n_actions = 4;
+  cfg.pi_widths = {6, 5};
+  cfg.vf_widths = {7};
+  cfg.init = Init::kDefault;  // ortho's 0.01 head gain would make the policy gradients tiny
+  CheckFullGradient(cfg);
+  cfg.activation = Activation::kRelu;
+  CheckFullGradient(cfg);
+}
+
+TEST(ActorCriticTest, BackwardMatchesFiniteDifferencesSharedTrunk) {
+  ActorCriticConfig cfg;
+  cfg.obs_dim = 8;
+  cfg.n_actions = 3;
+  cfg.pi_widths = {6, 5};
+  cfg.shared_trunk = true;
+  cfg.init = Init::kDefault;
+  CheckFullGradient(cfg);
+}
+
+TEST(ActorCriticTest, BackwardOverwritesGradients) {
+  ActorCritic net(ActorCriticConfig{}, 2);
+  const Matrix obs = RandomMatrix(147, 4, 3);
+  const Matrix dl = RandomMatrix(7, 4, 5), dv = RandomMatrix(1, 4, 6);
+  net.Forward(obs);
+  net.Backward(dl, dv);
+  const std::vector<float> first(net.grads().begin(), net.grads().end());
+  net.Backward(dl, dv);
+  EXPECT_TRUE(std::equal(first.begin(), first.end(), net.grads().begin()));
+}
+
+TEST(ActorCriticTest, ConfigErrorsNameTheField) {
+  auto message = [](ActorCriticConfig c) {
+    try {
+      Validate(c);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  ActorCriticConfig c;
+  c.obs_dim = 0;
+  EXPECT_EQ(message(c), "nn.obs_dim must be > 0 (got 0)");
+  c = {};
+  c.n_actions = 1;
+  EXPECT_EQ(message(c), "nn.n_actions must be >= 2 (got 1)");
+  c = {};
+  c.vf_widths = {64, 0};
+  EXPECT_EQ(message(c), "nn.vf_widths entries must be > 0 (got [64, 0])");
+  EXPECT_THROW(ActorCriticConfigFromJson("{\"obs_dim\": 3}"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace gridppo::nn

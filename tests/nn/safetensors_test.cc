@@ -1,0 +1,268 @@
+// safetensors: bit-exact round trips, every rejection path with its exact message, shape checks on load into a
+// network, and (if python3 + numpy are installed) that numpy alone can read the file.
+#include "nn/safetensors.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+#include "nn/actor_critic.h"
+#include "nn/parameter_io.h"
+#include "test_util.h"
+
+namespace gridppo::nn {
+namespace {
+
+std::vector<unsigned char> ReadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+void WriteBytes(const std::string& path, const std::vector<unsigned char>& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+}
+// A file with a hand-written header (length-prefixed) and payload.
+void WriteRaw(const std::string& path, const std::string& header, const std::vector<unsigned char>& payload) {
+  std::vector<unsigned char> bytes(8);
+  const std::uint64_t n = header.size();
+  std::memcpy(bytes.data(), &n, 8);
+  bytes.insert(bytes.end(), header.begin(), header.end());
+  bytes.insert(bytes.end(), payload.begin(), payload.end());
+  WriteBytes(path, bytes);
+}
+std::string ErrorOf(const std::string& path) {
+  try {
+    SafetensorsFile::Read(path);
+  } catch (const CheckpointError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(SafetensorsTest, RoundTripIsBitExactForEveryDtype) {
+  const std::string path = (testing::TempDir() / "all.safetensors").string();
+  const std::vector<float> f{1.5f, -0.0f, std::numeric_limits<float>::denorm_min(),
+                             std::numeric_limits<float>::infinity(), std::nanf("0x123")};
+  const std::vector<double> d{3.141592653589793, -1e-300};
+  const std::vector<std::int32_t> i32{-7, 2147483647};
+  const std::vector<std::int64_t> i64{-1, std::numeric_limits<std::int64_t>::min()};
+  const std::vector<std::uint8_t> u8{0, 255, 7};
+  const std::vector<std::uint64_t> u64{std::numeric_limits<std::uint64_t>::max()};
+  WriteSafetensors(path,
+                   {TensorToWrite::Of<float>("f", {5}, f), TensorToWrite::Of<double>("d", {2, 1}, d),
+                    TensorToWrite::Of<std::int32_t>("i32", {2}, i32), TensorToWrite::Of<std::int64_t>("i64", {2}, i64),
+                    TensorToWrite::Of<std::uint8_t>("u8", {3}, u8), TensorToWrite::Of<std::uint64_t>("u64", {}, u64)},
+                   {{"config", "{\"x\":1}"}});
+  const SafetensorsFile file = SafetensorsFile::Read(path);
+  const auto f2 = file.Get<float>("f");
+  ASSERT_EQ(f2.size(), f.size());
+  EXPECT_EQ(std::memcmp(f2.data(), f.data(), f.size() * sizeof(float)), 0);  // bitwise, nan payload included
+  EXPECT_EQ(file.Get<double>("d"), d);
+  EXPECT_EQ(file.entries().at("d").shape, (std::vector<std::int64_t>{2, 1}));
+  EXPECT_EQ(file.Get<std::int32_t>("i32"), i32);
+  EXPECT_EQ(file.Get<std::int64_t>("i64"), i64);
+  EXPECT_EQ(file.Get<std::uint8_t>("u8"), u8);
+  EXPECT_EQ(file.Get<std::uint64_t>("u64"), u64);
+  EXPECT_EQ(file.metadata().at("config"), "{\"x\":1}");
+  EXPECT_EQ(file.metadata().at("crc32").size(), 8u);
+  // Header padded so the payload starts 8-byte aligned.
+  const auto bytes = ReadBytes(path);
+  std::uint64_t n = 0;
+  std::memcpy(&n, bytes.data(), 8);
+  EXPECT_EQ(n % 8, 0u);
+  // No temporary file is left behind.
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(path).parent_path())) {
+    (void)e;
+    ++files;
+  }
+  EXPECT_EQ(files, 1);
+}
+
+TEST(SafetensorsTest, NetworkRoundTripIsBitExactAndKeepsTheConfig) {
+  const std::string path = (testing::TempDir() / "net.safetensors").string();
+  ActorCritic a(ActorCriticConfig{}, 1);
+  SaveParameters(path, a, {{"note", "hello"}});
+  ActorCritic b(ActorCriticConfig{}, 2);
+  ASSERT_NE(std::memcmp(a.params().data(), b.params().data(), a.num_params() * 4), 0);
+  LoadParameters(path, b);
+  EXPECT_EQ(std::memcmp(a.params().data(), b.params().data(), a.num_params() * 4), 0);
+  const SafetensorsFile file = SafetensorsFile::Read(path);
+  EXPECT_EQ(file.metadata().at("config"), ToJson(a.config()));
+  EXPECT_EQ(file.metadata().at("note"), "hello");
+  EXPECT_EQ(file.entries().at("action_net.weight").shape, (std::vector<std::int64_t>{7, 64}));
+  const ActorCriticConfig back = ActorCriticConfigFromJson(file.metadata().at("config"));
+  EXPECT_EQ(back.pi_widths, a.config().pi_widths);
+  EXPECT_EQ(back.activation, a.config().activation);
+}
+
+TEST(SafetensorsTest, ShapeMismatchOnLoadIsRejectedAndLeavesTheNetworkAlone) {
+  const std::string path = (testing::TempDir() / "net5.safetensors").string();
+  ActorCriticConfig five;
+  five.n_actions = 5;
+  SaveParameters(path, ActorCritic(five, 1));
+  ActorCritic net(ActorCriticConfig{}, 3);
+  const std::vector<float> before(net.params().begin(), net.params().end());
+  try {
+    LoadParameters(path, net);
+    FAIL();
+  } catch (const CheckpointError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": tensor 'action_net.weight' has shape [5, 64] but [7, 64] was expected");
+  }
+  EXPECT_TRUE(std::equal(before.begin(), before.end(), net.params().begin()));
+}
+
+TEST(SafetensorsTest, MissingTensorAndWrongDtypeAreRejected) {
+  const std::string path = (testing::TempDir() / "x.safetensors").string();
+  const std::vector<double> d{1.0};
+  WriteSafetensors(path, {TensorToWrite::Of<double>("a", {1}, d)}, {});
+  const SafetensorsFile file = SafetensorsFile::Read(path);
+  try {
+    file.Get<float>("a");
+    FAIL();
+  } catch (const CheckpointError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": tensor 'a' has dtype F64 but F32 was expected");
+  }
+  try {
+    file.Get<float>("b");
+    FAIL();
+  } catch (const CheckpointError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": tensor 'b' is missing");
+  }
+}
+
+TEST(SafetensorsTest, FlippedPayloadByteFailsTheCrc) {
+  const std::string path = (testing::TempDir() / "net.safetensors").string();
+  SaveParameters(path, ActorCritic(ActorCriticConfig{}, 1));
+  auto bytes = ReadBytes(path);
+  const std::string crc = SafetensorsFile::Read(path).metadata().at("crc32");
+  bytes[bytes.size() - 100] ^= 0x10;
+  WriteBytes(path, bytes);
+  const std::string msg = ErrorOf(path);
+  const std::string prefix = path + ": payload CRC32 is ";
+  ASSERT_EQ(msg.substr(0, prefix.size()), prefix) << msg;
+  EXPECT_EQ(msg.substr(prefix.size() + 8), " but the header says " + crc + " (corrupted file)");
+}
+
+TEST(SafetensorsTest, TruncatedFilesAreRejected) {
+  const std::string path = (testing::TempDir() / "net.safetensors").string();
+  SaveParameters(path, ActorCritic(ActorCriticConfig{}, 1));
+  const auto bytes = ReadBytes(path);
+  std::uint64_t n = 0;
+  std::memcpy(&n, bytes.data(), 8);
+
+  WriteBytes(path, std::vector<unsigned char>(bytes.begin(), bytes.begin() + 5));
+  EXPECT_EQ(ErrorOf(path), path + ": truncated: 5 bytes, less than the 8-byte header length");
+
+  WriteBytes(path, std::vector<unsigned char>(bytes.begin(), bytes.begin() + 8 + 10));
+  EXPECT_EQ(ErrorOf(path), path + ": truncated: header length " + std::to_string(n) + " but only 10 bytes follow");
+
+  // Cut inside the payload: the last tensor's offsets now point past the end.
+  WriteBytes(path, std::vector<unsigned char>(bytes.begin(), bytes.end() - 4));
+  const std::size_t payload = bytes.size() - 8 - n - 4;
+  const std::string msg = ErrorOf(path);
+  EXPECT_NE(msg.find(") outside the " + std::to_string(payload) + "-byte payload"), std::string::npos) << msg;
+  EXPECT_EQ(msg.substr(0, path.size() + 10), path + ": tensor '") << msg;
+}
+
+TEST(SafetensorsTest, MissingFileIsRejected) {
+  const std::string path = (testing::TempDir() / "nope.safetensors").string();
+  EXPECT_EQ(ErrorOf(path), path + ": cannot open for reading");
+}
+
+TEST(SafetensorsTest, BadHeadersAreRejectedWithTheirReason) {
+  const std::string path = (testing::TempDir() / "bad.safetensors").string();
+  const std::vector<unsigned char> four(4, 0);
+  // CRC32 of 4 zero bytes is 2144df1c.
+  const std::string meta = "\"__metadata__\":{\"crc32\":\"2144df1c\"}";
+  struct Case {
+    std::string header;
+    std::vector<unsigned char> payload;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {"{not json", four, "header is not valid JSON"},
+      {"[1, 2]", four, "header is not a JSON object"},
+      {"{\"a\":{\"dtype\":\"F32\",\"shape\":[1]}," + meta + "}", four,
+       "tensor 'a' needs \"dtype\" (string), \"shape\" (array) and \"data_offsets\" ([begin, end])"},
+      {"{\"a\":{\"dtype\":\"BF16\",\"shape\":[2],\"data_offsets\":[0,4]}," + meta + "}", four,
+       "tensor 'a' has unsupported dtype 'BF16' (supported: F32, F64, I32, I64, U8, U64)"},
+      {"{\"a\":{\"dtype\":\"F32\",\"shape\":[2],\"data_offsets\":[0,4]}," + meta + "}", four,
+       "tensor 'a' has shape [2] and dtype F32 (8 bytes) but data_offsets span 4 bytes"},
+      {"{\"a\":{\"dtype\":\"F32\",\"shape\":[-1],\"data_offsets\":[0,4]}," + meta + "}", four,
+       "tensor 'a' has a shape entry that is not a non-negative integer"},
+      {"{\"a\":{\"dtype\":\"U8\",\"shape\":[4294967296,4294967296],\"data_offsets\":[0,4]}," + meta + "}", four,
+       "tensor 'a' declares a size that overflows 64 bits"},
+      {"{\"a\":{\"dtype\":\"F32\",\"shape\":[1],\"data_offsets\":[4,8]}," + meta + "}", four,
+       "tensor 'a' has data_offsets [4, 8) outside the 4-byte payload"},
+      {"{\"a\":{\"dtype\":\"U8\",\"shape\":[4],\"data_offsets\":[0,4]},\"b\":{\"dtype\":\"U8\",\"shape\":[2],"
+       "\"data_offsets\":[2,4]}," + meta + "}",
+       four, "tensor 'b' overlaps the previous tensor's data"},
+      {"{\"a\":{\"dtype\":\"U8\",\"shape\":[2],\"data_offsets\":[2,4]}," + meta + "}", four,
+       "payload has a hole before tensor 'a'"},
+      {"{\"a\":{\"dtype\":\"U8\",\"shape\":[2],\"data_offsets\":[0,2]}," + meta + "}", four,
+       "payload has 2 bytes after the last tensor"},
+      {"{\"a\":{\"dtype\":\"U8\",\"shape\":[4],\"data_offsets\":[0,4]}}", four, "__metadata__.crc32 is missing"},
+      {"{\"a\":{\"dtype\":\"U8\",\"shape\":[4],\"data_offsets\":[0,4]},\"__metadata__\":{\"crc32\":5}}", four,
+       "__metadata__.crc32 is not a string"},
+  };
+  for (const Case& c : cases) {
+    WriteRaw(path, c.header, c.payload);
+    EXPECT_EQ(ErrorOf(path), path + ": " + c.message) << c.header;
+  }
+  // The well-formed variant of the same file is accepted (so the cases above fail for their stated reason).
+  WriteRaw(path, "{\"a\":{\"dtype\":\"U8\",\"shape\":[4],\"data_offsets\":[0,4]}," + meta + "}", four);
+  EXPECT_EQ(SafetensorsFile::Read(path).Get<std::uint8_t>("a"), std::vector<std::uint8_t>(4, 0));
+}
+
+TEST(SafetensorsTest, HugeDeclaredHeaderIsRejectedWithoutAllocating) {
+  const std::string path = (testing::TempDir() / "huge.safetensors").string();
+  std::vector<unsigned char> bytes(16, ' ');
+  const std::uint64_t n = 1ull << 62;
+  std::memcpy(bytes.data(), &n, 8);
+  WriteBytes(path, bytes);
+  EXPECT_EQ(ErrorOf(path), path + ": header length 4611686018427387904 exceeds the 100000000-byte limit");
+}
+
+TEST(SafetensorsTest, WriterRejectsReservedAndDuplicateNames) {
+  const std::string path = (testing::TempDir() / "w.safetensors").string();
+  const std::vector<float> f{1.0f};
+  EXPECT_THROW(WriteSafetensors(path, {TensorToWrite::Of<float>("a", {1}, f), TensorToWrite::Of<float>("a", {1}, f)},
+                                {}),
+               std::invalid_argument);
+  EXPECT_THROW(WriteSafetensors(path, {TensorToWrite::Of<float>("a", {1}, f)}, {{"crc32", "0"}}),
+               std::invalid_argument);
+  EXPECT_FALSE(std::filesystem::exists(path));
+}
+
+TEST(SafetensorsTest, NumpyAloneCanReadTheFile) {
+  if (std::system("python3 -c 'import numpy' > /dev/null 2>&1") != 0) GTEST_SKIP() << "python3 with numpy not found";
+  const std::string dir = testing::TempDir().string();
+  const std::string path = dir + "/net.safetensors";
+  const ActorCritic net(ActorCriticConfig{}, 5);
+  SaveParameters(path, net);
+  const TensorSlot& t = net.tensor("action_net.weight");
+  const float expect = net.params()[t.offset + 64 * 2 + 3];  // row 2, column 3 of [7, 64]
+  const std::string script = dir + "/read.py";
+  std::ofstream(script) << "import json, struct, sys, numpy as np\n"
+                           "b = open(sys.argv[1], 'rb').read()\n"
+                           "n = struct.unpack('<Q', b[:8])[0]\n"
+                           "h = json.loads(b[8:8 + n])\n"
+                           "e = h['action_net.weight']\n"
+                           "lo, hi = e['data_offsets']\n"
+                           "a = np.frombuffer(b[8 + n + lo:8 + n + hi], dtype='<f4').reshape(e['shape'])\n"
+                           "print(repr(float(a[2, 3])))\n";
+  const std::string out = dir + "/out.txt";
+  ASSERT_EQ(std::system(("python3 " + script + " " + path + " > " + out).c_str()), 0);
+  double got = 0;
+  std::ifstream(out) >> got;
+  EXPECT_EQ(static_cast<float>(got), expect);
+}
+
+}  // namespace
+}  // namespace gridppo::nn
