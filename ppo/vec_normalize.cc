@@ -1,0 +1,94 @@
+// VecNormalize: per-step update order and dtypes exactly as SB3 2.3.2 (float64 stats, float32 reward arithmetic).
+// Bit-exactness with numpy needs every product rounded before it is added: no fused multiply-add contraction.
+#pragma GCC optimize("fp-contract=off")
+
+#include "ppo/vec_normalize.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace gridppo::ppo {
+
+VecNormalize::VecNormalize(int dim, int n_envs, const NormConfig& config, double gamma)
+    : dim_(dim),
+      n_envs_(n_envs),
+      config_(config),
+      gamma_(gamma),
+      obs_rms_(dim),
+      ret_rms_(1),
+      returns_(static_cast<size_t>(n_envs), 0.0) {
+  assert(dim >= 1 && n_envs >= 1);
+}
+
+void VecNormalize::OnReset(const float* obs, float* norm_obs_out) {
+  std::fill(returns_.begin(), returns_.end(), 0.0);
+  if (training_ && config_.norm_obs) obs_rms_.Update(obs, n_envs_, dim_);
+  NormalizeObs(obs, norm_obs_out, n_envs_);
+}
+
+void VecNormalize::OnStep(const float* obs, const float* rewards, const std::uint8_t* dones, float* norm_obs_out,
+                          float* norm_rewards_out) {
+  if (training_ && config_.norm_obs) obs_rms_.Update(obs, n_envs_, dim_);
+  NormalizeObs(obs, norm_obs_out, n_envs_);
+  if (training_) {
+    // returns is float64; the float32 reward widens exactly.
+    for (int e = 0; e < n_envs_; ++e) returns_[e] = returns_[e] * gamma_ + static_cast<double>(rewards[e]);
+    ret_rms_.Update(returns_.data(), n_envs_, 1);
+  }
+  NormalizeRewards(rewards, norm_rewards_out, n_envs_);
+  for (int e = 0; e < n_envs_; ++e) {
+    if (dones[e]) returns_[e] = 0.0;
+  }
+}
+
+void VecNormalize::NormalizeObs(const float* obs, float* out, int rows) const {
+  const size_t n = static_cast<size_t>(rows) * dim_;
+  if (!config_.norm_obs) {
+    std::copy(obs, obs + n, out);
+    return;
+  }
+  const double* mean = obs_rms_.mean().data();
+  const double* var = obs_rms_.var().data();
+  const double clip = config_.clip_obs;
+  for (int r = 0; r < rows; ++r) {
+    const float* x = obs + static_cast<size_t>(r) * dim_;
+    float* y = out + static_cast<size_t>(r) * dim_;
+    for (int d = 0; d < dim_; ++d) {
+      const double z = (static_cast<double>(x[d]) - mean[d]) / std::sqrt(var[d] + config_.epsilon);
+      y[d] = static_cast<float>(std::clamp(z, -clip, clip));
+    }
+  }
+}
+
+void VecNormalize::NormalizeRewards(const float* rewards, float* out, int n) const {
+  if (!config_.norm_reward) {
+    std::copy(rewards, rewards + n, out);
+    return;
+  }
+  // numpy 1.24 value-based casting keeps float32 / float64-scalar in float32: the std is rounded to float32 first.
+  const float std32 = static_cast<float>(std::sqrt(ret_rms_.var()[0] + config_.epsilon));
+  const float clip = static_cast<float>(config_.clip_reward);
+  for (int e = 0; e < n; ++e) out[e] = std::clamp(rewards[e] / std32, -clip, clip);
+}
+
+VecNormalizeState VecNormalize::ExportState() const {
+  return {obs_rms_.mean(), obs_rms_.var(), obs_rms_.count(), ret_rms_.mean()[0], ret_rms_.var()[0],
+          ret_rms_.count(), returns_};
+}
+
+void VecNormalize::ImportState(const VecNormalizeState& state) {
+  if (state.returns.size() != returns_.size()) {
+    throw std::invalid_argument("VecNormalize state must have " + std::to_string(returns_.size()) +
+                                " returns (got " + std::to_string(state.returns.size()) + ")");
+  }
+  obs_rms_.SetState(state.obs_mean, state.obs_var, state.obs_count);
+  const double ret_mean[1] = {state.ret_mean};
+  const double ret_var[1] = {state.ret_var};
+  ret_rms_.SetState(ret_mean, ret_var, state.ret_count);
+  returns_ = state.returns;
+}
+
+}  // namespace gridppo::ppo
