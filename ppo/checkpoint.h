@@ -1,0 +1,35 @@
+// Learner checkpoints: the whole state of a run -> one safetensors file -> a learner that continues bit-exactly.
+//
+// Tensors (all little-endian; names are stable and documented in the README):
+//   <SB3 parameter names>                     F32  the policy (mlp_extractor.policy_net.0.weight, ..., value_net.bias)
+//   adam.exp_avg.<name>, adam.exp_avg_sq.<name> F32 Adam moments; adam.step I64 [1]
+//   vecnorm.obs_mean/obs_var F64 [obs], vecnorm.obs_count F64 [1], vecnorm.ret_mean/ret_var/ret_count F64 [1],
+//   vecnorm.returns F64 [n_envs]
+//   env.<column> U8 [bytes]                   every engine state column (walls, agent, step counts, episode RNG)
+//   rollout.obs F32 [n_envs, obs], rollout.episode_starts U8 [n_envs], rollout.vector_steps I64 [1]
+//   learner.counters I64 [3] = update, num_timesteps, gradient epochs (train/n_updates)
+//   episodes.returns F64 [k], episodes.lengths I32 [k]   the last-100-episodes window
+// __metadata__: "config" = the effective config as TOML, "policy" = the network config as JSON, "gridppo" = format.
+//
+// Every random stream is counter-based (keyed by seed, update, vector step), so the counters above are the RNG state.
+// Threading: call from the learner thread while the learner is idle.
+#pragma once
+
+#include <string>
+
+#include "ppo/config.h"
+#include "ppo/learner.h"
+
+namespace gridppo::ppo {
+
+inline constexpr const char* kCheckpointFormat = "gridppo-checkpoint-1";
+
+// Atomic (temp file, fsync, rename): a crash leaves the previous file intact.
+void SaveCheckpoint(const std::string& path, Learner& learner);
+// The config stored in a checkpoint (throws nn::CheckpointError for a bad file, ConfigError for a bad config).
+Config CheckpointConfig(const std::string& path);
+// Restores every piece of state into a learner built from the same config; throws nn::CheckpointError naming the
+// file and the tensor on any mismatch, leaving the learner unusable only if it throws mid-way (callers rebuild).
+void LoadCheckpoint(const std::string& path, Learner& learner);
+
+}  // namespace gridppo::ppo

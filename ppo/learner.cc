@@ -1,0 +1,244 @@
+// PPO update loop: rollout slabs -> rewards -> GAE -> shuffled minibatch epochs -> SB3 diagnostics.
+#include "ppo/learner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "engine/rng_domains.h"
+#include "nn/clip_grad_norm.h"
+#include "ppo/gae.h"
+#include "ppo/random_stream.h"
+#include "ppo/schedule.h"
+
+namespace gridppo::ppo {
+
+const std::vector<std::string>& LearnerLogKeys() {
+  static const std::vector<std::string> keys = {
+      "time/total_timesteps",   "time/iterations",        "time/fps",
+      "time/time_elapsed",      "rollout/ep_rew_mean",    "rollout/ep_len_mean",
+      "rollout/success_rate",   "train/learning_rate",    "train/n_updates",
+      "train/loss",             "train/policy_gradient_loss", "train/value_loss",
+      "train/entropy_loss",     "train/approx_kl",        "train/clip_fraction",
+      "train/clip_range",       "train/explained_variance", "train/policy_lag_mean",
+      "train/policy_lag_max"};
+  return keys;
+}
+
+nn::ActorCriticConfig PolicyConfig(const Config& cfg) {
+  nn::ActorCriticConfig nc;
+  nc.obs_dim = cfg.env.ObsSize();
+  nc.n_actions = 7;
+  nc.pi_widths = cfg.policy.pi;
+  nc.vf_widths = cfg.policy.vf;
+  nc.activation = cfg.policy.activation == Activation::kTanh ? nn::Activation::kTanh : nn::Activation::kRelu;
+  nc.init = cfg.policy.init == InitScheme::kOrthogonal ? nn::Init::kOrthogonal : nn::Init::kDefault;
+  nc.shared_trunk = cfg.policy.shared_trunk;
+  return nc;
+}
+
+namespace {
+PpoLossConfig LossConfig(const Config& cfg) {
+  PpoLossConfig lc;
+  lc.clip_range = static_cast<float>(cfg.ppo.clip_range);
+  if (cfg.ppo.clip_range_vf > 0) lc.clip_range_vf = static_cast<float>(cfg.ppo.clip_range_vf);
+  lc.ent_coef = static_cast<float>(cfg.ppo.ent_coef);
+  lc.vf_coef = static_cast<float>(cfg.ppo.vf_coef);
+  lc.normalize_advantage = cfg.ppo.normalize_advantage;
+  return lc;
+}
+
+double Seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+// numpy's explained_variance: 1 - Var[y - y_pred] / Var[y], NaN when Var[y] == 0.
+double ExplainedVariance(const std::vector<float>& y_pred, const std::vector<float>& y) {
+  const size_t n = y.size();
+  double my = 0, md = 0;
+  for (size_t i = 0; i < n; ++i) my += y[i], md += y[i] - y_pred[i];
+  my /= n, md /= n;
+  double vy = 0, vd = 0;
+  for (size_t i = 0; i < n; ++i) {
+    vy += (y[i] - my) * (y[i] - my);
+    const double d = y[i] - y_pred[i] - md;
+    vd += d * d;
+  }
+  return vy == 0 ? std::nan("") : 1.0 - vd / vy;
+}
+
+double Mean(const std::vector<float>& v) {
+  return v.empty() ? std::nan("") : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+}
+}  // namespace
+
+Learner::Learner(const Config& cfg)
+    : cfg_(cfg),
+      num_updates_(NumUpdates(cfg)),
+      n_steps_(cfg.ppo.n_steps),
+      n_envs_(cfg.env.n_envs),
+      obs_size_(cfg.env.ObsSize()),
+      multi_batch_(cfg.oppo.multi_batch),
+      samples_(static_cast<size_t>(UpdateSize(cfg))),
+      net_(PolicyConfig(cfg), static_cast<uint64_t>(cfg.run.seed)),
+      adam_(net_.num_params(), nn::AdamOptions{.beta1 = 0.9, .beta2 = 0.999, .eps = cfg.ppo.adam_eps}),
+      vecnorm_(cfg.env.ObsSize(), cfg.env.n_envs, cfg.norm, cfg.ppo.gamma),
+      rollout_(cfg_, net_, vecnorm_),
+      loss_(LossConfig(cfg), cfg.ppo.batch_size) {
+  Validate(cfg_);
+  const engine::SlabShape shape{.n_steps = n_steps_, .n_envs = n_envs_, .obs_size = obs_size_, .n_blocks = 1};
+  for (int k = 0; k < multi_batch_; ++k) slabs_.push_back(std::make_unique<engine::TrajectorySlab>(shape));
+  rewards_.resize(samples_);
+  advantages_.resize(samples_);
+  returns_.resize(samples_);
+  permutation_.resize(samples_);
+  const int b = cfg.ppo.batch_size;
+  net_.Reserve(b);
+  mb_obs_.resize(obs_size_, b);
+  mb_actions_.resize(b);
+  mb_old_log_prob_.resize(b);
+  mb_old_values_.resize(b);
+  mb_advantages_.resize(b);
+  mb_returns_.resize(b);
+  rollout_.Reset();
+  start_time_ = std::chrono::steady_clock::now();
+}
+
+void Learner::RestoreCounters(int64_t update, int64_t num_timesteps, int64_t n_epochs_done) {
+  update_ = update;
+  num_timesteps_ = num_timesteps;
+  n_epochs_done_ = n_epochs_done;
+  start_timesteps_ = num_timesteps;
+  start_time_ = std::chrono::steady_clock::now();
+}
+
+void Learner::ComputeAdvantages() {
+  const size_t per_slab = static_cast<size_t>(n_steps_) * n_envs_;
+  for (int k = 0; k < multi_batch_; ++k) {
+    const engine::TrajectorySlab& slab = *slabs_[k];
+    ComputeGae(n_steps_, n_envs_, rewards_.data() + k * per_slab, slab.value.data(), slab.episode_start.data(),
+               slab.last_value.data(),
+               slab.last_episode_start.data(), cfg_.ppo.gamma, cfg_.ppo.gae_lambda,
+               advantages_.data() + k * per_slab, returns_.data() + k * per_slab);
+  }
+}
+
+void Learner::GatherMinibatch(const int32_t* indices, int n) {
+  const size_t per_slab = static_cast<size_t>(n_steps_) * n_envs_;
+  for (int j = 0; j < n; ++j) {
+    const size_t s = static_cast<size_t>(indices[j]);
+    const engine::TrajectorySlab& slab = *slabs_[s / per_slab];
+    const size_t i = s % per_slab;
+    std::copy_n(slab.obs.data() + i * obs_size_, obs_size_, mb_obs_.col(j).data());
+    mb_actions_[j] = slab.action[i];
+    mb_old_log_prob_[j] = slab.log_prob[i];
+    mb_old_values_[j] = slab.value[i];
+    mb_advantages_[j] = advantages_[s];
+    mb_returns_[j] = returns_[s];
+  }
+}
+
+void Learner::TrainEpochs(double lr) {
+  const int b = cfg_.ppo.batch_size;
+  const int n_batches = static_cast<int>(samples_ / b);
+  pg_losses_.clear(), value_losses_.clear(), entropy_losses_.clear(), clip_fractions_.clear();
+  bool continue_training = true;
+  for (int epoch = 0; epoch < cfg_.ppo.n_epochs && continue_training; ++epoch) {
+    approx_kls_last_epoch_.clear();
+    RandomPermutation(static_cast<uint64_t>(cfg_.run.seed), engine::kRngShuffle, static_cast<uint64_t>(update_),
+                      static_cast<uint64_t>(epoch), permutation_);
+    for (int mb = 0; mb < n_batches; ++mb) {
+      GatherMinibatch(permutation_.data() + static_cast<size_t>(mb) * b, b);
+      PpoMinibatch batch{
+          .obs = nn::ConstMatrixMap(mb_obs_.data(), obs_size_, b),
+          .actions = mb_actions_,
+          .old_log_prob = mb_old_log_prob_,
+          .old_values = mb_old_values_,
+          .advantages = mb_advantages_,
+          .returns = mb_returns_,
+      };
+      const PpoLossStats st = loss_.Compute(net_, batch);
+      pg_losses_.push_back(st.policy_loss);
+      value_losses_.push_back(st.value_loss);
+      entropy_losses_.push_back(st.entropy_loss);
+      clip_fractions_.push_back(st.clip_fraction);
+      approx_kls_last_epoch_.push_back(st.approx_kl);
+      last_loss_ = st.loss;
+      // SB3 checks the KL before the optimizer step, so the minibatch that trips it is not applied.
+      if (cfg_.ppo.target_kl > 0 && st.approx_kl > 1.5 * cfg_.ppo.target_kl) {
+        continue_training = false;
+        break;
+      }
+      if (cfg_.ppo.max_grad_norm > 0) nn::ClipGradNorm(net_.grads(), static_cast<float>(cfg_.ppo.max_grad_norm));
+      adam_.Step(net_.params(), net_.grads(), lr);
+    }
+    ++n_epochs_done_;
+  }
+}
+
+void Learner::RunUpdate() {
+  const auto t0 = std::chrono::steady_clock::now();
+  const size_t per_slab = static_cast<size_t>(n_steps_) * n_envs_;
+  const uint32_t version = static_cast<uint32_t>(update_);
+  for (int k = 0; k < multi_batch_; ++k) {
+    rollout_.Collect(net_.params().data(), version, *slabs_[k],
+                     std::span<float>(rewards_.data() + k * per_slab, per_slab), episodes_);
+  }
+  num_timesteps_ += static_cast<int64_t>(samples_);
+  const auto t1 = std::chrono::steady_clock::now();
+
+  ComputeAdvantages();
+  const auto t2 = std::chrono::steady_clock::now();
+
+  // SB3 evaluates schedules at progress_remaining = 1 - num_timesteps / total_timesteps after the rollout.
+  const double progress_remaining =
+      1.0 - static_cast<double>(num_timesteps_) / static_cast<double>(cfg_.run.total_timesteps);
+  const double lr = LearningRate(cfg_.ppo, progress_remaining);
+  TrainEpochs(lr);
+  const auto t3 = std::chrono::steady_clock::now();
+
+  time_.rollout += Seconds(t0, t1);
+  time_.gae += Seconds(t1, t2);
+  time_.update += Seconds(t2, t3);
+  ++update_;
+  RecordDiagnostics(lr, Seconds(t0, t3));
+}
+
+void Learner::RecordDiagnostics(double lr, double /*seconds_this_update*/) {
+  std::vector<float> values(samples_);
+  const size_t per_slab = static_cast<size_t>(n_steps_) * n_envs_;
+  for (int k = 0; k < multi_batch_; ++k) std::copy_n(slabs_[k]->value.data(), per_slab, values.data() + k * per_slab);
+  const double elapsed = Seconds(start_time_, std::chrono::steady_clock::now());
+  diagnostics_.clear();
+  diagnostics_["time/total_timesteps"] = static_cast<double>(num_timesteps_);
+  diagnostics_["time/iterations"] = static_cast<double>(update_);
+  diagnostics_["time/time_elapsed"] = std::floor(elapsed);
+  diagnostics_["time/fps"] =
+      elapsed > 0 ? std::floor(static_cast<double>(num_timesteps_ - start_timesteps_) / elapsed) : 0.0;
+  if (!episodes_.empty()) {
+    diagnostics_["rollout/ep_rew_mean"] = episodes_.MeanReturn();
+    diagnostics_["rollout/ep_len_mean"] = episodes_.MeanLength();
+    const auto& r = episodes_.returns();
+    diagnostics_["rollout/success_rate"] =
+        static_cast<double>(std::count_if(r.begin(), r.end(), [](double x) { return x > 0; })) /
+        static_cast<double>(r.size());
+  }
+  diagnostics_["train/learning_rate"] = lr;
+  diagnostics_["train/n_updates"] = static_cast<double>(n_epochs_done_);
+  diagnostics_["train/loss"] = last_loss_;
+  diagnostics_["train/policy_gradient_loss"] = Mean(pg_losses_);
+  diagnostics_["train/value_loss"] = Mean(value_losses_);
+  diagnostics_["train/entropy_loss"] = Mean(entropy_losses_);
+  diagnostics_["train/approx_kl"] = Mean(approx_kls_last_epoch_);
+  diagnostics_["train/clip_fraction"] = Mean(clip_fractions_);
+  diagnostics_["train/clip_range"] = cfg_.ppo.clip_range;
+  diagnostics_["train/explained_variance"] = ExplainedVariance(values, returns_);
+  diagnostics_["train/policy_lag_mean"] = 0.0;
+  diagnostics_["train/policy_lag_max"] = 0.0;
+  if (logger_ != nullptr) {
+    for (const auto& [k, v] : diagnostics_) logger_->Record(k, v);
+    logger_->Dump();
+  }
+}
+
+}  // namespace gridppo::ppo

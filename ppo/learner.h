@@ -1,0 +1,120 @@
+// The PPO/OPPO+ learner, on one thread. One update reads top to bottom in the order things happen (CleanRL's):
+//
+//   rollout: K trajectory slabs collected with the policy held fixed (sync actor or async actor pool)
+//   rewards: VecNormalize-scaled reward (+ timeout bootstrap) -> OPPO+ reward transforms
+//   GAE(lambda) per slab -> advantages, returns = advantages + values
+//   flatten: the K * n_steps * n_envs transitions are one index space
+//   n_epochs x minibatches: clipped surrogate, value loss, entropy, global grad clip, Adam; optional KL stop
+//   diagnostics: SB3's logger keys (train/approx_kl, train/clip_fraction, ..., time/fps) -> ProgressLogger
+//
+// Example:
+//   gridppo::ppo::Learner learner(gridppo::ppo::LoadConfig("phase1", std::nullopt, {}));
+//   while (!learner.Done()) learner.RunUpdate();
+//
+// Threading: every method is for the one learner thread; RunUpdate uses TBB workers for the rollout internally.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/trajectory_buffer.h"
+#include "nn/actor_critic.h"
+#include "nn/adam.h"
+#include "ppo/config.h"
+#include "ppo/loss.h"
+#include "ppo/progress_logger.h"
+#include "ppo/sync_rollout.h"
+#include "ppo/vec_normalize.h"
+
+namespace gridppo::ppo {
+
+// Wall-clock split of the work so far, in seconds.
+struct TimeSplit {
+  double rollout = 0;
+  double gae = 0;
+  double update = 0;
+  double total() const { return rollout + gae + update; }
+};
+
+// The SB3 logger keys the learner records, in progress.csv column order.
+const std::vector<std::string>& LearnerLogKeys();
+
+// Maps the config's policy section onto the network's config (obs width from the env's view size).
+nn::ActorCriticConfig PolicyConfig(const Config& cfg);
+
+class Learner {
+ public:
+  explicit Learner(const Config& cfg);
+
+  const Config& config() const { return cfg_; }
+  bool Done() const { return update_ >= num_updates_; }
+  // One PPO update (K rollouts, GAE, epochs); records diagnostics into the logger if one is attached.
+  void RunUpdate();
+
+  void set_logger(ProgressLogger* logger) { logger_ = logger; }
+  // Diagnostics of the last update, by SB3 key (a superset of what goes to the logger).
+  const std::map<std::string, double>& diagnostics() const { return diagnostics_; }
+
+  int64_t update() const { return update_; }
+  int64_t num_updates() const { return num_updates_; }
+  int64_t num_timesteps() const { return num_timesteps_; }
+  int64_t n_gradient_epochs() const { return n_epochs_done_; }
+  const TimeSplit& time_split() const { return time_; }
+
+  nn::ActorCritic& net() { return net_; }
+  const nn::ActorCritic& net() const { return net_; }
+  nn::Adam& adam() { return adam_; }
+  VecNormalize& vecnorm() { return vecnorm_; }
+  const VecNormalize& vecnorm() const { return vecnorm_; }
+  SyncRollout& rollout() { return rollout_; }
+  EpisodeInfoBuffer& episodes() { return episodes_; }
+
+  // Checkpoint restore of the counters (everything else is restored through the accessors above).
+  void RestoreCounters(int64_t update, int64_t num_timesteps, int64_t n_epochs_done);
+
+ private:
+  void ComputeAdvantages();
+  void TrainEpochs(double lr);
+  void GatherMinibatch(const int32_t* indices, int n);
+  void RecordDiagnostics(double lr, double seconds_this_update);
+
+  Config cfg_;
+  int64_t num_updates_;
+  int n_steps_, n_envs_, obs_size_, multi_batch_;
+  size_t samples_;  // K * n_steps * n_envs
+
+  nn::ActorCritic net_;
+  nn::Adam adam_;
+  VecNormalize vecnorm_;
+  SyncRollout rollout_;
+  PpoLoss loss_;
+  EpisodeInfoBuffer episodes_;
+  ProgressLogger* logger_ = nullptr;
+
+  std::vector<std::unique_ptr<engine::TrajectorySlab>> slabs_;  // K slabs of one update
+  // [K][n_steps][n_envs], the flattened index space of the update.
+  std::vector<float> rewards_, advantages_, returns_;
+  std::vector<int32_t> permutation_;
+  // Minibatch gather buffers.
+  nn::Matrix mb_obs_;
+  std::vector<int32_t> mb_actions_;
+  std::vector<float> mb_old_log_prob_, mb_old_values_, mb_advantages_, mb_returns_;
+
+  int64_t update_ = 0;
+  int64_t num_timesteps_ = 0;
+  int64_t n_epochs_done_ = 0;  // SB3's train/n_updates
+  TimeSplit time_;
+  std::chrono::steady_clock::time_point start_time_;
+  int64_t start_timesteps_ = 0;
+
+  // Per-update diagnostics accumulators.
+  std::vector<float> pg_losses_, value_losses_, entropy_losses_, clip_fractions_, approx_kls_last_epoch_;
+  float last_loss_ = 0;
+  std::map<std::string, double> diagnostics_;
+};
+
+}  // namespace gridppo::ppo

@@ -1,0 +1,159 @@
+// SB3 collect_rollouts over a BatchedEnv: inference + sampling + stepping on TBB blocks, normalization in order.
+#include "ppo/sync_rollout.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cassert>
+
+#include "engine/rng_domains.h"
+#include "nn/categorical.h"
+#include "ppo/gae.h"
+#include "ppo/random_stream.h"
+
+namespace gridppo::ppo {
+
+SyncRollout::SyncRollout(const Config& cfg, const nn::ActorCritic& net, VecNormalize& vecnorm)
+    : cfg_(cfg),
+      net_(net),
+      vecnorm_(vecnorm),
+      env_(cfg.env, cfg.env.n_envs, static_cast<uint64_t>(cfg.run.seed)),
+      n_envs_(cfg.env.n_envs),
+      obs_size_(env_.obs_size()) {
+  const int bs = env_.block_size();
+  for (int begin = 0; begin < n_envs_; begin += bs) {
+    Block& b = blocks_.emplace_back();
+    b.begin = begin;
+    b.end = std::min(n_envs_, begin + bs);
+    net_.ReserveInference(b.ws, b.end - b.begin);
+    b.logits.resize(net_.config().n_actions, b.end - b.begin);
+    b.values.resize(1, b.end - b.begin);
+  }
+  current_obs_.resize(static_cast<size_t>(n_envs_) * obs_size_);
+  episode_starts_.assign(n_envs_, 1);
+  raw_obs_f_.resize(current_obs_.size());
+  raw_rewards_f_.resize(n_envs_);
+  dones_.resize(n_envs_);
+  timeout_envs_.reserve(n_envs_);
+}
+
+namespace {
+void ToFloat(std::span<const uint8_t> in, std::span<float> out) {
+  for (size_t i = 0; i < in.size(); ++i) out[i] = static_cast<float>(in[i]);
+}
+}  // namespace
+
+void SyncRollout::Reset() {
+  env_.Reset();
+  ToFloat(env_.obs(), raw_obs_f_);
+  vecnorm_.OnReset(raw_obs_f_.data(), current_obs_.data());
+  std::fill(episode_starts_.begin(), episode_starts_.end(), 1);
+}
+
+void SyncRollout::ActAndStep(Block& block, const float* params, engine::TrajectorySlab& slab, int t) {
+  const int n = block.end - block.begin;
+  const size_t row = slab.Index(t, 0);
+  nn::ConstMatrixMap obs(slab.obs.data() + (row + block.begin) * obs_size_, obs_size_, n);
+  net_.Infer(params, obs, block.ws, block.logits.leftCols(n), block.values.leftCols(n));
+  const uint64_t seed = static_cast<uint64_t>(cfg_.run.seed);
+  const int n_actions = net_.config().n_actions;
+  for (int k = 0; k < n; ++k) {
+    const int env = block.begin + k;
+    const float* z = block.logits.col(k).data();
+    const double u = Uniform01(seed, engine::kRngPolicySample, static_cast<uint64_t>(vector_steps_), env);
+    const int a = nn::Sample(z, n_actions, u);
+    // log_prob(a) = z_a - logsumexp(z), max-shifted like torch's Categorical.
+    const float zmax = *std::max_element(z, z + n_actions);
+    float sum = 0.f;
+    for (int j = 0; j < n_actions; ++j) sum += std::exp(z[j] - zmax);
+    slab.action[row + env] = static_cast<uint8_t>(a);
+    slab.log_prob[row + env] = (z[a] - zmax) - std::log(sum);
+    slab.value[row + env] = block.values(0, k);
+    slab.policy_version[row + env] = 0;
+  }
+  engine::StepOutputs out = env_.outputs();
+  env_.StepBlock(block.begin, block.end, slab.action.data() + row, out);
+}
+
+void SyncRollout::BootstrapTimeouts(const float* params, engine::TrajectorySlab& slab, int t,
+                                    std::span<float> rewards) {
+  timeout_envs_.clear();
+  const size_t row = slab.Index(t, 0);
+  for (int e = 0; e < n_envs_; ++e) {
+    slab.bootstrap_value[row + e] = 0.f;
+    if (slab.truncated[row + e] && !slab.terminated[row + e]) timeout_envs_.push_back(e);
+  }
+  if (timeout_envs_.empty()) return;
+  const int m = static_cast<int>(timeout_envs_.size());
+  if (terminal_raw_.cols() < m) {
+    // Timeouts come in bursts of at most n_envs; growing once to that size keeps later steps allocation-free.
+    terminal_raw_.resize(obs_size_, n_envs_);
+    terminal_norm_.resize(obs_size_, n_envs_);
+    terminal_logits_.resize(net_.config().n_actions, n_envs_);
+    terminal_values_.resize(1, n_envs_);
+    net_.ReserveInference(terminal_ws_, n_envs_);
+  }
+  const std::span<const uint8_t> term = env_.terminal_obs();
+  for (int k = 0; k < m; ++k) {
+    const uint8_t* src = term.data() + static_cast<size_t>(timeout_envs_[k]) * obs_size_;
+    for (int d = 0; d < obs_size_; ++d) terminal_raw_(d, k) = static_cast<float>(src[d]);
+  }
+  vecnorm_.NormalizeObs(terminal_raw_.data(), terminal_norm_.data(), m);
+  net_.Infer(params, terminal_norm_.leftCols(m), terminal_ws_, terminal_logits_.leftCols(m),
+             terminal_values_.leftCols(m));
+  const float gamma = static_cast<float>(cfg_.ppo.gamma);
+  for (int k = 0; k < m; ++k) {
+    const int e = timeout_envs_[k];
+    const float v = terminal_values_(0, k);
+    slab.bootstrap_value[row + e] = v;
+    rewards[t * n_envs_ + e] = BootstrapTimeout(rewards[t * n_envs_ + e], v, gamma);
+  }
+}
+
+void SyncRollout::Collect(const float* params, uint32_t policy_version, engine::TrajectorySlab& slab,
+                          std::span<float> rewards, EpisodeInfoBuffer& episodes) {
+  const int T = slab.shape.n_steps;
+  assert(slab.shape.n_envs == n_envs_ && slab.shape.obs_size == obs_size_);
+  assert(rewards.size() == slab.transitions());
+  std::copy(current_obs_.begin(), current_obs_.end(), slab.obs.begin());
+  std::copy(episode_starts_.begin(), episode_starts_.end(), slab.episode_start.begin());
+  for (int t = 0; t < T; ++t) {
+    if (blocks_.size() == 1) {
+      ActAndStep(blocks_[0], params, slab, t);
+    } else {
+      tbb::parallel_for(size_t{0}, blocks_.size(), [&](size_t b) { ActAndStep(blocks_[b], params, slab, t); });
+    }
+    const size_t row = slab.Index(t, 0);
+    const auto reward = env_.reward();
+    const auto terminated = env_.terminated();
+    const auto truncated = env_.truncated();
+    for (int e = 0; e < n_envs_; ++e) {
+      slab.reward[row + e] = reward[e];
+      slab.terminated[row + e] = terminated[e];
+      slab.truncated[row + e] = truncated[e];
+      slab.policy_version[row + e] = policy_version;
+      dones_[e] = terminated[e] | truncated[e];
+      // DummyVecEnv stores rewards in a float32 buffer before VecNormalize sees them.
+      raw_rewards_f_[e] = static_cast<float>(reward[e]);
+      if (dones_[e]) episodes.Add(env_.episode_return()[e], env_.episode_length()[e]);
+    }
+    ToFloat(env_.obs(), raw_obs_f_);
+    float* next_obs = t + 1 < T ? slab.obs.data() + slab.Index(t + 1, 0) * obs_size_ : slab.last_obs.data();
+    vecnorm_.OnStep(raw_obs_f_.data(), raw_rewards_f_.data(), dones_.data(), next_obs, rewards.data() + row);
+    BootstrapTimeouts(params, slab, t, rewards);
+    uint8_t* next_starts = t + 1 < T ? slab.episode_start.data() + slab.Index(t + 1, 0) : slab.last_episode_start.data();
+    std::copy(dones_.begin(), dones_.end(), next_starts);
+    ++vector_steps_;
+  }
+  // V(last obs) with the same policy, for GAE's bootstrap at the slab's end.
+  for (Block& b : blocks_) {
+    const int n = b.end - b.begin;
+    nn::ConstMatrixMap obs(slab.last_obs.data() + static_cast<size_t>(b.begin) * obs_size_, obs_size_, n);
+    net_.Infer(params, obs, b.ws, b.logits.leftCols(n), b.values.leftCols(n));
+    for (int k = 0; k < n; ++k) slab.last_value[b.begin + k] = b.values(0, k);
+  }
+  std::copy(slab.last_obs.begin(), slab.last_obs.end(), current_obs_.begin());
+  std::copy(slab.last_episode_start.begin(), slab.last_episode_start.end(), episode_starts_.begin());
+}
+
+}  // namespace gridppo::ppo

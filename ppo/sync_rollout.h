@@ -1,0 +1,79 @@
+// The synchronous actor: SB3's collect_rollouts as a batched, multithreaded loop that writes one trajectory slab.
+//
+//   per vector step t:
+//     TBB, one task per env block:  obs_t -> policy inference -> sample action -> log_prob -> engine StepBlock
+//     learner thread:               raw obs -> VecNormalize (stats update, normalize) -> slab row t+1
+//                                   raw reward -> VecNormalize reward scaling -> rewards[t]
+//                                   truncated-not-terminated -> V(normalized terminal obs) -> reward += gamma * V
+//
+// The statistics are updated after every vector step with all envs' obs, exactly as VecNormalize does, so with the
+// same seed this loop is the reference the asynchronous pipeline is compared against. Blocks are fixed
+// (engine::BatchedEnv::block_size), each with its own inference workspace, so results do not depend on thread count.
+//
+// Threading: one owner (the learner thread) calls everything; Collect fans out to TBB workers internally.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "engine/batched_env.h"
+#include "engine/trajectory_buffer.h"
+#include "nn/actor_critic.h"
+#include "ppo/config.h"
+#include "ppo/progress_logger.h"
+#include "ppo/vec_normalize.h"
+
+namespace gridppo::ppo {
+
+class SyncRollout {
+ public:
+  SyncRollout(const Config& cfg, const nn::ActorCritic& net, VecNormalize& vecnorm);
+
+  // Resets every env (episode 0 layouts), feeds the first obs to VecNormalize, marks every env as episode start.
+  void Reset();
+
+  // Fills `slab` (n_steps x n_envs) with the policy given by `params` and writes the reward the learner trains on
+  // (normalized, plus the timeout bootstrap) into rewards [n_steps][n_envs]. Finished episodes go to `episodes`.
+  void Collect(const float* params, uint32_t policy_version, engine::TrajectorySlab& slab, std::span<float> rewards,
+               EpisodeInfoBuffer& episodes);
+
+  engine::BatchedEnv& env() { return env_; }
+  int64_t vector_steps() const { return vector_steps_; }
+  // Checkpoint state beyond the env: the pending normalized obs and episode-start flags, and the step counter that
+  // keys action sampling.
+  std::span<float> current_obs() { return current_obs_; }
+  std::span<uint8_t> episode_starts() { return episode_starts_; }
+  void set_vector_steps(int64_t steps) { vector_steps_ = steps; }
+
+ private:
+  struct Block {
+    int begin = 0, end = 0;
+    nn::InferenceWorkspace ws;
+    nn::Matrix logits, values;
+  };
+
+  // Inference, sampling and stepping for one env block at vector step t.
+  void ActAndStep(Block& block, const float* params, engine::TrajectorySlab& slab, int t);
+  // V(normalized terminal obs) for the truncated-but-not-terminated envs of step t; adds gamma * V to rewards.
+  void BootstrapTimeouts(const float* params, engine::TrajectorySlab& slab, int t, std::span<float> rewards);
+
+  const Config& cfg_;
+  const nn::ActorCritic& net_;
+  VecNormalize& vecnorm_;
+  engine::BatchedEnv env_;
+  int n_envs_, obs_size_;
+  int64_t vector_steps_ = 0;
+
+  std::vector<Block> blocks_;
+  std::vector<float> current_obs_;      // [n_envs][obs] normalized obs the next action is chosen from
+  std::vector<uint8_t> episode_starts_;  // [n_envs]
+  std::vector<float> raw_obs_f_;         // [n_envs][obs] engine obs as float32
+  std::vector<float> raw_rewards_f_;     // [n_envs]
+  std::vector<uint8_t> dones_;           // [n_envs]
+  std::vector<int> timeout_envs_;
+  nn::Matrix terminal_raw_, terminal_norm_, terminal_logits_, terminal_values_;
+  nn::InferenceWorkspace terminal_ws_;
+};
+
+}  // namespace gridppo::ppo
