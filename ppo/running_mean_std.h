@@ -2,8 +2,9 @@
 //
 // Mirrors stable_baselines3/common/running_mean_std.py bit for bit: the stats are float64, start at mean 0, var 1,
 // count 1e-4, and each batch is merged with the parallel-variance formula (update_from_moments). The batch moments
-// keep the batch's dtype, as numpy's mean/var do: a float32 batch gets float32 moments (sequential sums over rows,
-// population variance), a float64 batch float64 ones. That difference is visible (~1e-6 relative), so both exist.
+// keep the batch's dtype, as numpy's mean/var do: a float32 batch gets float32 moments, a float64 batch float64
+// ones (population variance). That difference is visible (~1e-6 relative), so both exist. Sums follow numpy's
+// order: row after row per column for dim > 1, numpy's pairwise summation for dim == 1.
 //
 // Threading: not thread-safe; one owner (the learner thread) calls everything.
 #pragma once
@@ -19,7 +20,8 @@ class RunningMeanStd {
 
   explicit RunningMeanStd(int dim);
 
-  // batch is [rows][dim] row-major; rows >= 1 (n_envs rows per VecNormalize step). No allocation.
+  // batch is [rows][dim] row-major; rows >= 1 (n_envs rows per VecNormalize step). No allocation after the first
+  // call with a given row count.
   void Update(const float* batch, int rows, int dim);
   void Update(const double* batch, int rows, int dim);
   // Merges precomputed moments (each of length dim()), exactly as SB3's update_from_moments.
@@ -40,6 +42,9 @@ class RunningMeanStd {
   std::vector<double> mean_;
   std::vector<double> var_;
   double count_ = kInitialCount;
+  // Squared deviations of a one-column batch, which numpy sums pairwise.
+  std::vector<float> scratch32_;
+  std::vector<double> scratch64_;
 };
 
 }  // namespace gridppo::ppo
