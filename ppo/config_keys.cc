@@ -251,7 +251,16 @@ std::string_view TypeName(KeyType type) {
 std::string FormatDouble(double v) {
   char buf[64];
   const auto res = std::to_chars(buf, buf + sizeof(buf), v);
-  return std::string(buf, res.ptr);
+  std::string text(buf, res.ptr);
+  // to_chars writes "3e-04"; "3e-4" reads the same and is how people write it.
+  const auto e = text.find('e');
+  if (e != std::string::npos) {
+    size_t digits = e + 1;
+    if (digits < text.size() && (text[digits] == '-' || text[digits] == '+')) ++digits;
+    while (digits + 1 < text.size() && text[digits] == '0') text.erase(digits, 1);
+    if (text[e + 1] == '+') text.erase(e + 1, 1);
+  }
+  return text;
 }
 
 std::string RangeText(const KeySpec& spec) {

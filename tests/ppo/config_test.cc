@@ -340,6 +340,17 @@ TEST(ConfigKeysTest, RegistryIsConsistent) {
   EXPECT_EQ(FindKey("nope"), nullptr);
 }
 
+TEST(ConfigKeysTest, FormatDoubleIsShortestAndReadable) {
+  EXPECT_EQ(FormatDouble(3e-4), "3e-4");
+  EXPECT_EQ(FormatDouble(1e-8), "1e-8");
+  EXPECT_EQ(FormatDouble(1e20), "1e20");
+  EXPECT_EQ(FormatDouble(2.5e-4), "0.00025");
+  EXPECT_EQ(FormatDouble(-0.001), "-0.001");
+  EXPECT_EQ(FormatDouble(1.5e-300), "1.5e-300");
+  EXPECT_EQ(FormatKeyValue(*FindKey("norm.clip_obs"), KeyValue{10.0}), "10.0");
+  EXPECT_EQ(FormatKeyValue(*FindKey("ppo.lr"), KeyValue{3e-4}), "3e-4");
+}
+
 TEST(ConfigDerivedTest, SizesAndSeeds) {
   Config c;
   c.env.n_envs = 8;
