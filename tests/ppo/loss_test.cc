@@ -1,0 +1,313 @@
+// PpoLoss against SB3 2.3.2's real PPO.train() minibatch step (reference/ppo_update.json: forward values, losses,
+// gradients before/after clipping, grad norm, parameters after one Adam step), plus finite-difference checks of
+// the whole policy+value loss and the clipping branches.
+#include "ppo/loss.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "nn/adam.h"
+#include "nn/clip_grad_norm.h"
+
+namespace gridppo::ppo {
+namespace {
+
+nlohmann::json LoadJson(const std::string& name) {
+  std::ifstream in(std::string(GRIDPPO_SHARED_DIR) + "/reference/" + name);
+  if (!in) throw std::runtime_error("reference file " + name + " not found");
+  return nlohmann::json::parse(in);
+}
+
+// Nested JSON arrays flattened in index order (row-major == our flat tensor layout). float32 values were written
+// as exact float64 widenings, so the cast is exact.
+void Flatten(const nlohmann::json& j, std::vector<double>& out) {
+  if (j.is_array()) {
+    for (const auto& x : j) Flatten(x, out);
+  } else {
+    out.push_back(j.get<double>());
+  }
+}
+std::vector<double> Flat(const nlohmann::json& j) {
+  std::vector<double> out;
+  Flatten(j, out);
+  return out;
+}
+std::vector<float> FlatF(const nlohmann::json& j) {
+  const std::vector<double> d = Flat(j);
+  return {d.begin(), d.end()};
+}
+
+// A list of {name, shape, values} in parameter order -> one flat vector in the network's layout.
+std::vector<float> FlatParams(const nlohmann::json& list, const nn::ActorCritic& net) {
+  std::vector<float> flat(net.num_params());
+  EXPECT_EQ(list.size(), net.tensors().size());
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const nn::TensorSlot& t = net.tensors()[i];
+    EXPECT_EQ(list[i]["name"].get<std::string>(), t.name);
+    EXPECT_EQ(list[i]["shape"].get<std::vector<std::int64_t>>(), t.shape);
+    const std::vector<float> v = FlatF(list[i]["values"]);
+    EXPECT_EQ(v.size(), t.size);
+    std::copy(v.begin(), v.end(), flat.begin() + static_cast<std::ptrdiff_t>(t.offset));
+  }
+  return flat;
+}
+
+// max |a - b| and the worst index.
+template <typename A, typename B>
+double MaxAbsDiff(const A& a, const B& b) {
+  double m = 0;
+  for (std::size_t i = 0; i < b.size(); ++i) m = std::max(m, std::fabs(static_cast<double>(a[i]) - b[i]));
+  return m;
+}
+
+class PpoReferenceTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ref_ = LoadJson("ppo_update.json");
+    net_ = std::make_unique<nn::ActorCritic>(nn::ActorCriticConfig{}, 0);
+    const std::vector<float> p0 = FlatParams(ref_["params_initial"], *net_);
+    std::copy(p0.begin(), p0.end(), net_->params().begin());
+    const auto& mb = ref_["minibatch"];
+    obs_ = nn::Matrix(147, 64);
+    const std::vector<float> obs = FlatF(mb["obs"]);  // [64][147] row-major == column-major [147 x 64]
+    ASSERT_EQ(obs.size(), 147u * 64u);
+    std::copy(obs.begin(), obs.end(), obs_.data());
+    for (const auto& a : mb["actions"]) actions_.push_back(a.get<std::int32_t>());
+    old_log_prob_ = FlatF(mb["old_log_prob"]);
+    old_values_ = FlatF(mb["old_values"]);
+    advantages_ = FlatF(mb["advantages"]);
+    returns_ = FlatF(mb["returns"]);
+    const auto& c = ref_["config"];
+    config_.clip_range = c["clip_range"].get<float>();
+    ASSERT_TRUE(c["clip_range_vf"].is_null());
+    config_.ent_coef = c["ent_coef"].get<float>();
+    config_.vf_coef = c["vf_coef"].get<float>();
+    config_.normalize_advantage = c["normalize_advantage"].get<bool>();
+  }
+  PpoMinibatch Minibatch() const {
+    PpoMinibatch mb;
+    new (&mb.obs) nn::ConstMatrixMap(obs_.data(), 147, 64);
+    mb.actions = actions_;
+    mb.old_log_prob = old_log_prob_;
+    mb.old_values = old_values_;
+    mb.advantages = advantages_;
+    mb.returns = returns_;
+    return mb;
+  }
+
+  nlohmann::json ref_;
+  std::unique_ptr<nn::ActorCritic> net_;
+  nn::Matrix obs_;
+  std::vector<std::int32_t> actions_;
+  std::vector<float> old_log_prob_, old_values_, advantages_, returns_;
+  PpoLossConfig config_;
+};
+
+// Tolerances (float32 port vs torch float32; the file's float64 re-implementation deviates by ~4e-7 on forward
+// values, 1.3e-7 on the loss, 2e-8 on clipped grads, 3e-8 on params):
+//   forward values/logits/log_prob/entropy: 1e-6 abs;  losses: 1e-6 abs;  ratio/normalized adv: 1e-6 abs
+//   grads before clipping: 1e-7 + 5e-6 * |g|;  grad norm: 2e-6 rel;  clipped grads: 3e-8 + 5e-6 * |g|
+//   params after Adam: 2e-8 abs (~1 ulp of |p| in [0.125, 0.25); the update itself is ~1e-4 * sign(g))
+TEST_F(PpoReferenceTest, MinibatchStepMatchesSb3) {
+  PpoLoss loss(config_, 64);
+  const PpoLossStats st = loss.Compute(*net_, Minibatch());
+  const auto& fwd = ref_["forward"];
+
+  const double dv = MaxAbsDiff(net_->values().row(0), Flat(fwd["values"]));
+  const std::vector<double> ref_logits = Flat(fwd["logits"]);  // [64][7] row-major == our [7 x 64]
+  const double dz = MaxAbsDiff(net_->logits().reshaped(), ref_logits);
+  const double dlp = MaxAbsDiff(loss.log_prob(), Flat(fwd["log_prob"]));
+  const double dent = MaxAbsDiff(loss.entropy(), Flat(fwd["entropy"]));
+  const double dratio = MaxAbsDiff(loss.ratio(), Flat(fwd["ratio"]));
+  const double dadv = MaxAbsDiff(loss.advantages(), Flat(fwd["advantages_normalized"]));
+  std::cout << "max |dev| values " << dv << " logits " << dz << " log_prob " << dlp << " entropy " << dent
+            << " ratio " << dratio << " adv " << dadv << "\n";
+  EXPECT_LT(dv, 1e-6);
+  EXPECT_LT(dz, 1e-6);
+  EXPECT_LT(dlp, 1e-6);
+  EXPECT_LT(dent, 1e-6);
+  EXPECT_LT(dratio, 1e-6);
+  EXPECT_LT(dadv, 1e-6);
+  EXPECT_NEAR(loss.advantages_mean(), fwd["advantages_mean"].get<double>(), 1e-7);
+  EXPECT_NEAR(loss.advantages_std(), fwd["advantages_std_unbiased"].get<double>(), 1e-6);
+
+  const auto& l = ref_["losses"];
+  std::cout << "losses: policy " << st.policy_loss - l["policy_loss"].get<double>() << " value "
+            << st.value_loss - l["value_loss"].get<double>() << " entropy "
+            << st.entropy_loss - l["entropy_loss"].get<double>() << " total " << st.loss - l["loss"].get<double>()
+            << " kl " << st.approx_kl - l["approx_kl"].get<double>() << "\n";
+  EXPECT_NEAR(st.policy_loss, l["policy_loss"].get<double>(), 1e-6);
+  EXPECT_NEAR(st.value_loss, l["value_loss"].get<double>(), 1e-6);
+  EXPECT_NEAR(st.entropy_loss, l["entropy_loss"].get<double>(), 1e-6);
+  EXPECT_NEAR(st.loss, l["loss"].get<double>(), 1e-6);
+  EXPECT_NEAR(st.approx_kl, l["approx_kl"].get<double>(), 1e-7);
+  EXPECT_EQ(st.clip_fraction, l["clip_fraction"].get<float>());
+
+  // Gradients of the total loss, tensor by tensor.
+  const std::vector<float> g_ref = FlatParams(ref_["grads_before_clipping"], *net_);
+  double worst = 0;
+  for (std::size_t i = 0; i < g_ref.size(); ++i) {
+    const double d = std::fabs(static_cast<double>(net_->grads()[i]) - g_ref[i]);
+    worst = std::max(worst, d / (1e-7 + 5e-6 * std::fabs(g_ref[i])));
+  }
+  std::cout << "grads before clipping: worst error / tolerance = " << worst << "\n";
+  EXPECT_LE(worst, 1.0);
+
+  const float norm = nn::ClipGradNorm(net_->grads(), 0.5f);
+  const double ref_norm = ref_["grad_norm_before_clipping"].get<double>();
+  std::cout << "grad norm rel dev " << (norm - ref_norm) / ref_norm << "\n";
+  EXPECT_NEAR(norm, ref_norm, 2e-6 * ref_norm);
+  const std::vector<float> gc_ref = FlatParams(ref_["grads_after_clipping"], *net_);
+  worst = 0;
+  for (std::size_t i = 0; i < gc_ref.size(); ++i) {
+    const double d = std::fabs(static_cast<double>(net_->grads()[i]) - gc_ref[i]);
+    worst = std::max(worst, d / (3e-8 + 5e-6 * std::fabs(gc_ref[i])));
+  }
+  std::cout << "grads after clipping: worst error / tolerance = " << worst << "\n";
+  EXPECT_LE(worst, 1.0);
+
+  nn::Adam adam(net_->num_params(), {0.9, 0.999, ref_["config"]["optimizer"]["eps"].get<double>()});
+  adam.Step(net_->params(), net_->grads(), ref_["config"]["optimizer"]["lr"].get<double>());
+  const std::vector<float> p_ref = FlatParams(ref_["params_after_adam_step"], *net_);
+  double dp = 0;
+  for (std::size_t i = 0; i < p_ref.size(); ++i) {
+    const double d = std::fabs(static_cast<double>(net_->params()[i]) - p_ref[i]);
+    dp = std::max(dp, d / 2e-8);
+  }
+  int sign_flips = 0;
+  const std::vector<float> p0 = FlatParams(ref_["params_initial"], *net_);
+  for (std::size_t i = 0; i < p_ref.size(); ++i) {
+    if ((net_->params()[i] - p0[i]) * (p_ref[i] - p0[i]) < 0) ++sign_flips;
+  }
+  std::cout << "params after Adam: worst error / tolerance = " << dp << ", update sign flips " << sign_flips << "\n";
+  EXPECT_LE(dp, 1.0);
+  EXPECT_EQ(sign_flips, 0);
+}
+
+TEST_F(PpoReferenceTest, ConfigInReferenceIsWhatTheTestAssumes) {
+  EXPECT_EQ(ref_["config"]["optimizer"]["eps"].get<double>(), 1e-5);
+  EXPECT_EQ(ref_["config"]["optimizer"]["lr"].get<double>(), 1e-4);
+  EXPECT_EQ(ref_["config"]["max_grad_norm"].get<double>(), 0.5);
+}
+
+// --- Finite-difference checks on a small network -------------------------------------------------------------
+
+struct SmallProblem {
+  nn::ActorCriticConfig cfg;
+  std::unique_ptr<nn::ActorCritic> net;
+  nn::Matrix obs;
+  std::vector<std::int32_t> actions;
+  std::vector<float> old_log_prob, old_values, advantages, returns;
+  PpoMinibatch Minibatch() const {
+    PpoMinibatch mb;
+    new (&mb.obs) nn::ConstMatrixMap(obs.data(), obs.rows(), obs.cols());
+    mb.actions = actions;
+    mb.old_log_prob = old_log_prob;
+    mb.old_values = old_values;
+    mb.advantages = advantages;
+    mb.returns = returns;
+    return mb;
+  }
+};
+
+SmallProblem MakeProblem(int b, std::uint32_t seed) {
+  SmallProblem p;
+  p.cfg.obs_dim = 10;
+  p.cfg.n_actions = 5;
+  p.cfg.pi_widths = {8, 6};
+  p.cfg.vf_widths = {7};
+  p.cfg.init = nn::Init::kDefault;
+  p.net = std::make_unique<nn::ActorCritic>(p.cfg, seed);
+  std::mt19937 gen(seed);
+  std::normal_distribution<float> n01(0.0f, 1.0f);
+  p.obs = nn::Matrix(10, b);
+  for (Eigen::Index i = 0; i < p.obs.size(); ++i) p.obs.data()[i] = n01(gen);
+  // Current log-probs, then old ones shifted so that ratios spread over both sides of the clip range.
+  p.net->Forward(p.obs);
+  nn::Matrix logp(5, b);
+  for (int i = 0; i < b; ++i) {
+    p.actions.push_back(static_cast<std::int32_t>(gen() % 5));
+    const auto col = p.net->logits().col(i);
+    const float lse = std::log(col.array().exp().sum());
+    const float lp = col(p.actions.back()) - lse;
+    p.old_log_prob.push_back(lp + 0.6f * n01(gen));
+    p.old_values.push_back(p.net->values()(0, i) + 0.5f * n01(gen));
+    p.advantages.push_back(0.3f + n01(gen));
+    p.returns.push_back(p.old_values.back() + p.advantages.back());
+  }
+  return p;
+}
+
+void CheckLossGradient(const PpoLossConfig& config, std::uint32_t seed) {
+  SmallProblem p = MakeProblem(12, seed);
+  PpoLoss loss(config);
+  const PpoMinibatch mb = p.Minibatch();
+  const PpoLossStats st0 = loss.Compute(*p.net, mb);
+  ASSERT_GT(st0.clip_fraction, 0.0f);  // both branches of min() are exercised
+  ASSERT_LT(st0.clip_fraction, 1.0f);
+  const std::vector<float> grads(p.net->grads().begin(), p.net->grads().end());
+  int failures = 0;
+  const float h = 1e-3f;
+  for (std::size_t i = 0; i < grads.size(); ++i) {
+    float& x = p.net->params()[i];
+    const float saved = x;
+    x = saved + h;
+    const PpoLossStats sp = loss.Compute(*p.net, mb);
+    x = saved - h;
+    const PpoLossStats sm = loss.Compute(*p.net, mb);
+    x = saved;
+    // A perturbation that moves a ratio across a clip boundary makes the loss non-differentiable there; such
+    // entries are rare and reported by the clip fraction changing.
+    if (sp.clip_fraction != st0.clip_fraction || sm.clip_fraction != st0.clip_fraction) continue;
+    const double fd = (static_cast<double>(sp.loss) - sm.loss) / (2.0 * h);
+    if (std::fabs(fd - grads[i]) > 3e-4 + 5e-3 * std::fabs(grads[i]) && failures++ < 5) {
+      ADD_FAILURE() << "param " << i << ": finite difference " << fd << " vs analytic " << grads[i];
+    }
+  }
+  EXPECT_EQ(failures, 0);
+}
+
+TEST(PpoLossTest, GradientMatchesFiniteDifferences) {
+  PpoLossConfig c;
+  c.ent_coef = 0.05f;
+  CheckLossGradient(c, 3);
+}
+
+TEST(PpoLossTest, GradientMatchesFiniteDifferencesWithValueClippingAndRawAdvantages) {
+  PpoLossConfig c;
+  c.ent_coef = 0.02f;
+  c.clip_range_vf = 0.3f;
+  c.normalize_advantage = false;
+  CheckLossGradient(c, 4);
+}
+
+TEST(PpoLossTest, ValueClippingLimitsTheValueChange) {
+  SmallProblem p = MakeProblem(4, 9);
+  PpoLossConfig c;
+  c.clip_range_vf = 0.1f;
+  PpoLoss loss(c);
+  const PpoLossStats st = loss.Compute(*p.net, p.Minibatch());
+  double expect = 0;
+  for (int i = 0; i < 4; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const double v = p.net->values()(0, i);
+    const double vp = p.old_values[k] + std::clamp(v - p.old_values[k], -0.1, 0.1);
+    expect += (p.returns[k] - vp) * (p.returns[k] - vp) / 4;
+  }
+  EXPECT_NEAR(st.value_loss, expect, 1e-5);
+}
+
+TEST(PpoLossTest, SingleSampleSkipsAdvantageNormalization) {
+  SmallProblem p = MakeProblem(1, 5);
+  PpoLoss loss(PpoLossConfig{});
+  loss.Compute(*p.net, p.Minibatch());
+  EXPECT_EQ(loss.advantages()[0], p.advantages[0]);  // SB3: only if len(advantages) > 1
+}
+
+}  // namespace
+}  // namespace gridppo::ppo
