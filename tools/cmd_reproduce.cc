@@ -1,0 +1,191 @@
+// `gridppo reproduce`: phases x seeds -> concurrent training sessions (both cores busy) -> evaluations -> the
+// study's Figure 2 table with our figures beside the published ones -> results.json, results.csv.
+#include <fmt/format.h>
+
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "tools/commands.h"
+#include "tools/config_options.h"
+#include "tools/progress_bar.h"
+#include "tools/stop_signal.h"
+#include "tools/train_session.h"
+
+namespace gridppo::tools {
+namespace fs = std::filesystem;
+namespace {
+
+// The study's Figure 2: training time (s), Avg. Reward Value, average steps to completion.
+struct Published {
+  double seconds, reward, steps;
+};
+const std::map<std::string, Published>& PublishedFigures() {
+  static const std::map<std::string, Published> p = {{"phase1", {168.982, 8.112, 69.879}},
+                                                     {"phase2", {453.678, 5.373, 19.825}},
+                                                     {"phase3", {307.794, 5.771, 24.421}},
+                                                     {"phase4", {319.393, 4.949, 21.606}}};
+  return p;
+}
+
+struct ReproduceOptions {
+  std::vector<std::string> phases{"phase1", "phase2", "phase3", "phase4"};
+  int seeds = 3;
+  int episodes = 5000;
+  int jobs = 2;
+  bool elliptical = false;
+  std::string out = "runs/reproduce";
+  std::vector<std::string> sets;
+  bool quiet = false;
+};
+
+struct RunRow {
+  std::string phase;
+  int seed = 0;
+  SessionResult r;
+};
+
+struct Stat {
+  double mean = 0, sd = 0;
+};
+Stat MeanSd(const std::vector<double>& v) {
+  Stat s;
+  if (v.empty()) return s;
+  for (double x : v) s.mean += x;
+  s.mean /= v.size();
+  for (double x : v) s.sd += (x - s.mean) * (x - s.mean);
+  s.sd = v.size() > 1 ? std::sqrt(s.sd / (v.size() - 1)) : 0.0;
+  return s;
+}
+std::string Fmt(const Stat& s, int prec) { return fmt::format("{:.{}f} ± {:.{}f}", s.mean, prec, s.sd, prec); }
+
+void RunReproduce(const ReproduceOptions& o) {
+  if (o.seeds < 1) throw std::invalid_argument(fmt::format("--seeds must be >= 1 (got {})", o.seeds));
+  if (o.jobs < 1) throw std::invalid_argument(fmt::format("--jobs must be >= 1 (got {})", o.jobs));
+  std::vector<std::string> phases = o.phases;
+  if (o.elliptical) phases.insert(phases.end(), {"phase3-elliptical", "phase4-elliptical"});
+  std::vector<RunRow> rows;
+  std::vector<ppo::Config> configs;
+  for (const std::string& phase : phases) {
+    for (int s = 1; s <= o.seeds; ++s) {
+      std::vector<std::string> sets = o.sets;
+      sets.push_back(fmt::format("run.seed={}", s));
+      sets.push_back(fmt::format("run.eval_episodes={}", o.episodes));
+      ppo::Config cfg = ppo::LoadConfig(phase, std::nullopt, sets);
+      cfg.run.name = phase;
+      configs.push_back(cfg);
+      rows.push_back({phase, s, {}});
+    }
+  }
+  InstallStopSignalHandlers();
+  ProgressBar bar("reproduce", static_cast<int64_t>(rows.size()), "runs", o.quiet);
+  std::atomic<size_t> next{0};
+  std::atomic<int64_t> done{0};
+  std::mutex error_mu;
+  std::string first_error;
+  auto worker = [&] {
+    for (size_t i = next++; i < rows.size(); i = next++) {
+      if (StopRequested()) return;
+      try {
+        SessionOptions so;
+        so.out_dir = (fs::path(o.out) / rows[i].phase / fmt::format("seed{}", rows[i].seed)).string();
+        so.quiet = true;
+        so.label = rows[i].phase;
+        rows[i].r = RunTrainingSession(configs[i], so);
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(error_mu);
+        if (first_error.empty()) first_error = fmt::format("{} seed {}: {}", rows[i].phase, rows[i].seed, e.what());
+      }
+      bar.Update(++done, fmt::format("{} seed {}", rows[i].phase, rows[i].seed));
+    }
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::thread> pool;
+  for (int j = 0; j < std::min<int>(o.jobs, static_cast<int>(rows.size())); ++j) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  bar.Finish();
+  if (!first_error.empty()) throw std::runtime_error(first_error);
+  if (StopRequested()) throw std::runtime_error("reproduce interrupted; finished runs are in " + o.out);
+
+  // Per-run CSV/JSON, then the per-phase table.
+  fs::create_directories(o.out);
+  nlohmann::json all = nlohmann::json::array();
+  std::ofstream csv(fs::path(o.out) / "results.csv");
+  csv << "phase,seed,train_seconds,timesteps,study_avg_reward,study_mean_steps,study_success_rate,"
+         "clean_success_rate,clean_mean_steps,clean_mean_steps_success,optimality_ratio\n";
+  for (const RunRow& row : rows) {
+    const SessionResult& r = row.r;
+    csv << fmt::format("{},{},{:.3f},{},{:.4f},{:.3f},{:.4f},{:.4f},{:.3f},{:.3f},{:.4f}\n", row.phase, row.seed,
+                       r.train_seconds, r.timesteps, r.study.study_avg_reward, r.study.mean_steps,
+                       r.study.success_rate, r.clean.success_rate, r.clean.mean_steps, r.clean.mean_steps_success,
+                       r.clean.optimality_ratio);
+    all.push_back({{"phase", row.phase},
+                   {"seed", row.seed},
+                   {"train_seconds", r.train_seconds},
+                   {"timesteps", r.timesteps},
+                   {"clean", nlohmann::json::parse(ppo::ToJson(r.clean))},
+                   {"study", nlohmann::json::parse(ppo::ToJson(r.study))}});
+  }
+  std::ofstream(fs::path(o.out) / "results.json") << nlohmann::json({{"runs", all}, {"wall_seconds", wall}}).dump(2)
+                                                  << "\n";
+
+  std::string table = fmt::format(
+      "gridppo reproduce: {} runs ({} seeds per phase, {} eval episodes), wall time {:.1f} s\n\n"
+      "| phase | train time (s) | Avg. Reward Value (study protocol) | avg steps to completion (study protocol) "
+      "| success (study) | success (clean, argmax) | optimality ratio (clean) | published: time / reward / steps |\n"
+      "|---|---|---|---|---|---|---|---|\n",
+      rows.size(), o.seeds, o.episodes, wall);
+  for (const std::string& phase : phases) {
+    std::vector<double> t, rew, steps, succ_s, succ_c, opt;
+    for (const RunRow& row : rows) {
+      if (row.phase != phase) continue;
+      t.push_back(row.r.train_seconds);
+      rew.push_back(row.r.study.study_avg_reward);
+      steps.push_back(row.r.study.mean_steps);
+      succ_s.push_back(100 * row.r.study.success_rate);
+      succ_c.push_back(100 * row.r.clean.success_rate);
+      opt.push_back(row.r.clean.optimality_ratio);
+    }
+    auto pub = PublishedFigures().find(phase);
+    table += fmt::format("| {} | {} | {} | {} | {}% | {}% | {} | {} |\n", phase, Fmt(MeanSd(t), 2),
+                         Fmt(MeanSd(rew), 3), Fmt(MeanSd(steps), 2), Fmt(MeanSd(succ_s), 1), Fmt(MeanSd(succ_c), 1),
+                         Fmt(MeanSd(opt), 3),
+                         pub == PublishedFigures().end()
+                             ? std::string("-")
+                             : fmt::format("{:.3f} s / {:.3f} / {:.3f}", pub->second.seconds, pub->second.reward,
+                                           pub->second.steps));
+  }
+  std::ofstream(fs::path(o.out) / "results.md") << table;
+  std::cout << table;
+}
+
+}  // namespace
+
+void RegisterReproduce(CLI::App& app) {
+  auto opts = std::make_shared<ReproduceOptions>();
+  CLI::App* cmd = app.add_subcommand("reproduce", "Train every phase for several seeds and print the study's table");
+  cmd->add_option("--phases", opts->phases, "Phase presets to run")->delimiter(',')->capture_default_str();
+  cmd->add_option("--seeds", opts->seeds, "Seeds per phase (1..N)")->capture_default_str();
+  cmd->add_option("--episodes", opts->episodes, "Evaluation episodes per run and protocol")->capture_default_str();
+  cmd->add_option("--jobs", opts->jobs, "Runs trained concurrently")->capture_default_str();
+  cmd->add_flag("--elliptical", opts->elliptical, "Also run phase3-elliptical and phase4-elliptical");
+  cmd->add_option("--out", opts->out, "Output directory")->capture_default_str();
+  cmd->add_option("--set", opts->sets, "KEY=VALUE override for every run (repeatable)");
+  cmd->add_flag("--quiet", opts->quiet, "No progress output");
+  cmd->footer(
+      "Examples:\n"
+      "  gridppo reproduce\n"
+      "  gridppo reproduce --phases phase1,phase2 --seeds 5 --out runs/p12\n"
+      "  gridppo reproduce --elliptical --episodes 1000");
+  cmd->callback([opts] { RunReproduce(*opts); });
+}
+
+}  // namespace gridppo::tools

@@ -1,0 +1,95 @@
+// `gridppo train`: flags -> Config (preset, file, --set) -> run directory -> RunTrainingSession -> exit code
+// (0 done, 130/143 stopped by SIGINT/SIGTERM after a checkpoint, 2 bad input).
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "ppo/checkpoint.h"
+#include "tools/commands.h"
+#include "tools/config_options.h"
+#include "tools/stop_signal.h"
+#include "tools/train_session.h"
+
+namespace gridppo::tools {
+namespace {
+
+struct TrainOptions {
+  ConfigOptions config;
+  std::string out;
+  std::string resume;
+  bool print_config = false;
+  bool quiet = false;
+  int verbose = 0;
+};
+
+int RunTrain(const TrainOptions& o) {
+  ppo::Config cfg;
+  std::string dir;
+  if (!o.resume.empty()) {
+    // A resumed run keeps its own config: the one it was started with, stored beside its checkpoints.
+    dir = o.resume;
+    const std::string config_path = (std::filesystem::path(dir) / "config.toml").string();
+    if (!std::filesystem::exists(config_path)) {
+      throw std::runtime_error(fmt::format("cannot resume: {} does not exist", config_path));
+    }
+    cfg = ppo::LoadConfig("", config_path, {});
+  } else {
+    cfg = o.config.Load();
+    dir = o.out.empty() ? DefaultRunDir(cfg.run.name) : o.out;
+  }
+  if (o.print_config) {
+    std::cout << ppo::ToToml(cfg);
+    return 0;
+  }
+  ThreadLimit threads(cfg.run.threads);
+  InstallStopSignalHandlers();
+  SessionOptions so;
+  so.out_dir = dir;
+  so.resume = !o.resume.empty();
+  so.quiet = o.quiet;
+  so.verbose = o.verbose;
+  so.label = cfg.run.name;
+  const SessionResult r = RunTrainingSession(cfg, so);
+  if (r.stopped) {
+    const int sig = StopRequested();
+    std::fprintf(stderr,
+                 "gridppo: stopped by signal %d after update at %lld timesteps; checkpoint written.\n"
+                 "Resume with: gridppo train --resume %s\n",
+                 sig, static_cast<long long>(r.timesteps), dir.c_str());
+    return ExitCodeForSignal(sig);
+  }
+  if (!o.quiet) {
+    std::fprintf(stderr, "gridppo: trained %lld timesteps in %.2f s (%.0f steps/s) -> %s\n",
+                 static_cast<long long>(r.timesteps), r.train_seconds,
+                 r.train_seconds > 0 ? r.timesteps / r.train_seconds : 0.0, dir.c_str());
+    if (r.clean.episodes > 0) {
+      std::fprintf(stderr, "gridppo: eval (%d episodes, deterministic): success %.1f%%, mean steps %.1f\n",
+                   r.clean.episodes, 100 * r.clean.success_rate, r.clean.mean_steps);
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+void RegisterTrain(CLI::App& app, int& exit_code) {
+  auto opts = std::make_shared<TrainOptions>();
+  CLI::App* cmd = app.add_subcommand("train", "Train one PPO/OPPO+ run into a run directory");
+  opts->config.AddTo(*cmd);
+  cmd->add_option("--out", opts->out, "Run directory (default runs/<name>-<timestamp>)");
+  cmd->add_option("--resume", opts->resume, "Continue the run in this directory from its latest checkpoint");
+  cmd->add_flag("--print-config", opts->print_config, "Print the effective config as TOML and exit");
+  cmd->add_flag("--quiet", opts->quiet, "No progress output");
+  cmd->add_option("--verbose", opts->verbose, "1: print SB3's logger table after every update");
+  cmd->footer(
+      "Examples:\n"
+      "  gridppo train --preset phase1 --seed 1 --out runs/p1\n"
+      "  gridppo train --preset phase4 --set ppo.lr=3e-4 --set env.n_envs=16 --config my.toml\n"
+      "  gridppo train --preset phase2 --print-config\n"
+      "  gridppo train --resume runs/p1");
+  cmd->callback([opts, &exit_code] { exit_code = RunTrain(*opts); });
+}
+
+}  // namespace gridppo::tools

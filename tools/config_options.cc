@@ -1,0 +1,48 @@
+// Shared config flags of the training subcommands, and the TBB thread cap.
+#include "tools/config_options.h"
+
+#include <fmt/format.h>
+#include <tbb/global_control.h>
+
+#include <ctime>
+
+namespace gridppo::tools {
+
+void ConfigOptions::AddTo(CLI::App& cmd, const std::string& default_preset) {
+  preset = default_preset;
+  cmd.add_option("--preset", preset, "Preset to start from (" + fmt::format("{}", fmt::join(ppo::PresetNames(), ", ")) +
+                                         ")")
+      ->capture_default_str();
+  cmd.add_option("--config", config_file, "TOML file applied on top of the preset");
+  cmd.add_option("--set", sets, "KEY=VALUE override applied last, e.g. --set ppo.lr=3e-4 (repeatable)");
+  cmd.add_option("--seed", seed, "Shorthand for --set run.seed=S");
+  cmd.add_option("--threads", threads, "Shorthand for --set run.threads=N (0 = all cores)");
+}
+
+ppo::Config ConfigOptions::Load() const {
+  std::vector<std::string> all = sets;
+  if (seed) all.push_back(fmt::format("run.seed={}", *seed));
+  if (threads) all.push_back(fmt::format("run.threads={}", *threads));
+  ppo::Config cfg = ppo::LoadConfig(preset, config_file.empty() ? std::nullopt : std::optional(config_file), all);
+  if (cfg.run.name.empty()) cfg.run.name = preset;
+  return cfg;
+}
+
+struct ThreadLimit::Impl {
+  explicit Impl(size_t n) : control(tbb::global_control::max_allowed_parallelism, n) {}
+  tbb::global_control control;
+};
+
+ThreadLimit::ThreadLimit(int threads) : impl_(threads > 0 ? new Impl(static_cast<size_t>(threads)) : nullptr) {}
+ThreadLimit::~ThreadLimit() { delete impl_; }
+
+std::string DefaultRunDir(const std::string& name) {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&now, &tm);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &tm);
+  return fmt::format("runs/{}-{}", name, stamp);
+}
+
+}  // namespace gridppo::tools

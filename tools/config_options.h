@@ -1,0 +1,44 @@
+// The config flags every training subcommand shares: --preset, --config, --set KEY=VALUE (repeatable), --seed,
+// --threads -> ppo::LoadConfig (preset, then file, then each --set, then --seed) -> a validated Config.
+//
+// Threading: main thread only (CLI parsing).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ppo/config.h"
+
+namespace gridppo::tools {
+
+struct ConfigOptions {
+  std::string preset = "phase1";
+  std::string config_file;
+  std::vector<std::string> sets;
+  std::optional<int64_t> seed;
+  std::optional<int> threads;
+
+  void AddTo(CLI::App& cmd, const std::string& default_preset = "phase1");
+  ppo::Config Load() const;
+};
+
+// Caps TBB at cfg.run.threads (0 = every core) for the life of the returned object.
+class ThreadLimit {
+ public:
+  explicit ThreadLimit(int threads);
+  ~ThreadLimit();
+  ThreadLimit(const ThreadLimit&) = delete;
+  ThreadLimit& operator=(const ThreadLimit&) = delete;
+
+ private:
+  struct Impl;
+  Impl* impl_;
+};
+
+// "runs/<name>-<YYYYmmdd-HHMMSS>" under the current directory.
+std::string DefaultRunDir(const std::string& name);
+
+}  // namespace gridppo::tools
