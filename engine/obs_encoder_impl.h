@@ -13,11 +13,13 @@ inline constexpr int kDirDy[4] = {0, 1, 0, -1};
 
 // For every V-bit column pattern, the 3V obs bytes of that view column: forward[bits] takes bit j as view row j,
 // reversed[bits] takes bit (V-1-j) as view row j.
+// Entries are padded to kStride (a multiple of 32 bytes) so a column can be copied with whole-vector moves.
 template <int V>
 struct ColumnTable {
   static constexpr int kBytes = 3 * V;
-  std::array<std::array<uint8_t, kBytes>, (1 << V)> forward{};
-  std::array<std::array<uint8_t, kBytes>, (1 << V)> reversed{};
+  static constexpr int kStride = (kBytes + 31) / 32 * 32;
+  // [0] forward, [1] reversed
+  alignas(64) std::array<std::array<std::array<uint8_t, kStride>, (1 << V)>, 2> patterns{};
 };
 
 template <int V>
@@ -27,8 +29,8 @@ constexpr ColumnTable<V> MakeColumnTable() {
     for (int j = 0; j < V; ++j) {
       const bool wf = (bits >> j) & 1, wr = (bits >> (V - 1 - j)) & 1;
       for (int c = 0; c < 3; ++c) {
-        t.forward[bits][j * 3 + c] = wf ? kWallCell[c] : kEmptyCell[c];
-        t.reversed[bits][j * 3 + c] = wr ? kWallCell[c] : kEmptyCell[c];
+        t.patterns[0][bits][j * 3 + c] = wf ? kWallCell[c] : kEmptyCell[c];
+        t.patterns[1][bits][j * 3 + c] = wr ? kWallCell[c] : kEmptyCell[c];
       }
     }
   }
@@ -38,43 +40,58 @@ constexpr ColumnTable<V> MakeColumnTable() {
 template <int V>
 inline constexpr ColumnTable<V> kColumnTable = MakeColumnTable<V>();
 
+// The encoder core takes only scalars and the env's mask pointers: obs bytes are uint8_t stores, which may alias
+// anything, so reading GridBatch fields inside the loop would force the compiler to reload them after every store.
+// goal = size - 2 (the goal's x and y).
 template <int V>
-inline void EncodeObsFixed(const GridBatch& b, int env, uint8_t* out) {
+inline void EncodeObsCore(const uint64_t* rows, const uint64_t* cols, int ax, int ay, int dir, int goal,
+                          bool see_through_walls, uint8_t* out) {
   constexpr int kH = V / 2;
   constexpr uint32_t kMask = (1u << V) - 1;
   constexpr int kColBytes = 3 * V;
-  const int ax = b.agent_x[env], ay = b.agent_y[env], dir = b.agent_dir[env];
-  const uint64_t* rows = b.RowMasks(env);
-  const uint64_t* cols = rows + b.mask_count;
-  // Which mask holds view column i, and where its bits start (derivation in grid_batch.h's mask layout).
-  const uint64_t* base;
-  int stride, shift;
-  bool reversed;
-  switch (dir) {
-    case 0: base = rows + ay; stride = 1; shift = ax + V - 1; reversed = true; break;
-    case 1: base = cols + ax + 2 * kH; stride = -1; shift = ay + V - 1; reversed = true; break;
-    case 2: base = rows + ay + 2 * kH; stride = -1; shift = ax; reversed = false; break;
-    default: base = cols + ax; stride = 1; shift = ay; reversed = false; break;
-  }
-  const auto& patterns = reversed ? kColumnTable<V>.reversed : kColumnTable<V>.forward;
+  // Which mask holds view column i, and where its bits start (derivation in grid_batch.h's mask layout):
+  //   dir 0: row mask ay + i,            bits from ax + V - 1, reversed
+  //   dir 1: column mask ax + 2kH - i,   bits from ay + V - 1, reversed
+  //   dir 2: row mask ay + 2kH - i,      bits from ax,         forward
+  //   dir 3: column mask ax + i,         bits from ay,         forward
+  // Selected through per-direction constant tables: random directions would mispredict any branch on dir.
+  static constexpr uint8_t kUseColumns[4] = {0, 1, 0, 1};
+  static constexpr uint8_t kBaseAdd[4] = {0, 2 * kH, 2 * kH, 0};
+  static constexpr int8_t kStrideOf[4] = {1, -1, -1, 1};
+  static constexpr uint8_t kShiftAdd[4] = {V - 1, V - 1, 0, 0};
+  static constexpr uint8_t kReversed[4] = {1, 1, 0, 0};
+  const int coord[2] = {ax, ay};
+  const int odd = dir & 1;
+  const uint64_t* base = rows + (cols - rows) * kUseColumns[dir] + coord[odd ^ 1] + kBaseAdd[dir];
+  const int stride = kStrideOf[dir];
+  const int shift = coord[odd] + kShiftAdd[dir];
+  const auto& patterns = kColumnTable<V>.patterns[kReversed[dir]];
   uint32_t column_bits[V];
-  for (int i = 0; i < V; ++i) {
-    column_bits[i] = static_cast<uint32_t>(base[stride * i] >> shift) & kMask;
-    std::memcpy(out + i * kColBytes, patterns[column_bits[i]].data(), kColBytes);
+  for (int i = 0; i < V; ++i) column_bits[i] = static_cast<uint32_t>(base[stride * i] >> shift) & kMask;
+  // Columns 0..V-2 are copied with whole padded entries in increasing order (each overrun is overwritten by the next
+  // column); the last column is copied exactly so nothing past the obs is touched.
+  constexpr int kWide = ColumnTable<V>::kStride;
+  for (int i = 0; i < V - 1; ++i) {
+    if constexpr (kWide <= 3 * V * V - (V - 2) * kColBytes) {
+      std::memcpy(out + i * kColBytes, patterns[column_bits[i]].data(), kWide);
+    } else {
+      std::memcpy(out + i * kColBytes, patterns[column_bits[i]].data(), kColBytes);
+    }
   }
+  std::memcpy(out + (V - 1) * kColBytes, patterns[column_bits[V - 1]].data(), kColBytes);
   // Goal patch: world offset -> (forward f, right r) -> view (i, j) = (r + kH, V - 1 - f).
-  const int gx = b.config.size - 2 - ax, gy = b.config.size - 2 - ay;
+  const int gx = goal - ax, gy = goal - ay;
   const int dx = kDirDx[dir], dy = kDirDy[dir];
   const int f = gx * dx + gy * dy, r = gy * dx - gx * dy;
   if (static_cast<unsigned>(f) < static_cast<unsigned>(V) && static_cast<unsigned>(r + kH) < static_cast<unsigned>(V)) {
     std::memcpy(out + ((r + kH) * V + (V - 1 - f)) * 3, kGoalCell, 3);
   }
-  if (!b.config.see_through_walls) {
+  if (!see_through_walls) {
     // opaque[j] bit i = wall at view (i, j); only walls are opaque (the goal is transparent).
     uint32_t opaque[V] = {};
     for (int i = 0; i < V; ++i) {
       for (int j = 0; j < V; ++j) {
-        const int k = reversed ? V - 1 - j : j;
+        const int k = kReversed[dir] ? V - 1 - j : j;
         opaque[j] |= ((column_bits[i] >> k) & 1u) << i;
       }
     }
@@ -100,6 +117,13 @@ inline void EncodeObsFixed(const GridBatch& b, int env, uint8_t* out) {
   }
   // The agent's own cell reads empty: it shows what the agent carries (nothing), even on the goal.
   std::memcpy(out + (kH * V + V - 1) * 3, kEmptyCell, 3);
+}
+
+template <int V>
+inline void EncodeObsFixed(const GridBatch& b, int env, uint8_t* out) {
+  const uint64_t* rows = b.RowMasks(env);
+  EncodeObsCore<V>(rows, rows + b.mask_count, b.agent_x[env], b.agent_y[env], b.agent_dir[env], b.config.size - 2,
+                   b.config.see_through_walls, out);
 }
 
 // Calls fn(std::integral_constant<int, V>) for the config's view size.

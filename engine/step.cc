@@ -15,54 +15,105 @@ namespace {
 constexpr uint8_t kTurn[8][4] = {{3, 0, 1, 2}, {1, 2, 3, 0}, {0, 1, 2, 3}, {0, 1, 2, 3},
                                  {0, 1, 2, 3}, {0, 1, 2, 3}, {0, 1, 2, 3}, {0, 1, 2, 3}};
 
-inline Transition StepOne(GridBatch& b, int e, uint8_t action) {
+// Raw column pointers and constants of a batch, copied into locals so the loop keeps them in registers (the
+// uint8_t stores below may alias anything reachable through GridBatch).
+struct Columns {
+  explicit Columns(GridBatch& b)
+      : walls(b.walls.data()),
+        agent_x(b.agent_x.data()),
+        agent_y(b.agent_y.data()),
+        agent_dir(b.agent_dir.data()),
+        step_count(b.step_count.data()),
+        episode_return(b.episode_return.data()),
+        episode_length(b.episode_length.data()),
+        env_words(2 * b.mask_count),
+        mask_count(b.mask_count),
+        half_view(b.half_view),
+        bit_offset(b.bit_offset),
+        goal(b.config.size - 2),
+        max_steps(b.max_steps),
+        max_steps_real(static_cast<double>(b.max_steps)),
+        see_through_walls(b.config.see_through_walls) {}
+  uint64_t* walls;
+  uint8_t *agent_x, *agent_y, *agent_dir;
+  int32_t* step_count;
+  double* episode_return;
+  int32_t* episode_length;
+  int env_words, mask_count, half_view, bit_offset, goal, max_steps;
+  double max_steps_real;  // max_steps as a double (the division is kept, as in Minigrid)
+  bool see_through_walls;
+};
+
+// Minigrid's _reward(): 1 - 0.9 * (step_count / max_steps), in double, in that order.
+inline double GoalReward(int step, double max_steps) { return 1.0 - 0.9 * (static_cast<double>(step) / max_steps); }
+
+// The state update; the reward (only non-zero on the rare terminating step) is left to the caller.
+struct Flags {
+  bool terminated, truncated;
+};
+inline Flags StepState(const Columns& c, int e, uint8_t action) {
   assert(action < kNumActions);
   action &= 7;
-  const int step = ++b.step_count[e];
-  const int dir = b.agent_dir[e];
-  const int x = b.agent_x[e], y = b.agent_y[e];
-  b.agent_dir[e] = kTurn[action][dir];
+  const int step = ++c.step_count[e];
+  const int dir = c.agent_dir[e];
+  const int x = c.agent_x[e], y = c.agent_y[e];
+  c.agent_dir[e] = kTurn[action][dir];
   // Forward: the front cell is always inside the grid (the border ring is wall), so the mask read needs no check.
   const int fx = x + detail::kDirDx[dir], fy = y + detail::kDirDy[dir];
-  const bool blocked = (b.RowMasks(e)[fy + b.half_view] >> (fx + b.bit_offset)) & 1;
+  const uint64_t* rows = c.walls + static_cast<size_t>(e) * c.env_words;
+  const bool blocked = (rows[fy + c.half_view] >> (fx + c.bit_offset)) & 1;
   const bool moved = (action == kForward) & !blocked;
   const int nx = moved ? fx : x, ny = moved ? fy : y;
-  b.agent_x[e] = static_cast<uint8_t>(nx);
-  b.agent_y[e] = static_cast<uint8_t>(ny);
-  const int goal = b.config.size - 2;
-  Transition t;
-  t.terminated = moved & (nx == goal) & (ny == goal);
-  t.truncated = step >= b.max_steps;
-  // Minigrid's _reward(): 1 - 0.9 * (step_count / max_steps), in double, in that order.
-  t.reward = t.terminated ? 1.0 - 0.9 * (static_cast<double>(step) / static_cast<double>(b.max_steps)) : 0.0;
-  b.episode_return[e] += t.reward;
-  b.episode_length[e] = step;
-  return t;
+  c.agent_x[e] = static_cast<uint8_t>(nx);
+  c.agent_y[e] = static_cast<uint8_t>(ny);
+  c.episode_length[e] = step;
+  return Flags{moved & (nx == c.goal) & (ny == c.goal), step >= c.max_steps};
+}
+
+inline Transition StepOne(const Columns& c, int e, uint8_t action) {
+  const Flags f = StepState(c, e, action);
+  const double reward = f.terminated ? GoalReward(c.step_count[e], c.max_steps_real) : 0.0;
+  c.episode_return[e] += reward;
+  return Transition{reward, f.terminated, f.truncated};
 }
 
 template <int V>
-void StepRangeFixed(GridBatch& b, int begin, int end, const uint8_t* actions, const StepOutputs& out) {
+inline void Encode(const Columns& c, int e, uint8_t* out) {
+  const uint64_t* rows = c.walls + static_cast<size_t>(e) * c.env_words;
+  detail::EncodeObsCore<V>(rows, rows + c.mask_count, c.agent_x[e], c.agent_y[e], c.agent_dir[e], c.goal,
+                           c.see_through_walls, out);
+}
+
+template <int V>
+void StepRangeFixed(GridBatch& b, int begin, int end, const uint8_t* actions, const StepOutputs& out_ref) {
   constexpr int kObs = 3 * V * V;
+  const Columns c(b);
+  const StepOutputs out = out_ref;
   for (int e = begin; e < end; ++e) {
-    const Transition t = StepOne(b, e, actions[e]);
-    out.reward[e] = t.reward;
+    const Flags t = StepState(c, e, actions[e]);
+    out.reward[e] = 0.0;
     out.terminated[e] = t.terminated;
     out.truncated[e] = t.truncated;
     uint8_t* obs = out.obs + static_cast<size_t>(e) * kObs;
     if (t.terminated | t.truncated) [[unlikely]] {
-      if (out.terminal_obs) detail::EncodeObsFixed<V>(b, e, out.terminal_obs + static_cast<size_t>(e) * kObs);
-      if (out.episode_return) out.episode_return[e] = b.episode_return[e];
-      if (out.episode_length) out.episode_length[e] = b.episode_length[e];
+      if (t.terminated) {
+        const double reward = GoalReward(c.step_count[e], c.max_steps_real);
+        out.reward[e] = reward;
+        c.episode_return[e] += reward;
+      }
+      if (out.terminal_obs) Encode<V>(c, e, out.terminal_obs + static_cast<size_t>(e) * kObs);
+      if (out.episode_return) out.episode_return[e] = c.episode_return[e];
+      if (out.episode_length) out.episode_length[e] = c.episode_length[e];
       ++b.episode_index[e];
       b.ResetEnv(e);
     }
-    detail::EncodeObsFixed<V>(b, e, obs);
+    Encode<V>(c, e, obs);
   }
 }
 
 }  // namespace
 
-Transition StepEnv(GridBatch& batch, int env, uint8_t action) { return StepOne(batch, env, action); }
+Transition StepEnv(GridBatch& batch, int env, uint8_t action) { return StepOne(Columns(batch), env, action); }
 
 void StepRange(GridBatch& batch, int begin, int end, const uint8_t* actions, const StepOutputs& out) {
   assert(begin >= 0 && begin <= end && end <= batch.num_envs);

@@ -1,0 +1,152 @@
+// `gridppo bench env`: N envs, T threads -> per step, each fixed env block draws its random actions (all 7) and
+// is stepped with obs written and auto-reset -> env steps/s per repeat -> median of the repeats, ns/step, JSON line.
+#include <Random123/philox.h>
+#include <fmt/format.h>
+#include <sys/resource.h>
+#include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <vector>
+
+#include "engine/actions.h"
+#include "engine/batched_env.h"
+#include "engine/rng_domains.h"
+#include "tools/commands.h"
+
+namespace gridppo::tools {
+namespace {
+
+struct BenchEnvOptions {
+  int envs = 4096;
+  int threads = 1;
+  double seconds = 1.0;
+  int repeats = 5;
+  int block_size = engine::BatchedEnv::kDefaultBlockSize;
+  uint64_t seed = 1;
+  engine::EnvConfig env;
+  bool occluded = false;
+};
+
+// Uniform actions in 0..6 for envs [begin, end) at step t: one Philox draw seeds a splitmix64 walk per block.
+void FillActions(uint64_t seed, uint64_t t, int begin, int end, uint8_t* actions) {
+  r123::Philox4x64 rng;
+  uint64_t s = rng({{engine::kRngBenchActions, t, static_cast<uint64_t>(begin), 0}}, {{seed, 0}})[0];
+  for (int e = begin; e < end; e += 2) {
+    s += 0x9e3779b97f4a7c15ull;
+    uint64_t z = s;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    z ^= z >> 31;
+    actions[e] = static_cast<uint8_t>(((z & 0xffffffffu) * engine::kNumActions) >> 32);
+    if (e + 1 < end) actions[e + 1] = static_cast<uint8_t>(((z >> 32) * engine::kNumActions) >> 32);
+  }
+}
+
+long PeakRssKiB() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss;
+}
+
+void RunBenchEnv(const BenchEnvOptions& o) {
+  if (o.threads < 1) throw std::invalid_argument(fmt::format("--threads must be >= 1 (got {})", o.threads));
+  if (!(o.seconds > 0)) throw std::invalid_argument(fmt::format("--seconds must be > 0 (got {})", o.seconds));
+  if (o.repeats < 1) throw std::invalid_argument(fmt::format("--repeats must be >= 1 (got {})", o.repeats));
+  engine::EnvConfig c = o.env;
+  c.see_through_walls = !o.occluded;
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(o.threads));
+  tbb::task_arena arena(o.threads);
+  std::vector<double> rates;
+  size_t memory = 0;
+  long episodes = 0;
+  arena.execute([&] {
+    engine::BatchedEnv env(c, o.envs, o.seed, o.block_size);
+    memory = env.MemoryBytes();
+    std::vector<uint8_t> actions(o.envs);
+    const engine::StepOutputs out = env.outputs();
+    const int n = o.envs, bs = o.block_size, blocks = (n + bs - 1) / bs;
+    uint64_t t = 0;
+    auto step = [&] {
+      tbb::parallel_for(
+          tbb::blocked_range<int>(0, blocks, 1),
+          [&](const tbb::blocked_range<int>& r) {
+            for (int b = r.begin(); b < r.end(); ++b) {
+              const int begin = b * bs, end = std::min(n, begin + bs);
+              FillActions(o.seed, t, begin, end, actions.data());
+              env.StepBlock(begin, end, actions.data(), out);
+            }
+          },
+          tbb::simple_partitioner());
+      ++t;
+    };
+    using Clock = std::chrono::steady_clock;
+    auto run_for = [&](double seconds) {
+      const auto start = Clock::now();
+      long steps = 0;
+      double elapsed = 0;
+      do {
+        for (int k = 0; k < 16; ++k) step();
+        steps += 16;
+        elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+      } while (elapsed < seconds);
+      return static_cast<double>(steps) * n / elapsed;
+    };
+    run_for(std::min(0.3, o.seconds));  // warm caches and the TBB workers
+    for (int r = 0; r < o.repeats; ++r) {
+      rates.push_back(run_for(o.seconds));
+      fmt::print("repeat {}: {:.2f} M env steps/s\n", r + 1, rates.back() / 1e6);
+    }
+    for (int e = 0; e < n; ++e) episodes += static_cast<long>(env.episode_index(e));
+  });
+  std::vector<double> sorted = rates;
+  std::sort(sorted.begin(), sorted.end());
+  const double median = sorted[sorted.size() / 2];
+  const double ns = 1e9 / median;
+  fmt::print("steps/s (median of {}): {:.0f}  ({:.2f} M)   ns/step: {:.3f}   envs {}  threads {}\n", o.repeats, median,
+             median / 1e6, ns, o.envs, o.threads);
+  fmt::print("state + outputs: {:.2f} MiB   peak RSS: {:.2f} MiB   episodes finished: {}\n",
+             memory / 1048576.0, PeakRssKiB() / 1024.0, episodes);
+  nlohmann::ordered_json j;
+  j["steps_per_s"] = median;
+  j["ns_per_step"] = ns;
+  j["envs"] = o.envs;
+  j["threads"] = o.threads;
+  j["block_size"] = o.block_size;
+  j["repeats"] = rates;
+  j["see_through_walls"] = c.see_through_walls;
+  j["state_bytes"] = memory;
+  j["peak_rss_kib"] = PeakRssKiB();
+  fmt::print("{}\n", j.dump());
+}
+
+}  // namespace
+
+void RegisterBench(CLI::App& app) {
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks (env; more to come)");
+  bench->require_subcommand(1);
+  bench->footer("Example:\n  gridppo bench env --envs 4096 --threads 2 --seconds 1");
+  auto o = std::make_shared<BenchEnvOptions>();
+  CLI::App* env = bench->add_subcommand("env", "Env steps/s with random actions, obs written and auto-reset");
+  env->add_option("--envs", o->envs, "Number of envs")->capture_default_str();
+  env->add_option("--threads", o->threads, "TBB worker threads")->capture_default_str();
+  env->add_option("--seconds", o->seconds, "Duration of each repeat in seconds")->capture_default_str();
+  env->add_option("--repeats", o->repeats, "Timed repeats; the median is reported")->capture_default_str();
+  env->add_option("--block-size", o->block_size, "Envs per TBB task")->capture_default_str();
+  env->add_option("--seed", o->seed, "Layout and action seed")->capture_default_str();
+  env->add_option("--wall-prob", o->env.wall_prob, "Wall probability of an inner cell")->capture_default_str();
+  env->add_flag("--occluded", o->occluded, "see_through_walls=false (Minigrid's process_vis occlusion)");
+  env->footer(
+      "Prints each repeat, the median steps/s and ns/step, then one JSON line with steps_per_s, ns_per_step, envs,\n"
+      "threads.\n\nExample:\n  gridppo bench env --envs 4096 --threads 1 --seconds 1");
+  env->callback([o] { RunBenchEnv(*o); });
+}
+
+}  // namespace gridppo::tools

@@ -1,0 +1,34 @@
+// `gridppo replay`: trace file -> ReadTraceFile (all lines checked first) -> RunTrace per line -> FormatTrace ->
+// stdout, one line per trace, so the output can be diffed field by field against the input.
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "engine/trace.h"
+#include "tools/commands.h"
+
+namespace gridppo::tools {
+
+void RegisterReplay(CLI::App& app) {
+  auto path = std::make_shared<std::string>();
+  CLI::App* cmd = app.add_subcommand("replay", "Replay traces (walls + actions) on the engine and print its trace");
+  cmd->add_option("traces", *path, "JSONL trace file (golden format; only id, walls, actions are needed)")
+      ->required();
+  cmd->footer(
+      "Each output line keeps the input's id, kind, see_through_walls, walls, actions and seeds; steps are computed\n"
+      "by the engine. Bad input exits 2 with the line and field.\n\n"
+      "Example:\n  gridppo replay ../shared/golden/public.jsonl > engine.jsonl && cmp engine.jsonl "
+      "../shared/golden/public.jsonl");
+  cmd->callback([path] {
+    std::vector<engine::Trace> traces = engine::ReadTraceFile(*path);
+    for (engine::Trace& t : traces) {
+      t.steps = engine::RunTrace(t);
+      const std::string line = engine::FormatTrace(t);
+      std::fwrite(line.data(), 1, line.size(), stdout);
+      std::fputc('\n', stdout);
+    }
+    std::fflush(stdout);
+  });
+}
+
+}  // namespace gridppo::tools

@@ -1,0 +1,15 @@
+// Subcommand registration: main.cc -> Register*(app) -> each adds a CLI11 subcommand whose callback does the work
+// and throws std::exception on failure (main prints "gridppo: error: <what>" and exits 2).
+#pragma once
+#include <CLI/CLI.hpp>
+
+namespace gridppo::tools {
+
+// `gridppo replay TRACES.jsonl`: the engine's own trace of every line, to stdout.
+void RegisterReplay(CLI::App& app);
+// `gridppo render --seed S [--env-index I] [--out FILE.png]`: a generated layout with the agent at the start.
+void RegisterRender(CLI::App& app);
+// `gridppo bench env ...`. Creates the `bench` parent; other bench children attach to app.get_subcommand("bench").
+void RegisterBench(CLI::App& app);
+
+}  // namespace gridppo::tools
