@@ -21,12 +21,14 @@ Activation ParseActivation(std::string_view name) {
 }
 
 void BiasActivationForward(Activation activation, const ConstVectorMap& bias, MatrixRef z) {
+  // Column by column on plain vectors: a broadcast (colwise) expression would make Eigen fall back to the scalar
+  // tanh, which was a third of the whole forward+backward time.
   switch (activation) {
     case Activation::kTanh:
-      z = (z.colwise() + bias).array().tanh().matrix();
+      for (Eigen::Index c = 0; c < z.cols(); ++c) z.col(c) = (z.col(c) + bias).array().tanh().matrix();
       return;
     case Activation::kRelu:
-      z = (z.colwise() + bias).cwiseMax(0.0f);
+      for (Eigen::Index c = 0; c < z.cols(); ++c) z.col(c) = (z.col(c) + bias).cwiseMax(0.0f);
       return;
   }
 }

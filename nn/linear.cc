@@ -1,18 +1,37 @@
 // One fully connected layer; see linear.h for the storage convention.
 #include "nn/linear.h"
 
+#include <algorithm>
+
 namespace gridppo::nn {
 
+void MultiplyW(const ConstMatrixMap& wt, const ConstMatrixRef& x, MatrixRef out) {
+  const Eigen::Index batch = x.cols();
+  for (Eigen::Index c0 = 0; c0 < batch; c0 += kBatchChunk) {
+    const Eigen::Index n = std::min(kBatchChunk, batch - c0);
+    out.middleCols(c0, n).noalias() = wt.transpose() * x.middleCols(c0, n);
+  }
+}
+
 void LinearForward(const ConstMatrixMap& wt, const ConstVectorMap& b, const ConstMatrixRef& x, MatrixRef z) {
-  z.noalias() = wt.transpose() * x;
+  MultiplyW(wt, x, z);
   z.colwise() += b;
 }
 
 void LinearBackward(const ConstMatrixMap& wt, const ConstMatrixRef& x, const ConstMatrixRef& dz, MatrixMap grad_wt,
                     VectorMap grad_b, MatrixRef* dx) {
-  grad_wt.noalias() = x * dz.transpose();  // dL/dW^T = x dz^T
-  grad_b.noalias() = dz.rowwise().sum();   // dL/db = sum over samples of dz
-  if (dx != nullptr) dx->noalias() = wt * dz;  // dL/dx = W^T dz
+  const Eigen::Index batch = x.cols();
+  for (Eigen::Index c0 = 0; c0 < batch; c0 += kBatchChunk) {
+    const Eigen::Index n = std::min(kBatchChunk, batch - c0);
+    if (c0 == 0) {
+      grad_wt.noalias() = x.leftCols(n) * dz.leftCols(n).transpose();  // dL/dW^T = x dz^T
+    } else {
+      grad_wt.noalias() += x.middleCols(c0, n) * dz.middleCols(c0, n).transpose();
+    }
+    if (dx != nullptr) dx->middleCols(c0, n).noalias() = wt * dz.middleCols(c0, n);  // dL/dx = W^T dz
+  }
+  if (batch == 0) grad_wt.setZero();
+  grad_b.noalias() = dz.rowwise().sum();  // dL/db = sum over samples of dz
 }
 
 }  // namespace gridppo::nn

@@ -8,11 +8,20 @@
 
 namespace gridppo::nn {
 
+// Products over the batch run in chunks of this many columns. Eigen's GEMM takes its packing buffers from the
+// stack only while they stay under EIGEN_STACK_ALLOCATION_LIMIT (128 KB); chunks of 128 samples keep every
+// buffer of a 147->64 layer under it, so large batches allocate nothing. (Also keeps each chunk in L2.)
+inline constexpr Eigen::Index kBatchChunk = 128;
+
+// out = W x (= wt^T x), chunked over columns; each column's arithmetic does not depend on the chunking.
+void MultiplyW(const ConstMatrixMap& wt, const ConstMatrixRef& x, MatrixRef out);
+
 // z = W x + b.
 void LinearForward(const ConstMatrixMap& wt, const ConstVectorMap& b, const ConstMatrixRef& x, MatrixRef z);
 
 // Given dz = dL/dz [out x B] (already including any 1/B of a mean loss):
-//   dL/dW   = dz * x^T        stored transposed: dL/dW^T = x * dz^T   [in x out]   (overwrites grad_wt)
+//   dL/dW   = dz * x^T        stored transposed: dL/dW^T = x * dz^T   [in x out]   (overwrites grad_wt;
+//                             summed chunk by chunk over the batch, see kBatchChunk)
 //   dL/db   = sum_cols(dz)                                             [out]        (overwrites grad_b)
 //   dL/dx   = W^T * dz                                                 [in x B]     (only if dx != nullptr)
 void LinearBackward(const ConstMatrixMap& wt, const ConstMatrixRef& x, const ConstMatrixRef& dz, MatrixMap grad_wt,

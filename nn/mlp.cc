@@ -45,9 +45,9 @@ void Mlp::Forward(const float* params, const ConstMatrixRef& x, MlpWorkspace& ws
     const LinearSlot& s = layers_[static_cast<std::size_t>(i)];
     auto out = ws.h[static_cast<std::size_t>(i)].leftCols(batch);
     if (i == 0) {
-      out.noalias() = WeightT(params, s).transpose() * x;
+      MultiplyW(WeightT(params, s), x, out);
     } else {
-      out.noalias() = WeightT(params, s).transpose() * ws.h[static_cast<std::size_t>(i - 1)].leftCols(batch);
+      MultiplyW(WeightT(params, s), ws.h[static_cast<std::size_t>(i - 1)].leftCols(batch), out);
     }
     BiasActivationForward(activation_, Bias(params, s), out);  // h = f(W h_prev + b)
   }

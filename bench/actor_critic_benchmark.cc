@@ -1,0 +1,93 @@
+// Measures nn/actor_critic.h: training forward+backward of the policy+value pair (GFLOP/s, counting 2*m*n*k per
+// GEMM), inference forward (samples/s), and Eigen's single-thread 512x512 SGEMM as this machine's reference rate.
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Core>
+#include <random>
+
+#include "nn/actor_critic.h"
+
+namespace gridppo::nn {
+namespace {
+
+Matrix Random(Eigen::Index rows, Eigen::Index cols, unsigned seed) {
+  std::mt19937 gen(seed);
+  std::normal_distribution<float> d(0.0f, 1.0f);
+  Matrix m(rows, cols);
+  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = d(gen);
+  return m;
+}
+
+// Sum of m*n*k over the GEMMs of one forward+backward at batch 1: every layer's forward product and dW product,
+// plus dX for every layer except the first of each trunk (its input is the observation).
+double MnkPerSample(const ActorCriticConfig& c) {
+  double fwd = 0, dx = 0;
+  auto chain = [&](const std::vector<int>& widths, int in) {
+    int prev = in;
+    for (std::size_t i = 0; i < widths.size(); ++i) {
+      fwd += static_cast<double>(prev) * widths[i];
+      if (i > 0) dx += static_cast<double>(prev) * widths[i];
+      prev = widths[i];
+    }
+    return prev;
+  };
+  const int pi = chain(c.pi_widths, c.obs_dim);
+  const int vf = c.shared_trunk ? pi : chain(c.vf_widths, c.obs_dim);
+  fwd += static_cast<double>(pi) * c.n_actions + vf;
+  dx += static_cast<double>(pi) * c.n_actions + vf;
+  return fwd + fwd + dx;  // forward, dW, dX
+}
+
+void BM_EigenSgemm(benchmark::State& state) {
+  const auto n = static_cast<Eigen::Index>(state.range(0));
+  const Matrix a = Random(n, n, 1), b = Random(n, n, 2);
+  Matrix c(n, n);
+  for (auto _ : state) {
+    c.noalias() = a * b;
+    benchmark::DoNotOptimize(c.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(2.0 * static_cast<double>(n) * n * n * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_EigenSgemm)->Arg(512);
+
+void BM_ForwardBackward(benchmark::State& state) {
+  const int batch = static_cast<int>(state.range(0));
+  const ActorCriticConfig cfg;
+  ActorCritic net(cfg, 1);
+  const Matrix obs = Random(cfg.obs_dim, batch, 3);
+  const Matrix dlogits = Random(cfg.n_actions, batch, 4) * (1.0f / batch);
+  const Matrix dvalues = Random(1, batch, 5) * (1.0f / batch);
+  net.Reserve(batch);
+  for (auto _ : state) {
+    net.Forward(obs);
+    net.Backward(dlogits, dvalues);
+    benchmark::DoNotOptimize(net.grads().data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["GFLOP/s"] = benchmark::Counter(2.0 * MnkPerSample(cfg) * batch * 1e-9,
+                                                 benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["samples/s"] = benchmark::Counter(batch, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_ForwardBackward)->Arg(64)->Arg(512)->Arg(2048);
+
+void BM_Infer(benchmark::State& state) {
+  const int batch = static_cast<int>(state.range(0));
+  const ActorCriticConfig cfg;
+  const ActorCritic net(cfg, 1);
+  const Matrix obs = Random(cfg.obs_dim, batch, 6);
+  Matrix logits(cfg.n_actions, batch), values(1, batch);
+  InferenceWorkspace ws;
+  net.Infer(net.params().data(), obs, ws, logits, values);
+  for (auto _ : state) {
+    net.Infer(net.params().data(), obs, ws, logits, values);
+    benchmark::DoNotOptimize(logits.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["samples/s"] = benchmark::Counter(batch, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_Infer)->Arg(1)->Arg(16)->Arg(4096);
+
+}  // namespace
+}  // namespace gridppo::nn
