@@ -20,6 +20,7 @@ TrajectorySlab::TrajectorySlab(const SlabShape& s) : shape(s) {
   truncated.resize(n);
   episode_start.resize(n);
   bootstrap_value.resize(n);
+  bonus.resize(n);
   policy_version.resize(n);
   last_obs.resize(static_cast<size_t>(s.n_envs) * s.obs_size);
   last_raw_obs.resize(static_cast<size_t>(s.n_envs) * s.obs_size);

@@ -44,6 +44,7 @@ struct TrajectorySlab {
   std::vector<uint8_t> truncated;
   std::vector<uint8_t> episode_start;   // obs is the first of an episode
   std::vector<float> bootstrap_value;   // V(terminal obs) where truncated and not terminated, else 0
+  std::vector<float> bonus;             // unscaled exploration bonus of obs (0 when no bonus is computed)
   std::vector<uint32_t> policy_version; // version of the weights that chose `action`
 
   std::vector<float> last_obs;          // [n_envs][obs_size]

@@ -84,7 +84,9 @@ Learner::Learner(const Config& cfg)
       adam_(net_.num_params(), nn::AdamOptions{.beta1 = 0.9, .beta2 = 0.999, .eps = cfg.ppo.adam_eps}),
       vecnorm_(cfg.env.ObsSize(), cfg.env.n_envs, cfg.norm, cfg.ppo.gamma),
       rollout_(cfg_, net_, vecnorm_),
-      loss_(LossConfig(cfg), cfg.ppo.batch_size) {
+      loss_(LossConfig(cfg), cfg.ppo.batch_size),
+      reward_scaler_(cfg.env.n_envs, cfg.oppo.reward_clip),
+      q_(cfg.env.n_envs, 0.0f) {
   Validate(cfg_);
   const engine::SlabShape shape{.n_steps = n_steps_, .n_envs = n_envs_, .obs_size = obs_size_, .n_blocks = 1};
   for (int k = 0; k < multi_batch_; ++k) slabs_.push_back(std::make_unique<engine::TrajectorySlab>(shape));
@@ -110,6 +112,55 @@ void Learner::RestoreCounters(int64_t update, int64_t num_timesteps, int64_t n_e
   n_epochs_done_ = n_epochs_done;
   start_timesteps_ = num_timesteps;
   start_time_ = std::chrono::steady_clock::now();
+}
+
+void Learner::ShapeRewards() {
+  const size_t per_slab = static_cast<size_t>(n_steps_) * n_envs_;
+  const OppoSection& op = cfg_.oppo;
+  if (op.reward_scale) {
+    for (size_t row = 0; row < samples_; row += n_envs_) reward_scaler_.Scale(&rewards_[row], &rewards_[row]);
+  }
+  const double beta = BonusBeta(op.beta0, update_, num_updates_);
+  if (op.bonus == BonusKind::kStudy) {
+    // The paper's bonus: beta_u * std(rewards of this multi-batch), the same shift for every transition.
+    double mean = 0, var = 0;
+    for (float r : rewards_) mean += r;
+    mean /= static_cast<double>(samples_);
+    for (float r : rewards_) var += (r - mean) * (r - mean);
+    const float shift = static_cast<float>(beta * std::sqrt(var / static_cast<double>(samples_)));
+    for (float& r : rewards_) r += shift;
+  } else if (op.bonus == BonusKind::kElliptical) {
+    for (int k = 0; k < multi_batch_; ++k) {
+      const float* b = slabs_[k]->bonus.data();
+      for (size_t i = 0; i < per_slab; ++i) rewards_[k * per_slab + i] += static_cast<float>(beta) * b[i];
+    }
+  }
+  if (op.q_reward) {
+    // q_t = r_t + gamma * q_{t-1}, added to r_t; reset at episode starts ("episode") or only per update.
+    const float gamma = static_cast<float>(cfg_.ppo.gamma);
+    if (op.q_reward_scope == QRewardScope::kMultiBatch) std::fill(q_.begin(), q_.end(), 0.0f);
+    for (int k = 0; k < multi_batch_; ++k) {
+      const engine::TrajectorySlab& slab = *slabs_[k];
+      for (size_t i = 0; i < per_slab; ++i) {
+        const int env = static_cast<int>(i % n_envs_);
+        if (op.q_reward_scope == QRewardScope::kEpisode && slab.episode_start[i]) q_[env] = 0.0f;
+        float& r = rewards_[k * per_slab + i];
+        q_[env] = r + gamma * q_[env];
+        r += q_[env];
+      }
+    }
+  }
+  // SB3's timeout fix: a truncation that is not a termination bootstraps through the reward.
+  const float gamma = static_cast<float>(cfg_.ppo.gamma);
+  for (int k = 0; k < multi_batch_; ++k) {
+    const engine::TrajectorySlab& slab = *slabs_[k];
+    for (size_t i = 0; i < per_slab; ++i) {
+      if (slab.truncated[i] && !slab.terminated[i]) {
+        float& r = rewards_[k * per_slab + i];
+        r = BootstrapTimeout(r, slab.bootstrap_value[i], gamma);
+      }
+    }
+  }
 }
 
 void Learner::ComputeAdvantages() {
@@ -180,6 +231,7 @@ void Learner::RunUpdate() {
   const auto t0 = std::chrono::steady_clock::now();
   const size_t per_slab = static_cast<size_t>(n_steps_) * n_envs_;
   const uint32_t version = static_cast<uint32_t>(update_);
+  rollout_.BeginUpdate();
   for (int k = 0; k < multi_batch_; ++k) {
     rollout_.Collect(net_.params().data(), version, *slabs_[k],
                      std::span<float>(rewards_.data() + k * per_slab, per_slab), episodes_);
@@ -187,6 +239,7 @@ void Learner::RunUpdate() {
   num_timesteps_ += static_cast<int64_t>(samples_);
   const auto t1 = std::chrono::steady_clock::now();
 
+  ShapeRewards();
   ComputeAdvantages();
   const auto t2 = std::chrono::steady_clock::now();
 

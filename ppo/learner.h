@@ -27,6 +27,7 @@
 #include "ppo/config.h"
 #include "ppo/loss.h"
 #include "ppo/progress_logger.h"
+#include "ppo/reward_scaling.h"
 #include "ppo/sync_rollout.h"
 #include "ppo/vec_normalize.h"
 
@@ -72,11 +73,14 @@ class Learner {
   const VecNormalize& vecnorm() const { return vecnorm_; }
   SyncRollout& rollout() { return rollout_; }
   EpisodeInfoBuffer& episodes() { return episodes_; }
+  RewardScaler& reward_scaler() { return reward_scaler_; }
 
   // Checkpoint restore of the counters (everything else is restored through the accessors above).
   void RestoreCounters(int64_t update, int64_t num_timesteps, int64_t n_epochs_done);
 
  private:
+  // OPPO+ transforms of the VecNormalize-scaled rewards, in time order, then SB3's timeout bootstrap.
+  void ShapeRewards();
   void ComputeAdvantages();
   void TrainEpochs(double lr);
   void GatherMinibatch(const int32_t* indices, int n);
@@ -92,6 +96,8 @@ class Learner {
   VecNormalize vecnorm_;
   SyncRollout rollout_;
   PpoLoss loss_;
+  RewardScaler reward_scaler_;
+  std::vector<float> q_;  // [n_envs] running q_reward
   EpisodeInfoBuffer episodes_;
   ProgressLogger* logger_ = nullptr;
 

@@ -8,7 +8,6 @@
 
 #include "engine/rng_domains.h"
 #include "nn/categorical.h"
-#include "ppo/gae.h"
 #include "ppo/random_stream.h"
 
 namespace gridppo::ppo {
@@ -28,6 +27,12 @@ SyncRollout::SyncRollout(const Config& cfg, const nn::ActorCritic& net, VecNorma
     net_.ReserveInference(b.ws, b.end - b.begin);
     b.logits.resize(net_.config().n_actions, b.end - b.begin);
     b.values.resize(1, b.end - b.begin);
+  }
+  if (cfg.oppo.bonus == BonusKind::kElliptical) {
+    const int phi_dim = cfg.policy.shared_trunk ? cfg.policy.pi.back() : cfg.policy.vf.back();
+    const int slots = cfg.oppo.bonus_scope == BonusScope::kEpisode ? n_envs_ : 1;
+    bonus_ = std::make_unique<EllipticalBonus>(phi_dim, cfg.oppo.bonus_lambda, slots);
+    for (Block& b : blocks_) b.latent.resize(phi_dim, b.end - b.begin);
   }
   current_obs_.resize(static_cast<size_t>(n_envs_) * obs_size_);
   episode_starts_.assign(n_envs_, 1);
@@ -54,7 +59,11 @@ void SyncRollout::ActAndStep(Block& block, const float* params, engine::Trajecto
   const int n = block.end - block.begin;
   const size_t row = slab.Index(t, 0);
   nn::ConstMatrixMap obs(slab.obs.data() + (row + block.begin) * obs_size_, obs_size_, n);
-  net_.Infer(params, obs, block.ws, block.logits.leftCols(n), block.values.leftCols(n));
+  if (bonus_) {
+    net_.Infer(params, obs, block.ws, block.logits.leftCols(n), block.values.leftCols(n), block.latent.leftCols(n));
+  } else {
+    net_.Infer(params, obs, block.ws, block.logits.leftCols(n), block.values.leftCols(n));
+  }
   const uint64_t seed = static_cast<uint64_t>(cfg_.run.seed);
   const int n_actions = net_.config().n_actions;
   for (int k = 0; k < n; ++k) {
@@ -75,8 +84,26 @@ void SyncRollout::ActAndStep(Block& block, const float* params, engine::Trajecto
   env_.StepBlock(block.begin, block.end, slab.action.data() + row, out);
 }
 
-void SyncRollout::BootstrapTimeouts(const float* params, engine::TrajectorySlab& slab, int t,
-                                    std::span<float> rewards) {
+void SyncRollout::BeginUpdate() {
+  if (bonus_ && cfg_.oppo.bonus_scope == BonusScope::kMultiBatch) bonus_->ResetAll();
+}
+
+void SyncRollout::ObserveBonus(engine::TrajectorySlab& slab, int t) {
+  const size_t row = slab.Index(t, 0);
+  for (const Block& b : blocks_) {
+    for (int k = 0; k < b.end - b.begin; ++k) {
+      const int env = b.begin + k;
+      int slot = 0;
+      if (bonus_->slots() > 1) {
+        slot = env;
+        if (slab.episode_start[row + env]) bonus_->Reset(slot);
+      }
+      slab.bonus[row + env] = static_cast<float>(bonus_->Observe(slot, b.latent.col(k).data()));
+    }
+  }
+}
+
+void SyncRollout::BootstrapTimeouts(const float* params, engine::TrajectorySlab& slab, int t) {
   timeout_envs_.clear();
   const size_t row = slab.Index(t, 0);
   for (int e = 0; e < n_envs_; ++e) {
@@ -101,13 +128,7 @@ void SyncRollout::BootstrapTimeouts(const float* params, engine::TrajectorySlab&
   vecnorm_.NormalizeObs(terminal_raw_.data(), terminal_norm_.data(), m);
   net_.Infer(params, terminal_norm_.leftCols(m), terminal_ws_, terminal_logits_.leftCols(m),
              terminal_values_.leftCols(m));
-  const float gamma = static_cast<float>(cfg_.ppo.gamma);
-  for (int k = 0; k < m; ++k) {
-    const int e = timeout_envs_[k];
-    const float v = terminal_values_(0, k);
-    slab.bootstrap_value[row + e] = v;
-    rewards[t * n_envs_ + e] = BootstrapTimeout(rewards[t * n_envs_ + e], v, gamma);
-  }
+  for (int k = 0; k < m; ++k) slab.bootstrap_value[row + timeout_envs_[k]] = terminal_values_(0, k);
 }
 
 void SyncRollout::Collect(const float* params, uint32_t policy_version, engine::TrajectorySlab& slab,
@@ -124,6 +145,7 @@ void SyncRollout::Collect(const float* params, uint32_t policy_version, engine::
       tbb::parallel_for(size_t{0}, blocks_.size(), [&](size_t b) { ActAndStep(blocks_[b], params, slab, t); });
     }
     const size_t row = slab.Index(t, 0);
+    if (bonus_) ObserveBonus(slab, t);
     const auto reward = env_.reward();
     const auto terminated = env_.terminated();
     const auto truncated = env_.truncated();
@@ -140,7 +162,7 @@ void SyncRollout::Collect(const float* params, uint32_t policy_version, engine::
     ToFloat(env_.obs(), raw_obs_f_);
     float* next_obs = t + 1 < T ? slab.obs.data() + slab.Index(t + 1, 0) * obs_size_ : slab.last_obs.data();
     vecnorm_.OnStep(raw_obs_f_.data(), raw_rewards_f_.data(), dones_.data(), next_obs, rewards.data() + row);
-    BootstrapTimeouts(params, slab, t, rewards);
+    BootstrapTimeouts(params, slab, t);
     uint8_t* next_starts = t + 1 < T ? slab.episode_start.data() + slab.Index(t + 1, 0) : slab.last_episode_start.data();
     std::copy(dones_.begin(), dones_.end(), next_starts);
     ++vector_steps_;

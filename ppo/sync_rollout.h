@@ -4,7 +4,11 @@
 //     TBB, one task per env block:  obs_t -> policy inference -> sample action -> log_prob -> engine StepBlock
 //     learner thread:               raw obs -> VecNormalize (stats update, normalize) -> slab row t+1
 //                                   raw reward -> VecNormalize reward scaling -> rewards[t]
-//                                   truncated-not-terminated -> V(normalized terminal obs) -> reward += gamma * V
+//                                   truncated-not-terminated -> V(normalized terminal obs) -> slab.bootstrap_value
+//                                   elliptical bonus on: phi(obs_t) -> Sherman-Morrison -> slab.bonus
+//
+// The learner adds gamma * bootstrap_value to the reward after its own reward transforms (SB3 adds it to the
+// VecNormalize-scaled reward; with no OPPO+ transform the two orders are the same computation).
 //
 // The statistics are updated after every vector step with all envs' obs, exactly as VecNormalize does, so with the
 // same seed this loop is the reference the asynchronous pipeline is compared against. Blocks are fixed
@@ -14,6 +18,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -21,6 +26,7 @@
 #include "engine/trajectory_buffer.h"
 #include "nn/actor_critic.h"
 #include "ppo/config.h"
+#include "ppo/elliptical_bonus.h"
 #include "ppo/progress_logger.h"
 #include "ppo/vec_normalize.h"
 
@@ -33,12 +39,16 @@ class SyncRollout {
   // Resets every env (episode 0 layouts), feeds the first obs to VecNormalize, marks every env as episode start.
   void Reset();
 
-  // Fills `slab` (n_steps x n_envs) with the policy given by `params` and writes the reward the learner trains on
-  // (normalized, plus the timeout bootstrap) into rewards [n_steps][n_envs]. Finished episodes go to `episodes`.
+  // Fills `slab` (n_steps x n_envs) with the policy given by `params` and writes the VecNormalize-scaled reward
+  // into rewards [n_steps][n_envs]. Finished episodes go to `episodes`.
   void Collect(const float* params, uint32_t policy_version, engine::TrajectorySlab& slab, std::span<float> rewards,
                EpisodeInfoBuffer& episodes);
 
+  // A new update: the multi-batch scope of the elliptical bonus starts from lambda * I again.
+  void BeginUpdate();
+
   engine::BatchedEnv& env() { return env_; }
+  EllipticalBonus* bonus() { return bonus_.get(); }
   int64_t vector_steps() const { return vector_steps_; }
   // Checkpoint state beyond the env: the pending normalized obs and episode-start flags, and the step counter that
   // keys action sampling.
@@ -50,13 +60,15 @@ class SyncRollout {
   struct Block {
     int begin = 0, end = 0;
     nn::InferenceWorkspace ws;
-    nn::Matrix logits, values;
+    nn::Matrix logits, values, latent;
   };
 
   // Inference, sampling and stepping for one env block at vector step t.
   void ActAndStep(Block& block, const float* params, engine::TrajectorySlab& slab, int t);
-  // V(normalized terminal obs) for the truncated-but-not-terminated envs of step t; adds gamma * V to rewards.
-  void BootstrapTimeouts(const float* params, engine::TrajectorySlab& slab, int t, std::span<float> rewards);
+  // V(normalized terminal obs) for the truncated-but-not-terminated envs of step t, into slab.bootstrap_value.
+  void BootstrapTimeouts(const float* params, engine::TrajectorySlab& slab, int t);
+  // Elliptical bonus of step t's obs, env by env in order (the multi-batch scope shares one Lambda).
+  void ObserveBonus(engine::TrajectorySlab& slab, int t);
 
   const Config& cfg_;
   const nn::ActorCritic& net_;
@@ -74,6 +86,7 @@ class SyncRollout {
   std::vector<int> timeout_envs_;
   nn::Matrix terminal_raw_, terminal_norm_, terminal_logits_, terminal_values_;
   nn::InferenceWorkspace terminal_ws_;
+  std::unique_ptr<EllipticalBonus> bonus_;  // null unless oppo.bonus = "elliptical"
 };
 
 }  // namespace gridppo::ppo
