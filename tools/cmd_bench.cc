@@ -3,6 +3,7 @@
 #include <Random123/philox.h>
 #include <fmt/format.h>
 #include <sys/resource.h>
+#include <time.h>
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
@@ -50,6 +51,12 @@ void FillActions(uint64_t seed, uint64_t t, int begin, int end, uint8_t* actions
   }
 }
 
+double ProcessCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 long PeakRssKiB() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
@@ -64,7 +71,7 @@ void RunBenchEnv(const BenchEnvOptions& o) {
   c.see_through_walls = !o.occluded;
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(o.threads));
   tbb::task_arena arena(o.threads);
-  std::vector<double> rates;
+  std::vector<double> rates, cpu_rates, utilization;
   size_t memory = 0;
   long episodes = 0;
   arena.execute([&] {
@@ -88,8 +95,11 @@ void RunBenchEnv(const BenchEnvOptions& o) {
       ++t;
     };
     using Clock = std::chrono::steady_clock;
+    // Returns env steps per wall second; also records steps per CPU second and CPU seconds per wall second, which
+    // show when other processes hold the cores (utilization well below the thread count).
     auto run_for = [&](double seconds) {
       const auto start = Clock::now();
+      const double cpu_start = ProcessCpuSeconds();
       long steps = 0;
       double elapsed = 0;
       do {
@@ -97,18 +107,26 @@ void RunBenchEnv(const BenchEnvOptions& o) {
         steps += 16;
         elapsed = std::chrono::duration<double>(Clock::now() - start).count();
       } while (elapsed < seconds);
+      const double cpu = ProcessCpuSeconds() - cpu_start;
+      cpu_rates.push_back(static_cast<double>(steps) * n / cpu);
+      utilization.push_back(cpu / elapsed);
       return static_cast<double>(steps) * n / elapsed;
     };
     run_for(std::min(0.3, o.seconds));  // warm caches and the TBB workers
+    cpu_rates.clear();
+    utilization.clear();
     for (int r = 0; r < o.repeats; ++r) {
       rates.push_back(run_for(o.seconds));
-      fmt::print("repeat {}: {:.2f} M env steps/s\n", r + 1, rates.back() / 1e6);
+      fmt::print("repeat {}: {:.2f} M env steps/s  ({:.2f} M per CPU second, {:.2f} cores busy)\n", r + 1,
+                 rates.back() / 1e6, cpu_rates.back() / 1e6, utilization.back());
     }
     for (int e = 0; e < n; ++e) episodes += static_cast<long>(env.episode_index(e));
   });
-  std::vector<double> sorted = rates;
-  std::sort(sorted.begin(), sorted.end());
-  const double median = sorted[sorted.size() / 2];
+  auto median_of = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  const double median = median_of(rates);
   const double ns = 1e9 / median;
   fmt::print("steps/s (median of {}): {:.0f}  ({:.2f} M)   ns/step: {:.3f}   envs {}  threads {}\n", o.repeats, median,
              median / 1e6, ns, o.envs, o.threads);
@@ -124,6 +142,8 @@ void RunBenchEnv(const BenchEnvOptions& o) {
   j["see_through_walls"] = c.see_through_walls;
   j["state_bytes"] = memory;
   j["peak_rss_kib"] = PeakRssKiB();
+  j["steps_per_cpu_s"] = median_of(cpu_rates);
+  j["cores_busy"] = median_of(utilization);
   fmt::print("{}\n", j.dump());
 }
 
