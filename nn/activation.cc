@@ -33,6 +33,17 @@ void BiasActivationForward(Activation activation, const ConstVectorMap& bias, Ma
   }
 }
 
+void ActivationForward(Activation activation, MatrixRef z) {
+  switch (activation) {
+    case Activation::kTanh:
+      for (Eigen::Index c = 0; c < z.cols(); ++c) z.col(c) = z.col(c).array().tanh().matrix();
+      return;
+    case Activation::kRelu:
+      for (Eigen::Index c = 0; c < z.cols(); ++c) z.col(c) = z.col(c).cwiseMax(0.0f);
+      return;
+  }
+}
+
 void ActivationBackward(Activation activation, const ConstMatrixRef& y, MatrixRef dy) {
   switch (activation) {
     case Activation::kTanh:

@@ -14,8 +14,12 @@ void MultiplyW(const ConstMatrixMap& wt, const ConstMatrixRef& x, MatrixRef out)
 }
 
 void LinearForward(const ConstMatrixMap& wt, const ConstVectorMap& b, const ConstMatrixRef& x, MatrixRef z) {
-  MultiplyW(wt, x, z);
-  z.colwise() += b;
+  const Eigen::Index batch = x.cols();
+  for (Eigen::Index c = 0; c < batch; ++c) z.col(c) = b;
+  for (Eigen::Index c0 = 0; c0 < batch; c0 += kBatchChunk) {
+    const Eigen::Index n = std::min(kBatchChunk, batch - c0);
+    z.middleCols(c0, n).noalias() += wt.transpose() * x.middleCols(c0, n);
+  }
 }
 
 void LinearBackward(const ConstMatrixMap& wt, const ConstMatrixRef& x, const ConstMatrixRef& dz, MatrixMap grad_wt,

@@ -16,7 +16,8 @@ inline constexpr Eigen::Index kBatchChunk = 128;
 // out = W x (= wt^T x), chunked over columns; each column's arithmetic does not depend on the chunking.
 void MultiplyW(const ConstMatrixMap& wt, const ConstMatrixRef& x, MatrixRef out);
 
-// z = W x + b.
+// z = W x + b. The bias is written first and the product accumulated onto it: Eigen's plain `=` product would
+// zero z and then need a second pass for the bias.
 void LinearForward(const ConstMatrixMap& wt, const ConstVectorMap& b, const ConstMatrixRef& x, MatrixRef z);
 
 // Given dz = dL/dz [out x B] (already including any 1/B of a mean loss):

@@ -45,11 +45,11 @@ void Mlp::Forward(const float* params, const ConstMatrixRef& x, MlpWorkspace& ws
     const LinearSlot& s = layers_[static_cast<std::size_t>(i)];
     auto out = ws.h[static_cast<std::size_t>(i)].leftCols(batch);
     if (i == 0) {
-      MultiplyW(WeightT(params, s), x, out);
+      LinearForward(WeightT(params, s), Bias(params, s), x, out);
     } else {
-      MultiplyW(WeightT(params, s), ws.h[static_cast<std::size_t>(i - 1)].leftCols(batch), out);
+      LinearForward(WeightT(params, s), Bias(params, s), ws.h[static_cast<std::size_t>(i - 1)].leftCols(batch), out);
     }
-    BiasActivationForward(activation_, Bias(params, s), out);  // h = f(W h_prev + b)
+    ActivationForward(activation_, out);  // h = f(W h_prev + b)
   }
 }
 
