@@ -52,6 +52,16 @@ void SaveCheckpoint(const std::string& path, Learner& learner) {
   t.push_back(TensorToWrite::Of<double>("episodes.returns", {I(ep_r.size())}, ep_r));
   t.push_back(TensorToWrite::Of<std::int32_t>("episodes.lengths", {I(ep_l.size())}, ep_l));
 
+  const RunningMeanStd& rs = learner.reward_scaler().rms();
+  const double rs_state[3] = {rs.mean()[0], rs.var()[0], rs.count()};
+  t.push_back(TensorToWrite::Of<double>("oppo.reward_rms", {3}, std::span<const double>(rs_state, 3)));
+  t.push_back(TensorToWrite::Of<float>("oppo.q_reward", {n_envs}, learner.q_reward_state()));
+  std::vector<double> inverse;
+  if (EllipticalBonus* b = ro.bonus()) {
+    for (int s = 0; s < b->slots(); ++s) inverse.insert(inverse.end(), b->inverse(s).data(), b->inverse(s).data() + b->inverse(s).size());
+    t.push_back(TensorToWrite::Of<double>("oppo.bonus_inverse", {b->slots(), b->dim(), b->dim()}, inverse));
+  }
+
   nn::WriteSafetensors(path, t,
                        {{"config", ToToml(cfg)}, {"policy", nn::ToJson(net.config())}, {"gridppo", kCheckpointFormat}});
 }
@@ -115,6 +125,15 @@ void LoadCheckpoint(const std::string& path, Learner& learner) {
   const std::vector<std::int64_t> counters = f.Get<std::int64_t>("learner.counters", &three);
   const std::vector<double> ep_r = f.Get<double>("episodes.returns");
   const std::vector<std::int32_t> ep_l = f.Get<std::int32_t>("episodes.lengths");
+  const Shape three_d{3};
+  const std::vector<double> rs_state = f.Get<double>("oppo.reward_rms", &three_d);
+  std::vector<float> q = f.Get<float>("oppo.q_reward", &env_shape);
+  std::vector<double> inverse;
+  EllipticalBonus* bonus = ro.bonus();
+  if (bonus != nullptr) {
+    const Shape inv_shape{bonus->slots(), bonus->dim(), bonus->dim()};
+    inverse = f.Get<double>("oppo.bonus_inverse", &inv_shape);
+  }
   if (ep_r.size() != ep_l.size() || ep_r.size() > EpisodeInfoBuffer::kCapacity) {
     throw nn::CheckpointError(path + ": episodes.returns and episodes.lengths disagree in size");
   }
@@ -129,6 +148,15 @@ void LoadCheckpoint(const std::string& path, Learner& learner) {
   ro.set_vector_steps(vsteps);
   learner.episodes().Clear();
   for (size_t i = 0; i < ep_r.size(); ++i) learner.episodes().Add(ep_r[i], ep_l[i]);
+  learner.reward_scaler().mutable_rms().SetState(std::span<const double>(&rs_state[0], 1),
+                                                 std::span<const double>(&rs_state[1], 1), rs_state[2]);
+  std::copy(q.begin(), q.end(), learner.q_reward_state().begin());
+  if (bonus != nullptr) {
+    const size_t per = static_cast<size_t>(bonus->dim()) * bonus->dim();
+    for (int s = 0; s < bonus->slots(); ++s) {
+      std::copy_n(inverse.data() + s * per, per, bonus->mutable_inverse(s).data());
+    }
+  }
   learner.RestoreCounters(counters[0], counters[1], counters[2]);
 }
 

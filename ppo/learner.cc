@@ -209,6 +209,10 @@ void Learner::TrainEpochs(double lr) {
           .returns = mb_returns_,
       };
       const PpoLossStats st = loss_.Compute(net_, batch);
+      if (epoch == 0 && mb == 0) {
+        first_ratio_dev_ = 0;
+        for (float r : loss_.ratio()) first_ratio_dev_ = std::max(first_ratio_dev_, std::fabs(static_cast<double>(r) - 1));
+      }
       pg_losses_.push_back(st.policy_loss);
       value_losses_.push_back(st.value_loss);
       entropy_losses_.push_back(st.entropy_loss);

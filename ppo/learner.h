@@ -65,6 +65,9 @@ class Learner {
   int64_t num_timesteps() const { return num_timesteps_; }
   int64_t n_gradient_epochs() const { return n_epochs_done_; }
   const TimeSplit& time_split() const { return time_; }
+  // max |ratio - 1| over the first minibatch of the last update: 0 exactly when the rollout's and the update's
+  // forward passes agree bit for bit (they must: the policy has not changed yet).
+  double first_minibatch_ratio_deviation() const { return first_ratio_dev_; }
 
   nn::ActorCritic& net() { return net_; }
   const nn::ActorCritic& net() const { return net_; }
@@ -74,6 +77,10 @@ class Learner {
   SyncRollout& rollout() { return rollout_; }
   EpisodeInfoBuffer& episodes() { return episodes_; }
   RewardScaler& reward_scaler() { return reward_scaler_; }
+  std::span<float> q_reward_state() { return q_; }
+  // The K slabs of the last update (their policy_version column records the behaviour policy).
+  const engine::TrajectorySlab& slab(int k) const { return *slabs_[k]; }
+  size_t update_size() const { return samples_; }
 
   // Checkpoint restore of the counters (everything else is restored through the accessors above).
   void RestoreCounters(int64_t update, int64_t num_timesteps, int64_t n_epochs_done);
@@ -120,6 +127,7 @@ class Learner {
   // Per-update diagnostics accumulators.
   std::vector<float> pg_losses_, value_losses_, entropy_losses_, clip_fractions_, approx_kls_last_epoch_;
   float last_loss_ = 0;
+  double first_ratio_dev_ = 0;
   std::map<std::string, double> diagnostics_;
 };
 

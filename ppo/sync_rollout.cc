@@ -27,6 +27,7 @@ SyncRollout::SyncRollout(const Config& cfg, const nn::ActorCritic& net, VecNorma
     net_.ReserveInference(b.ws, b.end - b.begin);
     b.logits.resize(net_.config().n_actions, b.end - b.begin);
     b.values.resize(1, b.end - b.begin);
+    b.actions.resize(b.end - b.begin);
   }
   if (cfg.oppo.bonus == BonusKind::kElliptical) {
     const int phi_dim = cfg.policy.shared_trunk ? cfg.policy.pi.back() : cfg.policy.vf.back();
@@ -68,18 +69,15 @@ void SyncRollout::ActAndStep(Block& block, const float* params, engine::Trajecto
   const int n_actions = net_.config().n_actions;
   for (int k = 0; k < n; ++k) {
     const int env = block.begin + k;
-    const float* z = block.logits.col(k).data();
     const double u = Uniform01(seed, engine::kRngPolicySample, static_cast<uint64_t>(vector_steps_), env);
-    const int a = nn::Sample(z, n_actions, u);
-    // log_prob(a) = z_a - logsumexp(z), max-shifted like torch's Categorical.
-    const float zmax = *std::max_element(z, z + n_actions);
-    float sum = 0.f;
-    for (int j = 0; j < n_actions; ++j) sum += std::exp(z[j] - zmax);
-    slab.action[row + env] = static_cast<uint8_t>(a);
-    slab.log_prob[row + env] = (z[a] - zmax) - std::log(sum);
+    block.actions[k] = nn::Sample(block.logits.col(k).data(), n_actions, u);
+    slab.action[row + env] = static_cast<uint8_t>(block.actions[k]);
     slab.value[row + env] = block.values(0, k);
-    slab.policy_version[row + env] = 0;
   }
+  // The same log-softmax the update uses, so that the first minibatch's ratio is exactly 1.
+  nn::LogSoftmax(block.logits.leftCols(n), block.logits.leftCols(n));
+  nn::LogProb(block.logits.leftCols(n), std::span<const int32_t>(block.actions.data(), n),
+              std::span<float>(slab.log_prob.data() + row + block.begin, n));
   engine::StepOutputs out = env_.outputs();
   env_.StepBlock(block.begin, block.end, slab.action.data() + row, out);
 }

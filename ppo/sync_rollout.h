@@ -61,6 +61,7 @@ class SyncRollout {
     int begin = 0, end = 0;
     nn::InferenceWorkspace ws;
     nn::Matrix logits, values, latent;
+    std::vector<int32_t> actions;
   };
 
   // Inference, sampling and stepping for one env block at vector step t.

@@ -12,4 +12,13 @@ void RegisterRender(CLI::App& app);
 // `gridppo bench env ...`. Creates the `bench` parent; other bench children attach to app.get_subcommand("bench").
 void RegisterBench(CLI::App& app);
 
+// `gridppo train ...`; sets exit_code (130/143 when stopped by a signal after a checkpoint).
+void RegisterTrain(CLI::App& app, int& exit_code);
+// `gridppo eval RUN_OR_CHECKPOINT ...`.
+void RegisterEval(CLI::App& app);
+// `gridppo reproduce ...`: every phase x seeds, the study's table.
+void RegisterReproduce(CLI::App& app);
+// `gridppo bench train ...`; call after RegisterBench.
+void RegisterBenchTrain(CLI::App& app);
+
 }  // namespace gridppo::tools

@@ -10,9 +10,14 @@ int main(int argc, char** argv) {
   CLI::App app{"gridppo: batched Minigrid RobotToExit engine and PPO/OPPO+ trainer"};
   app.set_version_flag("--version", std::string("gridppo ") + GRIDPPO_VERSION + " (" + GRIDPPO_BUILD_TYPE + ")");
   app.require_subcommand(1);
+  int exit_code = 0;
+  gridppo::tools::RegisterTrain(app, exit_code);
+  gridppo::tools::RegisterEval(app);
+  gridppo::tools::RegisterReproduce(app);
   gridppo::tools::RegisterReplay(app);
   gridppo::tools::RegisterRender(app);
   gridppo::tools::RegisterBench(app);
+  gridppo::tools::RegisterBenchTrain(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -21,5 +26,5 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "gridppo: error: %s\n", e.what());
     return 2;
   }
-  return 0;
+  return exit_code;
 }

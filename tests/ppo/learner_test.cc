@@ -1,0 +1,215 @@
+// Learner end to end: a tiny run learns, the first minibatch's ratio is exactly 1, results do not depend on the
+// thread count, multi-batch updates hold the policy fixed, and a resumed run ends bit-identical to an uninterrupted
+// one (phase 1 and phase 4 shapes on small budgets).
+#include "ppo/learner.h"
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "ppo/checkpoint.h"
+#include "ppo/evaluate.h"
+
+namespace gridppo::ppo {
+namespace {
+
+std::string ReadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string TempPath(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("gridppo_learner_test_" + name)).string();
+}
+
+Config TinyEmptyGrid() {
+  return LoadConfig("phase1", std::nullopt,
+                    std::vector<std::string>{"env.size=5", "env.wall_prob=0", "env.n_envs=16", "ppo.n_steps=64",
+                                             "ppo.batch_size=256", "ppo.n_epochs=4", "ppo.lr=1e-3",
+                                             "run.total_timesteps=16384", "run.seed=3"});
+}
+
+TEST(LearnerTest, TinyRunSolvesAnEmptyFiveByFiveGrid) {
+  const Config cfg = TinyEmptyGrid();
+  Learner learner(cfg);
+  while (!learner.Done()) learner.RunUpdate();
+  EXPECT_EQ(learner.num_timesteps(), 16384);
+  EvalOptions eo;
+  eo.episodes = 500;
+  eo.seed = static_cast<uint64_t>(EvalSeed(cfg));
+  const EvalResult r = Evaluate(learner.net(), learner.net().params(), learner.vecnorm(), cfg.env, eo);
+  EXPECT_GE(r.success_rate, 0.95);
+  EXPECT_EQ(r.episodes, 500);
+  EXPECT_DOUBLE_EQ(r.solvable_fraction, 1.0);
+}
+
+TEST(LearnerTest, RatioIsExactlyOneOnTheFirstMinibatchOfEveryUpdate) {
+  // 300 envs = two inference blocks of different widths, minibatches of 64: the rollout's and the update's forward
+  // passes must still agree to the bit.
+  Config cfg = LoadConfig("phase1", std::nullopt,
+                          std::vector<std::string>{"env.n_envs=300", "ppo.n_steps=16", "run.total_timesteps=14400"});
+  Learner learner(cfg);
+  while (!learner.Done()) {
+    learner.RunUpdate();
+    EXPECT_EQ(learner.first_minibatch_ratio_deviation(), 0.0) << "update " << learner.update();
+  }
+  Config single = LoadConfig("phase1", std::nullopt, std::vector<std::string>{"run.total_timesteps=4096"});
+  Learner one_env(single);
+  while (!one_env.Done()) {
+    one_env.RunUpdate();
+    EXPECT_EQ(one_env.first_minibatch_ratio_deviation(), 0.0) << "update " << one_env.update();
+  }
+}
+
+std::string TrainAndCheckpoint(const Config& cfg, int threads, const std::string& name) {
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
+  Learner learner(cfg);
+  while (!learner.Done()) learner.RunUpdate();
+  const std::string path = TempPath(name);
+  SaveCheckpoint(path, learner);
+  std::string bytes = ReadBytes(path);
+  std::filesystem::remove(path);
+  return bytes;
+}
+
+TEST(LearnerTest, SameSeedGivesIdenticalCheckpointBytesWithOneAndTwoThreads) {
+  const Config cfg = LoadConfig(
+      "phase1", std::nullopt,
+      std::vector<std::string>{"env.n_envs=600", "ppo.n_steps=8", "ppo.batch_size=600", "ppo.n_epochs=2",
+                               "run.total_timesteps=14400", "run.seed=11"});
+  const std::string one = TrainAndCheckpoint(cfg, 1, "t1.safetensors");
+  const std::string two = TrainAndCheckpoint(cfg, 2, "t2.safetensors");
+  ASSERT_GT(one.size(), 100000u);
+  EXPECT_TRUE(one == two) << "checkpoints differ between 1 and 2 threads";
+  Config other = cfg;
+  other.run.seed = 12;
+  EXPECT_FALSE(TrainAndCheckpoint(other, 2, "t3.safetensors") == two) << "the seed changes nothing";
+}
+
+TEST(LearnerTest, MultiBatchTrainsOnTheUnionOfKRolloutsWithOnePolicyVersion) {
+  const Config cfg = LoadConfig("phase1", std::nullopt,
+                                std::vector<std::string>{"env.n_envs=4", "ppo.n_steps=32", "ppo.batch_size=64",
+                                                         "oppo.multi_batch=3", "run.total_timesteps=1152"});
+  Learner learner(cfg);
+  EXPECT_EQ(learner.update_size(), 3u * 32 * 4);
+  EXPECT_EQ(learner.num_updates(), 3);
+  while (!learner.Done()) {
+    learner.RunUpdate();
+    const uint32_t version = static_cast<uint32_t>(learner.update() - 1);
+    for (int k = 0; k < 3; ++k) {
+      for (uint32_t v : learner.slab(k).policy_version) ASSERT_EQ(v, version) << "slab " << k;
+    }
+  }
+  EXPECT_EQ(learner.num_timesteps(), 3 * 384);
+  // (3 slabs * 128) / 64 = 6 minibatches per epoch, 10 epochs: train/n_updates counts epochs as SB3 does.
+  EXPECT_EQ(learner.n_gradient_epochs(), 3 * 10);
+}
+
+// Runs `cfg` to the end, once straight through and once stopped after `stop_after` updates, checkpointed, rebuilt
+// from the checkpoint and continued; the two final checkpoints must be byte-identical.
+void ExpectResumeIsBitExact(const Config& cfg, int stop_after, const std::string& name) {
+  Learner straight(cfg);
+  while (!straight.Done()) straight.RunUpdate();
+  const std::string a = TempPath(name + "_a");
+  SaveCheckpoint(a, straight);
+
+  const std::string mid = TempPath(name + "_mid");
+  {
+    Learner first(cfg);
+    for (int u = 0; u < stop_after; ++u) first.RunUpdate();
+    SaveCheckpoint(mid, first);
+  }
+  Learner resumed(CheckpointConfig(mid));
+  LoadCheckpoint(mid, resumed);
+  EXPECT_EQ(resumed.update(), stop_after);
+  while (!resumed.Done()) resumed.RunUpdate();
+  const std::string b = TempPath(name + "_b");
+  SaveCheckpoint(b, resumed);
+  EXPECT_TRUE(ReadBytes(a) == ReadBytes(b)) << name << ": resumed run differs from the uninterrupted one";
+  for (const auto& p : {a, b, mid}) std::filesystem::remove(p);
+}
+
+TEST(LearnerTest, ResumeIsBitExactForAPhaseOneRun) {
+  ExpectResumeIsBitExact(
+      LoadConfig("phase1", std::nullopt, std::vector<std::string>{"ppo.n_steps=256", "run.total_timesteps=2048"}), 3,
+      "phase1");
+}
+
+TEST(LearnerTest, ResumeIsBitExactForAPhaseFourRun) {
+  ExpectResumeIsBitExact(LoadConfig("phase4", std::nullopt,
+                                    std::vector<std::string>{"ppo.n_steps=512", "run.total_timesteps=4096"}),
+                         2, "phase4");
+}
+
+TEST(LearnerTest, ResumeIsBitExactWithTheEpisodeScopedEllipticalBonus) {
+  ExpectResumeIsBitExact(
+      LoadConfig("phase4-elliptical", std::nullopt,
+                 std::vector<std::string>{"ppo.n_steps=256", "env.n_envs=2", "oppo.bonus_scope=episode",
+                                          "run.total_timesteps=2048"}),
+      2, "phase4e");
+}
+
+TEST(LearnerTest, CheckpointOfAnotherShapeIsRejected) {
+  const Config cfg = LoadConfig("phase1", std::nullopt, std::vector<std::string>{"run.total_timesteps=2048"});
+  Learner learner(cfg);
+  const std::string path = TempPath("shape");
+  SaveCheckpoint(path, learner);
+  Config wider = cfg;
+  wider.policy.pi = {32, 32};
+  Learner other(wider);
+  try {
+    LoadCheckpoint(path, other);
+    FAIL() << "loaded a checkpoint of another shape";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("mlp_extractor.policy_net.0.weight"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(EvaluateTest, ResultsDoNotDependOnTheThreadCount) {
+  const Config cfg = LoadConfig("phase1", std::nullopt, std::vector<std::string>{"run.total_timesteps=2048"});
+  Learner learner(cfg);
+  learner.RunUpdate();
+  EvalOptions eo;
+  eo.episodes = 700;
+  eo.deterministic = false;
+  eo.seed = 99;
+  EvalResult r1, r2;
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+    r1 = Evaluate(learner.net(), learner.net().params(), learner.vecnorm(), cfg.env, eo);
+  }
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+    r2 = Evaluate(learner.net(), learner.net().params(), learner.vecnorm(), cfg.env, eo);
+  }
+  EXPECT_EQ(r1.episodes, 700);
+  EXPECT_EQ(r1.mean_steps, r2.mean_steps);
+  EXPECT_EQ(r1.success_rate, r2.success_rate);
+  EXPECT_EQ(r1.optimality_ratio, r2.optimality_ratio);
+  EXPECT_GT(r1.solvable_fraction, 0.98);  // 0.125% of layouts are unsolvable (BFS over 100k layouts)
+}
+
+TEST(EvaluateTest, StudyProtocolSumsNormalizedRewardsAndSamples) {
+  const Config cfg = LoadConfig("phase1", std::nullopt, std::vector<std::string>{"run.total_timesteps=2048"});
+  Learner learner(cfg);
+  EvalOptions eo;
+  eo.episodes = 128;
+  eo.study_protocol = true;
+  eo.seed = 5;
+  const EvalResult r = Evaluate(learner.net(), learner.net().params(), learner.vecnorm(), cfg.env, eo);
+  EXPECT_TRUE(r.study_protocol);
+  EXPECT_FALSE(r.deterministic);
+  EXPECT_EQ(r.episodes, 128);
+  EXPECT_TRUE(std::isfinite(r.study_avg_reward));
+  // Only goal entries are rewarded, so the normalized sum is zero exactly when no episode succeeded.
+  EXPECT_EQ(r.study_avg_reward > 0, r.success_rate > 0);
+}
+
+}  // namespace
+}  // namespace gridppo::ppo

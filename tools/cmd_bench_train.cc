@@ -1,0 +1,92 @@
+// `gridppo bench train`: a preset -> whole training runs without evaluation or files -> end-to-end env steps/s and
+// the time split (rollout, GAE, update), median over repeats, then one JSON line.
+#include <fmt/format.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "ppo/learner.h"
+#include "tools/commands.h"
+#include "tools/config_options.h"
+#include "tools/progress_bar.h"
+
+namespace gridppo::tools {
+namespace {
+
+struct BenchTrainOptions {
+  ConfigOptions config;
+  int repeats = 3;
+  int64_t max_updates = 0;  // 0: the preset's whole budget
+  bool quiet = false;
+};
+
+struct Sample {
+  double total = 0;
+  ppo::TimeSplit split;
+  int64_t steps = 0;
+  double sps() const { return total > 0 ? steps / total : 0; }
+};
+
+void RunBenchTrain(const BenchTrainOptions& o) {
+  if (o.repeats < 1) throw std::invalid_argument(fmt::format("--repeats must be >= 1 (got {})", o.repeats));
+  const ppo::Config cfg = o.config.Load();
+  ThreadLimit threads(cfg.run.threads);
+  std::vector<Sample> samples;
+  for (int r = 0; r < o.repeats; ++r) {
+    ppo::Learner learner(cfg);
+    const int64_t updates = o.max_updates > 0 ? std::min(o.max_updates, learner.num_updates()) : learner.num_updates();
+    ProgressBar bar(fmt::format("bench train {} ({}/{})", cfg.run.name, r + 1, o.repeats), updates, "updates",
+                    o.quiet);
+    const auto t0 = std::chrono::steady_clock::now();
+    while (learner.update() < updates) {
+      learner.RunUpdate();
+      bar.Update(learner.update());
+    }
+    Sample s;
+    s.total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    s.split = learner.time_split();
+    s.steps = learner.num_timesteps();
+    bar.Finish(fmt::format("{:.0f} steps/s", s.sps()));
+    samples.push_back(s);
+  }
+  std::sort(samples.begin(), samples.end(), [](const Sample& a, const Sample& b) { return a.sps() < b.sps(); });
+  const Sample& m = samples[samples.size() / 2];
+  std::cout << fmt::format(
+      "bench train {}: {} timesteps, median of {}: {:.0f} env steps/s, total {:.3f} s "
+      "(rollout {:.3f} s, GAE {:.4f} s, update {:.3f} s)\n",
+      cfg.run.name, m.steps, samples.size(), m.sps(), m.total, m.split.rollout, m.split.gae, m.split.update);
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  nlohmann::json j = {{"preset", cfg.run.name},      {"mode", cfg.run.mode == ppo::RunMode::kSync ? "sync" : "async"},
+                      {"env_steps_per_s", m.sps()},  {"timesteps", m.steps},
+                      {"total_s", m.total},          {"rollout_s", m.split.rollout},
+                      {"gae_s", m.split.gae},        {"update_s", m.split.update},
+                      {"repeats", samples.size()},   {"n_envs", cfg.env.n_envs},
+                      {"peak_rss_kib", u.ru_maxrss}};
+  std::cout << j.dump() << "\n";
+}
+
+}  // namespace
+
+void RegisterBenchTrain(CLI::App& app) {
+  CLI::App* bench = app.get_subcommand("bench");
+  auto opts = std::make_shared<BenchTrainOptions>();
+  CLI::App* cmd = bench->add_subcommand("train", "End-to-end training throughput of a preset");
+  opts->config.AddTo(*cmd);
+  cmd->add_option("--repeats", opts->repeats, "Whole runs to time; the median is reported")->capture_default_str();
+  cmd->add_option("--updates", opts->max_updates, "Stop after this many updates (default: the whole budget)");
+  cmd->add_flag("--quiet", opts->quiet, "No progress output");
+  cmd->footer(
+      "Examples:\n"
+      "  gridppo bench train --preset phase1\n"
+      "  gridppo bench train --preset phase3 --repeats 5\n"
+      "  gridppo bench train --preset phase1 --set env.n_envs=4096 --set ppo.n_steps=32 --set ppo.n_epochs=1 "
+      "--set ppo.batch_size=4096 --updates 50");
+  cmd->callback([opts] { RunBenchTrain(*opts); });
+}
+
+}  // namespace gridppo::tools
