@@ -206,7 +206,6 @@ void ActorCritic::Reserve(int max_batch) {
 }
 
 void ActorCritic::Forward(const ConstMatrixRef& obs) {
-  assert(obs.outerStride() == obs.rows());
   Reserve(static_cast<int>(obs.cols()));
   ForwardImpl(params_.data(), obs, ws_);
   obs_data_ = obs.data();
@@ -215,16 +214,17 @@ void ActorCritic::Forward(const ConstMatrixRef& obs) {
 }
 
 ConstMatrixRef ActorCritic::value_latent() const {
-  return vf_chain().Output(ConstMatrixMap(obs_data_, config_.obs_dim, batch_), vf_ws(ws_), batch_);
+  return vf_chain().Output(LastObs(), vf_ws(ws_), batch_);
 }
 
 ConstMatrixRef ActorCritic::policy_latent() const {
-  return pi_.Output(ConstMatrixMap(obs_data_, config_.obs_dim, batch_), ws_.pi, batch_);
+  return pi_.Output(LastObs(), ws_.pi, batch_);
 }
 
 void ActorCritic::Backward(const ConstMatrixRef& dlogits, const ConstMatrixRef& dvalues) {
   assert(dlogits.cols() == batch_ && dvalues.cols() == batch_);
-  const ConstMatrixMap obs(obs_data_, config_.obs_dim, batch_);
+  const auto obs_map = LastObs();
+  const ConstMatrixRef obs(obs_map);
   const float* p = params_.data();
   float* g = grads_.data();
   auto dpi = dpi_.leftCols(batch_);

@@ -88,7 +88,7 @@ class ActorCritic {
   // Grows the training workspaces to max_batch columns (Forward calls it too; call it up front to keep the first
   // minibatch allocation-free).
   void Reserve(int max_batch);
-  // Caches activations for Backward.
+  // Caches activations for Backward. obs is referenced, not copied: keep it alive and unchanged until Backward.
   void Forward(const ConstMatrixRef& obs);
   int batch() const { return batch_; }
   auto logits() const { return ws_.logits.leftCols(batch_); }   // [n_actions x B]
@@ -126,7 +126,10 @@ class ActorCritic {
   // Training state.
   InferenceWorkspace ws_;
   const float* obs_data_ = nullptr;  // the obs of the last Forward (caller keeps it alive until Backward)
-  Eigen::Index obs_stride_ = 0;
+  Eigen::Index obs_stride_ = 0;      // its outer stride (a row block of a bigger matrix is allowed)
+  Eigen::Map<const Matrix, 0, Eigen::OuterStride<>> LastObs() const {
+    return {obs_data_, config_.obs_dim, batch_, Eigen::OuterStride<>(obs_stride_)};
+  }
   int batch_ = 0;
   Matrix dpi_, dvf_;  // dL/d(latent) of each trunk
 };

@@ -221,3 +221,22 @@ TEST(ActorCriticTest, ConfigErrorsNameTheField) {
 
 }  // namespace
 }  // namespace gridppo::nn
+
+namespace gridppo::nn {
+namespace {
+
+TEST(ActorCriticTest, ForwardAcceptsAStridedObservationBlock) {
+  ActorCritic a(ActorCriticConfig{}, 8), b(ActorCriticConfig{}, 8);
+  const Matrix big = testing::RandomMatrix(150, 6, 9);  // obs = rows 0..146 of a taller matrix
+  const Matrix obs = big.topRows(147);
+  const Matrix dl = testing::RandomMatrix(7, 6, 10), dv = testing::RandomMatrix(1, 6, 11);
+  a.Forward(big.topRows(147));
+  a.Backward(dl, dv);
+  b.Forward(obs);
+  b.Backward(dl, dv);
+  EXPECT_TRUE(a.logits() == b.logits());
+  EXPECT_TRUE(std::equal(a.grads().begin(), a.grads().end(), b.grads().begin()));
+}
+
+}  // namespace
+}  // namespace gridppo::nn

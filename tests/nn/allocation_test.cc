@@ -12,6 +12,10 @@
 #include "nn/clip_grad_norm.h"
 #include "test_util.h"
 
+// Sanitizers own malloc; the interposition (and so this test) only exists in plain builds.
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+#define GRIDPPO_COUNT_MALLOC 1
+
 extern "C" void* __libc_malloc(std::size_t);
 extern "C" void* __libc_calloc(std::size_t, std::size_t);
 extern "C" void* __libc_realloc(void*, std::size_t);
@@ -43,10 +47,12 @@ extern "C" void* aligned_alloc(std::size_t align, std::size_t n) {
   if (g_counting) ++g_allocations;
   return __libc_memalign(align, n);
 }
+#endif
 
 namespace gridppo::nn {
 namespace {
 
+#ifdef GRIDPPO_COUNT_MALLOC
 TEST(AllocationTest, InterpositionSeesAllocations) {
   g_allocations = 0;
   g_counting = true;
@@ -87,6 +93,8 @@ TEST(AllocationTest, SteadyStateTrainingAndInferenceDoNotAllocate) {
     EXPECT_EQ(g_allocations, 0) << "batch " << batch;
   }
 }
+
+#endif  // GRIDPPO_COUNT_MALLOC
 
 }  // namespace
 }  // namespace gridppo::nn
