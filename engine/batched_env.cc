@@ -7,6 +7,7 @@
 #include <tbb/partitioner.h>
 
 #include <algorithm>
+#include <cassert>
 
 #include "engine/obs_encoder.h"
 
@@ -109,6 +110,7 @@ void BatchedEnv::Step(std::span<const uint8_t> actions) {
 }
 
 void BatchedEnv::StepBlock(int begin, int end, const uint8_t* actions, const StepOutputs& out) {
+  assert(begin >= 0 && begin <= end && end <= num_envs());
   StepRange(batch_, begin, end, actions, out);
 }
 

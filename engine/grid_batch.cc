@@ -4,9 +4,18 @@
 #include <cassert>
 
 namespace gridppo::engine {
+namespace {
+
+// Validates before any column is sized from the config.
+const EnvConfig& Validated(const EnvConfig& config) {
+  config.Validate();
+  return config;
+}
+
+}  // namespace
 
 GridBatch::GridBatch(const EnvConfig& cfg, int n, uint64_t s)
-    : config(cfg),
+    : config(Validated(cfg)),
       num_envs(n),
       seed(s),
       half_view(cfg.view_size / 2),
@@ -21,7 +30,7 @@ GridBatch::GridBatch(const EnvConfig& cfg, int n, uint64_t s)
       episode_return(n, 0.0),
       episode_length(n, 0),
       episode_index(n, 0) {
-  config.Validate();
+  assert(n >= 1);
   // The widest mask needs size + 2 * (view_size - 1) bits.
   static_assert(EnvConfig::kMaxSize + 2 * (EnvConfig::kMaxViewSize - 1) <= 64);
 }

@@ -68,6 +68,7 @@ inline void EncodeObsCore(const uint64_t* rows, const uint64_t* cols, int ax, in
   const auto& patterns = kColumnTable<V>.patterns[kReversed[dir]];
   uint32_t column_bits[V];
   for (int i = 0; i < V; ++i) column_bits[i] = static_cast<uint32_t>(base[stride * i] >> shift) & kMask;
+  // column_bits[i] bit k is view row k (forward) or V-1-k (reversed).
   // Columns 0..V-2 are copied with whole padded entries in increasing order (each overrun is overwritten by the next
   // column); the last column is copied exactly so nothing past the obs is touched.
   constexpr int kWide = ColumnTable<V>::kStride;
@@ -87,30 +88,39 @@ inline void EncodeObsCore(const uint64_t* rows, const uint64_t* cols, int ax, in
     std::memcpy(out + ((r + kH) * V + (V - 1 - f)) * 3, kGoalCell, 3);
   }
   if (!see_through_walls) {
-    // opaque[j] bit i = wall at view (i, j); only walls are opaque (the goal is transparent).
-    uint32_t opaque[V] = {};
-    for (int i = 0; i < V; ++i) {
-      for (int j = 0; j < V; ++j) {
-        const int k = kReversed[dir] ? V - 1 - j : j;
-        opaque[j] |= ((column_bits[i] >> k) & 1u) << i;
-      }
-    }
+    // View row j (f = V-1-j cells ahead) lies along one mask of the other family:
+    //   dir 0: column mask ax + kH + f, dir 1: row mask ay + kH + f, dir 2: column mask ax + kH - f,
+    //   dir 3: row mask ay + kH - f; bits from (the other coordinate) + kH; bit k is view column k for dirs 0 and 3
+    // and V-1-k for dirs 1 and 2. The closure below is mirror-symmetric around kH, so it runs on bit k directly.
+    // Masks outside the stored range (far ahead of the agent) are all wall.
+    const int mask_count = static_cast<int>(cols - rows);
+    const uint64_t* perp = kUseColumns[dir] ? rows : cols;
+    const int perp_base = coord[odd] + kH;
+    const int ahead = dir < 2 ? 1 : -1;
+    const int perp_shift = coord[odd ^ 1] + kH;
+    const bool mirrored = dir == 1 || dir == 2;
     uint32_t seeds = 1u << kH;
     for (int j = V - 1; j >= 0; --j) {
-      const uint32_t transparent = ~opaque[j] & kMask;
-      uint32_t vis = seeds;
-      for (;;) {  // sideways closure through transparent cells; the first opaque cell is seen but stops it
-        const uint32_t t = vis & transparent;
-        const uint32_t grown = (vis | (t << 1) | (t >> 1)) & kMask;
-        if (grown == vis) break;
-        vis = grown;
+      const int idx = perp_base + ahead * (V - 1 - j);
+      const uint64_t word = static_cast<unsigned>(idx) < static_cast<unsigned>(mask_count) ? perp[idx] : ~uint64_t{0};
+      const uint32_t transparent = ~static_cast<uint32_t>(word >> perp_shift) & kMask;
+      // Occluded fills (log steps) through transparent cells from the transparent seeds, rightwards and leftwards;
+      // each reached transparent cell also shows its next neighbour (the first opaque cell stops the spread).
+      uint32_t right = seeds & transparent, left = right, pr = transparent, pl = transparent;
+      for (int k = 1; k < V; k <<= 1) {
+        right |= pr & (right << k);
+        pr &= pr << k;
+        left |= pl & (left >> k);
+        pl &= pl >> k;
       }
+      const uint32_t vis = (seeds | right | (right << 1) | left | (left >> 1)) & kMask;
       const uint32_t t = vis & transparent;
       seeds = (t | (t << 1) | (t >> 1)) & kMask;
       uint32_t hidden = ~vis & kMask;
       while (hidden) {
-        const int i = __builtin_ctz(hidden);
+        const int k = __builtin_ctz(hidden);
         hidden &= hidden - 1;
+        const int i = mirrored ? V - 1 - k : k;
         std::memset(out + (i * V + j) * 3, 0, 3);
       }
     }

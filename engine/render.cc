@@ -37,6 +37,12 @@ Image RenderFrame(const Layout& layout, int agent_x, int agent_y, int agent_dir,
                   int tile_px) {
   if (tile_px < 4 || tile_px > 256) throw std::invalid_argument(fmt::format("tile_px must be in [4, 256] (got {})", tile_px));
   const int n = layout.size;
+  config.Validate();
+  if (n != config.size) throw std::invalid_argument(fmt::format("layout size must be {} (got {})", config.size, n));
+  if (agent_x < 1 || agent_x > n - 2 || agent_y < 1 || agent_y > n - 2 || layout.IsWall(agent_x, agent_y)) {
+    throw std::invalid_argument(fmt::format("agent position must be a free inner cell (got [{}, {}])", agent_x, agent_y));
+  }
+  if (agent_dir < 0 || agent_dir > 3) throw std::invalid_argument(fmt::format("agent_dir must be in 0..3 (got {})", agent_dir));
   // Visibility: encode the agent's obs and map every seen view cell back to the world.
   GridBatch batch(config, 1, 0);
   batch.SetEnvLayout(0, layout);

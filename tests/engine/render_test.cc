@@ -67,6 +67,9 @@ TEST(Render, WritesAPngAndNamesTheBadPath) {
     EXPECT_EQ(std::string(e.what()).rfind("cannot write PNG 'no/such/dir/x.png': ", 0), 0u) << e.what();
   }
   EXPECT_THROW(RenderFrame(EmptyLayout(10), 1, 1, 0, EnvConfig{}, 2), std::invalid_argument);
+  EXPECT_THROW(RenderFrame(EmptyLayout(10), 1, 1, 4, EnvConfig{}, 8), std::invalid_argument);
+  EXPECT_THROW(RenderFrame(EmptyLayout(10), 0, 1, 0, EnvConfig{}, 8), std::invalid_argument);
+  EXPECT_THROW(RenderFrame(EmptyLayout(12), 1, 1, 0, EnvConfig{}, 8), std::invalid_argument);
 }
 
 }  // namespace
