@@ -2,20 +2,18 @@
 // study's Figure 2 table with our figures beside the published ones -> results.json, results.csv.
 #include <fmt/format.h>
 
-#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
-#include <mutex>
-#include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "tools/commands.h"
 #include "tools/config_options.h"
-#include "tools/progress_bar.h"
+#include "tools/session_pool.h"
 #include "tools/stop_signal.h"
 #include "tools/train_session.h"
 
@@ -68,11 +66,10 @@ std::string Fmt(const Stat& s, int prec) { return fmt::format("{:.{}f} ± {:.{}f
 
 void RunReproduce(const ReproduceOptions& o) {
   if (o.seeds < 1) throw std::invalid_argument(fmt::format("--seeds must be >= 1 (got {})", o.seeds));
-  if (o.jobs < 1) throw std::invalid_argument(fmt::format("--jobs must be >= 1 (got {})", o.jobs));
   std::vector<std::string> phases = o.phases;
   if (o.elliptical) phases.insert(phases.end(), {"phase3-elliptical", "phase4-elliptical"});
   std::vector<RunRow> rows;
-  std::vector<ppo::Config> configs;
+  std::vector<RunSpec> specs;
   for (const std::string& phase : phases) {
     for (int s = 1; s <= o.seeds; ++s) {
       std::vector<std::string> sets = o.sets;
@@ -80,40 +77,16 @@ void RunReproduce(const ReproduceOptions& o) {
       sets.push_back(fmt::format("run.eval_episodes={}", o.episodes));
       ppo::Config cfg = ppo::LoadConfig(phase, std::nullopt, sets);
       cfg.run.name = phase;
-      configs.push_back(cfg);
+      specs.push_back({fmt::format("{} seed {}", phase, s),
+                       (fs::path(o.out) / phase / fmt::format("seed{}", s)).string(), cfg});
       rows.push_back({phase, s, {}});
     }
   }
   InstallStopSignalHandlers();
-  ProgressBar bar("reproduce", static_cast<int64_t>(rows.size()), "runs", o.quiet);
-  std::atomic<size_t> next{0};
-  std::atomic<int64_t> done{0};
-  std::mutex error_mu;
-  std::string first_error;
-  auto worker = [&] {
-    for (size_t i = next++; i < rows.size(); i = next++) {
-      if (StopRequested()) return;
-      try {
-        SessionOptions so;
-        so.out_dir = (fs::path(o.out) / rows[i].phase / fmt::format("seed{}", rows[i].seed)).string();
-        so.quiet = true;
-        so.label = rows[i].phase;
-        rows[i].r = RunTrainingSession(configs[i], so);
-      } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> lock(error_mu);
-        if (first_error.empty()) first_error = fmt::format("{} seed {}: {}", rows[i].phase, rows[i].seed, e.what());
-      }
-      bar.Update(++done, fmt::format("{} seed {}", rows[i].phase, rows[i].seed));
-    }
-  };
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<std::thread> pool;
-  for (int j = 0; j < std::min<int>(o.jobs, static_cast<int>(rows.size())); ++j) pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
+  std::vector<SessionResult> results = RunSessions(specs, o.jobs, "reproduce", o.quiet);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  bar.Finish();
-  if (!first_error.empty()) throw std::runtime_error(first_error);
-  if (StopRequested()) throw std::runtime_error("reproduce interrupted; finished runs are in " + o.out);
+  for (size_t i = 0; i < rows.size(); ++i) rows[i].r = results[i];
 
   // Per-run CSV/JSON, then the per-phase table.
   fs::create_directories(o.out);

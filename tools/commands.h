@@ -18,6 +18,8 @@ void RegisterTrain(CLI::App& app, int& exit_code);
 void RegisterEval(CLI::App& app);
 // `gridppo reproduce ...`: every phase x seeds, the study's table.
 void RegisterReproduce(CLI::App& app);
+// `gridppo ablate ...`: one element off (from phase 4) or on (from phase 1 / phase1-vanilla) at a time.
+void RegisterAblate(CLI::App& app);
 // `gridppo bench train ...`; call after RegisterBench.
 void RegisterBenchTrain(CLI::App& app);
 

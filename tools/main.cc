@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   gridppo::tools::RegisterTrain(app, exit_code);
   gridppo::tools::RegisterEval(app);
   gridppo::tools::RegisterReproduce(app);
+  gridppo::tools::RegisterAblate(app);
   gridppo::tools::RegisterReplay(app);
   gridppo::tools::RegisterRender(app);
   gridppo::tools::RegisterBench(app);

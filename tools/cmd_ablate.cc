@@ -1,0 +1,163 @@
+// `gridppo ablate`: "Implementation Matters"-style ablation. Variants (phase 4 with one element off, phase 1 /
+// phase1-vanilla with one element on) x seeds -> concurrent sessions -> IQM with 95% bootstrap CIs of success rate,
+// mean steps and optimality ratio, plus training time -> ablation.md, ablation.csv.
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "tools/commands.h"
+#include "tools/interval_estimates.h"
+#include "tools/session_pool.h"
+#include "tools/stop_signal.h"
+
+namespace gridppo::tools {
+namespace fs = std::filesystem;
+namespace {
+
+struct Variant {
+  std::string group;  // which family the variant belongs to
+  std::string name;   // e.g. "phase4 - q_reward"
+  std::string preset;
+  std::vector<std::string> sets;
+};
+
+std::vector<Variant> AllVariants() {
+  std::vector<Variant> v;
+  // From phase 4, switch off each code-level optimization and each OPPO+ element, one at a time.
+  v.push_back({"phase4-off", "phase4", "phase4", {}});
+  const std::vector<std::pair<std::string, std::vector<std::string>>> off = {
+      {"orthogonal init", {"policy.init=default"}},
+      {"tanh", {"policy.activation=relu"}},
+      {"lr schedule", {"ppo.lr_schedule=constant"}},
+      {"obs normalization", {"norm.norm_obs=false"}},
+      {"reward normalization", {"norm.norm_reward=false"}},
+      {"grad clipping", {"ppo.max_grad_norm=0"}},
+      {"multi-batch", {"oppo.multi_batch=1"}},
+      {"reward scaling", {"oppo.reward_scale=false"}},
+      {"std bonus", {"oppo.bonus=none"}},
+      {"q_reward", {"oppo.q_reward=false"}},
+  };
+  for (const auto& [what, sets] : off) v.push_back({"phase4-off", "phase4 - " + what, "phase4", sets});
+  // From the paper's prose reading of phase 1 (no code-level optimizations), switch each one on.
+  v.push_back({"vanilla-on", "phase1-vanilla", "phase1-vanilla", {}});
+  const std::vector<std::pair<std::string, std::vector<std::string>>> on_code = {
+      {"orthogonal init", {"policy.init=orthogonal"}},
+      {"tanh", {"policy.activation=tanh"}},
+      {"lr schedule", {"ppo.lr_schedule=study", "ppo.lr=2.5e-4"}},
+      {"obs normalization", {"norm.norm_obs=true"}},
+      {"reward normalization", {"norm.norm_reward=true"}},
+      {"grad clipping", {"ppo.max_grad_norm=0.5"}},
+  };
+  for (const auto& [what, sets] : on_code) {
+    v.push_back({"vanilla-on", "phase1-vanilla + " + what, "phase1-vanilla", sets});
+  }
+  // From the study's phase 1 code, switch each OPPO+ element on.
+  v.push_back({"phase1-on", "phase1", "phase1", {}});
+  const std::vector<std::pair<std::string, std::vector<std::string>>> on_oppo = {
+      {"multi-batch", {"oppo.multi_batch=4"}},
+      {"reward scaling", {"oppo.reward_scale=true"}},
+      {"std bonus", {"oppo.bonus=study"}},
+      {"elliptical bonus", {"oppo.bonus=elliptical"}},
+      {"q_reward", {"oppo.q_reward=true"}},
+  };
+  for (const auto& [what, sets] : on_oppo) v.push_back({"phase1-on", "phase1 + " + what, "phase1", sets});
+  return v;
+}
+
+struct AblateOptions {
+  std::vector<std::string> groups{"phase4-off", "vanilla-on", "phase1-on"};
+  int seeds = 5;
+  int episodes = 1000;
+  int jobs = 2;
+  std::string out = "runs/ablate";
+  std::vector<std::string> sets;
+  bool quiet = false;
+};
+
+std::string Slug(const std::string& name) {
+  std::string s;
+  for (char c : name) s += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+  return s;
+}
+
+void RunAblate(const AblateOptions& o) {
+  if (o.seeds < 1) throw std::invalid_argument(fmt::format("--seeds must be >= 1 (got {})", o.seeds));
+  std::vector<Variant> variants;
+  for (const Variant& v : AllVariants()) {
+    if (std::find(o.groups.begin(), o.groups.end(), v.group) != o.groups.end()) variants.push_back(v);
+  }
+  for (const std::string& g : o.groups) {
+    if (g != "phase4-off" && g != "vanilla-on" && g != "phase1-on") {
+      throw std::invalid_argument(
+          fmt::format("--groups must be a list of phase4-off, vanilla-on, phase1-on (got \"{}\")", g));
+    }
+  }
+  std::vector<RunSpec> specs;
+  for (const Variant& v : variants) {
+    for (int s = 1; s <= o.seeds; ++s) {
+      std::vector<std::string> sets = v.sets;
+      sets.insert(sets.end(), o.sets.begin(), o.sets.end());
+      sets.push_back(fmt::format("run.seed={}", s));
+      sets.push_back(fmt::format("run.eval_episodes={}", o.episodes));
+      ppo::Config cfg = ppo::LoadConfig(v.preset, std::nullopt, sets);
+      cfg.run.name = Slug(v.name);
+      specs.push_back({fmt::format("{} seed {}", v.name, s),
+                       (fs::path(o.out) / Slug(v.name) / fmt::format("seed{}", s)).string(), cfg});
+    }
+  }
+  InstallStopSignalHandlers();
+  const std::vector<SessionResult> results = RunSessions(specs, o.jobs, "ablate", o.quiet);
+
+  fs::create_directories(o.out);
+  std::ofstream csv(fs::path(o.out) / "ablation.csv");
+  csv << "group,variant,seeds,success_iqm,success_low,success_high,steps_iqm,steps_low,steps_high,"
+         "optimality_iqm,optimality_low,optimality_high,train_seconds_mean\n";
+  std::string md = fmt::format(
+      "gridppo ablate: {} variants x {} seeds, {} deterministic eval episodes per run; IQM [95% bootstrap CI]\n\n"
+      "| variant | success rate | mean steps | optimality ratio | train time (s) |\n|---|---|---|---|---|\n",
+      variants.size(), o.seeds, o.episodes);
+  for (size_t v = 0; v < variants.size(); ++v) {
+    std::vector<double> succ, steps, opt;
+    double secs = 0;
+    for (int s = 0; s < o.seeds; ++s) {
+      const SessionResult& r = results[v * o.seeds + s];
+      succ.push_back(100 * r.clean.success_rate);
+      steps.push_back(r.clean.mean_steps);
+      opt.push_back(r.clean.optimality_ratio);
+      secs += r.train_seconds / o.seeds;
+    }
+    const IntervalEstimate a = BootstrapIqm(succ), b = BootstrapIqm(steps), c = BootstrapIqm(opt);
+    csv << fmt::format("{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.4f},{:.4f},{:.4f},{:.3f}\n",
+                       variants[v].group, variants[v].name, o.seeds, a.iqm, a.low, a.high, b.iqm, b.low, b.high,
+                       c.iqm, c.low, c.high, secs);
+    md += fmt::format("| {} | {:.1f}% [{:.1f}, {:.1f}] | {:.1f} [{:.1f}, {:.1f}] | {:.2f} [{:.2f}, {:.2f}] | {:.1f} |\n",
+                      variants[v].name, a.iqm, a.low, a.high, b.iqm, b.low, b.high, c.iqm, c.low, c.high, secs);
+  }
+  std::ofstream(fs::path(o.out) / "ablation.md") << md;
+  std::cout << md;
+}
+
+}  // namespace
+
+void RegisterAblate(CLI::App& app) {
+  auto opts = std::make_shared<AblateOptions>();
+  CLI::App* cmd = app.add_subcommand("ablate", "Switch code-level optimizations and OPPO+ elements off/on one at a time");
+  cmd->add_option("--groups", opts->groups, "Variant families: phase4-off, vanilla-on, phase1-on")
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd->add_option("--seeds", opts->seeds, "Seeds per variant")->capture_default_str();
+  cmd->add_option("--episodes", opts->episodes, "Deterministic eval episodes per run")->capture_default_str();
+  cmd->add_option("--jobs", opts->jobs, "Runs trained concurrently")->capture_default_str();
+  cmd->add_option("--out", opts->out, "Output directory")->capture_default_str();
+  cmd->add_option("--set", opts->sets, "KEY=VALUE override for every run (repeatable)");
+  cmd->add_flag("--quiet", opts->quiet, "No progress output");
+  cmd->footer(
+      "Examples:\n"
+      "  gridppo ablate\n"
+      "  gridppo ablate --groups phase4-off --seeds 3 --episodes 500 --out runs/abl4");
+  cmd->callback([opts] { RunAblate(*opts); });
+}
+
+}  // namespace gridppo::tools
