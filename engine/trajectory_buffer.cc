@@ -22,6 +22,8 @@ TrajectorySlab::TrajectorySlab(const SlabShape& s) : shape(s) {
   bootstrap_value.resize(n);
   bonus.resize(n);
   policy_version.resize(n);
+  episode_return.resize(n);
+  episode_length.resize(n);
   last_obs.resize(static_cast<size_t>(s.n_envs) * s.obs_size);
   last_raw_obs.resize(static_cast<size_t>(s.n_envs) * s.obs_size);
   last_value.resize(s.n_envs);

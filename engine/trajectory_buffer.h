@@ -46,6 +46,8 @@ struct TrajectorySlab {
   std::vector<float> bootstrap_value;   // V(terminal obs) where truncated and not terminated, else 0
   std::vector<float> bonus;             // unscaled exploration bonus of obs (0 when no bonus is computed)
   std::vector<uint32_t> policy_version; // version of the weights that chose `action`
+  std::vector<double> episode_return;   // undiscounted return of the episode this step ended, else 0
+  std::vector<int32_t> episode_length;  // length of the episode this step ended, else 0
 
   std::vector<float> last_obs;          // [n_envs][obs_size]
   std::vector<uint8_t> last_raw_obs;    // [n_envs][obs_size]

@@ -2,7 +2,11 @@
 #include "ppo/learner.h"
 
 #include <algorithm>
+#include <cassert>
+#include <climits>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <numeric>
 
 #include "engine/rng_domains.h"
@@ -88,8 +92,23 @@ Learner::Learner(const Config& cfg)
       reward_scaler_(cfg.env.n_envs, cfg.oppo.reward_clip),
       q_(cfg.env.n_envs, 0.0f) {
   Validate(cfg_);
-  const engine::SlabShape shape{.n_steps = n_steps_, .n_envs = n_envs_, .obs_size = obs_size_, .n_blocks = 1};
-  for (int k = 0; k < multi_batch_; ++k) slabs_.push_back(std::make_unique<engine::TrajectorySlab>(shape));
+  if (cfg_.run.mode == RunMode::kAsync) {
+    if (cfg_.run.max_policy_lag < 1) {
+      throw ConfigError("run.max_policy_lag must be >= 1 when run.mode = \"async\" (got " +
+                        std::to_string(cfg_.run.max_policy_lag) + ")");
+    }
+    pool_ = std::make_unique<ActorPool>(cfg_, net_);
+    payload_.resize(PolicyPayloadSize(net_));
+    raw_obs_f_.resize(static_cast<size_t>(n_envs_) * obs_size_);
+    norm_scratch_.resize(raw_obs_f_.size());
+    raw_rewards_f_.resize(n_envs_);
+    dones_.resize(n_envs_);
+    cur_.resize(multi_batch_, nullptr);
+  } else {
+    const engine::SlabShape shape{.n_steps = n_steps_, .n_envs = n_envs_, .obs_size = obs_size_, .n_blocks = 1};
+    for (int k = 0; k < multi_batch_; ++k) slabs_.push_back(std::make_unique<engine::TrajectorySlab>(shape));
+    for (auto& slab : slabs_) cur_.push_back(slab.get());
+  }
   rewards_.resize(samples_);
   advantages_.resize(samples_);
   returns_.resize(samples_);
@@ -104,6 +123,15 @@ Learner::Learner(const Config& cfg)
   mb_returns_.resize(b);
   rollout_.Reset();
   start_time_ = std::chrono::steady_clock::now();
+}
+
+Learner::~Learner() {
+  if (pool_) pool_->Stop();
+}
+
+void Learner::RequestStop() {
+  stop_requested_.store(true, std::memory_order_release);
+  if (pool_) pool_->RequestStop();
 }
 
 void Learner::RestoreCounters(int64_t update, int64_t num_timesteps, int64_t n_epochs_done) {
@@ -131,7 +159,7 @@ void Learner::ShapeRewards() {
     for (float& r : rewards_) r += shift;
   } else if (op.bonus == BonusKind::kElliptical) {
     for (int k = 0; k < multi_batch_; ++k) {
-      const float* b = slabs_[k]->bonus.data();
+      const float* b = cur_[k]->bonus.data();
       for (size_t i = 0; i < per_slab; ++i) rewards_[k * per_slab + i] += static_cast<float>(beta) * b[i];
     }
   }
@@ -140,7 +168,7 @@ void Learner::ShapeRewards() {
     const float gamma = static_cast<float>(cfg_.ppo.gamma);
     if (op.q_reward_scope == QRewardScope::kMultiBatch) std::fill(q_.begin(), q_.end(), 0.0f);
     for (int k = 0; k < multi_batch_; ++k) {
-      const engine::TrajectorySlab& slab = *slabs_[k];
+      const engine::TrajectorySlab& slab = *cur_[k];
       for (size_t i = 0; i < per_slab; ++i) {
         const int env = static_cast<int>(i % n_envs_);
         if (op.q_reward_scope == QRewardScope::kEpisode && slab.episode_start[i]) q_[env] = 0.0f;
@@ -153,7 +181,7 @@ void Learner::ShapeRewards() {
   // SB3's timeout fix: a truncation that is not a termination bootstraps through the reward.
   const float gamma = static_cast<float>(cfg_.ppo.gamma);
   for (int k = 0; k < multi_batch_; ++k) {
-    const engine::TrajectorySlab& slab = *slabs_[k];
+    const engine::TrajectorySlab& slab = *cur_[k];
     for (size_t i = 0; i < per_slab; ++i) {
       if (slab.truncated[i] && !slab.terminated[i]) {
         float& r = rewards_[k * per_slab + i];
@@ -166,7 +194,7 @@ void Learner::ShapeRewards() {
 void Learner::ComputeAdvantages() {
   const size_t per_slab = static_cast<size_t>(n_steps_) * n_envs_;
   for (int k = 0; k < multi_batch_; ++k) {
-    const engine::TrajectorySlab& slab = *slabs_[k];
+    const engine::TrajectorySlab& slab = *cur_[k];
     ComputeGae(n_steps_, n_envs_, rewards_.data() + k * per_slab, slab.value.data(), slab.episode_start.data(),
                slab.last_value.data(),
                slab.last_episode_start.data(), cfg_.ppo.gamma, cfg_.ppo.gae_lambda,
@@ -178,7 +206,7 @@ void Learner::GatherMinibatch(const int32_t* indices, int n) {
   const size_t per_slab = static_cast<size_t>(n_steps_) * n_envs_;
   for (int j = 0; j < n; ++j) {
     const size_t s = static_cast<size_t>(indices[j]);
-    const engine::TrajectorySlab& slab = *slabs_[s / per_slab];
+    const engine::TrajectorySlab& slab = *cur_[s / per_slab];
     const size_t i = s % per_slab;
     std::copy_n(slab.obs.data() + i * obs_size_, obs_size_, mb_obs_.col(j).data());
     mb_actions_[j] = slab.action[i];
@@ -199,6 +227,7 @@ void Learner::TrainEpochs(double lr) {
     RandomPermutation(static_cast<uint64_t>(cfg_.run.seed), engine::kRngShuffle, static_cast<uint64_t>(update_),
                       static_cast<uint64_t>(epoch), permutation_);
     for (int mb = 0; mb < n_batches; ++mb) {
+      if (stop_requested()) return;
       GatherMinibatch(permutation_.data() + static_cast<size_t>(mb) * b, b);
       PpoMinibatch batch{
           .obs = nn::ConstMatrixMap(mb_obs_.data(), obs_size_, b),
@@ -231,15 +260,90 @@ void Learner::TrainEpochs(double lr) {
   }
 }
 
-void Learner::RunUpdate() {
-  const auto t0 = std::chrono::steady_clock::now();
+void Learner::CollectSync() {
   const size_t per_slab = static_cast<size_t>(n_steps_) * n_envs_;
   const uint32_t version = static_cast<uint32_t>(update_);
   rollout_.BeginUpdate();
   for (int k = 0; k < multi_batch_; ++k) {
-    rollout_.Collect(net_.params().data(), version, *slabs_[k],
-                     std::span<float>(rewards_.data() + k * per_slab, per_slab), episodes_);
+    rollout_.Collect(net_.params().data(), version, *cur_[k],
+                     std::span<float>(rewards_.data() + k * per_slab, per_slab));
   }
+}
+
+void Learner::StartActorPool() {
+  // The actors start where the sync rollout stands: the fresh reset (whose obs already went through
+  // VecNormalize::OnReset) or a loaded checkpoint's env state.
+  std::vector<engine::StateColumn> from = rollout_.env().StateColumns();
+  std::vector<engine::StateColumn> to = pool_->env().StateColumns();
+  assert(from.size() == to.size());
+  for (size_t i = 0; i < from.size(); ++i) {
+    assert(from[i].bytes.size() == to[i].bytes.size());
+    std::memcpy(to[i].bytes.data(), from[i].bytes.data(), from[i].bytes.size());
+  }
+  std::copy(rollout_.episode_starts().begin(), rollout_.episode_starts().end(), pool_->episode_starts().begin());
+  WritePolicyPayload(net_.params(), vecnorm_, payload_);
+  pool_->Start(static_cast<uint32_t>(update_), rollout_.vector_steps(), payload_);
+}
+
+bool Learner::CollectAsync() {
+  const size_t per_slab = static_cast<size_t>(n_steps_) * n_envs_;
+  const size_t obs_row = static_cast<size_t>(n_envs_) * obs_size_;
+  for (int k = 0; k < multi_batch_; ++k) {
+    engine::TrajectorySlab* slab = pool_->Acquire(update_, k);
+    if (slab == nullptr) return false;
+    cur_[k] = slab;
+    // SB3's VecNormalize sequence: row t's step feeds the obs after it (row t + 1, or the slab's last obs).
+    for (int t = 0; t < n_steps_; ++t) {
+      const size_t row = slab->Index(t, 0);
+      const uint8_t* next_raw =
+          t + 1 < n_steps_ ? slab->raw_obs.data() + slab->Index(t + 1, 0) * obs_size_ : slab->last_raw_obs.data();
+      for (size_t i = 0; i < obs_row; ++i) raw_obs_f_[i] = static_cast<float>(next_raw[i]);
+      for (int e = 0; e < n_envs_; ++e) {
+        // DummyVecEnv stores rewards in a float32 buffer before VecNormalize sees them.
+        raw_rewards_f_[e] = static_cast<float>(slab->reward[row + e]);
+        dones_[e] = slab->terminated[row + e] | slab->truncated[row + e];
+      }
+      vecnorm_.OnStep(raw_obs_f_.data(), raw_rewards_f_.data(), dones_.data(), norm_scratch_.data(),
+                      rewards_.data() + k * per_slab + row);
+    }
+  }
+  return true;
+}
+
+void Learner::RecordSlabStats() {
+  const size_t per_slab = static_cast<size_t>(n_steps_) * n_envs_;
+  const uint32_t version = static_cast<uint32_t>(update_);
+  uint32_t vmin = UINT32_MAX, vmax = 0;
+  double lag_sum = 0;
+  for (int k = 0; k < multi_batch_; ++k) {
+    const engine::TrajectorySlab& slab = *cur_[k];
+    for (size_t i = 0; i < per_slab; ++i) {
+      if (slab.terminated[i] | slab.truncated[i]) episodes_.Add(slab.episode_return[i], slab.episode_length[i]);
+      const uint32_t v = slab.policy_version[i];
+      vmin = std::min(vmin, v);
+      vmax = std::max(vmax, v);
+      lag_sum += static_cast<double>(version - v);
+    }
+  }
+  version_min_ = vmin;
+  version_max_ = vmax;
+  lag_mean_ = lag_sum / static_cast<double>(samples_);
+  lag_max_ = static_cast<double>(version - vmin);
+}
+
+void Learner::RunUpdate() {
+  if (stop_requested()) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (pool_) {
+    if (!pool_started_) {
+      StartActorPool();
+      pool_started_ = true;
+    }
+    if (!CollectAsync()) return;
+  } else {
+    CollectSync();
+  }
+  RecordSlabStats();
   num_timesteps_ += static_cast<int64_t>(samples_);
   const auto t1 = std::chrono::steady_clock::now();
 
@@ -252,6 +356,7 @@ void Learner::RunUpdate() {
       1.0 - static_cast<double>(num_timesteps_) / static_cast<double>(cfg_.run.total_timesteps);
   const double lr = LearningRate(cfg_.ppo, progress_remaining);
   TrainEpochs(lr);
+  if (stop_requested()) return;  // a half-trained update is not counted
   const auto t3 = std::chrono::steady_clock::now();
 
   time_.rollout += Seconds(t0, t1);
@@ -259,12 +364,19 @@ void Learner::RunUpdate() {
   time_.update += Seconds(t2, t3);
   ++update_;
   RecordDiagnostics(lr, Seconds(t0, t3));
+  if (pool_) {
+    for (int k = 0; k < multi_batch_; ++k) pool_->Release(update_ - 1, k);
+    // Waiting here for the actors to take their policy for update `update_ + L - 1` is rollout time too.
+    WritePolicyPayload(net_.params(), vecnorm_, payload_);
+    pool_->Publish(payload_, static_cast<uint32_t>(update_));
+    time_.rollout += Seconds(t3, std::chrono::steady_clock::now());
+  }
 }
 
 void Learner::RecordDiagnostics(double lr, double /*seconds_this_update*/) {
   std::vector<float> values(samples_);
   const size_t per_slab = static_cast<size_t>(n_steps_) * n_envs_;
-  for (int k = 0; k < multi_batch_; ++k) std::copy_n(slabs_[k]->value.data(), per_slab, values.data() + k * per_slab);
+  for (int k = 0; k < multi_batch_; ++k) std::copy_n(cur_[k]->value.data(), per_slab, values.data() + k * per_slab);
   const double elapsed = Seconds(start_time_, std::chrono::steady_clock::now());
   diagnostics_.clear();
   diagnostics_["time/total_timesteps"] = static_cast<double>(num_timesteps_);
@@ -290,8 +402,8 @@ void Learner::RecordDiagnostics(double lr, double /*seconds_this_update*/) {
   diagnostics_["train/clip_fraction"] = Mean(clip_fractions_);
   diagnostics_["train/clip_range"] = cfg_.ppo.clip_range;
   diagnostics_["train/explained_variance"] = ExplainedVariance(values, returns_);
-  diagnostics_["train/policy_lag_mean"] = 0.0;
-  diagnostics_["train/policy_lag_max"] = 0.0;
+  diagnostics_["train/policy_lag_mean"] = lag_mean_;
+  diagnostics_["train/policy_lag_max"] = lag_max_;
   if (logger_ != nullptr) {
     for (const auto& [k, v] : diagnostics_) logger_->Record(k, v);
     logger_->Dump();

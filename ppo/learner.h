@@ -1,6 +1,7 @@
 // The PPO/OPPO+ learner, on one thread. One update reads top to bottom in the order things happen (CleanRL's):
 //
 //   rollout: K trajectory slabs collected with the policy held fixed (sync actor or async actor pool)
+//            async: VecNormalize replayed from the slabs' raw obs and rewards, row by row in SB3's order
 //   rewards: VecNormalize-scaled reward (+ timeout bootstrap) -> OPPO+ reward transforms
 //   GAE(lambda) per slab -> advantages, returns = advantages + values
 //   flatten: the K * n_steps * n_envs transitions are one index space
@@ -11,9 +12,20 @@
 //   gridppo::ppo::Learner learner(gridppo::ppo::LoadConfig("phase1", std::nullopt, {}));
 //   while (!learner.Done()) learner.RunUpdate();
 //
-// Threading: every method is for the one learner thread; RunUpdate uses TBB workers for the rollout internally.
+// Modes. sync: SyncRollout fills the K slabs with the current weights (lag 0), SB3's alternation. async (ppo/actor_pool.h):
+// the actor pool fills the slabs of update u with policy version max(u0, u - L) while this thread trains, L =
+// run.max_policy_lag >= 1, u0 the update the pool started at; the learner publishes its weights and obs statistics
+// after each update. The fixed lag keeps async runs deterministic for a seed whatever the thread count.
+// Checkpoints in async mode hold the learner's state (weights, Adam, VecNormalize, counters, episodes, OPPO+ state)
+// but the env/rollout tensors are those the actors started from, not where they are (they run ahead), so an async
+// resume restarts the actors there with lag 0 for its first L updates: it continues training but is not bit-exact.
+// Sync resume is bit-exact.
+//
+// Threading: every method is for the one learner thread, except RequestStop (any thread). RunUpdate uses TBB workers
+// for the rollout internally; in async mode the actor pool runs on its own driver thread plus TBB workers.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <map>
@@ -24,6 +36,7 @@
 #include "engine/trajectory_buffer.h"
 #include "nn/actor_critic.h"
 #include "nn/adam.h"
+#include "ppo/actor_pool.h"
 #include "ppo/config.h"
 #include "ppo/loss.h"
 #include "ppo/progress_logger.h"
@@ -49,12 +62,21 @@ nn::ActorCriticConfig PolicyConfig(const Config& cfg);
 
 class Learner {
  public:
+  // Throws ConfigError for run.mode = "async" with run.max_policy_lag < 1.
   explicit Learner(const Config& cfg);
+  // Stops the actor pool (async) and joins its threads.
+  ~Learner();
+  Learner(const Learner&) = delete;
+  Learner& operator=(const Learner&) = delete;
 
   const Config& config() const { return cfg_; }
   bool Done() const { return update_ >= num_updates_; }
-  // One PPO update (K rollouts, GAE, epochs); records diagnostics into the logger if one is attached.
+  // One PPO update (K rollouts, GAE, epochs); records diagnostics into the logger if one is attached. After
+  // RequestStop it returns early without counting the update (async mode).
   void RunUpdate();
+  // Any thread: makes a running or later RunUpdate return as soon as it can and wakes every actor (async mode).
+  void RequestStop();
+  bool stop_requested() const { return stop_requested_.load(std::memory_order_acquire); }
 
   void set_logger(ProgressLogger* logger) { logger_ = logger; }
   // Diagnostics of the last update, by SB3 key (a superset of what goes to the logger).
@@ -78,14 +100,25 @@ class Learner {
   EpisodeInfoBuffer& episodes() { return episodes_; }
   RewardScaler& reward_scaler() { return reward_scaler_; }
   std::span<float> q_reward_state() { return q_; }
-  // The K slabs of the last update (their policy_version column records the behaviour policy).
+  // The K slabs of the last update (their policy_version column records the behaviour policy). Sync mode only: in
+  // async mode they have been handed back to the actors.
   const engine::TrajectorySlab& slab(int k) const { return *slabs_[k]; }
+  // Lowest and highest policy_version over every transition of the last update.
+  uint32_t policy_version_min() const { return version_min_; }
+  uint32_t policy_version_max() const { return version_max_; }
+  ActorPool* actor_pool() { return pool_.get(); }
   size_t update_size() const { return samples_; }
 
   // Checkpoint restore of the counters (everything else is restored through the accessors above).
   void RestoreCounters(int64_t update, int64_t num_timesteps, int64_t n_epochs_done);
 
  private:
+  // Fills cur_ with K slabs and rewards_ with the VecNormalize-scaled rewards; false if stopped (async).
+  void CollectSync();
+  bool CollectAsync();
+  void StartActorPool();
+  // Finished episodes, the policy versions and the lag of the K slabs in cur_.
+  void RecordSlabStats();
   // OPPO+ transforms of the VecNormalize-scaled rewards, in time order, then SB3's timeout bootstrap.
   void ShapeRewards();
   void ComputeAdvantages();
@@ -108,7 +141,18 @@ class Learner {
   EpisodeInfoBuffer episodes_;
   ProgressLogger* logger_ = nullptr;
 
-  std::vector<std::unique_ptr<engine::TrajectorySlab>> slabs_;  // K slabs of one update
+  std::vector<std::unique_ptr<engine::TrajectorySlab>> slabs_;  // K slabs of one update (sync mode)
+  std::vector<engine::TrajectorySlab*> cur_;                    // the K slabs being trained on (either mode)
+  // Async mode: the pool (started at the first RunUpdate, so a checkpoint can be loaded first), its payload, and
+  // VecNormalize replay scratch.
+  std::unique_ptr<ActorPool> pool_;
+  std::vector<float> payload_;
+  std::vector<float> raw_obs_f_, raw_rewards_f_, norm_scratch_;
+  std::vector<uint8_t> dones_;
+  std::atomic<bool> stop_requested_{false};
+  bool pool_started_ = false;
+  uint32_t version_min_ = 0, version_max_ = 0;
+  double lag_mean_ = 0, lag_max_ = 0;
   // [K][n_steps][n_envs], the flattened index space of the update.
   std::vector<float> rewards_, advantages_, returns_;
   std::vector<int32_t> permutation_;

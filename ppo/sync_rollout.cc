@@ -130,7 +130,7 @@ void SyncRollout::BootstrapTimeouts(const float* params, engine::TrajectorySlab&
 }
 
 void SyncRollout::Collect(const float* params, uint32_t policy_version, engine::TrajectorySlab& slab,
-                          std::span<float> rewards, EpisodeInfoBuffer& episodes) {
+                          std::span<float> rewards) {
   const int T = slab.shape.n_steps;
   assert(slab.shape.n_envs == n_envs_ && slab.shape.obs_size == obs_size_);
   assert(rewards.size() == slab.transitions());
@@ -155,7 +155,8 @@ void SyncRollout::Collect(const float* params, uint32_t policy_version, engine::
       dones_[e] = terminated[e] | truncated[e];
       // DummyVecEnv stores rewards in a float32 buffer before VecNormalize sees them.
       raw_rewards_f_[e] = static_cast<float>(reward[e]);
-      if (dones_[e]) episodes.Add(env_.episode_return()[e], env_.episode_length()[e]);
+      slab.episode_return[row + e] = dones_[e] ? env_.episode_return()[e] : 0.0;
+      slab.episode_length[row + e] = dones_[e] ? env_.episode_length()[e] : 0;
     }
     ToFloat(env_.obs(), raw_obs_f_);
     float* next_obs = t + 1 < T ? slab.obs.data() + slab.Index(t + 1, 0) * obs_size_ : slab.last_obs.data();

@@ -40,9 +40,8 @@ class SyncRollout {
   void Reset();
 
   // Fills `slab` (n_steps x n_envs) with the policy given by `params` and writes the VecNormalize-scaled reward
-  // into rewards [n_steps][n_envs]. Finished episodes go to `episodes`.
-  void Collect(const float* params, uint32_t policy_version, engine::TrajectorySlab& slab, std::span<float> rewards,
-               EpisodeInfoBuffer& episodes);
+  // into rewards [n_steps][n_envs]. Finished episodes are recorded in slab.episode_return/episode_length.
+  void Collect(const float* params, uint32_t policy_version, engine::TrajectorySlab& slab, std::span<float> rewards);
 
   // A new update: the multi-batch scope of the elliptical bonus starts from lambda * I again.
   void BeginUpdate();
