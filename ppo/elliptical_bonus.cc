@@ -2,14 +2,18 @@
 #include "ppo/elliptical_bonus.h"
 
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
-#include <string>
 
 namespace gridppo::ppo {
 
 EllipticalBonus::EllipticalBonus(int dim, double lambda, int slots)
     : dim_(dim), lambda_(lambda), inverse_(slots), phi_(dim), u_(dim) {
-  if (!(lambda > 0)) throw std::invalid_argument("oppo.bonus_lambda must be > 0 (got " + std::to_string(lambda) + ")");
+  if (!(lambda > 0)) {
+    std::ostringstream msg;
+    msg << "oppo.bonus_lambda must be > 0 (got " << lambda << ")";
+    throw std::invalid_argument(msg.str());
+  }
   ResetAll();
 }
 
