@@ -17,6 +17,7 @@ option(GRIDPPO_NATIVE "Compile for this CPU (-march=native)" ON)
 option(GRIDPPO_BUILD_TESTS "Build the GoogleTest suites" ${GRIDPPO_TOP_LEVEL})
 option(GRIDPPO_BUILD_BENCH "Build the Google Benchmark programs" ${GRIDPPO_TOP_LEVEL})
 option(GRIDPPO_WERROR "Treat warnings as errors" OFF)
+option(GRIDPPO_BUILD_FUZZERS "Build the libFuzzer harnesses in tests/fuzz (clang only)" OFF)
 set(GRIDPPO_SANITIZE "" CACHE STRING "Sanitizer build: '' (none), 'address' (ASan+UBSan) or 'thread' (TSan)")
 set_property(CACHE GRIDPPO_SANITIZE PROPERTY STRINGS "" address thread)
 set(GRIDPPO_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
@@ -58,6 +59,17 @@ elseif(NOT GRIDPPO_SANITIZE STREQUAL "")
   message(FATAL_ERROR "GRIDPPO_SANITIZE must be '', 'address' or 'thread' (got '${GRIDPPO_SANITIZE}')")
 endif()
 
+if(GRIDPPO_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "GRIDPPO_BUILD_FUZZERS needs clang (configure with -DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  # Every library is instrumented for coverage and checked by ASan+UBSan; only the harnesses link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined -DFUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+                      -fconstexpr-steps=100000000)  # the obs encoder's compile-time tables exceed clang's default
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_subdirectory(engine)
 add_subdirectory(nn)
 add_subdirectory(ppo)
@@ -68,6 +80,9 @@ if(GRIDPPO_BUILD_TESTS)
   enable_testing()
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+if(GRIDPPO_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()
 if(GRIDPPO_BUILD_BENCH)
   find_package(benchmark REQUIRED)

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -62,6 +63,30 @@ TraceStep ParseStep(const Json& s, int k, int line, int obs_size) {
   return step;
 }
 
+// A trace nests four levels deep ({"steps": [{"obs": [...]}]}); nlohmann parses any depth without recursion, but
+// printing a value (dump(), used in error messages and for "seeds") recurses, so a line nested 100k deep would
+// overflow the stack. Counted outside strings, before parsing.
+constexpr int kMaxNesting = 32;
+
+int NestingDepth(std::string_view text) {
+  int depth = 0, max_depth = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') ++i;
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      max_depth = std::max(max_depth, ++depth);
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return max_depth;
+}
+
 }  // namespace
 
 EnvConfig TraceConfig(const Trace& trace) {
@@ -71,6 +96,9 @@ EnvConfig TraceConfig(const Trace& trace) {
 }
 
 Trace ParseTraceLine(std::string_view text, int line, const EnvConfig& config) {
+  if (NestingDepth(text) > kMaxNesting) {
+    Fail(line, fmt::format("malformed JSON: nested deeper than {} levels", kMaxNesting));
+  }
   Json j;
   try {
     j = Json::parse(text.begin(), text.end());

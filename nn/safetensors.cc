@@ -175,12 +175,16 @@ void WriteSafetensors(const std::string& path, const std::vector<TensorToWrite>&
 }
 
 SafetensorsFile SafetensorsFile::Read(const std::string& path) {
-  SafetensorsFile f;
-  f.path_ = path;
   std::ifstream in(path, std::ios::binary);
   if (!in) Fail(path, "cannot open for reading");
   std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) Fail(path, "read error");
+  return Parse(std::move(bytes), path);
+}
+
+SafetensorsFile SafetensorsFile::Parse(std::vector<unsigned char> bytes, const std::string& path) {
+  SafetensorsFile f;
+  f.path_ = path;
   if (bytes.size() < 8) {
     Fail(path, "truncated: " + std::to_string(bytes.size()) + " bytes, less than the 8-byte header length");
   }
@@ -273,9 +277,11 @@ SafetensorsFile SafetensorsFile::Read(const std::string& path) {
   const auto crc = f.metadata_.find("crc32");
   if (crc == f.metadata_.end()) Fail(path, "__metadata__.crc32 is missing");
   const std::string actual = Hex8(Crc32(f.payload_.data(), f.payload_.size()));
+#ifndef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION  // fuzzers cannot forge a CRC; let them reach the checks behind it
   if (crc->second != actual) {
     Fail(path, "payload CRC32 is " + actual + " but the header says " + crc->second + " (corrupted file)");
   }
+#endif
   return f;
 }
 

@@ -72,6 +72,8 @@ class SafetensorsFile {
   // size disagreeing with the offsets (or overflowing); offsets out of range, overlapping or leaving holes;
   // missing or mismatching __metadata__.crc32.
   static SafetensorsFile Read(const std::string& path);
+  // The same checks on bytes already in memory; `name` stands for the path in messages.
+  static SafetensorsFile Parse(std::vector<unsigned char> bytes, const std::string& name);
 
   const std::string& path() const { return path_; }
   const std::map<std::string, std::string>& metadata() const { return metadata_; }
