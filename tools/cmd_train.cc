@@ -1,5 +1,6 @@
 // `gridppo train`: flags -> Config (preset, file, --set) -> run directory -> RunTrainingSession -> exit code
-// (0 done, 130/143 stopped by SIGINT/SIGTERM after a checkpoint, 2 bad input).
+// (0 done, 130/143 stopped by SIGINT/SIGTERM after a checkpoint, 2 bad input or a failed run: a non-finite update,
+// a checkpoint that could not be written; the message says which and that the previous checkpoint was kept).
 #include <fmt/format.h>
 
 #include <cstdio>
@@ -22,6 +23,8 @@ struct TrainOptions {
   bool print_config = false;
   bool quiet = false;
   int verbose = 0;
+  std::string on_nonfinite = "stop";
+  int max_rollbacks = 3;
 };
 
 int RunTrain(const TrainOptions& o) {
@@ -51,6 +54,8 @@ int RunTrain(const TrainOptions& o) {
   so.quiet = o.quiet;
   so.verbose = o.verbose;
   so.label = cfg.run.name;
+  so.on_nonfinite = o.on_nonfinite == "rollback" ? NonFinitePolicy::kRollback : NonFinitePolicy::kStop;
+  so.max_rollbacks = o.max_rollbacks;
   const SessionResult r = RunTrainingSession(cfg, so);
   if (r.stopped) {
     const int sig = StopRequested();
@@ -83,12 +88,20 @@ void RegisterTrain(CLI::App& app, int& exit_code) {
   cmd->add_flag("--print-config", opts->print_config, "Print the effective config as TOML and exit");
   cmd->add_flag("--quiet", opts->quiet, "No progress output");
   cmd->add_option("--verbose", opts->verbose, "1: print SB3's logger table after every update");
+  cmd->add_option("--on-nonfinite", opts->on_nonfinite,
+                  "stop: a non-finite loss/gradient/parameter ends the run with an error (default); rollback: "
+                  "reload the last checkpoint, halve ppo.lr and continue")
+      ->check(CLI::IsMember({"stop", "rollback"}));
+  cmd->add_option("--max-rollbacks", opts->max_rollbacks,
+                  "With --on-nonfinite=rollback: rollbacks allowed per run directory before stopping (default 3)")
+      ->check(CLI::Range(0, 1000));
   cmd->footer(
       "Examples:\n"
       "  gridppo train --preset phase1 --seed 1 --out runs/p1\n"
       "  gridppo train --preset phase4 --set ppo.lr=3e-4 --set env.n_envs=16 --config my.toml\n"
       "  gridppo train --preset phase2 --print-config\n"
-      "  gridppo train --resume runs/p1");
+      "  gridppo train --resume runs/p1\n"
+      "  gridppo train --preset phase4 --on-nonfinite=rollback --out runs/p4");
   cmd->callback([opts, &exit_code] { exit_code = RunTrain(*opts); });
 }
 

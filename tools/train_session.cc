@@ -3,15 +3,28 @@
 
 #include <fmt/format.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <memory>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "nn/safetensors.h"
 #include "ppo/checkpoint.h"
+#include "ppo/config_keys.h"
 #include "ppo/progress_logger.h"
+#include "tools/learning_curve.h"
 #include "tools/progress_bar.h"
 #include "tools/stop_signal.h"
 
@@ -20,15 +33,31 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// Same discipline as the checkpoints: temp file, fsync, rename, so a kill or a full disk leaves the old file.
 void WriteTextAtomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error(fmt::format("cannot write {}", path.string()));
+  const std::string tmp = path.string() + ".tmp";
+  auto fail = [&](const char* what) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw CheckpointWriteError(fmt::format("cannot write {} ({}: {})", path.string(), what, std::strerror(err)));
+  };
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) fail("open");
+  for (size_t done = 0; done < text.size();) {
+    const ssize_t w = ::write(fd, text.data() + done, text.size() - done);
+    if (w < 0 && errno == EINTR) continue;
+    if (w < 0) {
+      ::close(fd);
+      fail("write");
+    }
+    done += static_cast<size_t>(w);
   }
-  fs::rename(tmp, path);
+  if (::fsync(fd) != 0) {
+    ::close(fd);
+    fail("fsync");
+  }
+  if (::close(fd) != 0) fail("close");
+  if (::rename(tmp.c_str(), path.c_str()) != 0) fail("rename");
 }
 
 void EnsureWritableDir(const fs::path& dir) {
@@ -42,22 +71,96 @@ void EnsureWritableDir(const fs::path& dir) {
   fs::remove(probe, ec);
 }
 
-// Guards the run against a diverging loss: the update's losses and the new parameters must be finite, else the run
-// stops before anything is written over the last good checkpoint.
-void CheckFinite(const ppo::Learner& learner) {
+// Resident set size of this process in MiB (VmRSS), or NaN where /proc is unavailable. Read once per update.
+double RssMib() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::strtod(line.c_str() + 6, nullptr) / 1024.0;
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+// The first non-finite quantity of the last update ("train/loss", "a gradient", ...), or empty when all are finite.
+// Losses are the update's means, so a NaN in any minibatch shows; gradients are the last minibatch's (clipped);
+// parameters are the new weights, which every earlier non-finite gradient would have reached through Adam.
+std::string NonFiniteQuantity(const ppo::Learner& learner, double* value) {
   for (const char* key : {"train/loss", "train/value_loss", "train/policy_gradient_loss", "train/entropy_loss"}) {
     auto it = learner.diagnostics().find(key);
     if (it != learner.diagnostics().end() && !std::isfinite(it->second)) {
-      throw std::runtime_error(fmt::format("update {}: {} is {} (non-finite); the last checkpoint was kept",
-                                           learner.update(), key, it->second));
+      *value = it->second;
+      return key;
     }
   }
-  for (float p : learner.net().params()) {
-    if (!std::isfinite(p)) {
-      throw std::runtime_error(fmt::format(
-          "update {}: a policy parameter is non-finite; the last checkpoint was kept", learner.update()));
+  const auto scan = [value](std::span<const float> xs, const char* what) -> std::string {
+    for (size_t i = 0; i < xs.size(); ++i) {
+      if (!std::isfinite(xs[i])) {
+        *value = xs[i];
+        return fmt::format("{} #{}", what, i);
+      }
+    }
+    return "";
+  };
+  if (std::string q = scan(learner.net().grads(), "gradient"); !q.empty()) return q;
+  return scan(learner.net().params(), "policy parameter");
+}
+
+// GRIDPPO_TEST_INJECT_NAN_AT_UPDATE (see the header): the update after which to poison a parameter, or -1.
+int64_t InjectNanAtUpdate() {
+  const char* v = std::getenv("GRIDPPO_TEST_INJECT_NAN_AT_UPDATE");
+  return v == nullptr || *v == '\0' ? -1 : std::strtoll(v, nullptr, 10);
+}
+
+// progress.csv cut back to its header and the rows of updates 1..update (by the time/iterations column). Rows past
+// the checkpoint belong to updates a resume redoes; a row cut short by a kill has fewer cells and goes too.
+void TruncateProgress(const fs::path& csv, int64_t update) {
+  std::ifstream in(csv, std::ios::binary);
+  if (!in) return;
+  std::string header;
+  if (!std::getline(in, header) || in.eof()) return;  // no complete header: the logger writes a new one
+  std::vector<std::string> cols;
+  {
+    std::stringstream hs(header);
+    for (std::string c; std::getline(hs, c, ',');) cols.push_back(c);
+  }
+  const auto col = std::find(cols.begin(), cols.end(), "time/iterations") - cols.begin();
+  std::string kept = header + "\n";
+  for (std::string row; std::getline(in, row);) {
+    if (in.eof()) break;  // no newline: cut short
+    std::vector<std::string> cells;
+    std::stringstream rs(row);
+    for (std::string c; std::getline(rs, c, ',');) cells.push_back(c);
+    if (!row.empty() && row.back() == ',') cells.emplace_back();
+    if (cells.size() != cols.size() || col >= static_cast<std::ptrdiff_t>(cells.size())) continue;
+    if (std::strtoll(cells[col].c_str(), nullptr, 10) <= update) kept += row + "\n";
+  }
+  in.close();
+  WriteTextAtomically(csv, kept);
+}
+
+// Temp files of checkpoint writes a kill interrupted; nothing else names files this way.
+void RemoveStaleTempFiles(const fs::path& checkpoints) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(checkpoints, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() > 1 && name[0] == '.' && name.find(".safetensors.tmp-") != std::string::npos) {
+      fs::remove(e.path(), ec);
     }
   }
+}
+
+size_t CountLines(const fs::path& path) {
+  std::ifstream in(path);
+  size_t n = 0;
+  for (std::string line; std::getline(in, line);) n += !line.empty();
+  return n;
+}
+
+void AppendLine(const fs::path& path, const std::string& line) {
+  std::ofstream out(path, std::ios::app);
+  out << line << "\n";
+  out.flush();
+  if (!out) throw CheckpointWriteError(fmt::format("cannot write {}", path.string()));
 }
 
 double Better(const ppo::EvalResult& r) { return r.success_rate * 1e6 - r.mean_steps; }
@@ -103,58 +206,121 @@ std::string EvalJson(const ppo::EvalResult& clean, const ppo::EvalResult& study)
   return j.dump(2);
 }
 
-SessionResult RunTrainingSession(const ppo::Config& cfg, const SessionOptions& opt) {
+SessionResult RunTrainingSession(const ppo::Config& config, const SessionOptions& opt) {
   const fs::path dir(opt.out_dir);
   EnsureWritableDir(dir);
   EnsureWritableDir(dir / "checkpoints");
   const fs::path latest = dir / "checkpoints" / "latest.safetensors";
   const fs::path best = dir / "checkpoints" / "best.safetensors";
+  const fs::path best_score_file = dir / "checkpoints" / "best_score.txt";
+  const fs::path progress_csv = dir / "progress.csv";
+  const fs::path rollback_log = dir / "rollbacks.log";
 
-  ppo::Learner learner(cfg);
+  // A rollback changes the learning rate, so the session works on its own copy of the config.
+  ppo::Config cfg = config;
+  auto learner = std::make_unique<ppo::Learner>(cfg);
+  double best_score = -1e300;
   if (opt.resume) {
     if (!fs::exists(latest)) {
       throw std::runtime_error(fmt::format("cannot resume: {} does not exist", latest.string()));
     }
-    ppo::LoadCheckpoint(latest.string(), learner);
+    RemoveStaleTempFiles(dir / "checkpoints");
+    ppo::LoadCheckpoint(latest.string(), *learner);
+    TruncateProgress(progress_csv, learner->update());
+    // The best score so far, so that a resumed run picks the same best checkpoint as an uninterrupted one.
+    std::ifstream in(best_score_file);
+    if (double s; in >> s) best_score = s;
   } else {
     WriteTextAtomically(dir / "config.toml", ppo::ToToml(cfg));
   }
-  ppo::ProgressLogger logger(ppo::LearnerLogKeys(), (dir / "progress.csv").string(), opt.resume, opt.verbose);
-  learner.set_logger(&logger);
+  std::vector<std::string> log_keys = ppo::LearnerLogKeys();
+  log_keys.push_back("time/rss_mib");
+  auto logger = std::make_unique<ppo::ProgressLogger>(log_keys, progress_csv.string(), opt.resume, opt.verbose);
+  learner->set_logger(logger.get());
+
+  // Every write goes through here: a failure names the file and says the previous checkpoint is still there.
+  const auto save = [&](const fs::path& path) {
+    try {
+      ppo::SaveCheckpoint(path.string(), *learner);
+    } catch (const nn::CheckpointError& e) {
+      throw CheckpointWriteError(fmt::format(
+          "update {}: cannot write checkpoint {} ({}); the previous checkpoint is unchanged", learner->update(),
+          path.string(), e.what()));
+    }
+  };
 
   SessionResult result;
   result.out_dir = dir.string();
   ProgressBar bar(opt.label, ppo::TrainedTimesteps(cfg), "steps", opt.quiet);
-  double best_score = -1e300;
+  const int64_t inject_nan_at = InjectNanAtUpdate();
+  bool injected = false;
   const auto t0 = std::chrono::steady_clock::now();
-  while (!learner.Done()) {
-    learner.RunUpdate();
-    CheckFinite(learner);
-    const bool periodic = cfg.run.checkpoint_every > 0 && learner.update() % cfg.run.checkpoint_every == 0;
-    const bool stop = StopRequested() != 0;
-    if (periodic || learner.Done() || stop) {
-      ppo::SaveCheckpoint(latest.string(), learner);
-      if (periodic) {
-        ppo::SaveCheckpoint((dir / "checkpoints" / fmt::format("update_{:06d}.safetensors", learner.update())).string(),
-                            learner);
-      }
+  while (!learner->Done()) {
+    // Recorded before the update so that it lands in the update's row: the RSS after the previous update.
+    logger->Record("time/rss_mib", RssMib());
+    learner->RunUpdate();
+    if (!injected && learner->update() == inject_nan_at) {
+      learner->net().params()[0] = std::numeric_limits<float>::quiet_NaN();
+      injected = true;
     }
-    if ((periodic || learner.Done()) && opt.evaluate) {
+    double bad_value = 0;
+    if (const std::string quantity = NonFiniteQuantity(*learner, &bad_value); !quantity.empty()) {
+      const int64_t bad_update = learner->update();
+      const bool have_checkpoint = fs::exists(latest);
+      const size_t rollbacks = CountLines(rollback_log);
+      if (opt.on_nonfinite == NonFinitePolicy::kRollback && have_checkpoint &&
+          rollbacks < static_cast<size_t>(std::max(opt.max_rollbacks, 0))) {
+        // Rebuild from the last good checkpoint at half the learning rate; config.toml carries the new rate so a
+        // later --resume keeps it, and rollbacks.log counts the rollbacks against the cap.
+        const double old_lr = cfg.ppo.lr;
+        cfg.ppo.lr *= 0.5;
+        cfg.ppo.lr_floor *= 0.5;
+        logger.reset();
+        learner = std::make_unique<ppo::Learner>(cfg);
+        ppo::LoadCheckpoint(latest.string(), *learner);
+        TruncateProgress(progress_csv, learner->update());
+        logger = std::make_unique<ppo::ProgressLogger>(log_keys, progress_csv.string(), true, opt.verbose);
+        learner->set_logger(logger.get());
+        WriteTextAtomically(dir / "config.toml", ppo::ToToml(cfg));
+        const std::string line = fmt::format(
+            "update {}: {} is {}; rolled back to the checkpoint of update {}, ppo.lr {} -> {}", bad_update, quantity,
+            bad_value, learner->update(), ppo::FormatDouble(old_lr), ppo::FormatDouble(cfg.ppo.lr));
+        AppendLine(rollback_log, line);
+        if (!opt.quiet) std::fprintf(stderr, "\ngridppo: %s\n", line.c_str());
+        continue;
+      }
+      std::string kept = have_checkpoint
+                             ? fmt::format("the last good checkpoint {} was kept", latest.string())
+                             : std::string("no checkpoint had been written yet");
+      if (opt.on_nonfinite == NonFinitePolicy::kRollback && have_checkpoint) {
+        kept += fmt::format(" (no rollback left: {} of {} used)", rollbacks, opt.max_rollbacks);
+      }
+      throw NonFiniteError(
+          fmt::format("update {}: {} is {} (non-finite); training stopped and {}", bad_update, quantity, bad_value, kept));
+    }
+    const bool periodic = cfg.run.checkpoint_every > 0 && learner->update() % cfg.run.checkpoint_every == 0;
+    const bool stop = StopRequested() != 0;
+    // best, then update_N, then latest: latest is replaced last, so a kill anywhere before it makes a resume redo
+    // this update (identically) and a kill after it leaves nothing to redo.
+    if ((periodic || learner->Done()) && opt.evaluate) {
       // A quick deterministic check picks the best checkpoint; the final evaluation below is the full one.
       ppo::EvalOptions quick;
       quick.episodes = std::min(500, cfg.run.eval_episodes);
       quick.seed = static_cast<uint64_t>(ppo::EvalSeed(cfg)) + 1;
       const ppo::EvalResult q =
-          ppo::Evaluate(learner.net(), learner.net().params(), learner.vecnorm(), cfg.env, quick);
+          ppo::Evaluate(learner->net(), learner->net().params(), learner->vecnorm(), cfg.env, quick);
       if (Better(q) > best_score) {
         best_score = Better(q);
-        ppo::SaveCheckpoint(best.string(), learner);
+        save(best);
+        WriteTextAtomically(best_score_file, fmt::format("{:.17g}\n", best_score));
       }
     }
-    if (opt.on_update) opt.on_update(learner);
-    const auto& d = learner.diagnostics();
+    if (periodic) save(dir / "checkpoints" / fmt::format("update_{:06d}.safetensors", learner->update()));
+    if (periodic || learner->Done() || stop) save(latest);
+    if (opt.on_update) opt.on_update(*learner);
+    const auto& d = learner->diagnostics();
     auto it = d.find("rollout/ep_rew_mean");
-    bar.Update(learner.num_timesteps(),
+    bar.Update(learner->num_timesteps(),
                it == d.end() ? "" : fmt::format("ep_rew_mean {:.3f}", it->second));
     if (stop) {
       result.stopped = true;
@@ -162,13 +328,15 @@ SessionResult RunTrainingSession(const ppo::Config& cfg, const SessionOptions& o
     }
   }
   result.train_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  result.timesteps = learner.num_timesteps();
-  result.split = learner.time_split();
+  result.timesteps = learner->num_timesteps();
+  result.split = learner->time_split();
   bar.Finish();
   if (!result.stopped && opt.evaluate) {
-    EvaluateBoth(learner, cfg, cfg.run.eval_episodes, true, result.clean, result.study);
+    EvaluateBoth(*learner, cfg, cfg.run.eval_episodes, true, result.clean, result.study);
     WriteTextAtomically(dir / "eval.json", EvalJson(result.clean, result.study) + "\n");
   }
+  // learning_curve.png: return, success and episode length over timesteps, drawn from progress.csv.
+  WriteLearningCurve(progress_csv.string(), (dir / "learning_curve.png").string());
   WriteTextAtomically(dir / "summary.md", SummaryMarkdown(cfg, result));
   return result;
 }

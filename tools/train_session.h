@@ -6,7 +6,18 @@
 //   progress.csv                SB3 logger keys, one row per update
 //   checkpoints/latest.safetensors, checkpoints/best.safetensors, checkpoints/update_NNNNNN.safetensors
 //   eval.json, summary.md
-// A stop request (SIGINT/SIGTERM) ends the run after the current update with a checkpoint; --resume continues it.
+//   rollbacks.log               one line per --on-nonfinite=rollback recovery (only when one happened)
+// A stop request (SIGINT/SIGTERM) ends the run after the current update with a checkpoint; --resume continues it
+// from checkpoints/latest.safetensors and cuts progress.csv back to that checkpoint's update, so the rows of updates
+// it redoes are not duplicated.
+//
+// Failure handling: every checkpoint is written before latest.safetensors is replaced, so a kill, a full disk or a
+// non-finite update never costs more than the work since the last checkpoint. A write error throws
+// CheckpointWriteError; a non-finite loss, gradient or parameter throws NonFiniteError (or, with
+// NonFinitePolicy::kRollback, reloads the last checkpoint and continues at half the learning rate).
+//
+// Test hook (not a user setting): GRIDPPO_TEST_INJECT_NAN_AT_UPDATE=N makes the session write a NaN into the first
+// policy parameter right after update N, once per process, so the guards can be tested on a healthy config.
 //
 // Threading: RunTrainingSession may run on several threads at once (reproduce runs seeds concurrently); each call
 // owns its learner and directory.
@@ -14,6 +25,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <stdexcept>
 #include <string>
 
 #include "ppo/config.h"
@@ -22,6 +34,23 @@
 
 namespace gridppo::tools {
 
+// A non-finite loss, gradient or parameter; the message names the update and the quantity.
+class NonFiniteError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A checkpoint (or another run file) could not be written, e.g. a full disk; the previous checkpoint is intact.
+class CheckpointWriteError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class NonFinitePolicy {
+  kStop,      // throw NonFiniteError; the last checkpoint stays as it was
+  kRollback,  // reload the last checkpoint, halve ppo.lr (and ppo.lr_floor), continue; at most max_rollbacks times
+};
+
 struct SessionOptions {
   std::string out_dir;      // created if missing; must be writable
   bool resume = false;      // continue from out_dir/checkpoints/latest.safetensors
@@ -29,6 +58,8 @@ struct SessionOptions {
   int verbose = 0;          // 1: SB3's console table per update
   bool evaluate = true;     // final evaluation into eval.json
   std::string label = "train";
+  NonFinitePolicy on_nonfinite = NonFinitePolicy::kStop;
+  int max_rollbacks = 3;    // per run directory, counted across resumes (rollbacks.log)
   // Called after every update (e.g. a shared progress display); may be empty.
   std::function<void(const ppo::Learner&)> on_update;
 };
