@@ -1,52 +1,274 @@
-// `gridppo render`: (env options, seed, env index, episode) -> GenerateLayout -> RenderFrame at the start -> PNG.
+// `gridppo render`, two modes:
+//   layout:  (env options, seed, env index, episode) -> GenerateLayout -> RenderFrame at the start -> PNG.
+//   episode: checkpoint -> learner (policy + frozen VecNormalize) -> one env on the eval seed's layouts, stepped
+//            without auto-reset -> per state: RenderFrame + view-cone outline + caption (cairo) -> GifWriter.
+//
+// Frames: each episode gives 1 + its length frames (the start, then the state after every action); the last frame
+// of an episode is held for --hold-cs instead of being repeated, so the frame count is exactly
+// sum(length + 1) over episodes.
+#include <cairo.h>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
+#include <algorithm>
+#include <filesystem>
 #include <memory>
 #include <string>
 
+#include "engine/grid_batch.h"
 #include "engine/layout.h"
+#include "engine/obs_encoder.h"
 #include "engine/render.h"
+#include "engine/rng_domains.h"
 #include "engine/shortest_path.h"
+#include "engine/step.h"
+#include "nn/categorical.h"
+#include "ppo/checkpoint.h"
+#include "ppo/learner.h"
+#include "ppo/random_stream.h"
 #include "tools/commands.h"
+#include "tools/config_options.h"
+#include "tools/gif_writer.h"
 
 namespace gridppo::tools {
+namespace fs = std::filesystem;
 namespace {
 
+constexpr int kCaptionPx = 44;  // text strip under the grid in episode frames
+constexpr const char* kActionNames[engine::kNumActions] = {"left", "right", "forward", "pickup",
+                                                           "drop", "toggle", "done"};
+
 struct RenderOptions {
-  uint64_t seed = 0;
+  std::optional<uint64_t> seed;
   uint64_t env_index = 0;
   uint64_t episode = 0;
-  std::string out = "layout.png";
+  std::string out;
   int tile_px = 32;
   engine::EnvConfig env;
   bool occluded = false;
+  // episode mode
+  std::string checkpoint;
+  int episodes = 3;
+  bool stochastic = false;
+  int delay_cs = 20;
+  int hold_cs = 100;
 };
+
+// One animation frame: the grid as the engine renders it, the outline of the agent's view square, and a caption.
+class FrameComposer {
+ public:
+  FrameComposer(int grid_px, int tile_px, const engine::EnvConfig& env)
+      : grid_px_(grid_px), tile_px_(tile_px), env_(env) {
+    surface_ = cairo_image_surface_create(CAIRO_FORMAT_RGB24, grid_px, grid_px + kCaptionPx);
+    cr_ = cairo_create(surface_);
+    frame_.width = grid_px;
+    frame_.height = grid_px + kCaptionPx;
+    frame_.rgb.resize(static_cast<size_t>(frame_.width) * frame_.height * 3);
+  }
+  ~FrameComposer() {
+    cairo_destroy(cr_);
+    cairo_surface_destroy(surface_);
+  }
+  FrameComposer(const FrameComposer&) = delete;
+  FrameComposer& operator=(const FrameComposer&) = delete;
+
+  const engine::Image& Compose(const engine::Layout& layout, int ax, int ay, int dir, const std::string& line1,
+                               const std::string& line2) {
+    const engine::Image grid = engine::RenderFrame(layout, ax, ay, dir, env_, tile_px_);
+    cairo_surface_flush(surface_);
+    uint8_t* data = cairo_image_surface_get_data(surface_);
+    const int stride = cairo_image_surface_get_stride(surface_);
+    for (int y = 0; y < grid.height; ++y) {
+      auto* row = reinterpret_cast<uint32_t*>(data + static_cast<size_t>(y) * stride);
+      for (int x = 0; x < grid.width; ++x) {
+        const uint8_t* p = grid.Pixel(x, y);
+        row[x] = static_cast<uint32_t>(p[0]) << 16 | static_cast<uint32_t>(p[1]) << 8 | p[2];
+      }
+    }
+    cairo_surface_mark_dirty(surface_);
+    // The view square: view_size cells ahead (agent on the middle of its back row), clipped to the grid.
+    constexpr int kDx[4] = {1, 0, -1, 0}, kDy[4] = {0, 1, 0, -1};
+    const int v = env_.view_size, h = v / 2, n = env_.size;
+    int x0 = n, y0 = n, x1 = -1, y1 = -1;
+    for (int f : {0, v - 1}) {
+      for (int r : {-h, h}) {
+        const int wx = ax + f * kDx[dir] - r * kDy[dir], wy = ay + f * kDy[dir] + r * kDx[dir];
+        x0 = std::min(x0, wx), x1 = std::max(x1, wx), y0 = std::min(y0, wy), y1 = std::max(y1, wy);
+      }
+    }
+    x0 = std::max(x0, 0), y0 = std::max(y0, 0), x1 = std::min(x1, n - 1), y1 = std::min(y1, n - 1);
+    cairo_set_source_rgb(cr_, 1.0, 210 / 255.0, 0);
+    cairo_set_line_width(cr_, 2);
+    cairo_rectangle(cr_, x0 * tile_px_ + 1, y0 * tile_px_ + 1, (x1 - x0 + 1) * tile_px_ - 2,
+                    (y1 - y0 + 1) * tile_px_ - 2);
+    cairo_stroke(cr_);
+    // Caption.
+    cairo_set_source_rgb(cr_, 28 / 255.0, 28 / 255.0, 32 / 255.0);
+    cairo_rectangle(cr_, 0, grid_px_, grid_px_, kCaptionPx);
+    cairo_fill(cr_);
+    cairo_select_font_face(cr_, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
+    cairo_set_source_rgb(cr_, 235 / 255.0, 235 / 255.0, 235 / 255.0);
+    ShowFitted(line1, grid_px_ + 17);
+    cairo_set_source_rgb(cr_, 1.0, 190 / 255.0, 70 / 255.0);
+    ShowFitted(line2, grid_px_ + 36);
+    cairo_surface_flush(surface_);
+    for (int y = 0; y < frame_.height; ++y) {
+      const auto* row = reinterpret_cast<const uint32_t*>(data + static_cast<size_t>(y) * stride);
+      for (int x = 0; x < frame_.width; ++x) {
+        uint8_t* p = frame_.rgb.data() + (static_cast<size_t>(y) * frame_.width + x) * 3;
+        p[0] = static_cast<uint8_t>(row[x] >> 16), p[1] = static_cast<uint8_t>(row[x] >> 8);
+        p[2] = static_cast<uint8_t>(row[x]);
+      }
+    }
+    return frame_;
+  }
+
+ private:
+  // 13 px text, shrunk (down to 7 px) when a small grid leaves too little width.
+  void ShowFitted(const std::string& text, double baseline) {
+    cairo_set_font_size(cr_, 13);
+    cairo_text_extents_t e;
+    cairo_text_extents(cr_, text.c_str(), &e);
+    const double room = grid_px_ - 12.0;
+    if (e.x_advance > room) cairo_set_font_size(cr_, std::max(7.0, 13 * room / e.x_advance));
+    cairo_move_to(cr_, 6, baseline);
+    cairo_show_text(cr_, text.c_str());
+  }
+
+  int grid_px_, tile_px_;
+  engine::EnvConfig env_;
+  cairo_surface_t* surface_;
+  cairo_t* cr_;
+  engine::Image frame_;
+};
+
+void RenderLayout(const RenderOptions& o) {
+  if (!o.seed) throw std::invalid_argument("render needs --seed S (draw a layout) or --checkpoint RUN (animate a policy)");
+  engine::EnvConfig c = o.env;
+  c.see_through_walls = !o.occluded;
+  c.Validate();
+  const std::string out = o.out.empty() ? "layout.png" : o.out;
+  const engine::Layout layout = engine::GenerateLayout(c, *o.seed, o.env_index, o.episode);
+  engine::WritePng(out, engine::RenderFrame(layout, 1, 1, 0, c, o.tile_px));
+  const auto path = engine::ShortestPath(layout);
+  fmt::print("wrote {} ({}x{} px, {} inner walls, shortest path {})\n", out, c.size * o.tile_px, c.size * o.tile_px,
+             layout.CountInnerWalls(), path ? std::to_string(*path) : "none: unreachable");
+}
+
+void RenderEpisodes(const RenderOptions& o) {
+  if (o.episodes < 1 || o.episodes > 100) {
+    throw std::invalid_argument(fmt::format("--episodes must be in [1, 100] (got {})", o.episodes));
+  }
+  if (o.delay_cs < 1 || o.delay_cs > 1000) {
+    throw std::invalid_argument(fmt::format("--delay-cs must be in [1, 1000] (got {})", o.delay_cs));
+  }
+  if (o.hold_cs < 1 || o.hold_cs > 1000) {
+    throw std::invalid_argument(fmt::format("--hold-cs must be in [1, 1000] (got {})", o.hold_cs));
+  }
+  const std::string out = o.out.empty() ? "episode.gif" : o.out;
+  if (fs::path(out).extension() != ".gif") {
+    throw std::invalid_argument(fmt::format("--out must name a .gif file with --checkpoint (got '{}')", out));
+  }
+  fs::path ckpt(o.checkpoint);
+  if (fs::is_directory(ckpt)) ckpt = ckpt / "checkpoints" / "latest.safetensors";
+  if (!fs::exists(ckpt)) throw std::runtime_error(fmt::format("no checkpoint at {}", ckpt.string()));
+  const ppo::Config cfg = ppo::CheckpointConfig(ckpt.string());
+  ThreadLimit threads(cfg.run.threads);
+  ppo::Learner learner(cfg);
+  ppo::LoadCheckpoint(ckpt.string(), learner);
+  const engine::EnvConfig& env = cfg.env;
+  if (o.tile_px < 4 || o.tile_px > 256) throw std::invalid_argument(fmt::format("--tile-px must be in [4, 256] (got {})", o.tile_px));
+
+  const uint64_t seed = o.seed ? *o.seed : static_cast<uint64_t>(ppo::EvalSeed(cfg));
+  const nn::ActorCritic& net = learner.net();
+  const int D = env.ObsSize(), A = net.config().n_actions;
+  engine::GridBatch batch(env, 1, seed);
+  std::vector<uint8_t> obs(D);
+  std::vector<float> raw(D), normed(D);
+  nn::Matrix X(D, 1), logits(A, 1), values(1, 1);
+  nn::InferenceWorkspace ws;
+  net.ReserveInference(ws, 1);
+
+  const int grid_px = env.size * o.tile_px;
+  FrameComposer composer(grid_px, o.tile_px, env);
+  GifWriter gif(out, grid_px, grid_px + kCaptionPx);
+  const int max_steps = env.MaxSteps();
+  std::vector<int> lengths;
+  int successes = 0;
+  for (int ep = 0; ep < o.episodes; ++ep) {
+    batch.episode_index[0] = static_cast<uint64_t>(ep);
+    engine::ResetRange(batch, 0, 1, obs.data());
+    const engine::Layout layout = batch.EnvLayout(0);
+    const std::string head = fmt::format("episode {}/{}", ep + 1, o.episodes);
+    gif.AddFrame(composer.Compose(layout, batch.agent_x[0], batch.agent_y[0], batch.agent_dir[0],
+                                  fmt::format("{}  step 0/{}", head, max_steps), "start"),
+                 o.delay_cs);
+    for (int step = 1;; ++step) {
+      for (int i = 0; i < D; ++i) raw[i] = static_cast<float>(obs[i]);
+      learner.vecnorm().NormalizeObs(raw.data(), normed.data(), 1);
+      std::copy(normed.begin(), normed.end(), X.col(0).data());
+      net.Infer(net.params().data(), X, ws, logits, values);
+      const float* z = logits.col(0).data();
+      const int action =
+          o.stochastic ? nn::Sample(z, A, ppo::Uniform01(seed, engine::kRngPolicySample, step, ep)) : nn::Argmax(z, A);
+      const engine::Transition t = engine::StepEnv(batch, 0, static_cast<uint8_t>(action));
+      engine::EncodeObs(batch, 0, obs.data());
+      const bool done = t.terminated || t.truncated;
+      std::string line2 = fmt::format("action: {}", kActionNames[action]);
+      if (t.terminated) line2 += "  -> exit reached";
+      if (t.truncated) line2 += "  -> time limit";
+      gif.AddFrame(composer.Compose(layout, batch.agent_x[0], batch.agent_y[0], batch.agent_dir[0],
+                                    fmt::format("{}  step {}/{}", head, step, max_steps), line2),
+                   done ? o.hold_cs : o.delay_cs);
+      if (done) {
+        lengths.push_back(step);
+        successes += t.terminated;
+        break;
+      }
+    }
+  }
+  gif.Close();
+  fmt::print("wrote {} ({}x{} px, {} frames, {} episodes, {} reached the exit; episode lengths {})\n", out, grid_px,
+             grid_px + kCaptionPx, gif.frames(), o.episodes, successes, fmt::join(lengths, " "));
+}
 
 }  // namespace
 
 void RegisterRender(CLI::App& app) {
   auto o = std::make_shared<RenderOptions>();
-  CLI::App* cmd = app.add_subcommand("render", "Draw a generated layout (agent at the start) as a PNG");
-  cmd->add_option("--seed", o->seed, "Layout seed")->required();
-  cmd->add_option("--env-index", o->env_index, "Env index within the batch")->capture_default_str();
-  cmd->add_option("--episode", o->episode, "Episode index of that env")->capture_default_str();
-  cmd->add_option("--out", o->out, "Output PNG file")->capture_default_str();
+  CLI::App* cmd = app.add_subcommand(
+      "render", "Draw a generated layout as a PNG, or animate a trained policy's episodes as a GIF");
+  cmd->add_option("--seed", o->seed, "Layout seed (with --checkpoint: the layout stream, default the run's eval seed)");
+  cmd->add_option("--out", o->out, "Output file (default layout.png, or episode.gif with --checkpoint)");
   cmd->add_option("--tile-px", o->tile_px, "Pixels per tile, 4..256")->capture_default_str();
-  cmd->add_option("--size", o->env.size, "Grid side including the border")->capture_default_str();
-  cmd->add_option("--wall-prob", o->env.wall_prob, "Wall probability of an inner cell")->capture_default_str();
-  cmd->add_option("--view-size", o->env.view_size, "Agent view side (odd)")->capture_default_str();
-  cmd->add_flag("--occluded", o->occluded, "Highlight only what the agent sees with see_through_walls=false");
-  cmd->add_flag("--ensure-solvable", o->env.ensure_solvable, "Redraw layouts with no path to the goal");
-  cmd->footer("Example:\n  gridppo render --seed 42 --env-index 3 --out layout.png");
+  CLI::Option* ckpt = cmd->add_option("--checkpoint", o->checkpoint, "Run directory or .safetensors: animate its policy");
+  cmd->add_option("--episodes", o->episodes, "Episodes to animate, 1..100 (with --checkpoint)")->capture_default_str();
+  cmd->add_flag("--stochastic", o->stochastic, "Sample actions instead of argmax (with --checkpoint)");
+  cmd->add_option("--delay-cs", o->delay_cs, "Frame delay in 1/100 s (with --checkpoint)")->capture_default_str();
+  cmd->add_option("--hold-cs", o->hold_cs, "Delay of each episode's last frame (with --checkpoint)")
+      ->capture_default_str();
+  // Layout mode only: with --checkpoint the env is the one the policy was trained on.
+  const std::vector<CLI::Option*> layout_only = {
+      cmd->add_option("--env-index", o->env_index, "Env index within the batch")->capture_default_str(),
+      cmd->add_option("--episode", o->episode, "Episode index of that env")->capture_default_str(),
+      cmd->add_option("--size", o->env.size, "Grid side including the border")->capture_default_str(),
+      cmd->add_option("--wall-prob", o->env.wall_prob, "Wall probability of an inner cell")->capture_default_str(),
+      cmd->add_option("--view-size", o->env.view_size, "Agent view side (odd)")->capture_default_str(),
+      cmd->add_flag("--occluded", o->occluded, "Highlight only what the agent sees with see_through_walls=false"),
+      cmd->add_flag("--ensure-solvable", o->env.ensure_solvable, "Redraw layouts with no path to the goal"),
+  };
+  for (CLI::Option* opt : layout_only) ckpt->excludes(opt);
+  cmd->footer(
+      "Examples:\n"
+      "  gridppo render --seed 42 --env-index 3 --out layout.png\n"
+      "  gridppo render --checkpoint runs/p4 --episodes 3 --out episode.gif\n"
+      "  gridppo render --checkpoint runs/p4/checkpoints/best.safetensors --stochastic --seed 7");
   cmd->callback([o] {
-    engine::EnvConfig c = o->env;
-    c.see_through_walls = !o->occluded;
-    c.Validate();
-    const engine::Layout layout = engine::GenerateLayout(c, o->seed, o->env_index, o->episode);
-    engine::WritePng(o->out, engine::RenderFrame(layout, 1, 1, 0, c, o->tile_px));
-    const auto path = engine::ShortestPath(layout);
-    fmt::print("wrote {} ({}x{} px, {} inner walls, shortest path {})\n", o->out, c.size * o->tile_px,
-               c.size * o->tile_px, layout.CountInnerWalls(), path ? std::to_string(*path) : "none: unreachable");
+    if (o->checkpoint.empty()) {
+      RenderLayout(*o);
+    } else {
+      RenderEpisodes(*o);
+    }
   });
 }
 
