@@ -7,12 +7,15 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 
 #include <nlohmann/json.hpp>
 
 #include "tools/commands.h"
 #include "tools/config_options.h"
+#include "tools/learning_curve.h"
+#include "tools/plot.h"
 #include "tools/session_pool.h"
 #include "tools/stop_signal.h"
 #include "tools/train_session.h"
@@ -63,6 +66,61 @@ Stat MeanSd(const std::vector<double>& v) {
   return s;
 }
 std::string Fmt(const Stat& s, int prec) { return fmt::format("{:.{}f} ± {:.{}f}", s.mean, prec, s.sd, prec); }
+
+// reproduce.png: per phase, the seeds' progress.csv rows aligned by update (every seed of a phase logs at the same
+// timesteps) -> mean line and min-max band, for ep_rew_mean and success_rate. A seed without a progress.csv (a run
+// stopped before its first update) is left out.
+void WriteReproduceFigure(const std::vector<std::string>& phases, int seeds, const fs::path& out) {
+  Figure fig;
+  fig.title = fmt::format("gridppo reproduce: learning curves, mean over {} seed{} (band: min-max over seeds)", seeds,
+                          seeds == 1 ? "" : "s");
+  fig.columns = 2;
+  fig.panel_width = 760;
+  fig.panel_height = 440;
+  fig.panels.resize(2);  // both references stay valid
+  Panel& reward = fig.panels[0];
+  reward.title = "Return";
+  reward.y_label = "rollout/ep_rew_mean";
+  Panel& success = fig.panels[1];
+  success.title = "Success";
+  success.y_label = "rollout/success_rate";
+  success.y_range = std::make_pair(0.0, 1.0);
+  for (Panel* p : {&reward, &success}) p->x_label = "timesteps";
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (size_t k = 0; k < phases.size(); ++k) {
+    std::vector<std::vector<std::vector<double>>> runs;  // [seed][column][row]
+    for (int s = 1; s <= seeds; ++s) {
+      const fs::path csv = out / phases[k] / fmt::format("seed{}", s) / "progress.csv";
+      if (!fs::exists(csv)) continue;
+      runs.push_back(ReadProgressColumns(
+          csv.string(), {"time/total_timesteps", "rollout/ep_rew_mean", "rollout/success_rate"}));
+    }
+    if (runs.empty()) continue;
+    size_t rows = runs[0][0].size();
+    for (const auto& r : runs) rows = std::min(rows, r[0].size());
+    const std::string label = fmt::format("{} ({} seed{})", phases[k], runs.size(), runs.size() == 1 ? "" : "s");
+    for (int c = 1; c <= 2; ++c) {
+      Series series{label, kPalette[k % kPaletteSize], {}, {}, {}, {}};
+      for (size_t i = 0; i < rows; ++i) {
+        double x = 0, sum = 0, lo = nan, hi = nan;
+        int n = 0;
+        for (const auto& r : runs) {
+          x += r[0][i];
+          const double v = r[c][i];
+          if (!std::isfinite(v)) continue;
+          sum += v, ++n;
+          lo = n == 1 ? v : std::min(lo, v), hi = n == 1 ? v : std::max(hi, v);
+        }
+        series.x.push_back(x / runs.size());
+        series.y.push_back(n ? sum / n : nan);
+        series.lo.push_back(lo);
+        series.hi.push_back(hi);
+      }
+      (c == 1 ? reward : success).series.push_back(std::move(series));
+    }
+  }
+  WriteFigurePng(fig, (out / "reproduce.png").string());
+}
 
 void RunReproduce(const ReproduceOptions& o) {
   if (o.seeds < 1) throw std::invalid_argument(fmt::format("--seeds must be >= 1 (got {})", o.seeds));
@@ -137,6 +195,7 @@ void RunReproduce(const ReproduceOptions& o) {
                                            pub->second.steps));
   }
   std::ofstream(fs::path(o.out) / "results.md") << table;
+  WriteReproduceFigure(phases, o.seeds, o.out);
   std::cout << table;
 }
 
