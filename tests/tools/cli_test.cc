@@ -1,0 +1,139 @@
+// CLI parsing and its errors: the built `gridppo` (path from GRIDPPO_CLI) on bad subcommands, keys, types, ranges,
+// files and output directories -> exit code 2 and the exact one-line message on stderr.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+
+namespace {
+namespace fs = std::filesystem;
+
+struct Result {
+  int code;
+  std::string out;
+  std::string err;
+};
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string Temp(const std::string& name) {
+  return testing::TempDir() + "gridppo_cli_test_" + std::to_string(getpid()) + "_" + name;
+}
+
+// Own capture files per call, so tests of other files may run alongside.
+Result RunCli(const std::string& args) {
+  static std::atomic<int> counter{0};
+  const std::string base = Temp("run" + std::to_string(counter++));
+  const std::string out = base + ".out", err = base + ".err";
+  const std::string cmd = std::string("'") + GRIDPPO_CLI + "' " + args + " >'" + out + "' 2>'" + err + "'";
+  const int status = std::system(cmd.c_str());
+  Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(out), Slurp(err)};
+  std::remove(out.c_str());
+  std::remove(err.c_str());
+  return r;
+}
+
+struct Case {
+  std::string args;
+  std::string message;  // without "gridppo: error: " and the newline
+};
+
+void ExpectErrors(const std::vector<Case>& cases) {
+  for (const Case& c : cases) {
+    const Result r = RunCli(c.args);
+    EXPECT_EQ(r.code, 2) << c.args;
+    EXPECT_EQ(r.err, "gridppo: error: " + c.message + "\n") << c.args;
+  }
+}
+
+constexpr const char* kValid = "(valid: train, eval, reproduce, ablate, replay, render, bench)";
+
+TEST(CliErrors, UnknownSubcommandListsTheValidOnes) {
+  ExpectErrors({
+      {"frob", std::string("unknown subcommand 'frob' ") + kValid},
+      {"trian --preset phase1", std::string("unknown subcommand 'trian' ") + kValid + " (did you mean 'train'?)"},
+      {"evaluate", std::string("unknown subcommand 'evaluate' ") + kValid},
+      {"", std::string("a subcommand is required ") + kValid},
+  });
+}
+
+TEST(CliErrors, UnknownKeySuggestsTheClosest) {
+  ExpectErrors({
+      {"train --set ppo.lrr=3e-4 --print-config", "unknown key 'ppo.lrr' (did you mean 'ppo.lr'?)"},
+      {"train --set env.n_env=16 --print-config", "unknown key 'env.n_env' (did you mean 'env.n_envs'?)"},
+      {"train --set ppo.n_epochs --print-config", "--set expects key=value (got \"ppo.n_epochs\")"},
+  });
+}
+
+TEST(CliErrors, BadTypeAndOutOfRangeNameTheKey) {
+  ExpectErrors({
+      {"train --set ppo.n_epochs=abc --print-config", "ppo.n_epochs must be an integer (got \"abc\")"},
+      {"train --set env.wall_prob=1.5 --print-config", "env.wall_prob must be in [0, 1] (got 1.5)"},
+      {"train --preset phase9 --print-config",
+       "unknown preset 'phase9' (valid: phase1, phase1-vanilla, phase2, phase3, phase3-elliptical, phase4, "
+       "phase4-elliptical)"},
+      {"render --seed 1 --tile-px 2", "tile_px must be in [4, 256] (got 2)"},
+      {"render --checkpoint x --episodes 0", "--episodes must be in [1, 100] (got 0)"},
+      {"reproduce --seeds 0", "--seeds must be >= 1 (got 0)"},
+  });
+}
+
+TEST(CliErrors, MissingFiles) {
+  const std::string missing = Temp("missing.toml");
+  ExpectErrors({
+      {"train --config '" + missing + "' --print-config",
+       "cannot read config file '" + missing + "' (No such file or directory)"},
+      {"eval '" + Temp("no_run") + "'", "no checkpoint at " + Temp("no_run")},
+      {"render --checkpoint '" + Temp("no_run") + "'", "no checkpoint at " + Temp("no_run")},
+  });
+}
+
+TEST(CliErrors, UnwritableOutputDirectory) {
+  // A path under a regular file cannot be created, whatever the user's permissions (tests may run as root).
+  const std::string file = Temp("plain_file");
+  std::ofstream(file) << "x";
+  ExpectErrors({
+      {"train --set env.size=5 --set run.total_timesteps=64 --set ppo.n_steps=64 --quiet --out '" + file + "/run'",
+       "cannot create output directory " + file + "/run: Not a directory"},
+      {"render --seed 1 --out '" + file + "/layout.png'",
+       "cannot write PNG '" + file + "/layout.png': Not a directory"},
+  });
+  std::remove(file.c_str());
+}
+
+TEST(CliErrors, RenderModesAreChecked) {
+  ExpectErrors({
+      {"render", "render needs --seed S (draw a layout) or --checkpoint RUN (animate a policy)"},
+      {"render --checkpoint x --out a.png", "--out must name a .gif file with --checkpoint (got 'a.png')"},
+      {"render --checkpoint x --size 7", "--checkpoint excludes --size"},
+  });
+}
+
+TEST(Cli, VersionAndHelp) {
+  const Result v = RunCli("--version");
+  EXPECT_EQ(v.code, 0);
+  EXPECT_TRUE(std::regex_match(v.out, std::regex(R"(gridppo \d+\.\d+\.\d+ \((Release|Debug|RelWithDebInfo|MinSizeRel|)\)\n)")))
+      << v.out;
+  for (const char* sub : {"train", "eval", "reproduce", "ablate", "replay", "render", "bench"}) {
+    const Result h = RunCli(std::string(sub) + " --help");
+    EXPECT_EQ(h.code, 0) << sub;
+    EXPECT_NE(h.out.find("Example"), std::string::npos) << sub << " --help has no examples";
+  }
+  const Result h = RunCli("--help");
+  EXPECT_EQ(h.code, 0);
+  EXPECT_NE(h.out.find("gridppo render --checkpoint"), std::string::npos);
+}
+
+}  // namespace
