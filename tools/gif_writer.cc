@@ -2,11 +2,15 @@
 // distinct colours) -> graphics control extension (delay) -> image descriptor -> rows.
 #include "tools/gif_writer.h"
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <gif_lib.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
+#include <cstring>
 #include <limits>
 
 namespace gridppo::tools {
@@ -65,9 +69,15 @@ GifWriter::GifWriter(const std::string& path, int width, int height) : path_(pat
   if (width < 1 || height < 1 || width > 65535 || height > 65535) {
     throw std::invalid_argument(fmt::format("GIF size must be in [1, 65535] (got {}x{})", width, height));
   }
+  // Opened here rather than by EGifOpenFileName, which creates files readable by their owner only (0600).
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) throw GifError(fmt::format("cannot create GIF '{}': {}", path, std::strerror(errno)));
   int error = 0;
-  gif_ = EGifOpenFileName(path.c_str(), false, &error);
-  if (!gif_) Fail("create", error);
+  gif_ = EGifOpenFileHandle(fd, &error);
+  if (!gif_) {
+    ::close(fd);
+    Fail("create", error);
+  }
   EGifSetGifVersion(gif_, true);
   std::array<GifColorType, kPaletteSize> colors;
   const std::vector<uint8_t>& p = Palette();

@@ -254,7 +254,12 @@ TEST(GifWriter, SceneColoursRoundTripExactly) {
   EXPECT_EQ(g.delays_cs, (std::vector<int>{7, 30}));
   EXPECT_EQ(g.frames[1].rgb, img.rgb);
   std::remove(path.c_str());
-  EXPECT_THROW(gridppo::tools::GifWriter(Temp("no_such_dir") + "/x.gif", 4, 4), gridppo::tools::GifError);
+  try {
+    gridppo::tools::GifWriter bad(Temp("no_such_dir") + "/x.gif", 4, 4);
+    ADD_FAILURE() << "no throw";
+  } catch (const gridppo::tools::GifError& e) {
+    EXPECT_EQ(std::string(e.what()), "cannot create GIF '" + Temp("no_such_dir") + "/x.gif': No such file or directory");
+  }
 }
 
 // --- A tiny run, its pictures and an animation of its policy ------------------------------------------------------
