@@ -64,9 +64,11 @@ if(GRIDPPO_BUILD_FUZZERS)
     message(FATAL_ERROR "GRIDPPO_BUILD_FUZZERS needs clang (configure with -DCMAKE_CXX_COMPILER=clang++)")
   endif()
   # Every library is instrumented for coverage and checked by ASan+UBSan; only the harnesses link libFuzzer's main.
+  # clang needs more constexpr steps for the obs encoder's compile-time tables, and reads gcc-accepted bool
+  # narrowing in brace initializers as an error.
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined -DFUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
-                      -fconstexpr-steps=100000000)  # the obs encoder's compile-time tables exceed clang's default
+                      -fconstexpr-steps=100000000 -Wno-c++11-narrowing)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
