@@ -163,18 +163,12 @@ void ActorCritic::ForwardImpl(const float* params, const ConstMatrixRef& obs, In
 void ActorCritic::InferImpl(const float* params, const ConstMatrixRef& obs, InferenceWorkspace& ws,
                             MatrixRef& logits_out, MatrixRef& values_out, MatrixRef* latent_out) const {
   assert(obs.rows() == config_.obs_dim && logits_out.cols() == obs.cols() && values_out.cols() == obs.cols());
-  ReserveInference(ws, kInferChunk);
-  if (ws.obs_chunk.rows() != config_.obs_dim) ws.obs_chunk.resize(config_.obs_dim, kInferChunk);
   const Eigen::Index batch = obs.cols();
+  // Chunking only bounds the workspace: a column's numbers do not depend on the chunk it is in (dense_forward.h).
+  ReserveInference(ws, static_cast<int>(std::min<Eigen::Index>(batch, kInferChunk)));
   for (Eigen::Index c0 = 0; c0 < batch; c0 += kInferChunk) {
     const Eigen::Index n = std::min<Eigen::Index>(kInferChunk, batch - c0);
-    if (n == kInferChunk) {
-      ForwardImpl(params, obs.middleCols(c0, kInferChunk), ws);
-    } else {
-      ws.obs_chunk.leftCols(n) = obs.middleCols(c0, n);
-      ws.obs_chunk.rightCols(kInferChunk - n).setZero();
-      ForwardImpl(params, ws.obs_chunk, ws);
-    }
+    ForwardImpl(params, obs.middleCols(c0, n), ws);
     logits_out.middleCols(c0, n) = ws.logits.leftCols(n);
     values_out.middleCols(c0, n) = ws.values.leftCols(n);
     if (latent_out != nullptr) {

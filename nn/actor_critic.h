@@ -58,14 +58,15 @@ struct TensorSlot {
 struct InferenceWorkspace {
   MlpWorkspace pi, vf;
   Matrix logits, values;
-  Matrix obs_chunk;  // zero-padded last chunk of Infer
   int capacity = 0;
 };
 
-// Infer runs the batch in chunks of exactly this many columns (the last one zero-padded), so every sample goes
-// through the same GEMM shape: its logits and value are bit-identical whatever the batch it arrives in. That is
-// what keeps rollouts bit-identical across actor thread counts and env block sizes.
-inline constexpr int kInferChunk = 16;
+// Infer runs big batches in chunks of at most this many columns, which bounds its workspace. Every forward product
+// is a DenseForward (dense_forward.h), whose result for a column does not depend on the batch around it: a
+// sample's logits and value are bitwise the same whatever the batch it arrives in, in Infer or in Forward. That
+// keeps rollouts bit-identical across actor thread counts and env block sizes, and makes the update's first
+// minibatch see ratio == 1 exactly.
+inline constexpr int kInferChunk = 256;
 
 class ActorCritic {
  public:
@@ -102,8 +103,8 @@ class ActorCritic {
   // --- Inference path (any thread) ---
   void ReserveInference(InferenceWorkspace& ws, int max_batch) const;
   // params: a flat snapshot in this network's layout (num_params() floats). Any batch size; ws is sized on
-  // first use (kInferChunk columns), nothing is allocated afterwards. Results per sample do not depend on the
-  // batch (see kInferChunk); they agree with Forward() to float rounding, not bitwise.
+  // first use (up to kInferChunk columns), nothing is allocated afterwards. Results per sample do not depend on
+  // the batch and are bitwise equal to Forward()'s on the same params (see kInferChunk).
   void Infer(const float* params, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef logits_out,
              MatrixRef values_out) const;
   void Infer(const float* params, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef logits_out,

@@ -2,24 +2,17 @@
 #include "nn/linear.h"
 
 #include <algorithm>
+#include <cassert>
+
+#include "nn/dense_forward.h"
 
 namespace gridppo::nn {
 
-void MultiplyW(const ConstMatrixMap& wt, const ConstMatrixRef& x, MatrixRef out) {
-  const Eigen::Index batch = x.cols();
-  for (Eigen::Index c0 = 0; c0 < batch; c0 += kBatchChunk) {
-    const Eigen::Index n = std::min(kBatchChunk, batch - c0);
-    out.middleCols(c0, n).noalias() = wt.transpose() * x.middleCols(c0, n);
-  }
-}
-
 void LinearForward(const ConstMatrixMap& wt, const ConstVectorMap& b, const ConstMatrixRef& x, MatrixRef z) {
-  const Eigen::Index batch = x.cols();
-  for (Eigen::Index c = 0; c < batch; ++c) z.col(c) = b;
-  for (Eigen::Index c0 = 0; c0 < batch; c0 += kBatchChunk) {
-    const Eigen::Index n = std::min(kBatchChunk, batch - c0);
-    z.middleCols(c0, n).noalias() += wt.transpose() * x.middleCols(c0, n);
-  }
+  assert(x.rows() == wt.rows() && z.rows() == wt.cols() && z.cols() == x.cols());
+  // wt's column-major [in x out] bytes are W's row-major [out, in] rows.
+  DenseForward(wt.data(), b.data(), static_cast<int>(wt.rows()), static_cast<int>(wt.cols()), x.data(),
+               x.outerStride(), static_cast<int>(x.cols()), z.data(), z.outerStride());
 }
 
 void LinearBackward(const ConstMatrixMap& wt, const ConstMatrixRef& x, const ConstMatrixRef& dz, MatrixMap grad_wt,

@@ -8,16 +8,13 @@
 
 namespace gridppo::nn {
 
-// Products over the batch run in chunks of this many columns. Eigen's GEMM takes its packing buffers from the
-// stack only while they stay under EIGEN_STACK_ALLOCATION_LIMIT (128 KB); chunks of 128 samples keep every
-// buffer of a 147->64 layer under it, so large batches allocate nothing. (Also keeps each chunk in L2.)
+// Backward products over the batch run in chunks of this many columns. Eigen's GEMM takes its packing buffers
+// from the stack only while they stay under EIGEN_STACK_ALLOCATION_LIMIT (128 KB); chunks of 128 samples keep
+// every buffer of a 147->64 layer under it, so large batches allocate nothing. (Also keeps each chunk in L2.)
 inline constexpr Eigen::Index kBatchChunk = 128;
 
-// out = W x (= wt^T x), chunked over columns; each column's arithmetic does not depend on the chunking.
-void MultiplyW(const ConstMatrixMap& wt, const ConstMatrixRef& x, MatrixRef out);
-
-// z = W x + b. The bias is written first and the product accumulated onto it: Eigen's plain `=` product would
-// zero z and then need a second pass for the bias.
+// z = W x + b, by DenseForward (dense_forward.h): every column's result is bitwise the same whatever the batch it
+// is computed in, which is what lets the rollout's batch-1 inference and the update's minibatches agree exactly.
 void LinearForward(const ConstMatrixMap& wt, const ConstVectorMap& b, const ConstMatrixRef& x, MatrixRef z);
 
 // Given dz = dL/dz [out x B] (already including any 1/B of a mean loss):

@@ -104,6 +104,36 @@ TEST(ActorCriticTest, InferMatchesForwardAndDoesNotDependOnTheBatch) {
   EXPECT_TRUE(l5 == logits.middleCols(13, 5) && v5 == values.middleCols(13, 5));
 }
 
+// What the learner relies on for ratio == 1 on its first minibatch: the rollout's Infer (batch 1, or env blocks of
+// any width) and the update's Forward (minibatches gathered from anywhere) give the same bits for a column.
+TEST(ActorCriticTest, InferIsBitwiseForwardForEveryBatchSizeAndOffset) {
+  for (const bool shared : {false, true}) {
+    ActorCriticConfig cfg;
+    cfg.shared_trunk = shared;
+    cfg.init = Init::kDefault;  // non-zero biases
+    ActorCritic net(cfg, 5);
+    const Matrix obs = RandomMatrix(147, 311, 6);
+    net.Forward(obs);
+    const Matrix logits = net.logits(), values = net.values();
+    const std::vector<float> snapshot(net.params().begin(), net.params().end());
+    InferenceWorkspace ws;
+    Matrix l(7, 300), v(1, 300);
+    for (int batch = 1; batch <= 300; ++batch) {
+      const int offset = (batch * 7) % 11;  // odd and even offsets
+      net.Infer(snapshot.data(), obs.middleCols(offset, batch), ws, l.leftCols(batch), v.leftCols(batch));
+      ASSERT_TRUE(l.leftCols(batch) == logits.middleCols(offset, batch) &&
+                  v.leftCols(batch) == values.middleCols(offset, batch))
+          << "shared " << shared << " batch " << batch << " offset " << offset;
+    }
+    // And Forward itself on minibatch-sized slices at other offsets.
+    for (int batch : {1, 3, 64, 65, 257}) {
+      net.Forward(obs.middleCols(17, batch));
+      ASSERT_TRUE(net.logits() == logits.middleCols(17, batch) && net.values() == values.middleCols(17, batch))
+          << "Forward batch " << batch;
+    }
+  }
+}
+
 TEST(ActorCriticTest, InferRunsConcurrentlyFromManyThreads) {
   const ActorCritic net(ActorCriticConfig{}, 3);
   const Matrix obs = RandomMatrix(147, 40, 5);
