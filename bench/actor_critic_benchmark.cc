@@ -1,11 +1,15 @@
 // Measures nn/actor_critic.h: training forward+backward of the policy+value pair (GFLOP/s, counting 2*m*n*k per
-// GEMM), inference forward (samples/s), and Eigen's single-thread 512x512 SGEMM as this machine's reference rate.
+// GEMM), inference forward (samples/s; batch 1 is the rollout's per-step cost at n_envs = 1), the per-minibatch
+// optimizer work (global-norm clip and Adam step over all parameters), and Eigen's single-thread 512x512 SGEMM as
+// this machine's reference rate.
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
 #include <random>
 
 #include "nn/actor_critic.h"
+#include "nn/adam.h"
+#include "nn/clip_grad_norm.h"
 
 namespace gridppo::nn {
 namespace {
@@ -88,6 +92,24 @@ void BM_Infer(benchmark::State& state) {
   state.counters["samples/s"] = benchmark::Counter(batch, benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_Infer)->Arg(1)->Arg(16)->Arg(4096);
+
+// One minibatch's optimizer work on the default network (27,528 parameters): clip to global norm, then Adam.
+void BM_ClipAndAdamStep(benchmark::State& state) {
+  const ActorCriticConfig cfg;
+  ActorCritic net(cfg, 1);
+  const Matrix g = Random(static_cast<Eigen::Index>(net.num_params()), 1, 7) * 0.01f;
+  std::copy(g.data(), g.data() + g.size(), net.grads().begin());
+  Adam adam(net.num_params());
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(ClipGradNorm(net.grads(), 1e9f));  // measures the norm; scales by 1
+    adam.Step(net.params(), net.grads(), 1e-4);
+    benchmark::DoNotOptimize(net.params().data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["params/s"] =
+      benchmark::Counter(static_cast<double>(net.num_params()), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_ClipAndAdamStep);
 
 }  // namespace
 }  // namespace gridppo::nn

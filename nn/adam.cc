@@ -1,8 +1,15 @@
 // Adam with torch 1.13 semantics; see adam.h.
+// The update runs 16 parameters per AVX-512 instruction; the FMAs are written out and contraction is off, so the
+// vector body and the scalar tail round identically (sqrt and division are correctly rounded in both).
+#pragma GCC optimize("fp-contract=off")
+
 #include "nn/adam.h"
 
 #include <cassert>
 #include <cmath>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 #include <stdexcept>
 #include <string>
 
@@ -22,16 +29,31 @@ void Adam::Step(std::span<float> params, std::span<const float> grads, double lr
   const float bc2_sqrt = static_cast<float>(std::sqrt(bc2));
   const float eps = static_cast<float>(options_.eps);
   const float neg_step_size = static_cast<float>(-(lr / bc1));
-  float* p = params.data();
-  const float* g = grads.data();
-  float* m = m_.data();
-  float* v = v_.data();
+  float* __restrict p = params.data();
+  const float* __restrict g = grads.data();
+  float* __restrict m = m_.data();
+  float* __restrict v = v_.data();
   const std::size_t n = m_.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    m[i] = m[i] * b1 + one_minus_b1 * g[i];
-    v[i] = v[i] * b2 + one_minus_b2 * g[i] * g[i];
+  std::size_t i = 0;
+#if defined(__AVX512F__)
+  const __m512 vb1 = _mm512_set1_ps(b1), vomb1 = _mm512_set1_ps(one_minus_b1), vb2 = _mm512_set1_ps(b2),
+               vomb2 = _mm512_set1_ps(one_minus_b2), vbc2 = _mm512_set1_ps(bc2_sqrt), veps = _mm512_set1_ps(eps),
+               vstep = _mm512_set1_ps(neg_step_size);
+  for (; i + 16 <= n; i += 16) {
+    const __m512 gi = _mm512_loadu_ps(g + i);
+    const __m512 mi = _mm512_fmadd_ps(_mm512_loadu_ps(m + i), vb1, _mm512_mul_ps(vomb1, gi));
+    const __m512 vi = _mm512_fmadd_ps(_mm512_loadu_ps(v + i), vb2, _mm512_mul_ps(_mm512_mul_ps(vomb2, gi), gi));
+    const __m512 denom = _mm512_add_ps(_mm512_div_ps(_mm512_sqrt_ps(vi), vbc2), veps);
+    _mm512_storeu_ps(m + i, mi);
+    _mm512_storeu_ps(v + i, vi);
+    _mm512_storeu_ps(p + i, _mm512_fmadd_ps(vstep, _mm512_div_ps(mi, denom), _mm512_loadu_ps(p + i)));
+  }
+#endif
+  for (; i < n; ++i) {
+    m[i] = std::fma(m[i], b1, one_minus_b1 * g[i]);
+    v[i] = std::fma(v[i], b2, one_minus_b2 * g[i] * g[i]);
     const float denom = std::sqrt(v[i]) / bc2_sqrt + eps;
-    p[i] += neg_step_size * (m[i] / denom);
+    p[i] = std::fma(neg_step_size, m[i] / denom, p[i]);
   }
 }
 

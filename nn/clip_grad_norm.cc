@@ -7,8 +7,21 @@
 namespace gridppo::nn {
 
 float ClipGradNorm(std::span<float> grads, float max_norm) {
-  double sum_sq = 0.0;  // double accumulation: the float32 norm is then correctly rounded
-  for (float g : grads) sum_sq += static_cast<double>(g) * g;
+  // Double accumulation (the float32 norm is then correctly rounded), in kLanes interleaved partial sums added
+  // pairwise at the end: a fixed order, and no chain of dependent adds, so it runs on vector registers.
+  constexpr std::size_t kLanes = 16;
+  double partial[kLanes] = {};
+  const float* g = grads.data();
+  const std::size_t n = grads.size();
+  std::size_t i = 0;
+  for (; i + kLanes <= n; i += kLanes) {
+    for (std::size_t l = 0; l < kLanes; ++l) partial[l] += static_cast<double>(g[i + l]) * g[i + l];
+  }
+  for (std::size_t l = 0; i < n; ++i, ++l) partial[l] += static_cast<double>(g[i]) * g[i];
+  for (std::size_t half = kLanes / 2; half >= 1; half /= 2) {
+    for (std::size_t l = 0; l < half; ++l) partial[l] += partial[l + half];
+  }
+  const double sum_sq = partial[0];
   const float norm = static_cast<float>(std::sqrt(sum_sq));
   const float coef = std::min(max_norm / (norm + 1e-6f), 1.0f);
   for (float& g : grads) g *= coef;
