@@ -86,6 +86,33 @@ void CategoricalBackward(const ConstMatrixRef& logp, std::span<const std::int32_
   }
 }
 
+void EntropyAndProbs(const ConstMatrixRef& logp, std::span<float> entropy, MatrixRef probs) {
+  constexpr float kMin = std::numeric_limits<float>::lowest();
+  assert(probs.rows() == logp.rows() && probs.cols() == logp.cols() && probs.innerStride() == 1);
+  for (Eigen::Index c = 0; c < logp.cols(); ++c) {
+    float* p = probs.col(c).data();
+    Probs(logp.col(c), p);
+    float h = 0.0f;
+    for (Eigen::Index j = 0; j < logp.rows(); ++j) h -= std::max(logp(j, c), kMin) * p[j];
+    entropy[static_cast<std::size_t>(c)] = h;
+  }
+}
+
+void CategoricalBackward(const ConstMatrixRef& logp, const ConstMatrixRef& probs, std::span<const float> entropy,
+                         std::span<const std::int32_t> actions, std::span<const float> c_logp,
+                         std::span<const float> c_entropy, MatrixRef dlogits) {
+  constexpr float kMin = std::numeric_limits<float>::lowest();
+  for (Eigen::Index c = 0; c < logp.cols(); ++c) {
+    const auto i = static_cast<std::size_t>(c);
+    const float h = entropy[i];
+    for (Eigen::Index j = 0; j < logp.rows(); ++j) {
+      const float onehot = j == actions[i] ? 1.0f : 0.0f;
+      const float p = probs(j, c);
+      dlogits(j, c) = c_logp[i] * (onehot - p) - c_entropy[i] * p * (std::max(logp(j, c), kMin) + h);
+    }
+  }
+}
+
 int Sample(const float* logits, int n, double u) {
   assert(n > 0 && u >= 0.0 && u < 1.0);
   float m = logits[0];

@@ -27,6 +27,13 @@ void Entropy(const ConstMatrixRef& logp, std::span<float> out);
 void CategoricalBackward(const ConstMatrixRef& logp, std::span<const std::int32_t> actions,
                          std::span<const float> c_logp, std::span<const float> c_entropy, MatrixRef dlogits);
 
+// The training path's fused pair (the same numbers as Entropy + CategoricalBackward, one exp per entry instead of
+// two): EntropyAndProbs also keeps torch's probabilities p [A x B], which CategoricalBackward then reuses.
+void EntropyAndProbs(const ConstMatrixRef& logp, std::span<float> entropy, MatrixRef probs);
+void CategoricalBackward(const ConstMatrixRef& logp, const ConstMatrixRef& probs, std::span<const float> entropy,
+                         std::span<const std::int32_t> actions, std::span<const float> c_logp,
+                         std::span<const float> c_entropy, MatrixRef dlogits);
+
 // Inverse-CDF sample from one column of logits: the smallest a with u < sum_{j<=a} p_j, u in [0, 1) supplied by
 // the caller from a counter-based stream (so the result does not depend on which thread runs it). Entries with
 // p_j = 0 are never chosen; rounding at the top of the CDF falls back to the last entry with p_j > 0.

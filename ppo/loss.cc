@@ -21,6 +21,7 @@ void PpoLoss::Reserve(int batch, int n_actions) {
   }
   if (n_actions > 0 && (logp_.rows() != n_actions || logp_.cols() < batch)) {
     logp_.resize(n_actions, std::max<Eigen::Index>(batch, logp_.cols()));
+    probs_.resize(n_actions, logp_.cols());
     dlogits_.resize(n_actions, logp_.cols());
   }
 }
@@ -38,7 +39,8 @@ PpoLossStats PpoLoss::Compute(nn::ActorCritic& net, const PpoMinibatch& mb) {
   auto logp = logp_.leftCols(b);
   nn::LogSoftmax(net.logits(), logp);
   nn::LogProb(logp, mb.actions, {log_prob_.data(), batch_});
-  nn::Entropy(logp, {entropy_.data(), batch_});
+  auto probs = probs_.leftCols(b);
+  nn::EntropyAndProbs(logp, {entropy_.data(), batch_}, probs);
   const auto values = net.values();
 
   // l.222-223: advantage normalization (unbiased std; accumulated in double, rounded to float like torch's result).
@@ -117,7 +119,8 @@ PpoLossStats PpoLoss::Compute(nn::ActorCritic& net, const PpoMinibatch& mb) {
 
   // l.279 loss.backward(): through the categorical head, then the network.
   auto dlogits = dlogits_.leftCols(b);
-  nn::CategoricalBackward(logp, mb.actions, {c_logp_.data(), batch_}, {c_entropy_.data(), batch_}, dlogits);
+  nn::CategoricalBackward(logp, probs, {entropy_.data(), batch_}, mb.actions, {c_logp_.data(), batch_},
+                          {c_entropy_.data(), batch_}, dlogits);
   net.Backward(dlogits, dvalues);
   return st;
 }

@@ -69,7 +69,7 @@ class PpoLoss {
   PpoLossConfig config_;
   std::size_t batch_ = 0;
   std::vector<float> log_prob_, entropy_, ratio_, adv_, c_logp_, c_entropy_;
-  nn::Matrix logp_, dlogits_, dvalues_;
+  nn::Matrix logp_, probs_, dlogits_, dvalues_;  // probs_: softmax of each column, shared by entropy and backward
   float adv_mean_ = 0, adv_std_ = 0;
 };
 

@@ -72,6 +72,28 @@ TEST(CategoricalTest, ExtremeLogitsStayFinite) {
   EXPECT_NEAR(dz(2, 1), -0.5f, 1e-7f);
 }
 
+TEST(CategoricalTest, FusedEntropyAndBackwardGiveTheSameBits) {
+  Matrix z = testing::RandomMatrix(7, 12, 9, 4.0f);
+  z(2, 3) = -1e30f;  // a zero-probability entry
+  z(0, 5) = -std::numeric_limits<float>::infinity();
+  Matrix logp(7, 12), probs(7, 12), d_plain(7, 12), d_fused(7, 12);
+  LogSoftmax(z, logp);
+  std::vector<std::int32_t> actions(12);
+  std::vector<float> c_lp(12), c_ent(12), h_plain(12), h_fused(12);
+  for (int i = 0; i < 12; ++i) {
+    actions[static_cast<std::size_t>(i)] = (i * 3) % 7;
+    c_lp[static_cast<std::size_t>(i)] = 0.1f * static_cast<float>(i - 5);
+    c_ent[static_cast<std::size_t>(i)] = -0.01f;
+  }
+  Entropy(logp, h_plain);
+  CategoricalBackward(logp, actions, c_lp, c_ent, d_plain);
+  EntropyAndProbs(logp, h_fused, probs);
+  CategoricalBackward(logp, probs, h_fused, actions, c_lp, c_ent, d_fused);
+  EXPECT_TRUE(h_plain == h_fused);
+  EXPECT_TRUE(d_plain == d_fused);
+  EXPECT_TRUE(probs.colwise().sum().isApproxToConstant(1.0f, 1e-6f));
+}
+
 TEST(CategoricalTest, SampleInvertsTheCdf) {
   // p = softmax(log(1,2,3,4)) = (0.1, 0.2, 0.3, 0.4): CDF 0.1, 0.3, 0.6, 1.0.
   const float z[4] = {std::log(1.0f), std::log(2.0f), std::log(3.0f), std::log(4.0f)};
