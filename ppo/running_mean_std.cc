@@ -8,10 +8,13 @@
 #include <cstddef>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 namespace gridppo::ppo {
 
-RunningMeanStd::RunningMeanStd(int dim) : mean_(static_cast<size_t>(dim), 0.0), var_(static_cast<size_t>(dim), 1.0) {
+RunningMeanStd::RunningMeanStd(int dim)
+    : mean_(static_cast<size_t>(dim), 0.0), var_(static_cast<size_t>(dim), 1.0), moments32_(2 * static_cast<size_t>(dim)),
+      moments64_(2 * static_cast<size_t>(dim)) {
   assert(dim >= 1);
 }
 
@@ -57,58 +60,87 @@ T PairwiseSum(const T* a, std::ptrdiff_t n) {
   return static_cast<T>(PairwiseSum(a, n2) + PairwiseSum(a + n2, n - n2));
 }
 
-// numpy's mean/var over axis 0 in the array's own dtype T, then divided by the row count converted to T; var is
-// the mean of squared T deviations from that T mean (ddof 0). The summation order follows numpy's iterator: with
-// several columns the inner loop runs across a row, so each column is summed row after row; with one column
-// (ret_rms's [n_envs] returns) the reduction is along a contiguous axis and numpy sums pairwise.
+// numpy's mean/var of a one-column batch (ret_rms's [n_envs] returns) in the array's own dtype T: the reduction
+// runs along a contiguous axis, so numpy sums pairwise; divided by the row count converted to T; var is the mean
+// of squared T deviations from that T mean (ddof 0).
 template <typename T>
-void ColumnMoments(const T* batch, int rows, int dim, int d, T* dev_scratch, T* mean_out, T* var_out) {
+void OneColumnMoments(const T* batch, int rows, T* dev_scratch, T* mean_out, T* var_out) {
   const T n = static_cast<T>(rows);
-  if (dim == 1) {
-    const T mean = static_cast<T>(PairwiseSum(batch, rows) / n);
-    for (int r = 0; r < rows; ++r) {
-      const T dev = static_cast<T>(batch[r] - mean);
-      dev_scratch[r] = static_cast<T>(dev * dev);
-    }
-    *mean_out = mean;
-    *var_out = static_cast<T>(PairwiseSum(dev_scratch, rows) / n);
-    return;
-  }
-  T sum = batch[d];
-  for (int r = 1; r < rows; ++r) sum = static_cast<T>(sum + batch[static_cast<size_t>(r) * dim + d]);
-  const T mean = static_cast<T>(sum / n);
-  T dev = static_cast<T>(batch[d] - mean);
-  T sq_sum = static_cast<T>(dev * dev);
-  for (int r = 1; r < rows; ++r) {
-    dev = static_cast<T>(batch[static_cast<size_t>(r) * dim + d] - mean);
-    sq_sum = static_cast<T>(sq_sum + static_cast<T>(dev * dev));
+  const T mean = static_cast<T>(PairwiseSum(batch, rows) / n);
+  for (int r = 0; r < rows; ++r) {
+    const T dev = static_cast<T>(batch[r] - mean);
+    dev_scratch[r] = static_cast<T>(dev * dev);
   }
   *mean_out = mean;
-  *var_out = static_cast<T>(sq_sum / n);
+  *var_out = static_cast<T>(PairwiseSum(dev_scratch, rows) / n);
 }
 
 }  // namespace
 
-void RunningMeanStd::Update(const float* batch, int rows, int dim) {
-  assert(rows >= 1 && dim == this->dim());
-  for (int d = 0; d < dim; ++d) {
-    float bm, bv;
-    if (dim == 1 && scratch32_.size() < static_cast<size_t>(rows)) scratch32_.resize(rows);
-    ColumnMoments(batch, rows, dim, d, scratch32_.data(), &bm, &bv);
-    MergeColumn(d, static_cast<double>(bm), static_cast<double>(bv), static_cast<double>(rows));
+template <typename T>
+void RunningMeanStd::UpdateImpl(const T* batch, int rows, std::vector<T>& scratch) {
+  const int dim = this->dim();
+  if (dim == 1) {
+    if (scratch.size() < static_cast<size_t>(rows)) scratch.resize(static_cast<size_t>(rows));
+    T bm, bv;
+    OneColumnMoments(batch, rows, scratch.data(), &bm, &bv);
+    MergeColumn(0, static_cast<double>(bm), static_cast<double>(bv), static_cast<double>(rows));
+  } else {
+    // With several columns numpy's iterator runs across a row in its inner loop, so each column is summed row
+    // after row; one pass per row over all columns makes those same additions and runs on vector registers.
+    T* __restrict bm;
+    if constexpr (std::is_same_v<T, float>) {
+      bm = moments32_.data();
+    } else {
+      bm = moments64_.data();
+    }
+    T* __restrict bv = bm + dim;
+    const T n = static_cast<T>(rows);
+    for (int d = 0; d < dim; ++d) bm[d] = batch[d];
+    for (int r = 1; r < rows; ++r) {
+      const T* row = batch + static_cast<size_t>(r) * dim;
+      for (int d = 0; d < dim; ++d) bm[d] = static_cast<T>(bm[d] + row[d]);
+    }
+    for (int d = 0; d < dim; ++d) bm[d] = static_cast<T>(bm[d] / n);
+    for (int d = 0; d < dim; ++d) {
+      const T dev = static_cast<T>(batch[d] - bm[d]);
+      bv[d] = static_cast<T>(dev * dev);
+    }
+    for (int r = 1; r < rows; ++r) {
+      const T* row = batch + static_cast<size_t>(r) * dim;
+      for (int d = 0; d < dim; ++d) {
+        const T dev = static_cast<T>(row[d] - bm[d]);
+        bv[d] = static_cast<T>(bv[d] + static_cast<T>(dev * dev));
+      }
+    }
+    for (int d = 0; d < dim; ++d) bv[d] = static_cast<T>(bv[d] / n);
+    // update_from_moments for every column at once (the same operations as MergeColumn).
+    double* __restrict mean = mean_.data();
+    double* __restrict var = var_.data();
+    const double count = count_;
+    const double batch_count = static_cast<double>(rows);
+    const double tot_count = count + batch_count;
+    for (int d = 0; d < dim; ++d) {
+      const double delta = static_cast<double>(bm[d]) - mean[d];
+      const double new_mean = mean[d] + delta * batch_count / tot_count;
+      const double m_a = var[d] * count;
+      const double m_b = static_cast<double>(bv[d]) * batch_count;
+      const double m_2 = m_a + m_b + delta * delta * count * batch_count / tot_count;
+      mean[d] = new_mean;
+      var[d] = m_2 / tot_count;
+    }
   }
   count_ = static_cast<double>(rows) + count_;
 }
 
+void RunningMeanStd::Update(const float* batch, int rows, int dim) {
+  assert(rows >= 1 && dim == this->dim());
+  UpdateImpl(batch, rows, scratch32_);
+}
+
 void RunningMeanStd::Update(const double* batch, int rows, int dim) {
   assert(rows >= 1 && dim == this->dim());
-  for (int d = 0; d < dim; ++d) {
-    double bm, bv;
-    if (dim == 1 && scratch64_.size() < static_cast<size_t>(rows)) scratch64_.resize(rows);
-    ColumnMoments(batch, rows, dim, d, scratch64_.data(), &bm, &bv);
-    MergeColumn(d, bm, bv, static_cast<double>(rows));
-  }
-  count_ = static_cast<double>(rows) + count_;
+  UpdateImpl(batch, rows, scratch64_);
 }
 
 void RunningMeanStd::UpdateFromMoments(const double* batch_mean, const double* batch_var, double batch_count) {

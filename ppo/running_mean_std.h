@@ -38,6 +38,8 @@ class RunningMeanStd {
  private:
   // Merges one column's moments; the count advances once per batch in the caller.
   void MergeColumn(int d, double batch_mean, double batch_var, double batch_count);
+  template <typename T>
+  void UpdateImpl(const T* batch, int rows, std::vector<T>& scratch);
 
   std::vector<double> mean_;
   std::vector<double> var_;
@@ -45,6 +47,9 @@ class RunningMeanStd {
   // Squared deviations of a one-column batch, which numpy sums pairwise.
   std::vector<float> scratch32_;
   std::vector<double> scratch64_;
+  // Batch means then variances, [2 * dim], in the batch's dtype.
+  std::vector<float> moments32_;
+  std::vector<double> moments64_;
 };
 
 }  // namespace gridppo::ppo

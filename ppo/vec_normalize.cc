@@ -1,6 +1,7 @@
 // VecNormalize: per-step update order and dtypes exactly as SB3 2.3.2 (float64 stats, float32 reward arithmetic).
 // Bit-exactness with numpy needs every product rounded before it is added: no fused multiply-add contraction.
-#pragma GCC optimize("fp-contract=off")
+// sqrt never needs to set errno here (var + eps > 0), and without that duty the compiler can vectorize it.
+#pragma GCC optimize("fp-contract=off", "no-math-errno")
 
 #include "ppo/vec_normalize.h"
 
@@ -53,12 +54,22 @@ void VecNormalize::NormalizeObs(const float* obs, float* out, int rows) const {
   const double* mean = obs_rms_.mean().data();
   const double* var = obs_rms_.var().data();
   const double clip = config_.clip_obs;
-  for (int r = 0; r < rows; ++r) {
-    const float* x = obs + static_cast<size_t>(r) * dim_;
-    float* y = out + static_cast<size_t>(r) * dim_;
-    for (int d = 0; d < dim_; ++d) {
-      const double z = (static_cast<double>(x[d]) - mean[d]) / std::sqrt(var[d] + config_.epsilon);
-      y[d] = static_cast<float>(std::clamp(z, -clip, clip));
+  const double eps = config_.epsilon;
+  // In blocks of dims so that the per-dim std is taken once per call, not once per row, in a stack buffer (this
+  // is const and may run on several threads at once). The same sqrt and division per element either way.
+  constexpr int kBlock = 64;
+  double std_dev[kBlock];
+  for (int d0 = 0; d0 < dim_; d0 += kBlock) {
+    const int nd = std::min(kBlock, dim_ - d0);
+    for (int j = 0; j < nd; ++j) std_dev[j] = std::sqrt(var[d0 + j] + eps);
+    for (int r = 0; r < rows; ++r) {
+      const float* x = obs + static_cast<size_t>(r) * dim_ + d0;
+      float* y = out + static_cast<size_t>(r) * dim_ + d0;
+      const double* m = mean + d0;
+      for (int j = 0; j < nd; ++j) {
+        const double z = (static_cast<double>(x[j]) - m[j]) / std_dev[j];
+        y[j] = static_cast<float>(z < -clip ? -clip : (clip < z ? clip : z));  // std::clamp, NaN passes through
+      }
     }
   }
 }
