@@ -1,7 +1,6 @@
 // VecNormalize: per-step update order and dtypes exactly as SB3 2.3.2 (float64 stats, float32 reward arithmetic).
 // Bit-exactness with numpy needs every product rounded before it is added: no fused multiply-add contraction.
-// sqrt never needs to set errno here (var + eps > 0), and without that duty the compiler can vectorize it.
-#pragma GCC optimize("fp-contract=off", "no-math-errno")
+#pragma GCC optimize("fp-contract=off")
 
 #include "ppo/vec_normalize.h"
 
@@ -10,6 +9,9 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 namespace gridppo::ppo {
 
@@ -57,18 +59,38 @@ void VecNormalize::NormalizeObs(const float* obs, float* out, int rows) const {
   const double eps = config_.epsilon;
   // In blocks of dims so that the per-dim std is taken once per call, not once per row, in a stack buffer (this
   // is const and may run on several threads at once). The same sqrt and division per element either way.
+  // Eight dims per AVX-512 instruction: sqrt, subtraction, division and the float conversion are correctly rounded
+  // there as in scalar code, so the bits are the same.
   constexpr int kBlock = 64;
   double std_dev[kBlock];
   for (int d0 = 0; d0 < dim_; d0 += kBlock) {
     const int nd = std::min(kBlock, dim_ - d0);
-    for (int j = 0; j < nd; ++j) std_dev[j] = std::sqrt(var[d0 + j] + eps);
+    int j0 = 0;
+#if defined(__AVX512F__)
+    for (; j0 + 8 <= nd; j0 += 8) {
+      _mm512_storeu_pd(std_dev + j0, _mm512_sqrt_pd(_mm512_add_pd(_mm512_loadu_pd(var + d0 + j0), _mm512_set1_pd(eps))));
+    }
+#endif
+    for (int j = j0; j < nd; ++j) std_dev[j] = std::sqrt(var[d0 + j] + eps);
     for (int r = 0; r < rows; ++r) {
       const float* x = obs + static_cast<size_t>(r) * dim_ + d0;
       float* y = out + static_cast<size_t>(r) * dim_ + d0;
       const double* m = mean + d0;
-      for (int j = 0; j < nd; ++j) {
+      int j = 0;
+#if defined(__AVX512F__)
+      const __m512d lo = _mm512_set1_pd(-clip), hi = _mm512_set1_pd(clip);
+      for (; j + 8 <= nd; j += 8) {
+        const __m512d xd = _mm512_cvtps_pd(_mm256_loadu_ps(x + j));
+        __m512d z = _mm512_div_pd(_mm512_sub_pd(xd, _mm512_loadu_pd(m + j)), _mm512_loadu_pd(std_dev + j));
+        // std::clamp's order: below -clip wins, then above clip; NaN compares false and passes through.
+        z = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(hi, z, _CMP_LT_OQ), z, hi);
+        z = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(z, lo, _CMP_LT_OQ), z, lo);
+        _mm256_storeu_ps(y + j, _mm512_cvtpd_ps(z));
+      }
+#endif
+      for (; j < nd; ++j) {
         const double z = (static_cast<double>(x[j]) - m[j]) / std_dev[j];
-        y[j] = static_cast<float>(z < -clip ? -clip : (clip < z ? clip : z));  // std::clamp, NaN passes through
+        y[j] = static_cast<float>(std::clamp(z, -clip, clip));
       }
     }
   }

@@ -4,7 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <random>
 #include <vector>
 
 #include "reference_data.h"
@@ -139,6 +143,41 @@ TEST(VecNormalizeTest, ExportImportRoundTripsAndContinuesIdentically) {
 
   VecNormalize wrong(2, 3, norm, 0.99);
   EXPECT_THROW(wrong.ImportState(a.ExportState()), std::invalid_argument);
+}
+
+// The SB3 sequences have 5 dims; the presets have 147, where the vectorized paths run. Their bits must be the plain
+// per-dim formulas': the stats as if each column were its own one-dim stream (three rows sum the same way
+// pairwise or row by row), the output as clip((x - mean) / sqrt(var + eps)) in double, rounded to float.
+TEST(VecNormalizeTest, WideObservationsFollowThePerDimFormulasBitwise) {
+  constexpr int kDim = 147, kEnvs = 3;
+  NormConfig cfg;
+  cfg.clip_obs = 1.5;  // small enough that some entries clip
+  VecNormalize vn(kDim, kEnvs, cfg, 0.99);
+  std::vector<RunningMeanStd> columns(kDim, RunningMeanStd(1));
+  std::mt19937 gen(3);
+  std::uniform_int_distribution<int> cell(0, 10);
+  std::vector<float> obs(kEnvs * kDim), out(obs.size()), col(kEnvs), rewards(kEnvs, 1.0f), rewards_out(kEnvs);
+  const std::vector<std::uint8_t> dones(kEnvs, 0);
+  int clipped = 0;
+  for (int step = 0; step < 20; ++step) {
+    for (float& x : obs) x = static_cast<float>(cell(gen));
+    vn.OnStep(obs.data(), rewards.data(), dones.data(), out.data(), rewards_out.data());
+    for (int d = 0; d < kDim; ++d) {
+      for (int e = 0; e < kEnvs; ++e) col[e] = obs[e * kDim + d];
+      columns[d].Update(col.data(), kEnvs, 1);
+      ASSERT_EQ(std::memcmp(&vn.obs_rms().mean()[d], &columns[d].mean()[0], sizeof(double)), 0) << "mean " << d;
+      ASSERT_EQ(std::memcmp(&vn.obs_rms().var()[d], &columns[d].var()[0], sizeof(double)), 0) << "var " << d;
+      for (int e = 0; e < kEnvs; ++e) {
+        const double z = (static_cast<double>(obs[e * kDim + d]) - columns[d].mean()[0]) /
+                         std::sqrt(columns[d].var()[0] + cfg.epsilon);
+        const float want = static_cast<float>(std::clamp(z, -cfg.clip_obs, cfg.clip_obs));
+        clipped += std::fabs(z) > cfg.clip_obs;
+        ASSERT_EQ(std::memcmp(&out[e * kDim + d], &want, sizeof(float)), 0) << "step " << step << " env " << e
+                                                                             << " dim " << d;
+      }
+    }
+  }
+  EXPECT_GT(clipped, 100);
 }
 
 }  // namespace
