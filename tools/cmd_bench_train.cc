@@ -1,5 +1,6 @@
 // `gridppo bench train`: a preset -> whole training runs without evaluation or files -> end-to-end env steps/s and
-// the time split (rollout, GAE, update), median over repeats, then one JSON line.
+// the time split (rollout, GAE, update), the cores kept busy ((user + sys CPU) / wall, 0..threads) and the mean policy
+// lag, median over repeats, then one JSON line.
 #include <fmt/format.h>
 #include <sys/resource.h>
 
@@ -28,8 +29,18 @@ struct Sample {
   double total = 0;
   ppo::TimeSplit split;
   int64_t steps = 0;
+  double cpu_utilization = 0;
+  double policy_lag_mean = 0;
   double sps() const { return total > 0 ? steps / total : 0; }
 };
+
+// User + system CPU time of the whole process so far (every thread).
+double CpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  auto sec = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  return sec(u.ru_utime) + sec(u.ru_stime);
+}
 
 void RunBenchTrain(const BenchTrainOptions& o) {
   if (o.repeats < 1) throw std::invalid_argument(fmt::format("--repeats must be >= 1 (got {})", o.repeats));
@@ -41,13 +52,18 @@ void RunBenchTrain(const BenchTrainOptions& o) {
     const int64_t updates = o.max_updates > 0 ? std::min(o.max_updates, learner.num_updates()) : learner.num_updates();
     ProgressBar bar(fmt::format("bench train {} ({}/{})", cfg.run.name, r + 1, o.repeats), updates, "updates",
                     o.quiet);
+    const double cpu0 = CpuSeconds();
     const auto t0 = std::chrono::steady_clock::now();
+    double lag_sum = 0;
     while (learner.update() < updates) {
       learner.RunUpdate();
+      lag_sum += learner.diagnostics().at("train/policy_lag_mean");
       bar.Update(learner.update());
     }
     Sample s;
     s.total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    s.cpu_utilization = s.total > 0 ? (CpuSeconds() - cpu0) / s.total : 0;
+    s.policy_lag_mean = updates > 0 ? lag_sum / static_cast<double>(updates) : 0;
     s.split = learner.time_split();
     s.steps = learner.num_timesteps();
     bar.Finish(fmt::format("{:.0f} steps/s", s.sps()));
@@ -57,8 +73,9 @@ void RunBenchTrain(const BenchTrainOptions& o) {
   const Sample& m = samples[samples.size() / 2];
   std::cout << fmt::format(
       "bench train {}: {} timesteps, median of {}: {:.0f} env steps/s, total {:.3f} s "
-      "(rollout {:.3f} s, GAE {:.4f} s, update {:.3f} s)\n",
-      cfg.run.name, m.steps, samples.size(), m.sps(), m.total, m.split.rollout, m.split.gae, m.split.update);
+      "(rollout {:.3f} s, GAE {:.4f} s, update {:.3f} s), {:.2f} cores busy, mean policy lag {:.2f}\n",
+      cfg.run.name, m.steps, samples.size(), m.sps(), m.total, m.split.rollout, m.split.gae, m.split.update,
+      m.cpu_utilization, m.policy_lag_mean);
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   nlohmann::json j = {{"preset", cfg.run.name},      {"mode", cfg.run.mode == ppo::RunMode::kSync ? "sync" : "async"},
@@ -66,6 +83,8 @@ void RunBenchTrain(const BenchTrainOptions& o) {
                       {"total_s", m.total},          {"rollout_s", m.split.rollout},
                       {"gae_s", m.split.gae},        {"update_s", m.split.update},
                       {"repeats", samples.size()},   {"n_envs", cfg.env.n_envs},
+                      {"cpu_utilization", m.cpu_utilization},
+                      {"policy_lag_mean", m.policy_lag_mean},
                       {"peak_rss_kib", u.ru_maxrss}};
   std::cout << j.dump() << "\n";
 }
