@@ -1,6 +1,7 @@
 // Actor pool: driver thread -> TBB block tasks -> trajectory slabs, with the policy taken at fixed lag per update.
 #include "ppo/actor_pool.h"
 
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -90,7 +91,10 @@ void ActorPool::Start(uint32_t first_update, int64_t vector_steps, std::span<con
   std::copy(env_.obs().begin(), env_.obs().end(), current_raw_.begin());
   gate_.store(static_cast<uint64_t>(first_update) << 1, std::memory_order_relaxed);
   store_.Publish(payload.data(), first_update);
-  driver_ = std::thread([this] { DriverLoop(); });
+  const int allowed =
+      static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+  arena_ = std::make_unique<tbb::task_arena>(std::max(1, allowed - 1));
+  driver_ = std::thread([this] { arena_->execute([this] { DriverLoop(); }); });
 }
 
 bool ActorPool::Publish(std::span<const float> payload, uint32_t version) {

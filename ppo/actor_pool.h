@@ -24,6 +24,9 @@
 // block's single Lambda sees the block's envs in time order and restarts at each update (sync mode shares one Lambda
 // across all envs); in the episode scope each env has its own Lambda, reset at its episode start (as in sync mode).
 //
+// Cores: the learner trains on its own thread, so the actors run in a TBB arena of (allowed parallelism - 1) slots
+// (at least 1): actors and learner together use the cores without oversubscribing them.
+//
 // Threading: construct, Start, Publish, Acquire and Release from the one learner (owner) thread; RequestStop from any
 // thread at any moment; Stop (RequestStop + join, within 1 s from any state) and the destructor from the owner.
 #pragma once
@@ -34,6 +37,8 @@
 #include <span>
 #include <thread>
 #include <vector>
+
+#include <tbb/task_arena.h>
 
 #include "engine/batched_env.h"
 #include "engine/trajectory_buffer.h"
@@ -120,6 +125,7 @@ class ActorPool {
   int64_t vector_steps0_ = 0;
   // (updates whose policy the driver has taken << 1) | stopped: one word so that Stop wakes Publish.
   std::atomic<uint64_t> gate_{0};
+  std::unique_ptr<tbb::task_arena> arena_;
   std::thread driver_;
 };
 
