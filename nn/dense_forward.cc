@@ -74,46 +74,30 @@ inline float DotOne(const float* w, float b, const float* x, Chunks ch) {
   return ReduceOne(acc) + b;
 }
 
-// Rows o..o+3 x columns c..c+3; output (row r, column q) is tile number 4 q + r. The partial last chunk is the
-// same loop body under its lane mask.
+// Rows o..o+3 x columns c..c+3; output (row r, column q) is tile number 4 q + r.
 inline void Tile4x4(const float* w, const float* b, int in, const float* x, std::ptrdiff_t ldx, float* z,
                     std::ptrdiff_t ldz, Chunks ch) {
   __m512 acc[16];
   for (auto& a : acc) a = _mm512_setzero_ps();
-  const float* w0 = w;
-  const float* w1 = w + in;
-  const float* w2 = w + 2 * in;
-  const float* w3 = w + 3 * in;
-  const float* x0 = x;
-  const float* x1 = x + ldx;
-  const float* x2 = x + 2 * ldx;
-  const float* x3 = x + 3 * ldx;
-  const int n_chunks = ch.full + (ch.tail ? 1 : 0);
-  for (int j = 0; j < n_chunks; ++j) {
-    const __mmask16 mask = j < ch.full ? static_cast<__mmask16>(0xFFFF) : ch.tail;
-    const int k = 16 * j;
-    const __m512 a0 = _mm512_maskz_loadu_ps(mask, w0 + k), a1 = _mm512_maskz_loadu_ps(mask, w1 + k),
-                 a2 = _mm512_maskz_loadu_ps(mask, w2 + k), a3 = _mm512_maskz_loadu_ps(mask, w3 + k);
-    __m512 xv = _mm512_maskz_loadu_ps(mask, x0 + k);
-    acc[kSlot[0]] = _mm512_fmadd_ps(a0, xv, acc[kSlot[0]]);
-    acc[kSlot[1]] = _mm512_fmadd_ps(a1, xv, acc[kSlot[1]]);
-    acc[kSlot[2]] = _mm512_fmadd_ps(a2, xv, acc[kSlot[2]]);
-    acc[kSlot[3]] = _mm512_fmadd_ps(a3, xv, acc[kSlot[3]]);
-    xv = _mm512_maskz_loadu_ps(mask, x1 + k);
-    acc[kSlot[4]] = _mm512_fmadd_ps(a0, xv, acc[kSlot[4]]);
-    acc[kSlot[5]] = _mm512_fmadd_ps(a1, xv, acc[kSlot[5]]);
-    acc[kSlot[6]] = _mm512_fmadd_ps(a2, xv, acc[kSlot[6]]);
-    acc[kSlot[7]] = _mm512_fmadd_ps(a3, xv, acc[kSlot[7]]);
-    xv = _mm512_maskz_loadu_ps(mask, x2 + k);
-    acc[kSlot[8]] = _mm512_fmadd_ps(a0, xv, acc[kSlot[8]]);
-    acc[kSlot[9]] = _mm512_fmadd_ps(a1, xv, acc[kSlot[9]]);
-    acc[kSlot[10]] = _mm512_fmadd_ps(a2, xv, acc[kSlot[10]]);
-    acc[kSlot[11]] = _mm512_fmadd_ps(a3, xv, acc[kSlot[11]]);
-    xv = _mm512_maskz_loadu_ps(mask, x3 + k);
-    acc[kSlot[12]] = _mm512_fmadd_ps(a0, xv, acc[kSlot[12]]);
-    acc[kSlot[13]] = _mm512_fmadd_ps(a1, xv, acc[kSlot[13]]);
-    acc[kSlot[14]] = _mm512_fmadd_ps(a2, xv, acc[kSlot[14]]);
-    acc[kSlot[15]] = _mm512_fmadd_ps(a3, xv, acc[kSlot[15]]);
+  const float* wr[4] = {w, w + in, w + 2 * in, w + 3 * in};
+  const float* xc[4] = {x, x + ldx, x + 2 * ldx, x + 3 * ldx};
+  auto step = [&](__m512 (&wv)[4], __m512 (&xv)[4]) {
+    for (int q = 0; q < 4; ++q) {
+      for (int r = 0; r < 4; ++r) acc[kSlot[4 * q + r]] = _mm512_fmadd_ps(wv[r], xv[q], acc[kSlot[4 * q + r]]);
+    }
+  };
+  for (int j = 0; j < ch.full; ++j) {
+    __m512 wv[4], xv[4];
+    for (int r = 0; r < 4; ++r) wv[r] = _mm512_loadu_ps(wr[r] + 16 * j);
+    for (int q = 0; q < 4; ++q) xv[q] = _mm512_loadu_ps(xc[q] + 16 * j);
+    step(wv, xv);
+  }
+  if (ch.tail) {
+    const int k = 16 * ch.full;
+    __m512 wv[4], xv[4];
+    for (int r = 0; r < 4; ++r) wv[r] = _mm512_maskz_loadu_ps(ch.tail, wr[r] + k);
+    for (int q = 0; q < 4; ++q) xv[q] = _mm512_maskz_loadu_ps(ch.tail, xc[q] + k);
+    step(wv, xv);
   }
   const __m512 s = _mm512_add_ps(Reduce16(acc), _mm512_broadcast_f32x4(_mm_loadu_ps(b)));
   _mm_storeu_ps(z, _mm512_castps512_ps128(s));
@@ -126,13 +110,17 @@ inline void Tile4x4(const float* w, const float* b, int in, const float* x, std:
 inline void Tile16x1(const float* w, const float* b, int in, const float* x, float* z, Chunks ch) {
   __m512 acc[16];
   for (auto& a : acc) a = _mm512_setzero_ps();
-  const int n_chunks = ch.full + (ch.tail ? 1 : 0);
-  for (int j = 0; j < n_chunks; ++j) {
-    const __mmask16 mask = j < ch.full ? static_cast<__mmask16>(0xFFFF) : ch.tail;
-    const int k = 16 * j;
-    const __m512 xv = _mm512_maskz_loadu_ps(mask, x + k);
+  for (int j = 0; j < ch.full; ++j) {
+    const __m512 xv = _mm512_loadu_ps(x + 16 * j);
     for (int r = 0; r < 16; ++r) {
-      acc[kSlot[r]] = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(mask, w + r * in + k), xv, acc[kSlot[r]]);
+      acc[kSlot[r]] = _mm512_fmadd_ps(_mm512_loadu_ps(w + r * in + 16 * j), xv, acc[kSlot[r]]);
+    }
+  }
+  if (ch.tail) {
+    const int k = 16 * ch.full;
+    const __m512 xv = _mm512_maskz_loadu_ps(ch.tail, x + k);
+    for (int r = 0; r < 16; ++r) {
+      acc[kSlot[r]] = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(ch.tail, w + r * in + k), xv, acc[kSlot[r]]);
     }
   }
   _mm512_storeu_ps(z, _mm512_add_ps(Reduce16(acc), _mm512_loadu_ps(b)));
