@@ -188,6 +188,9 @@ std::vector<KeySpec> BuildRegistry() {
   };
 }
 
+
+}  // namespace
+
 size_t EditDistance(std::string_view a, std::string_view b) {
   std::vector<size_t> row(b.size() + 1);
   for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
@@ -202,8 +205,6 @@ size_t EditDistance(std::string_view a, std::string_view b) {
   }
   return row[b.size()];
 }
-
-}  // namespace
 
 std::span<const KeySpec> ConfigKeys() {
   static const std::vector<KeySpec> registry = BuildRegistry();

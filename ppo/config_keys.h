@@ -48,6 +48,8 @@ std::span<const KeySpec> ConfigKeys();
 const KeySpec* FindKey(std::string_view key);
 // The closest registered key for a "did you mean" hint, or empty when none is close.
 std::string_view SuggestKey(std::string_view unknown);
+// Levenshtein distance (insertions, deletions, substitutions), for did-you-mean suggestions.
+size_t EditDistance(std::string_view a, std::string_view b);
 // Human-readable forms used in messages, TOML output and the docs table.
 std::string_view TypeName(KeyType type);
 std::string RangeText(const KeySpec& spec);  // "> 0", "in [0, 1]", "constant, linear, study", "" when unbounded

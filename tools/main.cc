@@ -9,24 +9,10 @@
 #include <string_view>
 #include <vector>
 
+#include "ppo/config_keys.h"
 #include "tools/commands.h"
 
 namespace {
-
-size_t EditDistance(std::string_view a, std::string_view b) {
-  std::vector<size_t> row(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i) {
-    size_t diag = row[0];
-    row[0] = i;
-    for (size_t j = 1; j <= b.size(); ++j) {
-      const size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
 
 // CLI11 reports a stray first word as "A subcommand is required"; name it, list the valid ones and suggest the
 // closest (at most 2 edits, or a third of its length) instead. Empty when argv names a subcommand or starts with a flag.
@@ -40,7 +26,7 @@ std::string SubcommandError(CLI::App& app, int argc, char** argv) {
   const std::string* best = nullptr;
   size_t best_d = std::max<size_t>(2, word.size() / 3) + 1;  // a transposition costs 2
   for (const std::string& n : names) {
-    const size_t d = EditDistance(word, n);
+    const size_t d = gridppo::ppo::EditDistance(word, n);
     if (d < best_d) best = &n, best_d = d;
   }
   if (best) message += " (did you mean '" + *best + "'?)";

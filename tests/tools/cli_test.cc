@@ -1,6 +1,8 @@
 // CLI parsing and its errors: the built `gridppo` (path from GRIDPPO_CLI) on bad subcommands, keys, types, ranges,
 // files and output directories -> exit code 2 and the exact one-line message on stderr.
 #include <gtest/gtest.h>
+
+#include "cli_runner.h"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -13,36 +15,13 @@
 #include <string>
 
 namespace {
+using gridppo::testing_cli::Result;
+using gridppo::testing_cli::RunCli;
+using gridppo::testing_cli::Slurp;
 namespace fs = std::filesystem;
-
-struct Result {
-  int code;
-  std::string out;
-  std::string err;
-};
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 std::string Temp(const std::string& name) {
   return testing::TempDir() + "gridppo_cli_test_" + std::to_string(getpid()) + "_" + name;
-}
-
-// Own capture files per call, so tests of other files may run alongside.
-Result RunCli(const std::string& args) {
-  static std::atomic<int> counter{0};
-  const std::string base = Temp("run" + std::to_string(counter++));
-  const std::string out = base + ".out", err = base + ".err";
-  const std::string cmd = std::string("'") + GRIDPPO_CLI + "' " + args + " >'" + out + "' 2>'" + err + "'";
-  const int status = std::system(cmd.c_str());
-  Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(out), Slurp(err)};
-  std::remove(out.c_str());
-  std::remove(err.c_str());
-  return r;
 }
 
 struct Case {

@@ -3,6 +3,8 @@
 // plus the plot helpers (ticks, labels, CSV columns), the GIF palette round trip and the reproduce figure.
 #include <gif_lib.h>
 #include <gtest/gtest.h>
+
+#include "cli_runner.h"
 #include <png.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -25,35 +27,12 @@
 #include "tools/plot.h"
 
 namespace {
+using gridppo::testing_cli::Result;
+using gridppo::testing_cli::RunCli;
+using gridppo::testing_cli::Slurp;
 namespace fs = std::filesystem;
 
-struct Result {
-  int code;
-  std::string out;
-  std::string err;
-};
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 std::string Temp(const std::string& name) { return testing::TempDir() + "gridppo_pictures_" + std::to_string(getpid()) + "_" + name; }
-
-// Own capture files per call, so tests of other files may run alongside.
-Result RunCli(const std::string& args) {
-  static std::atomic<int> counter{0};
-  const std::string base = Temp("cli" + std::to_string(counter++));
-  const std::string out = base + ".out", err = base + ".err";
-  const std::string cmd = std::string("'") + GRIDPPO_CLI + "' " + args + " >'" + out + "' 2>'" + err + "'";
-  const int status = std::system(cmd.c_str());
-  Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(out), Slurp(err)};
-  std::remove(out.c_str());
-  std::remove(err.c_str());
-  return r;
-}
 
 struct Rgb8 {
   int width = 0, height = 0;

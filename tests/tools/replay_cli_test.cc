@@ -1,6 +1,8 @@
 // CLI tests: run the built `gridppo` (path from GRIDPPO_CLI) on the golden traces and on bad input; check stdout,
 // stderr and the exit code.
 #include <gtest/gtest.h>
+
+#include "cli_runner.h"
 #include <sys/wait.h>
 
 #include <cstdio>
@@ -10,30 +12,9 @@
 #include <string>
 
 namespace {
-
-struct Result {
-  int code;
-  std::string out;
-  std::string err;
-};
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-Result RunCli(const std::string& args) {
-  const std::string dir = testing::TempDir();
-  const std::string out = dir + "gridppo_cli_out.txt", err = dir + "gridppo_cli_err.txt";
-  const std::string cmd = std::string("'") + GRIDPPO_CLI + "' " + args + " >'" + out + "' 2>'" + err + "'";
-  const int status = std::system(cmd.c_str());
-  Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(out), Slurp(err)};
-  std::remove(out.c_str());
-  std::remove(err.c_str());
-  return r;
-}
+using gridppo::testing_cli::Result;
+using gridppo::testing_cli::RunCli;
+using gridppo::testing_cli::Slurp;
 
 std::string Golden(const char* name) { return std::string(GRIDPPO_SHARED_DIR) + "/golden/" + name; }
 

@@ -1,0 +1,44 @@
+// Runs the built `gridppo` (path from GRIDPPO_CLI) with arguments -> exit code, stdout and stderr. Each call gets
+// its own capture files (pid + counter), so CLI tests in different processes may run side by side under ctest -j.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace gridppo::testing_cli {
+
+struct Result {
+  int code;
+  std::string out;
+  std::string err;
+};
+
+inline std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+inline Result RunCli(const std::string& args) {
+  static std::atomic<int> counter{0};
+  const std::string base = ::testing::TempDir() + "gridppo_cli_run_" + std::to_string(getpid()) + "_" +
+                           std::to_string(counter++);
+  const std::string out = base + ".out", err = base + ".err";
+  const std::string cmd = std::string("'") + GRIDPPO_CLI + "' " + args + " >'" + out + "' 2>'" + err + "'";
+  const int status = std::system(cmd.c_str());
+  Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(out), Slurp(err)};
+  std::remove(out.c_str());
+  std::remove(err.c_str());
+  return r;
+}
+
+}  // namespace gridppo::testing_cli
