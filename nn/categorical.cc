@@ -44,40 +44,49 @@ void Probs(const Col& logp, float* p) {
 
 constexpr int kMaxInlineActions = 64;
 
+// p = softmax of column c, returns H = -sum clamp(l_j, float_min) * p_j (torch's Categorical.entropy).
+float ColumnProbsAndEntropy(const ConstMatrixRef& logp, Eigen::Index c, float* p) {
+  constexpr float kMin = std::numeric_limits<float>::lowest();
+  Probs(logp.col(c), p);
+  float h = 0.0f;
+  for (Eigen::Index j = 0; j < logp.rows(); ++j) h -= std::max(logp(j, c), kMin) * p[j];
+  return h;
+}
+
+// One column of probabilities: on the stack for the usual action counts, on the heap beyond kMaxInlineActions.
+class ProbScratch {
+ public:
+  explicit ProbScratch(Eigen::Index rows) {
+    if (rows > kMaxInlineActions) {
+      heap_.resize(static_cast<std::size_t>(rows));
+      p_ = heap_.data();
+    }
+  }
+  float* data() { return p_; }
+
+ private:
+  float stack_[kMaxInlineActions];
+  std::vector<float> heap_;
+  float* p_ = stack_;
+};
+
 }  // namespace
 
 void Entropy(const ConstMatrixRef& logp, std::span<float> out) {
-  constexpr float kMin = std::numeric_limits<float>::lowest();
-  std::vector<float> heap;
-  float stack[kMaxInlineActions];
-  float* p = stack;
-  if (logp.rows() > kMaxInlineActions) {
-    heap.resize(static_cast<std::size_t>(logp.rows()));
-    p = heap.data();
-  }
+  ProbScratch scratch(logp.rows());
   for (Eigen::Index c = 0; c < logp.cols(); ++c) {
-    Probs(logp.col(c), p);
-    float h = 0.0f;
-    for (Eigen::Index j = 0; j < logp.rows(); ++j) h -= std::max(logp(j, c), kMin) * p[j];
-    out[static_cast<std::size_t>(c)] = h;
+    out[static_cast<std::size_t>(c)] = ColumnProbsAndEntropy(logp, c, scratch.data());
   }
 }
 
 void CategoricalBackward(const ConstMatrixRef& logp, std::span<const std::int32_t> actions,
                          std::span<const float> c_logp, std::span<const float> c_entropy, MatrixRef dlogits) {
   constexpr float kMin = std::numeric_limits<float>::lowest();
-  std::vector<float> heap;
-  float stack[kMaxInlineActions];
-  float* p = stack;
-  if (logp.rows() > kMaxInlineActions) {
-    heap.resize(static_cast<std::size_t>(logp.rows()));
-    p = heap.data();
-  }
+  ProbScratch scratch(logp.rows());
+  float* p = scratch.data();
   for (Eigen::Index c = 0; c < logp.cols(); ++c) {
     const auto i = static_cast<std::size_t>(c);
-    Probs(logp.col(c), p);
-    float h = 0.0f;
-    for (Eigen::Index j = 0; j < logp.rows(); ++j) h -= std::max(logp(j, c), kMin) * p[j];
+    const float h = ColumnProbsAndEntropy(logp, c, p);
     for (Eigen::Index j = 0; j < logp.rows(); ++j) {
       // p_j = 0 gives 0 for the entropy term: the clamped l_j is finite.
       const float onehot = j == actions[i] ? 1.0f : 0.0f;
@@ -87,14 +96,9 @@ void CategoricalBackward(const ConstMatrixRef& logp, std::span<const std::int32_
 }
 
 void EntropyAndProbs(const ConstMatrixRef& logp, std::span<float> entropy, MatrixRef probs) {
-  constexpr float kMin = std::numeric_limits<float>::lowest();
   assert(probs.rows() == logp.rows() && probs.cols() == logp.cols() && probs.innerStride() == 1);
   for (Eigen::Index c = 0; c < logp.cols(); ++c) {
-    float* p = probs.col(c).data();
-    Probs(logp.col(c), p);
-    float h = 0.0f;
-    for (Eigen::Index j = 0; j < logp.rows(); ++j) h -= std::max(logp(j, c), kMin) * p[j];
-    entropy[static_cast<std::size_t>(c)] = h;
+    entropy[static_cast<std::size_t>(c)] = ColumnProbsAndEntropy(logp, c, probs.col(c).data());
   }
 }
 
