@@ -2,6 +2,14 @@
 add_library(gridppo_test_support INTERFACE)
 target_compile_definitions(gridppo_test_support INTERFACE GRIDPPO_SHARED_DIR="${GRIDPPO_SHARED_DIR}")
 target_link_libraries(gridppo_test_support INTERFACE GTest::gtest GTest::gtest_main)
+# <module>_tests: every tests/<module>/*_test.cc in one GoogleTest executable linked with `lib`, labelled <module>.
+function(gridppo_module_tests module lib)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+  add_executable(${module}_tests ${sources})
+  target_link_libraries(${module}_tests PRIVATE ${lib} gridppo_test_support gridppo_flags)
+  gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
+endfunction()
+
 foreach(module engine nn ppo tools)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
