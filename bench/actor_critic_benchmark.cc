@@ -83,9 +83,11 @@ void BM_Infer(benchmark::State& state) {
   const Matrix obs = Random(cfg.obs_dim, batch, 6);
   Matrix logits(cfg.n_actions, batch), values(1, batch);
   InferenceWorkspace ws;
-  net.Infer(net.params().data(), obs, ws, logits, values);
+  PackedPolicy packed;
+  const PackedParams policy = packed.Pack(net, net.params().data());
+  net.Infer(policy, obs, ws, logits, values);
   for (auto _ : state) {
-    net.Infer(net.params().data(), obs, ws, logits, values);
+    net.Infer(policy, obs, ws, logits, values);
     benchmark::DoNotOptimize(logits.data());
     benchmark::ClobberMemory();
   }

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "nn/dense_forward.h"
 #include "nn/linear.h"
 
 namespace gridppo::nn {
@@ -77,20 +78,25 @@ ActorCriticConfig ActorCriticConfigFromJson(const std::string& json) {
 ActorCritic::ActorCritic(const ActorCriticConfig& config, std::uint64_t init_seed) : config_(config) {
   Validate(config_);
   // Layout in policy.parameters() order: trunk(s), action_net, value_net.
-  pi_ = Mlp(config_.obs_dim, config_.pi_widths, config_.activation, 0);
+  pi_ = Mlp(config_.obs_dim, config_.pi_widths, config_.activation, 0, 0);
   std::size_t offset = pi_.param_end();
+  std::size_t packed = pi_.packed_end();
   if (!config_.shared_trunk) {
-    vf_ = Mlp(config_.obs_dim, config_.vf_widths, config_.activation, offset);
+    vf_ = Mlp(config_.obs_dim, config_.vf_widths, config_.activation, offset, packed);
     offset = vf_.param_end();
+    packed = vf_.packed_end();
   }
-  auto head = [&offset](int in, int out) {
-    LinearSlot s{in, out, offset, offset + static_cast<std::size_t>(in) * static_cast<std::size_t>(out)};
+  auto head = [&offset, &packed](int in, int out) {
+    LinearSlot s{in, out, offset, offset + static_cast<std::size_t>(in) * static_cast<std::size_t>(out), packed};
     offset = s.b_offset + static_cast<std::size_t>(out);
+    packed += PackedDenseSize(in, out);
     return s;
   };
   action_ = head(pi_.out_dim(), config_.n_actions);
   value_ = head(vf_chain().out_dim(), 1);
   num_params_ = offset;
+  packed_size_ = packed;
+  packed_.resize(packed_size_);
 
   auto add = [this](const std::string& prefix, const LinearSlot& s) {
     tensors_.push_back({prefix + ".weight", {s.out, s.in}, s.w_offset, static_cast<std::size_t>(s.out) * s.in});
@@ -137,6 +143,14 @@ MatrixMap ActorCritic::ParamMap(const std::string& name) {
   return MatrixMap(params_.data() + t.offset, rows, cols);
 }
 
+void ActorCritic::Pack(const float* params, float* packed) const {
+  pi_.Pack(params, packed);
+  vf_.Pack(params, packed);
+  for (const LinearSlot* s : {&action_, &value_}) {
+    PackDense(params + s->w_offset, params + s->b_offset, s->in, s->out, packed + s->packed_offset);
+  }
+}
+
 void ActorCritic::ReserveInference(InferenceWorkspace& ws, int max_batch) const {
   if (max_batch <= ws.capacity) return;
   ws.pi.Reserve(pi_, max_batch);
@@ -146,21 +160,19 @@ void ActorCritic::ReserveInference(InferenceWorkspace& ws, int max_batch) const 
   ws.capacity = max_batch;
 }
 
-void ActorCritic::ForwardImpl(const float* params, const ConstMatrixRef& obs, InferenceWorkspace& ws) const {
+void ActorCritic::ForwardImpl(const float* packed, const ConstMatrixRef& obs, InferenceWorkspace& ws) const {
   assert(obs.rows() == config_.obs_dim);
   const Eigen::Index batch = obs.cols();
   ReserveInference(ws, static_cast<int>(batch));
-  pi_.Forward(params, obs, ws.pi);
-  if (!config_.shared_trunk) vf_.Forward(params, obs, ws.vf);
+  pi_.Forward(packed, obs, ws.pi);
+  if (!config_.shared_trunk) vf_.Forward(packed, obs, ws.vf);
   auto logits = ws.logits.leftCols(batch);
   auto values = ws.values.leftCols(batch);
-  LinearForward(WeightT(params, action_), Bias(params, action_), pi_.Output(obs, ws.pi, static_cast<int>(batch)),
-                logits);
-  LinearForward(WeightT(params, value_), Bias(params, value_),
-                vf_chain().Output(obs, vf_ws(ws), static_cast<int>(batch)), values);
+  LinearForward(packed + action_.packed_offset, pi_.Output(obs, ws.pi, static_cast<int>(batch)), logits);
+  LinearForward(packed + value_.packed_offset, vf_chain().Output(obs, vf_ws(ws), static_cast<int>(batch)), values);
 }
 
-void ActorCritic::InferImpl(const float* params, const ConstMatrixRef& obs, InferenceWorkspace& ws,
+void ActorCritic::InferImpl(const float* packed, const ConstMatrixRef& obs, InferenceWorkspace& ws,
                             MatrixRef& logits_out, MatrixRef& values_out, MatrixRef* latent_out) const {
   assert(obs.rows() == config_.obs_dim && logits_out.cols() == obs.cols() && values_out.cols() == obs.cols());
   const Eigen::Index batch = obs.cols();
@@ -168,7 +180,7 @@ void ActorCritic::InferImpl(const float* params, const ConstMatrixRef& obs, Infe
   ReserveInference(ws, static_cast<int>(std::min<Eigen::Index>(batch, kInferChunk)));
   for (Eigen::Index c0 = 0; c0 < batch; c0 += kInferChunk) {
     const Eigen::Index n = std::min<Eigen::Index>(kInferChunk, batch - c0);
-    ForwardImpl(params, obs.middleCols(c0, n), ws);
+    ForwardImpl(packed, obs.middleCols(c0, n), ws);
     logits_out.middleCols(c0, n) = ws.logits.leftCols(n);
     values_out.middleCols(c0, n) = ws.values.leftCols(n);
     if (latent_out != nullptr) {
@@ -181,14 +193,14 @@ void ActorCritic::InferImpl(const float* params, const ConstMatrixRef& obs, Infe
   }
 }
 
-void ActorCritic::Infer(const float* params, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef logits_out,
+void ActorCritic::Infer(PackedParams policy, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef logits_out,
                         MatrixRef values_out) const {
-  InferImpl(params, obs, ws, logits_out, values_out, nullptr);
+  InferImpl(policy.data, obs, ws, logits_out, values_out, nullptr);
 }
 
-void ActorCritic::Infer(const float* params, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef logits_out,
+void ActorCritic::Infer(PackedParams policy, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef logits_out,
                         MatrixRef values_out, MatrixRef latent_out) const {
-  InferImpl(params, obs, ws, logits_out, values_out, &latent_out);
+  InferImpl(policy.data, obs, ws, logits_out, values_out, &latent_out);
 }
 
 void ActorCritic::Reserve(int max_batch) {
@@ -201,7 +213,8 @@ void ActorCritic::Reserve(int max_batch) {
 
 void ActorCritic::Forward(const ConstMatrixRef& obs) {
   Reserve(static_cast<int>(obs.cols()));
-  ForwardImpl(params_.data(), obs, ws_);
+  Pack(params_.data(), packed_.data());  // the parameters changed since the last Forward (an optimizer step)
+  ForwardImpl(packed_.data(), obs, ws_);
   obs_data_ = obs.data();
   obs_stride_ = obs.outerStride();
   batch_ = static_cast<int>(obs.cols());

@@ -13,9 +13,13 @@
 // So Adam, clipping, checkpoints and publishing the policy to actor threads are contiguous copies, and a vector
 // is byte-for-byte torch's parameters_to_vector(policy.parameters()).
 //
-// Threading: Forward/Backward and the parameter/grad accessors are for the one learner thread. Infer() is const
-// and may be called concurrently from any number of threads, each with its own InferenceWorkspace and a params
-// snapshot nobody writes while it runs.
+// Forward products read a second, packed copy of the weights (W transposed, dense_forward.h), made by Pack() once
+// per parameter version: Forward packs the live parameters itself; Infer takes a PackedParams made by the caller
+// (the learner packs once per published policy, so actors never repack).
+//
+// Threading: Forward/Backward and the parameter/grad accessors are for the one learner thread. Pack() and Infer()
+// are const and may be called concurrently from any number of threads, each with its own InferenceWorkspace and a
+// packed snapshot nobody writes while it runs.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -45,6 +49,13 @@ void Validate(const ActorCriticConfig& config);
 // Compact JSON (stored in checkpoints' __metadata__.config) and back; parse errors throw std::invalid_argument.
 std::string ToJson(const ActorCriticConfig& config);
 ActorCriticConfig ActorCriticConfigFromJson(const std::string& json);
+
+// A network's weights in the forward layout: every layer's PackDense block, in parameter order
+// (ActorCritic::packed_size() floats, made by ActorCritic::Pack). A typed pointer, so that a flat SB3-layout
+// parameter vector cannot be passed where the packed one is expected.
+struct PackedParams {
+  const float* data = nullptr;
+};
 
 // Name, PyTorch shape and place of one tensor in the flat vector.
 struct TensorSlot {
@@ -85,6 +96,10 @@ class ActorCritic {
   // A tensor's values as PyTorch's row-major [out, in] == column-major [in, out] (W^T) map.
   MatrixMap ParamMap(const std::string& name);
 
+  // Floats in the packed layout, and params (num_params() floats, flat layout) -> packed (packed_size() floats).
+  std::size_t packed_size() const { return packed_size_; }
+  void Pack(const float* params, float* packed) const;
+
   // --- Training path (learner thread) ---
   // Grows the training workspaces to max_batch columns (Forward calls it too; call it up front to keep the first
   // minibatch allocation-free).
@@ -102,17 +117,17 @@ class ActorCritic {
 
   // --- Inference path (any thread) ---
   void ReserveInference(InferenceWorkspace& ws, int max_batch) const;
-  // params: a flat snapshot in this network's layout (num_params() floats). Any batch size; ws is sized on
-  // first use (up to kInferChunk columns), nothing is allocated afterwards. Results per sample do not depend on
-  // the batch and are bitwise equal to Forward()'s on the same params (see kInferChunk).
-  void Infer(const float* params, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef logits_out,
+  // policy: Pack() of a parameter snapshot. Any batch size; ws is sized on first use (up to kInferChunk
+  // columns), nothing is allocated afterwards. Results per sample do not depend on the batch and are bitwise equal
+  // to Forward()'s on the same params (see kInferChunk).
+  void Infer(PackedParams policy, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef logits_out,
              MatrixRef values_out) const;
-  void Infer(const float* params, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef logits_out,
+  void Infer(PackedParams policy, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef logits_out,
              MatrixRef values_out, MatrixRef latent_out) const;
 
  private:
-  void ForwardImpl(const float* params, const ConstMatrixRef& obs, InferenceWorkspace& ws) const;
-  void InferImpl(const float* params, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef& logits_out,
+  void ForwardImpl(const float* packed, const ConstMatrixRef& obs, InferenceWorkspace& ws) const;
+  void InferImpl(const float* packed, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef& logits_out,
                  MatrixRef& values_out, MatrixRef* latent_out) const;
   const Mlp& vf_chain() const { return config_.shared_trunk ? pi_ : vf_; }
   const MlpWorkspace& vf_ws(const InferenceWorkspace& ws) const { return config_.shared_trunk ? ws.pi : ws.vf; }
@@ -122,7 +137,9 @@ class ActorCritic {
   LinearSlot action_, value_;
   std::vector<TensorSlot> tensors_;
   std::size_t num_params_ = 0;
+  std::size_t packed_size_ = 0;
   Vector params_, grads_;
+  std::vector<float> packed_;  // Forward's packed copy of params_, refreshed on every Forward
 
   // Training state.
   InferenceWorkspace ws_;
@@ -133,6 +150,21 @@ class ActorCritic {
   }
   int batch_ = 0;
   Matrix dpi_, dvf_;  // dL/d(latent) of each trunk
+};
+
+// One owned packed copy of a network's weights, refreshed in place when the parameters change (allocates on first
+// use only). For a caller that holds flat parameters and runs Infer on them (sync rollout, evaluation, render).
+class PackedPolicy {
+ public:
+  PackedParams Pack(const ActorCritic& net, const float* params) {
+    data_.resize(net.packed_size());
+    net.Pack(params, data_.data());
+    return view();
+  }
+  PackedParams view() const { return {data_.data()}; }
+
+ private:
+  std::vector<float> data_;
 };
 
 }  // namespace gridppo::nn

@@ -1,8 +1,9 @@
 // Fixed-order dense forward; see dense_forward.h for the order every output follows.
-// Only explicit FMAs and adds appear below; there is no a * b + c for the compiler to contract differently in
-// different paths.
+// Only explicit FMAs and adds appear in the products below; there is no a * b + c for the compiler to contract
+// differently in different paths.
 #include "nn/dense_forward.h"
 
+#include <algorithm>
 #include <cmath>
 
 #if defined(__AVX512F__)
@@ -12,152 +13,149 @@
 namespace gridppo::nn {
 
 float DenseForwardReference(const float* w_row, float b, int in, const float* x_col) {
-  float s[16] = {};
-  for (int k0 = 0; k0 < in; k0 += 16) {
-    for (int l = 0; l < 16; ++l) {
-      const int k = k0 + l;
-      const float w = k < in ? w_row[k] : 0.0f;
-      const float x = k < in ? x_col[k] : 0.0f;
-      s[l] = std::fma(w, x, s[l]);
-    }
-  }
-  for (int half = 8; half >= 1; half /= 2) {
-    for (int l = 0; l < half; ++l) s[l] = s[l] + s[l + half];
-  }
-  return s[0] + b;
+  float s = 0.0f;
+  for (int k = 0; k < in; ++k) s = std::fma(w_row[k], x_col[k], s);
+  return s + b;
 }
 
 #if defined(__AVX512F__)
 namespace {
 
-// Reduce16 returns lane L = the halving-tree sum of accumulator kSlot[L] (a permutation that is its own inverse),
-// so a tile stores the sum for its output number L in acc[kSlot[L]].
-constexpr int kSlot[16] = {0, 2, 1, 3, 8, 10, 9, 11, 4, 6, 5, 7, 12, 14, 13, 15};
-
-// 16 accumulators -> one vector of 16 sums; each step adds lane l and lane l + half of every accumulator, the same
-// additions as ReduceOne, just for 16 accumulators at once (30 shuffles + 15 adds instead of 16 x 8 ops).
-inline __m512 Reduce16(const __m512* a) {
-  __m512 b[8], c[4], d[2];
-  for (int i = 0; i < 8; ++i) {  // l + (l + 8): 256-bit halves of a[i] and a[i + 8] side by side
-    b[i] = _mm512_add_ps(_mm512_shuffle_f32x4(a[i], a[i + 8], 0x44), _mm512_shuffle_f32x4(a[i], a[i + 8], 0xEE));
+// src: nr <= 16 rows of nc <= 16 floats (row stride ls) -> dst: 16 rows of 16 floats (row stride ld), the
+// transpose, zero past row nc and past column nr. Unpack within 128-bit lanes, then two rounds of 128-bit block shuffles.
+inline void Transpose16(const float* src, std::ptrdiff_t ls, int nr, int nc, float* dst, std::ptrdiff_t ld) {
+  const auto cols = static_cast<__mmask16>((1u << nc) - 1u);
+  __m512 r[16], t[16];
+  for (int i = 0; i < 16; ++i) r[i] = i < nr ? _mm512_maskz_loadu_ps(cols, src + i * ls) : _mm512_setzero_ps();
+  for (int i = 0; i < 8; ++i) {
+    t[2 * i] = _mm512_unpacklo_ps(r[2 * i], r[2 * i + 1]);
+    t[2 * i + 1] = _mm512_unpackhi_ps(r[2 * i], r[2 * i + 1]);
   }
-  for (int i = 0; i < 4; ++i) {  // l + (l + 4): 128-bit blocks
-    c[i] = _mm512_add_ps(_mm512_shuffle_f32x4(b[i], b[i + 4], 0x88), _mm512_shuffle_f32x4(b[i], b[i + 4], 0xDD));
+  auto pd = [](__m512 v) { return _mm512_castps_pd(v); };
+  for (int i = 0; i < 4; ++i) {
+    r[4 * i + 0] = _mm512_castpd_ps(_mm512_unpacklo_pd(pd(t[4 * i + 0]), pd(t[4 * i + 2])));
+    r[4 * i + 1] = _mm512_castpd_ps(_mm512_unpackhi_pd(pd(t[4 * i + 0]), pd(t[4 * i + 2])));
+    r[4 * i + 2] = _mm512_castpd_ps(_mm512_unpacklo_pd(pd(t[4 * i + 1]), pd(t[4 * i + 3])));
+    r[4 * i + 3] = _mm512_castpd_ps(_mm512_unpackhi_pd(pd(t[4 * i + 1]), pd(t[4 * i + 3])));
   }
-  for (int i = 0; i < 2; ++i) {  // l + (l + 2) inside each block
-    d[i] = _mm512_add_ps(_mm512_shuffle_ps(c[i], c[i + 2], 0x44), _mm512_shuffle_ps(c[i], c[i + 2], 0xEE));
+  for (int i = 0; i < 4; ++i) {
+    t[i + 0] = _mm512_shuffle_f32x4(r[i], r[i + 4], 0x88);
+    t[i + 4] = _mm512_shuffle_f32x4(r[i], r[i + 4], 0xDD);
+    t[i + 8] = _mm512_shuffle_f32x4(r[i + 8], r[i + 12], 0x88);
+    t[i + 12] = _mm512_shuffle_f32x4(r[i + 8], r[i + 12], 0xDD);
   }
-  return _mm512_add_ps(_mm512_shuffle_ps(d[0], d[1], 0x88), _mm512_shuffle_ps(d[0], d[1], 0xDD));  // l + (l + 1)
+  for (int i = 0; i < 8; ++i) {
+    _mm512_storeu_ps(dst + i * ld, _mm512_shuffle_f32x4(t[i], t[i + 8], 0x88));
+    _mm512_storeu_ps(dst + (i + 8) * ld, _mm512_shuffle_f32x4(t[i], t[i + 8], 0xDD));
+  }
 }
 
-inline float ReduceOne(__m512 v) {
-  const __m256 h = _mm256_add_ps(_mm512_castps512_ps256(v),
-                                 _mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(v), 1)));
-  const __m128 q = _mm_add_ps(_mm256_castps256_ps128(h), _mm256_extractf128_ps(h, 1));
-  const __m128 p = _mm_add_ps(q, _mm_movehl_ps(q, q));
-  return _mm_cvtss_f32(_mm_add_ss(p, _mm_shuffle_ps(p, p, 1)));
-}
-
-struct Chunks {
-  int full;          // number of whole 16-wide chunks
-  __mmask16 tail;    // lanes of the last partial chunk (0 if none)
-};
-
-// One output.
-inline float DotOne(const float* w, float b, const float* x, Chunks ch) {
-  __m512 acc = _mm512_setzero_ps();
-  for (int j = 0; j < ch.full; ++j) acc = _mm512_fmadd_ps(_mm512_loadu_ps(w + 16 * j), _mm512_loadu_ps(x + 16 * j), acc);
-  if (ch.tail) {
-    const int k = 16 * ch.full;
-    acc = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(ch.tail, w + k), _mm512_maskz_loadu_ps(ch.tail, x + k), acc);
+// A panel: MV output vectors (16 outputs each, starting at the block's first output) x N columns. 4 x 6 keeps 24
+// accumulators, 4 weight vectors and a broadcast in the 32 registers: per k, 4 loads + 6 broadcasts feed 24 FMAs.
+template <int MV, int N>
+inline void Panel(const float* wp, std::ptrdiff_t ldw, const float* bp, int in, const float* x, std::ptrdiff_t ldx,
+                  float* z, std::ptrdiff_t ldz, __mmask16 last) {
+  __m512 acc[N][MV];
+  for (int n = 0; n < N; ++n) {
+    for (int v = 0; v < MV; ++v) acc[n][v] = _mm512_setzero_ps();
   }
-  return ReduceOne(acc) + b;
-}
-
-// Rows o..o+3 x columns c..c+3; output (row r, column q) is tile number 4 q + r.
-inline void Tile4x4(const float* w, const float* b, int in, const float* x, std::ptrdiff_t ldx, float* z,
-                    std::ptrdiff_t ldz, Chunks ch) {
-  __m512 acc[16];
-  for (auto& a : acc) a = _mm512_setzero_ps();
-  const float* wr[4] = {w, w + in, w + 2 * in, w + 3 * in};
-  const float* xc[4] = {x, x + ldx, x + 2 * ldx, x + 3 * ldx};
-  auto step = [&](__m512 (&wv)[4], __m512 (&xv)[4]) {
-    for (int q = 0; q < 4; ++q) {
-      for (int r = 0; r < 4; ++r) acc[kSlot[4 * q + r]] = _mm512_fmadd_ps(wv[r], xv[q], acc[kSlot[4 * q + r]]);
-    }
-  };
-  for (int j = 0; j < ch.full; ++j) {
-    __m512 wv[4], xv[4];
-    for (int r = 0; r < 4; ++r) wv[r] = _mm512_loadu_ps(wr[r] + 16 * j);
-    for (int q = 0; q < 4; ++q) xv[q] = _mm512_loadu_ps(xc[q] + 16 * j);
-    step(wv, xv);
-  }
-  if (ch.tail) {
-    const int k = 16 * ch.full;
-    __m512 wv[4], xv[4];
-    for (int r = 0; r < 4; ++r) wv[r] = _mm512_maskz_loadu_ps(ch.tail, wr[r] + k);
-    for (int q = 0; q < 4; ++q) xv[q] = _mm512_maskz_loadu_ps(ch.tail, xc[q] + k);
-    step(wv, xv);
-  }
-  const __m512 s = _mm512_add_ps(Reduce16(acc), _mm512_broadcast_f32x4(_mm_loadu_ps(b)));
-  _mm_storeu_ps(z, _mm512_castps512_ps128(s));
-  _mm_storeu_ps(z + ldz, _mm512_extractf32x4_ps(s, 1));
-  _mm_storeu_ps(z + 2 * ldz, _mm512_extractf32x4_ps(s, 2));
-  _mm_storeu_ps(z + 3 * ldz, _mm512_extractf32x4_ps(s, 3));
-}
-
-// Rows o..o+15 of one column; output row r is tile number r.
-inline void Tile16x1(const float* w, const float* b, int in, const float* x, float* z, Chunks ch) {
-  __m512 acc[16];
-  for (auto& a : acc) a = _mm512_setzero_ps();
-  for (int j = 0; j < ch.full; ++j) {
-    const __m512 xv = _mm512_loadu_ps(x + 16 * j);
-    for (int r = 0; r < 16; ++r) {
-      acc[kSlot[r]] = _mm512_fmadd_ps(_mm512_loadu_ps(w + r * in + 16 * j), xv, acc[kSlot[r]]);
+  for (int k = 0; k < in; ++k) {
+    __m512 w[MV];
+    for (int v = 0; v < MV; ++v) w[v] = _mm512_loadu_ps(wp + k * ldw + 16 * v);
+    for (int n = 0; n < N; ++n) {
+      const __m512 xb = _mm512_set1_ps(x[k + n * ldx]);
+      for (int v = 0; v < MV; ++v) acc[n][v] = _mm512_fmadd_ps(w[v], xb, acc[n][v]);
     }
   }
-  if (ch.tail) {
-    const int k = 16 * ch.full;
-    const __m512 xv = _mm512_maskz_loadu_ps(ch.tail, x + k);
-    for (int r = 0; r < 16; ++r) {
-      acc[kSlot[r]] = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(ch.tail, w + r * in + k), xv, acc[kSlot[r]]);
+  for (int n = 0; n < N; ++n) {
+    for (int v = 0; v < MV; ++v) {
+      const __m512 r = _mm512_add_ps(acc[n][v], _mm512_loadu_ps(bp + 16 * v));
+      _mm512_mask_storeu_ps(z + n * ldz + 16 * v, v == MV - 1 ? last : static_cast<__mmask16>(0xFFFF), r);
     }
   }
-  _mm512_storeu_ps(z, _mm512_add_ps(Reduce16(acc), _mm512_loadu_ps(b)));
+}
+
+constexpr int kPanelCols = 6;
+
+template <int MV>
+void Block(const float* wp, std::ptrdiff_t ldw, const float* bp, int in, const float* x, std::ptrdiff_t ldx,
+           int batch, float* z, std::ptrdiff_t ldz, __mmask16 last) {
+  int c = 0;
+  for (; c + kPanelCols <= batch; c += kPanelCols) {
+    Panel<MV, kPanelCols>(wp, ldw, bp, in, x + c * ldx, ldx, z + c * ldz, ldz, last);
+  }
+  const float* xc = x + c * ldx;
+  float* zc = z + c * ldz;
+  switch (batch - c) {
+    case 5: Panel<MV, 5>(wp, ldw, bp, in, xc, ldx, zc, ldz, last); break;
+    case 4: Panel<MV, 4>(wp, ldw, bp, in, xc, ldx, zc, ldz, last); break;
+    case 3: Panel<MV, 3>(wp, ldw, bp, in, xc, ldx, zc, ldz, last); break;
+    case 2: Panel<MV, 2>(wp, ldw, bp, in, xc, ldx, zc, ldz, last); break;
+    case 1: Panel<MV, 1>(wp, ldw, bp, in, xc, ldx, zc, ldz, last); break;
+    default: break;
+  }
 }
 
 }  // namespace
 
-void DenseForward(const float* w, const float* b, int in, int out, const float* x, std::ptrdiff_t ldx, int batch,
-                  float* z, std::ptrdiff_t ldz) {
-  const Chunks ch{in / 16, static_cast<__mmask16>((1u << (in % 16)) - 1u)};
-  int c = 0;
-  // Work split: 4-column panels (each W row is reused by 4 columns, each x column by 4 rows), rows in fours.
-  for (; c + 4 <= batch; c += 4) {
-    const float* xc = x + c * ldx;
-    float* zc = z + c * ldz;
-    int o = 0;
-    for (; o + 4 <= out; o += 4) Tile4x4(w + o * in, b + o, in, xc, ldx, zc + o, ldz, ch);
-    for (; o < out; ++o) {
-      for (int q = 0; q < 4; ++q) zc[q * ldz + o] = DotOne(w + o * in, b[o], xc + q * ldx, ch);
+void PackDense(const float* w, const float* b, int in, int out, float* packed) {
+  const int ldw = PaddedWidth(out);
+  // 16 x 16 tiles of W [out, in] -> W^T [in][ldw]; tiles past `out` rows come out zero. The last k tile may be
+  // partial: its rows past `in` would land in the bias row, so it goes through a scratch tile.
+  for (int o = 0; o < ldw; o += 16) {
+    const int nr = std::max(0, std::min(16, out - o));
+    int k = 0;
+    for (; k + 16 <= in; k += 16) Transpose16(w + o * in + k, in, nr, 16, packed + k * ldw + o, ldw);
+    if (k < in) {
+      alignas(64) float tile[16 * 16];
+      Transpose16(w + o * in + k, in, nr, in - k, tile, 16);
+      for (int r = 0; r < in - k; ++r) std::copy(tile + 16 * r, tile + 16 * r + 16, packed + (k + r) * ldw + o);
     }
   }
-  // Leftover columns (all of batch 1): 16 rows at a time.
-  for (; c < batch; ++c) {
-    const float* xc = x + c * ldx;
-    float* zc = z + c * ldz;
-    int o = 0;
-    for (; o + 16 <= out; o += 16) Tile16x1(w + o * in, b + o, in, xc, zc + o, ch);
-    for (; o < out; ++o) zc[o] = DotOne(w + o * in, b[o], xc, ch);
+  float* bp = packed + static_cast<std::ptrdiff_t>(in) * ldw;
+  std::copy(b, b + out, bp);
+  std::fill(bp + out, bp + ldw, 0.0f);
+}
+
+void DenseForward(const float* packed, int in, int out, const float* x, std::ptrdiff_t ldx, int batch, float* z,
+                  std::ptrdiff_t ldz) {
+  const std::ptrdiff_t ldw = PaddedWidth(out);
+  const float* bp = packed + in * ldw;
+  // Output blocks of 64 (4 vectors); the last block has 1-4 vectors, its last one masked to the real outputs.
+  for (int o = 0; o < out; o += 64) {
+    const int width = std::min(64, out - o);
+    const int mv = (width + 15) / 16;
+    const int tail = width - 16 * (mv - 1);
+    const auto last = static_cast<__mmask16>(tail == 16 ? 0xFFFFu : (1u << tail) - 1u);
+    const float* wp = packed + o;
+    switch (mv) {
+      case 4: Block<4>(wp, ldw, bp + o, in, x, ldx, batch, z + o, ldz, last); break;
+      case 3: Block<3>(wp, ldw, bp + o, in, x, ldx, batch, z + o, ldz, last); break;
+      case 2: Block<2>(wp, ldw, bp + o, in, x, ldx, batch, z + o, ldz, last); break;
+      default: Block<1>(wp, ldw, bp + o, in, x, ldx, batch, z + o, ldz, last); break;
+    }
   }
 }
 
 #else  // Portable path: the same order, element by element.
 
-void DenseForward(const float* w, const float* b, int in, int out, const float* x, std::ptrdiff_t ldx, int batch,
-                  float* z, std::ptrdiff_t ldz) {
+void PackDense(const float* w, const float* b, int in, int out, float* packed) {
+  const int ldw = PaddedWidth(out);
+  for (int k = 0; k < in; ++k) {
+    for (int o = 0; o < ldw; ++o) packed[k * ldw + o] = o < out ? w[o * in + k] : 0.0f;
+  }
+  for (int o = 0; o < ldw; ++o) packed[in * ldw + o] = o < out ? b[o] : 0.0f;
+}
+
+void DenseForward(const float* packed, int in, int out, const float* x, std::ptrdiff_t ldx, int batch, float* z,
+                  std::ptrdiff_t ldz) {
+  const std::ptrdiff_t ldw = PaddedWidth(out);
   for (int c = 0; c < batch; ++c) {
-    for (int o = 0; o < out; ++o) z[c * ldz + o] = DenseForwardReference(w + o * in, b[o], in, x + c * ldx);
+    for (int o = 0; o < out; ++o) {
+      float s = 0.0f;
+      for (int k = 0; k < in; ++k) s = std::fma(packed[k * ldw + o], x[k + c * ldx], s);
+      z[c * ldz + o] = s + packed[in * ldw + o];
+    }
   }
 }
 

@@ -8,11 +8,10 @@
 
 namespace gridppo::nn {
 
-void LinearForward(const ConstMatrixMap& wt, const ConstVectorMap& b, const ConstMatrixRef& x, MatrixRef z) {
-  assert(x.rows() == wt.rows() && z.rows() == wt.cols() && z.cols() == x.cols());
-  // wt's column-major [in x out] bytes are W's row-major [out, in] rows.
-  DenseForward(wt.data(), b.data(), static_cast<int>(wt.rows()), static_cast<int>(wt.cols()), x.data(),
-               x.outerStride(), static_cast<int>(x.cols()), z.data(), z.outerStride());
+void LinearForward(const float* packed, const ConstMatrixRef& x, MatrixRef z) {
+  assert(z.cols() == x.cols());
+  DenseForward(packed, static_cast<int>(x.rows()), static_cast<int>(z.rows()), x.data(), x.outerStride(),
+               static_cast<int>(x.cols()), z.data(), z.outerStride());
 }
 
 void LinearBackward(const ConstMatrixMap& wt, const ConstMatrixRef& x, const ConstMatrixRef& dz, MatrixMap grad_wt,

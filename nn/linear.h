@@ -1,8 +1,9 @@
 // One fully connected layer over a batch: x [in x B] -> z = W x + b [out x B], and its backward.
 //
 // Storage: W lives in the flat parameter vector in PyTorch's row-major [out, in] order. Those same bytes read
-// column-major are W^T [in x out], so every kernel here takes `wt` = W^T as an [in x out] map; no copy, no
-// transpose in memory, and the flat vector stays byte-compatible with SB3's policy.parameters().
+// column-major are W^T [in x out], so the backward takes `wt` = W^T as an [in x out] map; no copy, and the flat
+// vector stays byte-compatible with SB3's policy.parameters(). The forward reads a packed copy instead (see
+// dense_forward.h for why), made once per parameter version.
 #pragma once
 #include "nn/types.h"
 
@@ -13,9 +14,10 @@ namespace gridppo::nn {
 // every buffer of a 147->64 layer under it, so large batches allocate nothing. (Also keeps each chunk in L2.)
 inline constexpr Eigen::Index kBatchChunk = 128;
 
-// z = W x + b, by DenseForward (dense_forward.h): every column's result is bitwise the same whatever the batch it
-// is computed in, which is what lets the rollout's batch-1 inference and the update's minibatches agree exactly.
-void LinearForward(const ConstMatrixMap& wt, const ConstVectorMap& b, const ConstMatrixRef& x, MatrixRef z);
+// z = W x + b, by DenseForward (dense_forward.h) from the layer's packed copy (PackDense of W and b): every
+// column's result is bitwise the same whatever the batch it is computed in, which is what lets the rollout's
+// batch-1 inference and the update's minibatches agree exactly. in = x.rows(), out = z.rows().
+void LinearForward(const float* packed, const ConstMatrixRef& x, MatrixRef z);
 
 // Given dz = dL/dz [out x B] (already including any 1/B of a mean loss):
 //   dL/dW   = dz * x^T        stored transposed: dL/dW^T = x * dz^T   [in x out]   (overwrites grad_wt;

@@ -3,6 +3,7 @@
 
 #include <cassert>
 
+#include "nn/dense_forward.h"
 #include "nn/linear.h"
 
 namespace gridppo::nn {
@@ -20,9 +21,11 @@ void MlpWorkspace::Reserve(const Mlp& mlp, int max_batch) {
   capacity_ = max_batch;
 }
 
-Mlp::Mlp(int in_dim, std::span<const int> widths, Activation activation, std::size_t param_offset)
+Mlp::Mlp(int in_dim, std::span<const int> widths, Activation activation, std::size_t param_offset,
+         std::size_t packed_offset)
     : in_dim_(in_dim), activation_(activation) {
   std::size_t offset = param_offset;
+  std::size_t packed = packed_offset;
   int prev = in_dim;
   for (int w : widths) {
     LinearSlot s;
@@ -32,22 +35,31 @@ Mlp::Mlp(int in_dim, std::span<const int> widths, Activation activation, std::si
     offset += static_cast<std::size_t>(prev) * static_cast<std::size_t>(w);
     s.b_offset = offset;
     offset += static_cast<std::size_t>(w);
+    s.packed_offset = packed;
+    packed += PackedDenseSize(prev, w);
     layers_.push_back(s);
     prev = w;
   }
   param_end_ = offset;
+  packed_end_ = packed;
 }
 
-void Mlp::Forward(const float* params, const ConstMatrixRef& x, MlpWorkspace& ws) const {
+void Mlp::Pack(const float* params, float* packed) const {
+  for (const LinearSlot& s : layers_) {
+    PackDense(params + s.w_offset, params + s.b_offset, s.in, s.out, packed + s.packed_offset);
+  }
+}
+
+void Mlp::Forward(const float* packed, const ConstMatrixRef& x, MlpWorkspace& ws) const {
   const Eigen::Index batch = x.cols();
   assert(ws.capacity() >= batch && static_cast<int>(ws.h.size()) == num_layers());
   for (int i = 0; i < num_layers(); ++i) {
     const LinearSlot& s = layers_[static_cast<std::size_t>(i)];
     auto out = ws.h[static_cast<std::size_t>(i)].leftCols(batch);
     if (i == 0) {
-      LinearForward(WeightT(params, s), Bias(params, s), x, out);
+      LinearForward(packed + s.packed_offset, x, out);
     } else {
-      LinearForward(WeightT(params, s), Bias(params, s), ws.h[static_cast<std::size_t>(i - 1)].leftCols(batch), out);
+      LinearForward(packed + s.packed_offset, ws.h[static_cast<std::size_t>(i - 1)].leftCols(batch), out);
     }
     ActivationForward(activation_, out);  // h = f(W h_prev + b)
   }

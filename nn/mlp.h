@@ -1,7 +1,8 @@
 // A chain of Linear+activation layers built from a list of widths: x [in x B] -> h_1 -> ... -> h_k [out x B].
 //
-// An Mlp owns no numbers: it knows where each layer's W^T and b sit inside a flat parameter vector (offsets), so
-// the same Mlp runs on the learner's live parameters or on any published snapshot of them. Activations are kept
+// An Mlp owns no numbers: it knows where each layer's W^T and b sit inside a flat parameter vector, and where its
+// packed copy (dense_forward.h) sits inside a flat packed vector (offsets), so the same Mlp runs on the learner's
+// live parameters or on any published snapshot of them. Forward reads the packed vector, Backward the parameters. Activations are kept
 // in an MlpWorkspace (one per thread) whose buffers are sized once for a maximum batch.
 #pragma once
 #include <cstddef>
@@ -13,12 +14,14 @@
 
 namespace gridppo::nn {
 
-// Where one Linear layer's tensors live in the flat vector (W^T [in x out] == PyTorch W [out, in], then b [out]).
+// Where one Linear layer's tensors live in the flat vector (W^T [in x out] == PyTorch W [out, in], then b [out]),
+// and where its PackDense copy lives in the packed vector.
 struct LinearSlot {
   int in = 0;
   int out = 0;
   std::size_t w_offset = 0;
   std::size_t b_offset = 0;
+  std::size_t packed_offset = 0;
 };
 
 class Mlp;
@@ -40,8 +43,10 @@ class Mlp {
  public:
   Mlp() = default;
   // widths: hidden widths h_1..h_k (may be empty: the chain is then the identity). param_offset: where the first
-  // layer's weight starts in the flat vector; layers follow as W_1, b_1, W_2, b_2, ...
-  Mlp(int in_dim, std::span<const int> widths, Activation activation, std::size_t param_offset);
+  // layer's weight starts in the flat vector; layers follow as W_1, b_1, W_2, b_2, ... packed_offset: the same in
+  // the packed vector (one PackedDenseSize block per layer).
+  Mlp(int in_dim, std::span<const int> widths, Activation activation, std::size_t param_offset,
+      std::size_t packed_offset);
 
   int in_dim() const { return in_dim_; }
   int out_dim() const { return layers_.empty() ? in_dim_ : layers_.back().out; }
@@ -49,9 +54,13 @@ class Mlp {
   const LinearSlot& layer(int i) const { return layers_[static_cast<std::size_t>(i)]; }
   Activation activation() const { return activation_; }
   std::size_t param_end() const { return param_end_; }
+  std::size_t packed_end() const { return packed_end_; }
 
-  // ws.h[i].leftCols(B) = f(W_i h_{i-1} + b_i), h_0 = x. Requires ws reserved for >= B columns.
-  void Forward(const float* params, const ConstMatrixRef& x, MlpWorkspace& ws) const;
+  // Writes every layer's packed copy of `params` into `packed`.
+  void Pack(const float* params, float* packed) const;
+  // ws.h[i].leftCols(B) = f(W_i h_{i-1} + b_i), h_0 = x, from the packed vector. Requires ws reserved for >= B
+  // columns.
+  void Forward(const float* packed, const ConstMatrixRef& x, MlpWorkspace& ws) const;
 
   // Backward from dL/dh_k (`dh_top`, [out_dim x B], overwritten as scratch). Overwrites this chain's slice of
   // `grads`. If dx is non-null it receives dL/dx (skipped otherwise: the first layer's input is the observation,
@@ -67,6 +76,7 @@ class Mlp {
   Activation activation_ = Activation::kTanh;
   std::vector<LinearSlot> layers_;
   std::size_t param_end_ = 0;
+  std::size_t packed_end_ = 0;
 };
 
 // Maps of one layer's tensors inside a flat vector.

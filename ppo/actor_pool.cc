@@ -16,14 +16,15 @@
 namespace gridppo::ppo {
 
 size_t PolicyPayloadSize(const nn::ActorCritic& net) {
-  return net.num_params() + 2 * static_cast<size_t>(net.config().obs_dim);
+  return net.packed_size() + 2 * static_cast<size_t>(net.config().obs_dim);
 }
 
-void WritePolicyPayload(std::span<const float> params, const VecNormalize& vecnorm, std::span<float> out) {
+void WritePolicyPayload(const nn::ActorCritic& net, std::span<const float> params, const VecNormalize& vecnorm,
+                        std::span<float> out) {
   const int dim = vecnorm.dim();
-  assert(out.size() == params.size() + 2 * static_cast<size_t>(dim));
-  std::copy(params.begin(), params.end(), out.begin());
-  float* mean = out.data() + params.size();
+  assert(params.size() == net.num_params() && out.size() == PolicyPayloadSize(net));
+  net.Pack(params.data(), out.data());
+  float* mean = out.data() + net.packed_size();
   float* inv_std = mean + dim;
   for (int d = 0; d < dim; ++d) {
     mean[d] = static_cast<float>(vecnorm.obs_rms().mean()[d]);
@@ -46,7 +47,7 @@ ActorPool::ActorPool(const Config& cfg, const nn::ActorCritic& net)
       n_steps_(cfg.ppo.n_steps),
       multi_batch_(cfg.oppo.multi_batch),
       lag_(cfg.run.max_policy_lag),
-      n_params_(net.num_params()),
+      n_params_(net.packed_size()),
       norm_obs_(cfg.norm.norm_obs),
       clip_obs_(static_cast<float>(cfg.norm.clip_obs)),
       env_(cfg.env, cfg.env.n_envs, static_cast<uint64_t>(cfg.run.seed)),
@@ -175,7 +176,7 @@ void ActorPool::FillBlock(Block& b, uint64_t seq, const float* payload, uint32_t
   engine::TrajectorySlab* slab_ptr = buffer_.BeginBlock(seq);
   if (slab_ptr == nullptr) return;
   engine::TrajectorySlab& slab = *slab_ptr;
-  const float* params = payload;
+  const nn::PackedParams policy{payload};
   const float* mean = payload + n_params_;
   const float* inv_std = mean + obs_size_;
   const int n = b.end - b.begin;
@@ -195,9 +196,9 @@ void ActorPool::FillBlock(Block& b, uint64_t seq, const float* payload, uint32_t
     const bool last = t + 1 == n_steps_;
     nn::ConstMatrixMap obs(slab.obs.data() + (row + b.begin) * obs_size_, obs_size_, n);
     if (b.bonus) {
-      net_.Infer(params, obs, b.ws, b.logits.leftCols(n), b.values.leftCols(n), b.latent.leftCols(n));
+      net_.Infer(policy, obs, b.ws, b.logits.leftCols(n), b.values.leftCols(n), b.latent.leftCols(n));
     } else {
-      net_.Infer(params, obs, b.ws, b.logits.leftCols(n), b.values.leftCols(n));
+      net_.Infer(policy, obs, b.ws, b.logits.leftCols(n), b.values.leftCols(n));
     }
     for (int k = 0; k < n; ++k) {
       const int env = b.begin + k;
@@ -250,13 +251,13 @@ void ActorPool::FillBlock(Block& b, uint64_t seq, const float* payload, uint32_t
         const size_t src = static_cast<size_t>(b.begin + b.timeouts[j]) * obs_size_;
         Normalize(mean, inv_std, terminal_raw_.data() + src, b.terminal_norm.col(j).data(), 1);
       }
-      net_.Infer(params, b.terminal_norm.leftCols(m), b.ws, b.logits.leftCols(m), b.values.leftCols(m));
+      net_.Infer(policy, b.terminal_norm.leftCols(m), b.ws, b.logits.leftCols(m), b.values.leftCols(m));
       for (int j = 0; j < m; ++j) slab.bootstrap_value[row + b.begin + b.timeouts[j]] = b.values(0, j);
     }
   }
   // V(last obs) with the same policy, for GAE's bootstrap at the slab's end.
   nn::ConstMatrixMap last_obs(slab.last_obs.data() + obs_off, obs_size_, n);
-  net_.Infer(params, last_obs, b.ws, b.logits.leftCols(n), b.values.leftCols(n));
+  net_.Infer(policy, last_obs, b.ws, b.logits.leftCols(n), b.values.leftCols(n));
   for (int k = 0; k < n; ++k) slab.last_value[b.begin + k] = b.values(0, k);
   std::copy_n(slab.last_raw_obs.data() + obs_off, static_cast<size_t>(n) * obs_size_, current_raw_.data() + obs_off);
   std::copy_n(slab.last_episode_start.data() + b.begin, n, episode_starts_.data() + b.begin);

@@ -15,7 +15,8 @@
 // trains on update u: the lag is exactly 1 after the first update. The ring holds (L + 1) * K slabs (K =
 // oppo.multi_batch): the learner's K plus L updates the actors may run ahead.
 //
-// Payload of a published version (PolicyPayloadSize floats): the network's flat params, then the obs normalization
+// Payload of a published version (PolicyPayloadSize floats): the network's packed weights (ActorCritic::Pack, so
+// that each version is packed once, by the learner, not by every actor), then the obs normalization
 // snapshot, obs_size float means and obs_size float 1/sqrt(var + eps). Actors normalize as
 // clip((x - mean) * inv_std, +-clip_obs) in float32 (identity when norm.norm_obs is off): they do not share
 // VecNormalize with the learner, which replays the statistics in SB3's order from the slabs' raw obs.
@@ -52,8 +53,9 @@ namespace gridppo::ppo {
 
 // Floats in one published version: params, obs means, obs inverse stds.
 size_t PolicyPayloadSize(const nn::ActorCritic& net);
-// Writes params and vecnorm's current obs statistics into `out` (PolicyPayloadSize floats).
-void WritePolicyPayload(std::span<const float> params, const VecNormalize& vecnorm, std::span<float> out);
+// Writes net.Pack(params) and vecnorm's current obs statistics into `out` (PolicyPayloadSize floats).
+void WritePolicyPayload(const nn::ActorCritic& net, std::span<const float> params, const VecNormalize& vecnorm,
+                        std::span<float> out);
 
 class ActorPool {
  public:
@@ -110,7 +112,7 @@ class ActorPool {
   const Config& cfg_;
   const nn::ActorCritic& net_;
   int n_envs_, obs_size_, n_steps_, multi_batch_, lag_;
-  size_t n_params_;
+  size_t n_params_;  // floats of packed weights at the payload's start
   bool norm_obs_;
   float clip_obs_;
   engine::BatchedEnv env_;

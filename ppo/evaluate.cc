@@ -74,6 +74,8 @@ EvalResult Evaluate(const nn::ActorCritic& net, std::span<const float> params, c
   const int n_chunks = (M + kChunk - 1) / kChunk;
   std::vector<nn::InferenceWorkspace> ws(n_chunks);
   for (auto& w : ws) net.ReserveInference(w, kChunk);
+  nn::PackedPolicy packed;
+  const nn::PackedParams policy = packed.Pack(net, params.data());
 
   auto to_float = [&](std::span<const uint8_t> obs) {
     for (size_t i = 0; i < obs.size(); ++i) raw[i] = static_cast<float>(obs[i]);
@@ -97,7 +99,7 @@ EvalResult Evaluate(const nn::ActorCritic& net, std::span<const float> params, c
     const int chunks = (n + kChunk - 1) / kChunk;
     tbb::parallel_for(0, chunks, [&](int c) {
       const int b = c * kChunk, len = std::min(kChunk, n - b);
-      net.Infer(params.data(), X.middleCols(b, len), ws[c], logits.middleCols(b, len), values.middleCols(b, len));
+      net.Infer(policy, X.middleCols(b, len), ws[c], logits.middleCols(b, len), values.middleCols(b, len));
     });
     for (int k = 0; k < n; ++k) {
       const int e = study ? k : active[k];

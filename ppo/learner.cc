@@ -281,7 +281,7 @@ void Learner::StartActorPool() {
     std::memcpy(to[i].bytes.data(), from[i].bytes.data(), from[i].bytes.size());
   }
   std::copy(rollout_.episode_starts().begin(), rollout_.episode_starts().end(), pool_->episode_starts().begin());
-  WritePolicyPayload(net_.params(), vecnorm_, payload_);
+  WritePolicyPayload(net_, net_.params(), vecnorm_, payload_);
   pool_->Start(static_cast<uint32_t>(update_), rollout_.vector_steps(), payload_);
 }
 
@@ -367,7 +367,7 @@ void Learner::RunUpdate() {
   if (pool_) {
     for (int k = 0; k < multi_batch_; ++k) pool_->Release(update_ - 1, k);
     // Waiting here for the actors to take their policy for update `update_ + L - 1` is rollout time too.
-    WritePolicyPayload(net_.params(), vecnorm_, payload_);
+    WritePolicyPayload(net_, net_.params(), vecnorm_, payload_);
     pool_->Publish(payload_, static_cast<uint32_t>(update_));
     time_.rollout += Seconds(t3, std::chrono::steady_clock::now());
   }

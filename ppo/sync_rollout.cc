@@ -56,14 +56,14 @@ void SyncRollout::Reset() {
   std::fill(episode_starts_.begin(), episode_starts_.end(), 1);
 }
 
-void SyncRollout::ActAndStep(Block& block, const float* params, engine::TrajectorySlab& slab, int t) {
+void SyncRollout::ActAndStep(Block& block, nn::PackedParams policy, engine::TrajectorySlab& slab, int t) {
   const int n = block.end - block.begin;
   const size_t row = slab.Index(t, 0);
   nn::ConstMatrixMap obs(slab.obs.data() + (row + block.begin) * obs_size_, obs_size_, n);
   if (bonus_) {
-    net_.Infer(params, obs, block.ws, block.logits.leftCols(n), block.values.leftCols(n), block.latent.leftCols(n));
+    net_.Infer(policy, obs, block.ws, block.logits.leftCols(n), block.values.leftCols(n), block.latent.leftCols(n));
   } else {
-    net_.Infer(params, obs, block.ws, block.logits.leftCols(n), block.values.leftCols(n));
+    net_.Infer(policy, obs, block.ws, block.logits.leftCols(n), block.values.leftCols(n));
   }
   const uint64_t seed = static_cast<uint64_t>(cfg_.run.seed);
   const int n_actions = net_.config().n_actions;
@@ -101,7 +101,7 @@ void SyncRollout::ObserveBonus(engine::TrajectorySlab& slab, int t) {
   }
 }
 
-void SyncRollout::BootstrapTimeouts(const float* params, engine::TrajectorySlab& slab, int t) {
+void SyncRollout::BootstrapTimeouts(nn::PackedParams policy, engine::TrajectorySlab& slab, int t) {
   timeout_envs_.clear();
   const size_t row = slab.Index(t, 0);
   for (int e = 0; e < n_envs_; ++e) {
@@ -124,7 +124,7 @@ void SyncRollout::BootstrapTimeouts(const float* params, engine::TrajectorySlab&
     for (int d = 0; d < obs_size_; ++d) terminal_raw_(d, k) = static_cast<float>(src[d]);
   }
   vecnorm_.NormalizeObs(terminal_raw_.data(), terminal_norm_.data(), m);
-  net_.Infer(params, terminal_norm_.leftCols(m), terminal_ws_, terminal_logits_.leftCols(m),
+  net_.Infer(policy, terminal_norm_.leftCols(m), terminal_ws_, terminal_logits_.leftCols(m),
              terminal_values_.leftCols(m));
   for (int k = 0; k < m; ++k) slab.bootstrap_value[row + timeout_envs_[k]] = terminal_values_(0, k);
 }
@@ -134,13 +134,14 @@ void SyncRollout::Collect(const float* params, uint32_t policy_version, engine::
   const int T = slab.shape.n_steps;
   assert(slab.shape.n_envs == n_envs_ && slab.shape.obs_size == obs_size_);
   assert(rewards.size() == slab.transitions());
+  const nn::PackedParams policy = policy_.Pack(net_, params);
   std::copy(current_obs_.begin(), current_obs_.end(), slab.obs.begin());
   std::copy(episode_starts_.begin(), episode_starts_.end(), slab.episode_start.begin());
   for (int t = 0; t < T; ++t) {
     if (blocks_.size() == 1) {
-      ActAndStep(blocks_[0], params, slab, t);
+      ActAndStep(blocks_[0], policy, slab, t);
     } else {
-      tbb::parallel_for(size_t{0}, blocks_.size(), [&](size_t b) { ActAndStep(blocks_[b], params, slab, t); });
+      tbb::parallel_for(size_t{0}, blocks_.size(), [&](size_t b) { ActAndStep(blocks_[b], policy, slab, t); });
     }
     const size_t row = slab.Index(t, 0);
     if (bonus_) ObserveBonus(slab, t);
@@ -161,7 +162,7 @@ void SyncRollout::Collect(const float* params, uint32_t policy_version, engine::
     ToFloat(env_.obs(), raw_obs_f_);
     float* next_obs = t + 1 < T ? slab.obs.data() + slab.Index(t + 1, 0) * obs_size_ : slab.last_obs.data();
     vecnorm_.OnStep(raw_obs_f_.data(), raw_rewards_f_.data(), dones_.data(), next_obs, rewards.data() + row);
-    BootstrapTimeouts(params, slab, t);
+    BootstrapTimeouts(policy, slab, t);
     uint8_t* next_starts = t + 1 < T ? slab.episode_start.data() + slab.Index(t + 1, 0) : slab.last_episode_start.data();
     std::copy(dones_.begin(), dones_.end(), next_starts);
     ++vector_steps_;
@@ -170,7 +171,7 @@ void SyncRollout::Collect(const float* params, uint32_t policy_version, engine::
   for (Block& b : blocks_) {
     const int n = b.end - b.begin;
     nn::ConstMatrixMap obs(slab.last_obs.data() + static_cast<size_t>(b.begin) * obs_size_, obs_size_, n);
-    net_.Infer(params, obs, b.ws, b.logits.leftCols(n), b.values.leftCols(n));
+    net_.Infer(policy, obs, b.ws, b.logits.leftCols(n), b.values.leftCols(n));
     for (int k = 0; k < n; ++k) slab.last_value[b.begin + k] = b.values(0, k);
   }
   std::copy(slab.last_obs.begin(), slab.last_obs.end(), current_obs_.begin());

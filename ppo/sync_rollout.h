@@ -64,9 +64,9 @@ class SyncRollout {
   };
 
   // Inference, sampling and stepping for one env block at vector step t.
-  void ActAndStep(Block& block, const float* params, engine::TrajectorySlab& slab, int t);
+  void ActAndStep(Block& block, nn::PackedParams policy, engine::TrajectorySlab& slab, int t);
   // V(normalized terminal obs) for the truncated-but-not-terminated envs of step t, into slab.bootstrap_value.
-  void BootstrapTimeouts(const float* params, engine::TrajectorySlab& slab, int t);
+  void BootstrapTimeouts(nn::PackedParams policy, engine::TrajectorySlab& slab, int t);
   // Elliptical bonus of step t's obs, env by env in order (the multi-batch scope shares one Lambda).
   void ObserveBonus(engine::TrajectorySlab& slab, int t);
 
@@ -86,6 +86,7 @@ class SyncRollout {
   std::vector<int> timeout_envs_;
   nn::Matrix terminal_raw_, terminal_norm_, terminal_logits_, terminal_values_;
   nn::InferenceWorkspace terminal_ws_;
+  nn::PackedPolicy policy_;  // Collect's params, packed once per slab
   std::unique_ptr<EllipticalBonus> bonus_;  // null unless oppo.bonus = "elliptical"
 };
 

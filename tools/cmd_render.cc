@@ -188,6 +188,8 @@ void RenderEpisodes(const RenderOptions& o) {
   nn::Matrix X(D, 1), logits(A, 1), values(1, 1);
   nn::InferenceWorkspace ws;
   net.ReserveInference(ws, 1);
+  nn::PackedPolicy packed;
+  const nn::PackedParams policy = packed.Pack(net, net.params().data());
 
   const int grid_px = env.size * o.tile_px;
   FrameComposer composer(grid_px, o.tile_px, env);
@@ -207,7 +209,7 @@ void RenderEpisodes(const RenderOptions& o) {
       for (int i = 0; i < D; ++i) raw[i] = static_cast<float>(obs[i]);
       learner.vecnorm().NormalizeObs(raw.data(), normed.data(), 1);
       std::copy(normed.begin(), normed.end(), X.col(0).data());
-      net.Infer(net.params().data(), X, ws, logits, values);
+      net.Infer(policy, X, ws, logits, values);
       const float* z = logits.col(0).data();
       const int action =
           o.stochastic ? nn::Sample(z, A, ppo::Uniform01(seed, engine::kRngPolicySample, step, ep)) : nn::Argmax(z, A);

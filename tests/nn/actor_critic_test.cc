@@ -87,20 +87,22 @@ TEST(ActorCriticTest, InferMatchesForwardAndDoesNotDependOnTheBatch) {
   const Matrix obs = RandomMatrix(147, 37, 4);
   net.Forward(obs);
   const std::vector<float> snapshot(net.params().begin(), net.params().end());
+  PackedPolicy packed;
+  const PackedParams policy = packed.Pack(net, snapshot.data());
   InferenceWorkspace ws;
   Matrix logits(7, 37), values(1, 37), latent(64, 37);
-  net.Infer(snapshot.data(), obs, ws, logits, values, latent);
+  net.Infer(policy, obs, ws, logits, values, latent);
   EXPECT_LT((logits - net.logits()).cwiseAbs().maxCoeff(), 1e-6f);
   EXPECT_LT((values - net.values()).cwiseAbs().maxCoeff(), 1e-6f);
   EXPECT_LT((latent - net.value_latent()).cwiseAbs().maxCoeff(), 1e-6f);
   // Bitwise: each sample alone, and inside other batches at other positions, gives the same numbers.
   for (Eigen::Index c = 0; c < 37; ++c) {
     Matrix l1(7, 1), v1(1, 1);
-    net.Infer(snapshot.data(), obs.col(c), ws, l1, v1);
+    net.Infer(policy, obs.col(c), ws, l1, v1);
     ASSERT_TRUE(l1 == logits.col(c) && v1 == values.col(c)) << "column " << c;
   }
   Matrix l5(7, 5), v5(1, 5);
-  net.Infer(snapshot.data(), obs.middleCols(13, 5), ws, l5, v5);
+  net.Infer(policy, obs.middleCols(13, 5), ws, l5, v5);
   EXPECT_TRUE(l5 == logits.middleCols(13, 5) && v5 == values.middleCols(13, 5));
 }
 
@@ -116,11 +118,13 @@ TEST(ActorCriticTest, InferIsBitwiseForwardForEveryBatchSizeAndOffset) {
     net.Forward(obs);
     const Matrix logits = net.logits(), values = net.values();
     const std::vector<float> snapshot(net.params().begin(), net.params().end());
+    PackedPolicy packed;
+    const PackedParams policy = packed.Pack(net, snapshot.data());
     InferenceWorkspace ws;
     Matrix l(7, 300), v(1, 300);
     for (int batch = 1; batch <= 300; ++batch) {
       const int offset = (batch * 7) % 11;  // odd and even offsets
-      net.Infer(snapshot.data(), obs.middleCols(offset, batch), ws, l.leftCols(batch), v.leftCols(batch));
+      net.Infer(policy, obs.middleCols(offset, batch), ws, l.leftCols(batch), v.leftCols(batch));
       ASSERT_TRUE(l.leftCols(batch) == logits.middleCols(offset, batch) &&
                   v.leftCols(batch) == values.middleCols(offset, batch))
           << "shared " << shared << " batch " << batch << " offset " << offset;
@@ -137,9 +141,11 @@ TEST(ActorCriticTest, InferIsBitwiseForwardForEveryBatchSizeAndOffset) {
 TEST(ActorCriticTest, InferRunsConcurrentlyFromManyThreads) {
   const ActorCritic net(ActorCriticConfig{}, 3);
   const Matrix obs = RandomMatrix(147, 40, 5);
+  PackedPolicy packed;
+  const PackedParams policy = packed.Pack(net, net.params().data());
   InferenceWorkspace ws0;
   Matrix logits(7, 40), values(1, 40);
-  net.Infer(net.params().data(), obs, ws0, logits, values);
+  net.Infer(policy, obs, ws0, logits, values);
   std::vector<int> ok(4, 0);
   std::vector<std::thread> threads;
   for (int t = 0; t < 4; ++t) {
@@ -148,7 +154,7 @@ TEST(ActorCriticTest, InferRunsConcurrentlyFromManyThreads) {
       Matrix l(7, 40), v(1, 40);
       bool same = true;
       for (int rep = 0; rep < 50; ++rep) {
-        net.Infer(net.params().data(), obs, ws, l, v);
+        net.Infer(policy, obs, ws, l, v);
         same = same && l == logits && v == values;
       }
       ok[static_cast<std::size_t>(t)] = same;

@@ -72,6 +72,7 @@ TEST(AllocationTest, SteadyStateTrainingAndInferenceDoNotAllocate) {
     std::vector<std::int32_t> actions(static_cast<std::size_t>(batch), 2);
     std::vector<float> lp(static_cast<std::size_t>(batch)), h(lp.size()), c(lp.size(), 0.1f);
     InferenceWorkspace ws;
+    PackedPolicy packed;
     Adam adam(net.num_params());
     auto step = [&] {
       net.Forward(obs);
@@ -82,7 +83,7 @@ TEST(AllocationTest, SteadyStateTrainingAndInferenceDoNotAllocate) {
       net.Backward(dl, dv);
       ClipGradNorm(net.grads(), 0.5f);
       adam.Step(net.params(), net.grads(), 1e-4);
-      net.Infer(net.params().data(), obs, ws, logits, values);
+      net.Infer(packed.Pack(net, net.params().data()), obs, ws, logits, values);
     };
     step();  // first call sizes the workspaces
     g_allocations = 0;

@@ -1,10 +1,12 @@
-// DenseForward: every output bitwise equal to the element-by-element specification, for shapes that exercise the
-// 4x4 tiles, the 16-row single-column tiles, the single-output edges and the masked k tail, at any column offset.
+// DenseForward and PackDense: every output bitwise equal to the element-by-element specification, for shapes that
+// exercise every panel width (1-6 columns), 1-4 output vectors with a masked last one, output blocks past 64, and
+// partial 16 x 16 transpose tiles; the packed layout itself, element by element.
 #include "nn/dense_forward.h"
 
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <limits>
 #include <vector>
 
 #include "test_util.h"
@@ -18,14 +20,16 @@ bool SameBits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 TEST(DenseForwardTest, EveryOutputFollowsTheSpecifiedOrderBitwise) {
   for (int in : {1, 3, 15, 16, 17, 64, 147}) {
-    for (int out : {1, 3, 4, 7, 16, 17, 33, 64}) {
+    for (int out : {1, 3, 4, 7, 16, 17, 33, 64, 65, 130}) {
       const Matrix w = RandomMatrix(in, out, static_cast<std::uint32_t>(in * 100 + out));  // W row-major [out, in]
       const Matrix b = RandomMatrix(out, 1, 7);
+      std::vector<float> packed(PackedDenseSize(in, out));
+      PackDense(w.data(), b.data(), in, out, packed.data());
       const int ldx = in + 5;  // a row block of a taller matrix
-      const Matrix x = RandomMatrix(ldx, 11, 8);
-      for (int batch : {1, 2, 3, 4, 5, 8, 11}) {
+      const Matrix x = RandomMatrix(ldx, 14, 8);
+      for (int batch : {1, 2, 3, 4, 5, 6, 7, 8, 11, 13, 14}) {
         Matrix z = Matrix::Constant(out + 2, batch, -7.0f);
-        DenseForward(w.data(), b.data(), in, out, x.data(), ldx, batch, z.data(), out + 2);
+        DenseForward(packed.data(), in, out, x.data(), ldx, batch, z.data(), out + 2);
         for (int c = 0; c < batch; ++c) {
           for (int o = 0; o < out; ++o) {
             const float want = DenseForwardReference(w.data() + o * in, b(o), in, x.data() + c * ldx);
@@ -44,11 +48,32 @@ TEST(DenseForwardTest, MatchesTheProductToFloatRounding) {
   const Matrix wt = RandomMatrix(147, 64, 1);  // W^T [in x out] == W row-major
   const Matrix b = RandomMatrix(64, 1, 2);
   const Matrix x = RandomMatrix(147, 9, 3);
+  std::vector<float> packed(PackedDenseSize(147, 64));
+  PackDense(wt.data(), b.data(), 147, 64, packed.data());
   Matrix z(64, 9);
-  DenseForward(wt.data(), b.data(), 147, 64, x.data(), 147, 9, z.data(), 64);
+  DenseForward(packed.data(), 147, 64, x.data(), 147, 9, z.data(), 64);
   const Eigen::MatrixXd want =
       (wt.cast<double>().transpose() * x.cast<double>()).colwise() + b.cast<double>().col(0);
   EXPECT_LT((z.cast<double>() - want).cwiseAbs().maxCoeff(), 1e-4);
+}
+
+TEST(DenseForwardTest, PackedLayoutIsTheTransposeThenTheBiasZeroPadded) {
+  for (int in : {1, 16, 17, 147}) {
+    for (int out : {1, 7, 16, 64, 65}) {
+      const Matrix w = RandomMatrix(in, out, static_cast<std::uint32_t>(in + out));  // W row-major [out, in]
+      const Matrix b = RandomMatrix(out, 1, 9);
+      const int ldw = PaddedWidth(out);
+      std::vector<float> packed(PackedDenseSize(in, out), std::numeric_limits<float>::quiet_NaN());
+      PackDense(w.data(), b.data(), in, out, packed.data());
+      for (int k = 0; k <= in; ++k) {
+        for (int o = 0; o < ldw; ++o) {
+          const float want = o >= out ? 0.0f : k < in ? w.data()[o * in + k] : b(o);
+          ASSERT_TRUE(SameBits(packed[static_cast<std::size_t>(k * ldw + o)], want))
+              << "in " << in << " out " << out << " row " << k << " col " << o;
+        }
+      }
+    }
+  }
 }
 
 TEST(DenseForwardTest, ReferenceIsTheBiasPlusTheDotProduct) {

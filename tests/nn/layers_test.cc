@@ -6,6 +6,7 @@
 
 #include "nn/activation.h"
 #include "nn/categorical.h"
+#include "nn/dense_forward.h"
 #include "nn/linear.h"
 #include "nn/mlp.h"
 #include "test_util.h"
@@ -16,6 +17,14 @@ namespace {
 using testing::ExpectGradientMatches;
 using testing::RandomMatrix;
 
+// The forward's packed copy of a layer (wt's column-major bytes are W's row-major rows).
+std::vector<float> Packed(const Matrix& wt, const Vector& b) {
+  const int in = static_cast<int>(wt.rows()), out = static_cast<int>(wt.cols());
+  std::vector<float> p(PackedDenseSize(in, out));
+  PackDense(wt.data(), b.data(), in, out, p.data());
+  return p;
+}
+
 // L = sum(G .* f(x)) for a fixed random G: dL/df = G.
 double Dot(const Matrix& a, const Matrix& g) { return (a.cast<double>().array() * g.cast<double>().array()).sum(); }
 
@@ -23,7 +32,7 @@ TEST(LinearTest, ForwardMatchesDefinition) {
   const Matrix wt = RandomMatrix(5, 3, 1), x = RandomMatrix(5, 4, 2);
   const Vector b = RandomMatrix(3, 1, 3);
   Matrix z(3, 4);
-  LinearForward(ConstMatrixMap(wt.data(), 5, 3), ConstVectorMap(b.data(), 3), x, z);
+  LinearForward(Packed(wt, b).data(), x, z);
   // W = wt^T; z_oi = sum_k W_ok x_ki + b_o.
   for (int o = 0; o < 3; ++o) {
     for (int i = 0; i < 4; ++i) {
@@ -40,7 +49,7 @@ TEST(LinearTest, GradientsMatchFiniteDifferences) {
   const Matrix g = RandomMatrix(4, 5, 13);
   auto loss = [&]() {
     Matrix z(4, 5);
-    LinearForward(ConstMatrixMap(wt.data(), 6, 4), ConstVectorMap(b.data(), 4), x, z);
+    LinearForward(Packed(wt, b).data(), x, z);
     return Dot(z, g);
   };
   Matrix gwt(6, 4), dx(6, 5);
@@ -103,8 +112,9 @@ TEST(ActivationTest, NamesRoundTripAndBadNameIsRejected) {
 TEST(MlpTest, ChainGradientsMatchFiniteDifferences) {
   for (Activation act : {Activation::kTanh, Activation::kRelu}) {
     const int widths[] = {5, 4};
-    const Mlp mlp(6, widths, act, 3);  // offset 3: the chain must honour its place in a larger vector
-    std::vector<float> params(mlp.param_end()), grads(mlp.param_end(), -7.0f);
+    // Offsets 3 and 16: the chain must honour its place in larger vectors.
+    const Mlp mlp(6, widths, act, 3, 16);
+    std::vector<float> params(mlp.param_end()), grads(mlp.param_end(), -7.0f), packed(mlp.packed_end());
     const Matrix init = RandomMatrix(static_cast<Eigen::Index>(params.size()), 1, 30, 0.7f);
     for (std::size_t i = 0; i < params.size(); ++i) params[i] = init(static_cast<Eigen::Index>(i), 0);
     Matrix x = RandomMatrix(6, 8, 31);
@@ -112,7 +122,8 @@ TEST(MlpTest, ChainGradientsMatchFiniteDifferences) {
     MlpWorkspace ws;
     ws.Reserve(mlp, 8);
     auto loss = [&]() {
-      mlp.Forward(params.data(), x, ws);
+      mlp.Pack(params.data(), packed.data());
+      mlp.Forward(packed.data(), x, ws);
       return Dot(Matrix(mlp.Output(x, ws, 8)), g);
     };
     loss();
