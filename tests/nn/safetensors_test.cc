@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -240,28 +241,56 @@ TEST(SafetensorsTest, WriterRejectsReservedAndDuplicateNames) {
   EXPECT_FALSE(std::filesystem::exists(path));
 }
 
+// Debian's numpy lives under the system interpreter, which a user's PATH may shadow (pyenv, venvs).
+std::string PythonWithNumpy() {
+  for (const char* py : {"python3", "/usr/bin/python3"}) {
+    if (std::system((std::string(py) + " -c 'import numpy' > /dev/null 2>&1").c_str()) == 0) return py;
+  }
+  return {};
+}
+
 TEST(SafetensorsTest, NumpyAloneCanReadTheFile) {
-  if (std::system("python3 -c 'import numpy' > /dev/null 2>&1") != 0) GTEST_SKIP() << "python3 with numpy not found";
+  const std::string python = PythonWithNumpy();
+  if (python.empty()) GTEST_SKIP() << "no python3 with numpy (tools/setup-deps installs python3-numpy)";
   const std::string dir = testing::TempDir().string();
   const std::string path = dir + "/net.safetensors";
   const ActorCritic net(ActorCriticConfig{}, 5);
   SaveParameters(path, net);
   const TensorSlot& t = net.tensor("action_net.weight");
   const float expect = net.params()[t.offset + 64 * 2 + 3];  // row 2, column 3 of [7, 64]
+  double expect_sum = 0;
+  for (const float p : net.params()) expect_sum += p;
+  // The script checks what a reader without our code can check: the header, the CRC over the payload, that the
+  // tensors tile the payload, and one element read back through numpy's own reshape.
   const std::string script = dir + "/read.py";
-  std::ofstream(script) << "import json, struct, sys, numpy as np\n"
+  std::ofstream(script) << "import json, struct, sys, zlib, numpy as np\n"
                            "b = open(sys.argv[1], 'rb').read()\n"
                            "n = struct.unpack('<Q', b[:8])[0]\n"
                            "h = json.loads(b[8:8 + n])\n"
+                           "meta = h.pop('__metadata__')\n"
+                           "payload = b[8 + n:]\n"
+                           "assert int(meta['crc32'], 16) == zlib.crc32(payload), 'crc32'\n"
+                           "spans = sorted(e['data_offsets'] for e in h.values())\n"
+                           "assert spans[0][0] == 0 and spans[-1][1] == len(payload), 'coverage'\n"
+                           "assert all(a[1] == b[0] for a, b in zip(spans, spans[1:])), 'gaps'\n"
+                           "total = 0.0\n"
+                           "for e in h.values():\n"
+                           "    lo, hi = e['data_offsets']\n"
+                           "    assert e['dtype'] == 'F32', e['dtype']\n"
+                           "    a = np.frombuffer(payload[lo:hi], dtype='<f4').reshape(e['shape'])\n"
+                           "    total += float(a.astype(np.float64).sum())\n"
                            "e = h['action_net.weight']\n"
                            "lo, hi = e['data_offsets']\n"
-                           "a = np.frombuffer(b[8 + n + lo:8 + n + hi], dtype='<f4').reshape(e['shape'])\n"
-                           "print(repr(float(a[2, 3])))\n";
+                           "a = np.frombuffer(payload[lo:hi], dtype='<f4').reshape(e['shape'])\n"
+                           "print(len(h), repr(float(a[2, 3])), repr(total))\n";
   const std::string out = dir + "/out.txt";
-  ASSERT_EQ(std::system(("python3 " + script + " " + path + " > " + out).c_str()), 0);
-  double got = 0;
-  std::ifstream(out) >> got;
+  ASSERT_EQ(std::system((python + " " + script + " " + path + " > " + out).c_str()), 0);
+  std::size_t tensors = 0;
+  double got = 0, sum = 0;
+  std::ifstream(out) >> tensors >> got >> sum;
+  EXPECT_EQ(tensors, net.tensors().size());
   EXPECT_EQ(static_cast<float>(got), expect);
+  EXPECT_NEAR(sum, expect_sum, 1e-9 * (1 + std::abs(expect_sum)));
 }
 
 }  // namespace
