@@ -43,6 +43,10 @@ find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 add_library(gridppo_flags INTERFACE)
 target_compile_features(gridppo_flags INTERFACE cxx_std_20)
 target_compile_options(gridppo_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wno-unknown-pragmas)
+# GCC 12's AVX-512 headers trip -Wmaybe-uninitialized on their own `__Y = __Y` placeholders wherever Eigen inlines
+# them (GCC bug 105593, fixed in 13): hundreds of warnings that say nothing about our code.
+target_compile_options(gridppo_flags INTERFACE
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-maybe-uninitialized>)
 if(GRIDPPO_WERROR)
   target_compile_options(gridppo_flags INTERFACE -Werror)
 endif()

@@ -24,7 +24,7 @@ float ClipGradNorm(std::span<float> grads, float max_norm) {
   const double sum_sq = partial[0];
   const float norm = static_cast<float>(std::sqrt(sum_sq));
   const float coef = std::min(max_norm / (norm + 1e-6f), 1.0f);
-  for (float& g : grads) g *= coef;
+  for (float& v : grads) v *= coef;
   return norm;
 }
 

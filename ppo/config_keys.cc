@@ -176,7 +176,7 @@ std::vector<KeySpec> BuildRegistry() {
       Key<&C::run, &R::threads>("run.threads", "worker threads; 0 = all cores", Ge(0), Le(1024)),
       Key<&C::run, &R::mode>("run.mode", "sync: actors wait for each update; async: actors run ahead",
                              std::nullopt, std::nullopt, {"sync", "async"}),
-      Key<&C::run, &R::max_policy_lag>("run.max_policy_lag", "async only: how many updates the actors' policy may lag",
+      Key<&C::run, &R::max_policy_lag>("run.max_policy_lag", "async only: update u trains on data from policy version max(0, u - L), exactly",
                                        Ge(0)),
       Key<&C::run, &R::checkpoint_every>("run.checkpoint_every", "write a checkpoint every N updates; 0 = final only",
                                          Ge(0)),
@@ -292,7 +292,11 @@ std::string FormatKeyValue(const KeySpec& spec, const KeyValue& value) {
       if (text.find_first_of(".eEni") == std::string::npos) text += ".0";
       return text;
     }
-    case KeyType::kEnum: return "\"" + std::string(spec.choices.at(std::get<std::int64_t>(value))) + "\"";
+    case KeyType::kEnum: {
+      std::string out = "\"";  // appended, not "\"" + s + "\"": GCC 12 misreports that as -Wrestrict (bug 105329)
+      out += spec.choices.at(static_cast<std::size_t>(std::get<std::int64_t>(value)));
+      return out += '"';
+    }
     case KeyType::kString: {
       std::string out = "\"";
       for (char ch : std::get<std::string>(value)) {

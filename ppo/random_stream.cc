@@ -14,7 +14,7 @@ void RandomPermutation(uint64_t seed, uint64_t tag, uint64_t a, uint64_t b, std:
     if (k % 4 == 0) words = PhiloxWords(seed, tag, a, b, k / 4);
     const uint64_t remaining = n - k;
     // Multiply-shift maps 64 random bits onto [0, remaining) with bias below 2^-40 for any buffer we use.
-    const uint64_t j = k + static_cast<uint64_t>((static_cast<unsigned __int128>(words[k % 4]) * remaining) >> 64);
+    const uint64_t j = k + MulShift(words[k % 4], remaining);
     std::swap(out[k], out[j]);
   }
 }

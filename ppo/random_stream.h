@@ -29,6 +29,12 @@ inline double Uniform01(uint64_t seed, uint64_t tag, uint64_t a, uint64_t b) {
   return Uniform01(PhiloxWords(seed, tag, a, b)[0]);
 }
 
+// floor(word * n / 2^64): 64 random bits onto [0, n) by multiply-shift (bias below n / 2^64).
+inline uint64_t MulShift(uint64_t word, uint64_t n) {
+  __extension__ using Uint128 = unsigned __int128;  // a GCC/Clang extension; __extension__ keeps -Wpedantic quiet
+  return static_cast<uint64_t>((static_cast<Uint128>(word) * n) >> 64);
+}
+
 // Fisher-Yates over `out` (filled with 0..n-1 first); the j-th swap draws from counter (tag, a, b, j / 4).
 void RandomPermutation(uint64_t seed, uint64_t tag, uint64_t a, uint64_t b, std::span<int32_t> out);
 

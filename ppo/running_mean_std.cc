@@ -133,12 +133,12 @@ void RunningMeanStd::UpdateImpl(const T* batch, int rows, std::vector<T>& scratc
   count_ = static_cast<double>(rows) + count_;
 }
 
-void RunningMeanStd::Update(const float* batch, int rows, int dim) {
+void RunningMeanStd::Update(const float* batch, int rows, [[maybe_unused]] int dim) {
   assert(rows >= 1 && dim == this->dim());
   UpdateImpl(batch, rows, scratch32_);
 }
 
-void RunningMeanStd::Update(const double* batch, int rows, int dim) {
+void RunningMeanStd::Update(const double* batch, int rows, [[maybe_unused]] int dim) {
   assert(rows >= 1 && dim == this->dim());
   UpdateImpl(batch, rows, scratch64_);
 }

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "ppo/random_stream.h"
+
 namespace gridppo::tools {
 
 double InterquartileMean(std::vector<double> s) {
@@ -28,7 +30,7 @@ IntervalEstimate BootstrapIqm(const std::vector<double>& scores, int resamples, 
   for (int b = 0; b < resamples; ++b) {
     for (size_t i = 0; i < n; ++i) {
       const uint64_t w = rng({{0x1b007u, static_cast<uint64_t>(b), i, 0}}, {{seed, 0}})[0];
-      sample[i] = scores[static_cast<size_t>((static_cast<unsigned __int128>(w) * n) >> 64)];
+      sample[i] = scores[static_cast<size_t>(ppo::MulShift(w, n))];
     }
     iqms.push_back(InterquartileMean(sample));
   }

@@ -163,7 +163,7 @@ struct PoolFixture {
   explicit PoolFixture(const Config& c) : cfg(c), net(PolicyConfig(cfg), 1), vecnorm(cfg.env.ObsSize(), cfg.env.n_envs, cfg.norm, 0.99) {
     pool = std::make_unique<ActorPool>(cfg, net);
     payload.resize(PolicyPayloadSize(net));
-    WritePolicyPayload(net.params(), vecnorm, payload);
+    WritePolicyPayload(net, net.params(), vecnorm, payload);
   }
   Config cfg;
   nn::ActorCritic net;
@@ -208,7 +208,9 @@ TEST(ActorPoolTest, SlabsAreContinuousAndCarryTheirVersion) {
           ASSERT_EQ(slab->episode_length[i], 0);
         }
         // max_steps = 12 and no goal reached means truncation, which needs a bootstrap value.
-        if (!(slab->truncated[i] && !slab->terminated[i])) ASSERT_EQ(slab->bootstrap_value[i], 0.f);
+        if (!(slab->truncated[i] && !slab->terminated[i])) {
+          ASSERT_EQ(slab->bootstrap_value[i], 0.f);
+        }
       }
     }
     prev_last_raw = slab->last_raw_obs;
@@ -229,7 +231,9 @@ TEST(ActorPoolTest, StopJoinsWithinOneSecondMidFilling) {
       PoolFixture f(AsyncConfig({"env.n_envs=1024", "ppo.n_steps=64", "ppo.batch_size=1024"}));
       f.pool->env().Reset();
       f.pool->Start(0, 0, f.payload);
-      if (hold) ASSERT_NE(f.pool->Acquire(0, 0), nullptr);
+      if (hold) {
+        ASSERT_NE(f.pool->Acquire(0, 0), nullptr);
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
       const auto t0 = Clock::now();
       f.pool.reset();
