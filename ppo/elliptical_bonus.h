@@ -38,7 +38,7 @@ class EllipticalBonus {
   int dim_;
   double lambda_;
   std::vector<Eigen::MatrixXd> inverse_;
-  Eigen::VectorXd phi_, u_;  // scratch
+  Eigen::VectorXd phi_, u_, w_;  // scratch
 };
 
 }  // namespace gridppo::ppo
