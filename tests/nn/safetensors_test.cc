@@ -268,6 +268,8 @@ TEST(SafetensorsTest, NumpyAloneCanReadTheFile) {
                            "n = struct.unpack('<Q', b[:8])[0]\n"
                            "h = json.loads(b[8:8 + n])\n"
                            "meta = h.pop('__metadata__')\n"
+                           // What the safetensors package enforces on top: string-to-string metadata, known dtypes.
+                           "assert all(isinstance(k, str) and isinstance(v, str) for k, v in meta.items())\n"
                            "payload = b[8 + n:]\n"
                            "assert int(meta['crc32'], 16) == zlib.crc32(payload), 'crc32'\n"
                            "spans = sorted(e['data_offsets'] for e in h.values())\n"

@@ -176,11 +176,8 @@ TEST_F(PpoReferenceTest, MinibatchStepMatchesSb3) {
   const std::vector<float> p_ref = FlatParams(ref_["params_after_adam_step"], *net_);
   double dp = 0;
   for (std::size_t i = 0; i < p_ref.size(); ++i) {
-    // p + step is rounded to float32: a gradient that differs from torch's in its last bits (the forward GEMMs
-    // sum in a different order) can move that rounding by one ulp of p, which is more than 2e-8 for |p| >= 0.25.
-    const double ulp = std::nextafter(p_ref[i], INFINITY) - p_ref[i];
     const double d = std::fabs(static_cast<double>(net_->params()[i]) - p_ref[i]);
-    dp = std::max(dp, d / (2e-8 + ulp));
+    dp = std::max(dp, d / 2e-8);
   }
   int sign_flips = 0;
   const std::vector<float> p0 = FlatParams(ref_["params_initial"], *net_);
