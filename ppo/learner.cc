@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <cstring>
 #include <numeric>
+#include <stdexcept>
+#include <string>
 
 #include "engine/rng_domains.h"
 #include "nn/clip_grad_norm.h"
@@ -333,6 +335,10 @@ void Learner::RecordSlabStats() {
 
 void Learner::RunUpdate() {
   if (stop_requested()) return;
+  // The schedules (LR, bonus beta) are defined on updates 0..U-1 only.
+  if (Done()) {
+    throw std::logic_error("RunUpdate after the last update (" + std::to_string(num_updates_) + " updates)");
+  }
   const auto t0 = std::chrono::steady_clock::now();
   if (pool_) {
     if (!pool_started_) {

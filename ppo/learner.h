@@ -72,7 +72,7 @@ class Learner {
   const Config& config() const { return cfg_; }
   bool Done() const { return update_ >= num_updates_; }
   // One PPO update (K rollouts, GAE, epochs); records diagnostics into the logger if one is attached. After
-  // RequestStop it returns early without counting the update (async mode).
+  // RequestStop it returns early without counting the update (async mode). Throws std::logic_error once Done().
   void RunUpdate();
   // Any thread: makes a running or later RunUpdate return as soon as it can and wakes every actor (async mode).
   void RequestStop();

@@ -2,12 +2,17 @@
 add_library(gridppo_test_support INTERFACE)
 target_compile_definitions(gridppo_test_support INTERFACE GRIDPPO_SHARED_DIR="${GRIDPPO_SHARED_DIR}")
 target_link_libraries(gridppo_test_support INTERFACE GTest::gtest GTest::gtest_main)
+# Under ASan, every test (and every gridppo process a test starts) reads the leak suppressions.
+set(sanitizer_env "")
+if(GRIDPPO_SANITIZE STREQUAL "address")
+  set(sanitizer_env ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+endif()
 # <module>_tests: every tests/<module>/*_test.cc in one GoogleTest executable linked with `lib`, labelled <module>.
 function(gridppo_module_tests module lib)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
   add_executable(${module}_tests ${sources})
   target_link_libraries(${module}_tests PRIVATE ${lib} gridppo_test_support gridppo_flags)
-  gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
+  gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module} ${sanitizer_env})
 endfunction()
 
 foreach(module engine nn ppo tools)

@@ -278,7 +278,7 @@ TEST(AsyncLearnerTest, ShutdownMidLearningJoinsWithinOneSecond) {
 TEST(AsyncLearnerTest, DestroyingBetweenUpdatesJoinsWithinOneSecond) {
   for (int updates : {0, 1, 3}) {
     auto learner = std::make_unique<Learner>(AsyncConfig({"env.n_envs=512", "ppo.n_steps=32", "ppo.batch_size=512",
-                                                          "run.max_policy_lag=2"}));
+                                                          "run.max_policy_lag=2", "run.total_timesteps=65536"}));
     for (int u = 0; u < updates; ++u) learner->RunUpdate();
     const auto t0 = Clock::now();
     learner.reset();  // the actors are filling the slabs ahead, or waiting for a free one

@@ -602,7 +602,10 @@ class CheckpointFiles : public testing::Test {
     // Data pointers are taken after `keep` stops growing.
     size_t i = 0;
     for (const auto& [n, e] : f.entries()) {
-      if (n != name) std::memcpy(keep[i].data(), bytes_.data() + 8 + HeaderLen() + e.begin, e.end - e.begin);
+      // Empty tensors have no storage: memcpy's pointers must not be null even for 0 bytes.
+      if (n != name && e.end > e.begin) {
+        std::memcpy(keep[i].data(), bytes_.data() + 8 + HeaderLen() + e.begin, e.end - e.begin);
+      }
       t[i].data = keep[i].data();
       ++i;
     }
