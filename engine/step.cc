@@ -67,7 +67,8 @@ inline Flags StepState(const Columns& c, int e, uint8_t action) {
   c.agent_x[e] = static_cast<uint8_t>(nx);
   c.agent_y[e] = static_cast<uint8_t>(ny);
   c.episode_length[e] = step;
-  return Flags{moved && nx == c.goal && ny == c.goal, step >= c.max_steps};
+  // Bitwise & keeps the step branch-free; the cast only states the int -> bool the braces would narrow.
+  return Flags{static_cast<bool>(moved & (nx == c.goal) & (ny == c.goal)), step >= c.max_steps};
 }
 
 inline Transition StepOne(const Columns& c, int e, uint8_t action) {
