@@ -10,8 +10,8 @@
 //     value_net.weight [1, last_vf], value_net.bias [1]
 //   shared_trunk = true: mlp_extractor.shared_net.{0,2,..}.weight/.bias built from pi_widths (vf_widths is
 //     unused), then action_net.* and value_net.* both read the shared latent.
-// So Adam, clipping, checkpoints and publishing the policy to actor threads are contiguous copies, and a vector
-// is byte-for-byte torch's parameters_to_vector(policy.parameters()).
+// So Adam, clipping and checkpoints work on one contiguous span, and a vector is byte-for-byte torch's
+// parameters_to_vector(policy.parameters()).
 //
 // Forward products read a second, packed copy of the weights (W transposed, dense_forward.h), made by Pack() once
 // per parameter version: Forward packs the live parameters itself; Infer takes a PackedParams made by the caller

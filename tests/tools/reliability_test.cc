@@ -222,6 +222,14 @@ bool WaitForRows(const fs::path& run, size_t rows, Child& c, std::chrono::second
 // ---------------------------------------------------------------------------------------------------------------
 // SIGKILL at pseudo-random moments, then resume: the final checkpoint equals an uninterrupted run's byte for byte.
 
+// The Release stage lands 20 kills. Under ASan+UBSan every run is several times slower, so that stage lands 6: the
+// same code paths checked for memory errors, without the one test taking four minutes of the suite.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kKills = 6;
+#else
+constexpr int kKills = 20;
+#endif
+
 TEST(ReliabilityKillTest, SigkillAtRandomMomentsThenResumeIsBitExact) {
   TempDir tmp;
   const fs::path ref = tmp / "reference";
@@ -236,7 +244,7 @@ TEST(ReliabilityKillTest, SigkillAtRandomMomentsThenResumeIsBitExact) {
   std::mt19937_64 rng(20240613);  // fixed: the kill schedule never comes from the clock
   std::uniform_real_distribution<double> moment(0.0, 1.0);
   int landed = 0, chains = 0, no_checkpoint_restarts = 0;
-  while (landed < 20) {
+  while (landed < kKills) {
     const fs::path run = tmp / ("chain" + std::to_string(chains++));
     bool done = false;
     for (int kills_in_chain = 0; !done; ++kills_in_chain) {
