@@ -30,6 +30,11 @@ set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g -fno-omit-frame-pointer -mno-omit-lea
 # Eigen-heavy sources compile in about half the time of -O2 -g (28.9 s -> 15.8 s for tests/ppo/loss_test.cc).
 if(NOT GRIDPPO_SANITIZE STREQUAL "")
   set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O1 -g1 -fno-omit-frame-pointer -mno-omit-leaf-frame-pointer")
+  # At -O1, GCC 12 reports bug 105593 (below) as -Wuninitialized inside Eigen's AVX-512 transposes. Only these
+  # test-only builds drop the warning; Release keeps it.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    string(APPEND CMAKE_CXX_FLAGS_RELWITHDEBINFO " -Wno-uninitialized")
+  endif()
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
