@@ -47,7 +47,6 @@ ActorPool::ActorPool(const Config& cfg, const nn::ActorCritic& net)
       n_steps_(cfg.ppo.n_steps),
       multi_batch_(cfg.oppo.multi_batch),
       lag_(cfg.run.max_policy_lag),
-      n_params_(net.packed_size()),
       norm_obs_(cfg.norm.norm_obs),
       clip_obs_(static_cast<float>(cfg.norm.clip_obs)),
       env_(cfg.env, cfg.env.n_envs, static_cast<uint64_t>(cfg.run.seed)),
@@ -177,7 +176,7 @@ void ActorPool::FillBlock(Block& b, uint64_t seq, const float* payload, uint32_t
   if (slab_ptr == nullptr) return;
   engine::TrajectorySlab& slab = *slab_ptr;
   const nn::PackedParams policy{payload};
-  const float* mean = payload + n_params_;
+  const float* mean = payload + net_.packed_size();  // the statistics follow the packed weights
   const float* inv_std = mean + obs_size_;
   const int n = b.end - b.begin;
   const size_t obs_off = static_cast<size_t>(b.begin) * obs_size_;

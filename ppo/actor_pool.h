@@ -112,7 +112,6 @@ class ActorPool {
   const Config& cfg_;
   const nn::ActorCritic& net_;
   int n_envs_, obs_size_, n_steps_, multi_batch_, lag_;
-  size_t n_params_;  // floats of packed weights at the payload's start
   bool norm_obs_;
   float clip_obs_;
   engine::BatchedEnv env_;
