@@ -73,8 +73,8 @@ ActorPool::ActorPool(const Config& cfg, const nn::ActorCritic& net)
     b.timeouts.reserve(n);
     if (cfg.oppo.bonus == BonusKind::kElliptical) {
       b.latent.resize(phi_dim, n);
-      const int slots = cfg.oppo.bonus_scope == BonusScope::kEpisode ? n : 1;
-      b.bonus = std::make_unique<EllipticalBonus>(phi_dim, cfg.oppo.bonus_lambda, slots);
+      b.bonus_slots = BonusLayout(cfg.oppo, n, n_actions);
+      b.bonus = std::make_unique<EllipticalBonus>(phi_dim, cfg.oppo.bonus_lambda, b.bonus_slots.count());
     }
   }
   episode_starts_.assign(n_envs_, 1);
@@ -212,12 +212,9 @@ void ActorPool::FillBlock(Block& b, uint64_t seq, const float* payload, uint32_t
                 std::span<float>(slab.log_prob.data() + row + b.begin, n));
     if (b.bonus) {
       for (int k = 0; k < n; ++k) {
-        int slot = 0;
-        if (b.bonus->slots() > 1) {
-          slot = k;
-          if (slab.episode_start[row + b.begin + k]) b.bonus->Reset(slot);
-        }
-        slab.bonus[row + b.begin + k] = static_cast<float>(b.bonus->Observe(slot, b.latent.col(k).data()));
+        const size_t i = row + b.begin + k;
+        slab.bonus[i] = static_cast<float>(
+            b.bonus->Observe(b.bonus_slots, k, slab.action[i], slab.episode_start[i] != 0, b.latent.col(k).data()));
       }
     }
 

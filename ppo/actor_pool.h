@@ -99,6 +99,7 @@ class ActorPool {
     std::vector<int32_t> actions;
     std::vector<int> timeouts;  // block-local indices of truncated-not-terminated envs this step
     std::unique_ptr<EllipticalBonus> bonus;
+    BonusSlots bonus_slots;
   };
 
   void DriverLoop();

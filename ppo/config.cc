@@ -276,6 +276,24 @@ void Validate(const Config& cfg) {
   if (cfg.policy.shared_trunk && !cfg.policy.vf.empty()) {
     throw ConfigError("policy.vf must be empty when policy.shared_trunk is true (got " + ListText(cfg.policy.vf) + ")");
   }
+  if (cfg.run.loop == RunLoop::kStudy) {
+    // The scripts' `if done: break` reads one env's flag, and learn(n_steps * K) trains one rollout per update.
+    if (cfg.env.n_envs != 1) {
+      throw ConfigError("env.n_envs must be 1 when run.loop is \"study\" (got " + std::to_string(cfg.env.n_envs) + ")");
+    }
+    if (cfg.oppo.multi_batch != 1) {
+      throw ConfigError("oppo.multi_batch must be 1 when run.loop is \"study\" (got " +
+                        std::to_string(cfg.oppo.multi_batch) + "); run.study_rounds sets the rounds");
+    }
+    if (cfg.run.mode != RunMode::kSync) {
+      throw ConfigError("run.mode must be \"sync\" when run.loop is \"study\" (got \"async\")");
+    }
+    if (cfg.run.total_timesteps < RolloutSize(cfg) * cfg.run.study_rounds) {
+      throw ConfigError("run.total_timesteps must be >= n_steps * n_envs * run.study_rounds when run.loop is \"study\" (got " +
+                        std::to_string(cfg.run.total_timesteps) + " and " +
+                        std::to_string(RolloutSize(cfg) * cfg.run.study_rounds) + ")");
+    }
+  }
   // The elliptical bonus's features are the critic's last hidden layer.
   const std::vector<int>& critic_hidden = cfg.policy.shared_trunk ? cfg.policy.pi : cfg.policy.vf;
   if (cfg.oppo.bonus == BonusKind::kElliptical && critic_hidden.empty()) {
@@ -334,6 +352,9 @@ std::int64_t UpdateSize(const Config& cfg) { return RolloutSize(cfg) * cfg.oppo.
 
 std::int64_t NumUpdates(const Config& cfg) {
   const std::int64_t per_update = UpdateSize(cfg);
+  if (cfg.run.loop == RunLoop::kStudy) {
+    return cfg.run.total_timesteps / (per_update * cfg.run.study_rounds) * cfg.run.study_rounds;
+  }
   return (cfg.run.total_timesteps + per_update - 1) / per_update;
 }
 

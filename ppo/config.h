@@ -43,8 +43,10 @@ enum class Activation { kTanh, kRelu };
 enum class InitScheme { kDefault, kOrthogonal };
 enum class BonusKind { kNone, kStudy, kElliptical };
 enum class BonusScope { kMultiBatch, kEpisode };
+enum class BonusFeatures { kState, kStateAction };
 enum class QRewardScope { kEpisode, kMultiBatch };
 enum class RunMode { kSync, kAsync };
+enum class RunLoop { kLearn, kStudy };
 
 // engine::EnvConfig (size, wall_prob, max_steps, view_size, see_through_walls, ensure_solvable) plus the env count.
 struct EnvSection : engine::EnvConfig {
@@ -98,8 +100,10 @@ struct OppoSection {
   double beta0 = 0.05;
   double bonus_lambda = 1.0;
   BonusScope bonus_scope = BonusScope::kMultiBatch;
+  BonusFeatures bonus_features = BonusFeatures::kState;
   bool q_reward = false;
   QRewardScope q_reward_scope = QRewardScope::kEpisode;
+  bool truncate = false;
 };
 
 struct RunSection {
@@ -108,6 +112,8 @@ struct RunSection {
   int threads = 0;  // 0 = all cores
   RunMode mode = RunMode::kSync;
   int max_policy_lag = 1;
+  RunLoop loop = RunLoop::kLearn;
+  int study_rounds = 1;
   int checkpoint_every = 10;  // updates; 0 = only the final checkpoint
   int eval_episodes = 5000;
   std::int64_t eval_seed_offset = std::int64_t{1} << 32;
@@ -154,8 +160,11 @@ std::int64_t RolloutSize(const Config& cfg);
 // Transitions per PPO update: multi_batch rollouts collected with one policy.
 std::int64_t UpdateSize(const Config& cfg);
 // total_timesteps is read as SB3 reads it: learn() keeps collecting while num_timesteps < total_timesteps, so the
-// run is rounded up to whole updates (phase1: 49 rollouts of 2048 = 100,352 steps).
+// run is rounded up to whole updates (phase1: 49 rollouts of 2048 = 100,352 steps). With run.loop = "study" the
+// published scripts' outer loop runs total // (n_steps * study_rounds) iterations of study_rounds updates each,
+// rounded down (phase 3: 36 x 4 = 144 updates of 2048).
 std::int64_t NumUpdates(const Config& cfg);
+
 std::int64_t TrainedTimesteps(const Config& cfg);
 // Eval layouts come from seed + eval_seed_offset, a stream disjoint from training's for any offset >= 1.
 std::int64_t EvalSeed(const Config& cfg);

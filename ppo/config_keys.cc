@@ -164,11 +164,17 @@ std::vector<KeySpec> BuildRegistry() {
                                       Gt(0)),
       Key<&C::oppo, &O::bonus_scope>("oppo.bonus_scope", "what Lambda accumulates over before it is reset",
                                      std::nullopt, std::nullopt, {"multi_batch", "episode"}),
+      Key<&C::oppo, &O::bonus_features>("oppo.bonus_features",
+                                        "state: phi(s); state_action: phi(s) x e_a, one Lambda block per action",
+                                        std::nullopt, std::nullopt, {"state", "state_action"}),
       Key<&C::oppo, &O::q_reward>("oppo.q_reward", "add the paper's q_reward q = r + gamma * q_prev to the reward"),
       Key<&C::oppo, &O::q_reward_scope>("oppo.q_reward_scope",
                                         "episode resets q at each episode start; multi_batch carries it across "
                                         "episodes within an update",
                                         std::nullopt, std::nullopt, {"episode", "multi_batch"}),
+      Key<&C::oppo, &O::truncate>("oppo.truncate",
+                                  "truncate the optimistic return targets to [0, V_max] (V_max = norm.clip_reward "
+                                  "with reward normalization, else 1, the largest Minigrid reward)"),
       // run: budget, seeding, threads, bookkeeping.
       Key<&C::run, &R::total_timesteps>("run.total_timesteps",
                                         "env steps to train; rounded up to whole updates as SB3 does", Ge(1)),
@@ -178,6 +184,14 @@ std::vector<KeySpec> BuildRegistry() {
                              std::nullopt, std::nullopt, {"sync", "async"}),
       Key<&C::run, &R::max_policy_lag>("run.max_policy_lag", "async only: update u trains on data from policy version max(0, u - L), exactly",
                                        Ge(0)),
+      Key<&C::run, &R::loop>("run.loop",
+                             "learn: one SB3 learn() over the budget; study: the published scripts' outer loop "
+                             "(reset, run.study_rounds unrecorded episodes, learn(n_steps * run.study_rounds))",
+                             std::nullopt, std::nullopt, {"learn", "study"}),
+      Key<&C::run, &R::study_rounds>("run.study_rounds",
+                                     "run.loop = study: collection episodes per iteration and PPO updates per "
+                                     "learn() call (the scripts' multi_batch_amnt)",
+                                     Ge(1), Le(1024)),
       Key<&C::run, &R::checkpoint_every>("run.checkpoint_every", "write a checkpoint every N updates; 0 = final only",
                                          Ge(0)),
       Key<&C::run, &R::eval_episodes>("run.eval_episodes", "episodes per evaluation", Ge(1)),

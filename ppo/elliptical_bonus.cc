@@ -1,6 +1,8 @@
 // Sherman-Morrison maintenance of Lambda^{-1} for the elliptical exploration bonus.
 #include "ppo/elliptical_bonus.h"
 
+#include <cassert>
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -34,6 +36,14 @@ double EllipticalBonus::Observe(int slot, const float* phi) {
   w_ = u_ / (1.0 + q);
   a.noalias() -= w_ * u_.transpose();
   return std::sqrt(std::max(q, 0.0));
+}
+
+double EllipticalBonus::Observe(const BonusSlots& layout, int env, int action, bool episode_start, const float* phi) {
+  assert(layout.count() == slots());
+  if (layout.envs > 1 && episode_start) {
+    for (int a = 0; a < layout.actions; ++a) Reset(layout.Slot(env, a));
+  }
+  return Observe(layout.Slot(env, action), phi);
 }
 
 }  // namespace gridppo::ppo

@@ -16,7 +16,26 @@
 
 #include <vector>
 
+#include "ppo/config.h"
+
 namespace gridppo::ppo {
+
+// Which Lambda a transition enters. The episode scope keeps one per env (reset at its episode starts), the
+// multi-batch scope one for all envs; state-action features phi(s) (x) e_a make Lambda block-diagonal, one block per
+// action, as the theory's phi(s, a) does for a one-hot action: an action seldom taken in a state keeps a large bonus.
+struct BonusSlots {
+  int envs = 1;     // envs with their own Lambda (episode scope), else 1
+  int actions = 1;  // n_actions with state-action features, else 1
+
+  int count() const { return envs * actions; }
+  int Slot(int env, int action) const { return (envs > 1 ? env : 0) * actions + (actions > 1 ? action : 0); }
+};
+
+// The layout oppo.bonus_scope and oppo.bonus_features ask for, over n_envs envs.
+inline BonusSlots BonusLayout(const OppoSection& oppo, int n_envs, int n_actions) {
+  return {.envs = oppo.bonus_scope == BonusScope::kEpisode ? n_envs : 1,
+          .actions = oppo.bonus_features == BonusFeatures::kStateAction ? n_actions : 1};
+}
 
 class EllipticalBonus {
  public:
@@ -26,6 +45,9 @@ class EllipticalBonus {
   double Observe(int slot, const float* phi);
   // Lambda = lambda * I again (a new multi-batch, or a new episode of that env).
   void Reset(int slot);
+  // Observes phi into the slot of (env, action); resets that env's slots first at its episode start when each env
+  // has its own.
+  double Observe(const BonusSlots& layout, int env, int action, bool episode_start, const float* phi);
   void ResetAll();
 
   int dim() const { return dim_; }

@@ -15,7 +15,9 @@
 #include "nn/clip_grad_norm.h"
 #include "ppo/gae.h"
 #include "ppo/random_stream.h"
+#include "ppo/reward_shaping.h"
 #include "ppo/schedule.h"
+#include "ppo/truncation.h"
 
 namespace gridppo::ppo {
 
@@ -27,7 +29,7 @@ const std::vector<std::string>& LearnerLogKeys() {
       "train/loss",             "train/policy_gradient_loss", "train/value_loss",
       "train/entropy_loss",     "train/approx_kl",        "train/clip_fraction",
       "train/clip_range",       "train/explained_variance", "train/policy_lag_mean",
-      "train/policy_lag_max"};
+      "train/policy_lag_max",   "train/truncated_fraction"};
   return keys;
 }
 
@@ -144,56 +146,8 @@ void Learner::RestoreCounters(int64_t update, int64_t num_timesteps, int64_t n_e
   start_time_ = std::chrono::steady_clock::now();
 }
 
-void Learner::ShapeRewards() {
-  const size_t per_slab = static_cast<size_t>(n_steps_) * n_envs_;
-  const OppoSection& op = cfg_.oppo;
-  if (op.reward_scale) {
-    for (size_t row = 0; row < samples_; row += n_envs_) reward_scaler_.Scale(&rewards_[row], &rewards_[row]);
-  }
-  const double beta = BonusBeta(op.beta0, update_, num_updates_);
-  if (op.bonus == BonusKind::kStudy) {
-    // The paper's bonus: beta_u * std(rewards of this multi-batch), the same shift for every transition.
-    double mean = 0, var = 0;
-    for (float r : rewards_) mean += r;
-    mean /= static_cast<double>(samples_);
-    for (float r : rewards_) var += (r - mean) * (r - mean);
-    const float shift = static_cast<float>(beta * std::sqrt(var / static_cast<double>(samples_)));
-    for (float& r : rewards_) r += shift;
-  } else if (op.bonus == BonusKind::kElliptical) {
-    for (int k = 0; k < multi_batch_; ++k) {
-      const float* b = cur_[k]->bonus.data();
-      for (size_t i = 0; i < per_slab; ++i) rewards_[k * per_slab + i] += static_cast<float>(beta) * b[i];
-    }
-  }
-  if (op.q_reward) {
-    // q_t = r_t + gamma * q_{t-1}, added to r_t; reset at episode starts ("episode") or only per update.
-    const float gamma = static_cast<float>(cfg_.ppo.gamma);
-    if (op.q_reward_scope == QRewardScope::kMultiBatch) std::fill(q_.begin(), q_.end(), 0.0f);
-    for (int k = 0; k < multi_batch_; ++k) {
-      const engine::TrajectorySlab& slab = *cur_[k];
-      for (size_t i = 0; i < per_slab; ++i) {
-        const int env = static_cast<int>(i % n_envs_);
-        if (op.q_reward_scope == QRewardScope::kEpisode && slab.episode_start[i]) q_[env] = 0.0f;
-        float& r = rewards_[k * per_slab + i];
-        q_[env] = r + gamma * q_[env];
-        r += q_[env];
-      }
-    }
-  }
-  // SB3's timeout fix: a truncation that is not a termination bootstraps through the reward.
-  const float gamma = static_cast<float>(cfg_.ppo.gamma);
-  for (int k = 0; k < multi_batch_; ++k) {
-    const engine::TrajectorySlab& slab = *cur_[k];
-    for (size_t i = 0; i < per_slab; ++i) {
-      if (slab.truncated[i] && !slab.terminated[i]) {
-        float& r = rewards_[k * per_slab + i];
-        r = BootstrapTimeout(r, slab.bootstrap_value[i], gamma);
-      }
-    }
-  }
-}
-
 void Learner::ComputeAdvantages() {
+  truncated_ = 0;
   const size_t per_slab = static_cast<size_t>(n_steps_) * n_envs_;
   for (int k = 0; k < multi_batch_; ++k) {
     const engine::TrajectorySlab& slab = *cur_[k];
@@ -201,6 +155,10 @@ void Learner::ComputeAdvantages() {
                slab.last_value.data(),
                slab.last_episode_start.data(), cfg_.ppo.gamma, cfg_.ppo.gae_lambda,
                advantages_.data() + k * per_slab, returns_.data() + k * per_slab);
+    if (cfg_.oppo.truncate) {
+      truncated_ += TruncateOptimisticReturns(per_slab, slab.value.data(), static_cast<float>(OptimisticValueCap(cfg_)),
+                                              advantages_.data() + k * per_slab, returns_.data() + k * per_slab);
+    }
   }
 }
 
@@ -265,6 +223,13 @@ void Learner::TrainEpochs(double lr) {
 void Learner::CollectSync() {
   const size_t per_slab = static_cast<size_t>(n_steps_) * n_envs_;
   const uint32_t version = static_cast<uint32_t>(update_);
+  // The published scripts' outer loop: each learn(n_steps * R) call of R updates is preceded by an env reset and R
+  // unrecorded collection episodes; only the first call resets the env again (SB3's _setup_learn).
+  if (cfg_.run.loop == RunLoop::kStudy && update_ % cfg_.run.study_rounds == 0) {
+    rollout_.StudyReset(update_ == 0);
+    for (int r = 0; r < cfg_.run.study_rounds; ++r) rollout_.StudyEpisode(net_.params().data());
+    if (update_ == 0) rollout_.StudyLearnReset();
+  }
   rollout_.BeginUpdate();
   for (int k = 0; k < multi_batch_; ++k) {
     rollout_.Collect(net_.params().data(), version, *cur_[k],
@@ -353,14 +318,12 @@ void Learner::RunUpdate() {
   num_timesteps_ += static_cast<int64_t>(samples_);
   const auto t1 = std::chrono::steady_clock::now();
 
-  ShapeRewards();
+  ShapeRewards(cfg_, update_, num_updates_, cur_, reward_scaler_, q_, rewards_);
   ComputeAdvantages();
   const auto t2 = std::chrono::steady_clock::now();
 
   // SB3 evaluates schedules at progress_remaining = 1 - num_timesteps / total_timesteps after the rollout.
-  const double progress_remaining =
-      1.0 - static_cast<double>(num_timesteps_) / static_cast<double>(cfg_.run.total_timesteps);
-  const double lr = LearningRate(cfg_.ppo, progress_remaining);
+  const double lr = LearningRate(cfg_.ppo, UpdateProgressRemaining(cfg_, update_));
   TrainEpochs(lr);
   if (stop_requested()) return;  // a half-trained update is not counted
   const auto t3 = std::chrono::steady_clock::now();
@@ -410,6 +373,7 @@ void Learner::RecordDiagnostics(double lr, double /*seconds_this_update*/) {
   diagnostics_["train/explained_variance"] = ExplainedVariance(values, returns_);
   diagnostics_["train/policy_lag_mean"] = lag_mean_;
   diagnostics_["train/policy_lag_max"] = lag_max_;
+  diagnostics_["train/truncated_fraction"] = static_cast<double>(truncated_) / static_cast<double>(samples_);
   if (logger_ != nullptr) {
     for (const auto& [k, v] : diagnostics_) logger_->Record(k, v);
     logger_->Dump();

@@ -119,8 +119,6 @@ class Learner {
   void StartActorPool();
   // Finished episodes, the policy versions and the lag of the K slabs in cur_.
   void RecordSlabStats();
-  // OPPO+ transforms of the VecNormalize-scaled rewards, in time order, then SB3's timeout bootstrap.
-  void ShapeRewards();
   void ComputeAdvantages();
   void TrainEpochs(double lr);
   void GatherMinibatch(const int32_t* indices, int n);
@@ -153,6 +151,7 @@ class Learner {
   bool pool_started_ = false;
   uint32_t version_min_ = 0, version_max_ = 0;
   double lag_mean_ = 0, lag_max_ = 0;
+  size_t truncated_ = 0;  // returns clamped by oppo.truncate in the last update
   // [K][n_steps][n_envs], the flattened index space of the update.
   std::vector<float> rewards_, advantages_, returns_;
   std::vector<int32_t> permutation_;

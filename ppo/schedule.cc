@@ -14,6 +14,16 @@ double ProgressRemaining(std::int64_t num_timesteps, std::int64_t total_timestep
   return 1.0 - static_cast<double>(num_timesteps) / static_cast<double>(total_timesteps);
 }
 
+double UpdateProgressRemaining(const Config& cfg, std::int64_t update) {
+  const std::int64_t per_update = UpdateSize(cfg);
+  std::int64_t total = cfg.run.total_timesteps;
+  if (cfg.run.loop == RunLoop::kStudy) {
+    const std::int64_t rounds = cfg.run.study_rounds;
+    total = (update / rounds + 1) * rounds * per_update;
+  }
+  return ProgressRemaining((update + 1) * per_update, total);
+}
+
 double LearningRate(LrSchedule schedule, double lr0, double floor, double progress_remaining) {
   switch (schedule) {
     case LrSchedule::kConstant: return lr0;

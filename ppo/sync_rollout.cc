@@ -31,8 +31,8 @@ SyncRollout::SyncRollout(const Config& cfg, const nn::ActorCritic& net, VecNorma
   }
   if (cfg.oppo.bonus == BonusKind::kElliptical) {
     const int phi_dim = cfg.policy.shared_trunk ? cfg.policy.pi.back() : cfg.policy.vf.back();
-    const int slots = cfg.oppo.bonus_scope == BonusScope::kEpisode ? n_envs_ : 1;
-    bonus_ = std::make_unique<EllipticalBonus>(phi_dim, cfg.oppo.bonus_lambda, slots);
+    bonus_slots_ = BonusLayout(cfg.oppo, n_envs_, net_.config().n_actions);
+    bonus_ = std::make_unique<EllipticalBonus>(phi_dim, cfg.oppo.bonus_lambda, bonus_slots_.count());
     for (Block& b : blocks_) b.latent.resize(phi_dim, b.end - b.begin);
   }
   current_obs_.resize(static_cast<size_t>(n_envs_) * obs_size_);
@@ -41,6 +41,13 @@ SyncRollout::SyncRollout(const Config& cfg, const nn::ActorCritic& net, VecNorma
   raw_rewards_f_.resize(n_envs_);
   dones_.resize(n_envs_);
   timeout_envs_.reserve(n_envs_);
+  if (cfg.run.loop == RunLoop::kStudy) {
+    study_step_ = std::make_unique<engine::TrajectorySlab>(
+        engine::SlabShape{.n_steps = 1, .n_envs = n_envs_, .obs_size = obs_size_, .n_blocks = 1});
+    study_obs_.resize(current_obs_.size());
+    study_rewards_.resize(n_envs_);
+    for (int e = 0; e < n_envs_; ++e) all_envs_.push_back(e);
+  }
 }
 
 namespace {
@@ -53,6 +60,49 @@ void SyncRollout::Reset() {
   env_.Reset();
   ToFloat(env_.obs(), raw_obs_f_);
   vecnorm_.OnReset(raw_obs_f_.data(), current_obs_.data());
+  std::fill(episode_starts_.begin(), episode_starts_.end(), 1);
+}
+
+void SyncRollout::ResetToNextEpisode(float* norm_obs_out) {
+  env_.ResetEnvs(all_envs_);
+  ToFloat(env_.obs(), raw_obs_f_);
+  vecnorm_.OnReset(raw_obs_f_.data(), norm_obs_out);
+}
+
+void SyncRollout::StudyReset(bool first) {
+  assert(study_step_ != nullptr);
+  if (first) {
+    std::copy(current_obs_.begin(), current_obs_.end(), study_obs_.begin());
+  } else {
+    ResetToNextEpisode(study_obs_.data());
+  }
+}
+
+void SyncRollout::StudyEpisode(const float* params) {
+  assert(study_step_ != nullptr && n_envs_ == 1);
+  const nn::PackedParams policy = policy_.Pack(net_, params);
+  engine::TrajectorySlab& step = *study_step_;
+  for (int t = 0; t < cfg_.ppo.n_steps; ++t) {
+    std::copy(study_obs_.begin(), study_obs_.end(), step.obs.begin());
+    for (Block& b : blocks_) ActAndStep(b, policy, step, 0);
+    ++vector_steps_;
+    const auto reward = env_.reward();
+    for (int e = 0; e < n_envs_; ++e) {
+      dones_[e] = env_.terminated()[e] | env_.truncated()[e];
+      raw_rewards_f_[e] = static_cast<float>(reward[e]);
+    }
+    ToFloat(env_.obs(), raw_obs_f_);
+    vecnorm_.OnStep(raw_obs_f_.data(), raw_rewards_f_.data(), dones_.data(), study_obs_.data(), study_rewards_.data());
+    if (dones_[0]) {
+      ResetToNextEpisode(study_obs_.data());
+      return;
+    }
+  }
+}
+
+void SyncRollout::StudyLearnReset() {
+  assert(study_step_ != nullptr);
+  ResetToNextEpisode(current_obs_.data());
   std::fill(episode_starts_.begin(), episode_starts_.end(), 1);
 }
 
@@ -91,12 +141,8 @@ void SyncRollout::ObserveBonus(engine::TrajectorySlab& slab, int t) {
   for (const Block& b : blocks_) {
     for (int k = 0; k < b.end - b.begin; ++k) {
       const int env = b.begin + k;
-      int slot = 0;
-      if (bonus_->slots() > 1) {
-        slot = env;
-        if (slab.episode_start[row + env]) bonus_->Reset(slot);
-      }
-      slab.bonus[row + env] = static_cast<float>(bonus_->Observe(slot, b.latent.col(k).data()));
+      slab.bonus[row + env] = static_cast<float>(bonus_->Observe(
+          bonus_slots_, env, slab.action[row + env], slab.episode_start[row + env] != 0, b.latent.col(k).data()));
     }
   }
 }

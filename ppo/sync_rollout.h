@@ -46,6 +46,19 @@ class SyncRollout {
   // A new update: the multi-batch scope of the elliptical bonus starts from lambda * I again.
   void BeginUpdate();
 
+  // run.loop = "study": the published scripts' steps between two learn() calls, which train nothing but move the
+  // env and the VecNormalize statistics (training mode). The learn rollout's pending obs and episode-start flags
+  // (SB3's _last_obs, _last_episode_starts) are left as they are: the next learn() acts on them, on an env that has
+  // moved on meanwhile.
+  //   StudyReset:   env.reset() (every env begins its next episode; VecNormalize sees the obs) -> collection obs.
+  //                 first = true takes the construction's Reset() as this reset (the run's first env.reset()).
+  //   StudyEpisode: up to n_steps steps from the collection obs with stochastic actions of `params`, stopping at
+  //                 env 0's done, which is followed by env.reset(). Nothing is recorded.
+  //   StudyLearnReset: learn()'s first call resets because _last_obs is None: env.reset(), episode starts = 1.
+  void StudyReset(bool first);
+  void StudyEpisode(const float* params);
+  void StudyLearnReset();
+
   engine::BatchedEnv& env() { return env_; }
   EllipticalBonus* bonus() { return bonus_.get(); }
   int64_t vector_steps() const { return vector_steps_; }
@@ -69,6 +82,8 @@ class SyncRollout {
   void BootstrapTimeouts(nn::PackedParams policy, engine::TrajectorySlab& slab, int t);
   // Elliptical bonus of step t's obs, env by env in order (the multi-batch scope shares one Lambda).
   void ObserveBonus(engine::TrajectorySlab& slab, int t);
+  // Every env begins its next episode; VecNormalize::OnReset normalizes the obs into norm_obs_out.
+  void ResetToNextEpisode(float* norm_obs_out);
 
   const Config& cfg_;
   const nn::ActorCritic& net_;
@@ -88,6 +103,11 @@ class SyncRollout {
   nn::InferenceWorkspace terminal_ws_;
   nn::PackedPolicy policy_;  // Collect's params, packed once per slab
   std::unique_ptr<EllipticalBonus> bonus_;  // null unless oppo.bonus = "elliptical"
+  BonusSlots bonus_slots_;
+  // run.loop = "study" only: a one-step slab for ActAndStep, the collection loop's obs, all env indices.
+  std::unique_ptr<engine::TrajectorySlab> study_step_;
+  std::vector<float> study_obs_, study_rewards_;
+  std::vector<int> all_envs_;
 };
 
 }  // namespace gridppo::ppo

@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "ppo/config_keys.h"
@@ -81,8 +82,8 @@ TEST(ConfigErrorTest, MalformedOverride) {
 
 TEST(ConfigErrorTest, UnknownPresetListsTheValidOnes) {
   EXPECT_EQ(LoadError("phase9", std::nullopt, {}),
-            "unknown preset 'phase9' (valid: phase1, phase1-vanilla, phase2, phase3, phase3-elliptical, phase4, "
-            "phase4-elliptical)");
+            "unknown preset 'phase9' (valid: phase1, phase1-vanilla, phase2, phase3, phase3-literal, "
+            "phase3-published, phase4, phase4-literal, phase4-long, phase4-published)");
 }
 
 TEST(ConfigErrorTest, CrossFieldRules) {
@@ -95,8 +96,17 @@ TEST(ConfigErrorTest, CrossFieldRules) {
             "ppo.batch_size must be > 1 when ppo.normalize_advantage is true (got 1)");
   EXPECT_EQ(LoadError("", std::nullopt, {"policy.shared_trunk=true"}),
             "policy.vf must be empty when policy.shared_trunk is true (got [64, 64])");
-  EXPECT_EQ(LoadError("phase3-elliptical", std::nullopt, {"policy.vf=[]"}),
+  EXPECT_EQ(LoadError("phase3", std::nullopt, {"policy.vf=[]"}),
             "policy.vf must have a hidden layer when oppo.bonus is \"elliptical\" (got [])");
+  EXPECT_EQ(LoadError("phase4-published", std::nullopt, {"env.n_envs=2"}),
+            "env.n_envs must be 1 when run.loop is \"study\" (got 2)");
+  EXPECT_EQ(LoadError("phase4-published", std::nullopt, {"oppo.multi_batch=2"}),
+            "oppo.multi_batch must be 1 when run.loop is \"study\" (got 2); run.study_rounds sets the rounds");
+  EXPECT_EQ(LoadError("phase4-published", std::nullopt, {"run.mode=async"}),
+            "run.mode must be \"sync\" when run.loop is \"study\" (got \"async\")");
+  EXPECT_EQ(LoadError("phase4-published", std::nullopt, {"run.total_timesteps=4000"}),
+            "run.total_timesteps must be >= n_steps * n_envs * run.study_rounds when run.loop is \"study\" (got 4000 "
+            "and 4096)");
   EXPECT_EQ(LoadError("phase2", std::nullopt, {"ppo.lr_floor=0.001"}),
             "ppo.lr_floor must be <= ppo.lr with the study schedule (got 0.001 and 0.00025)");
   EXPECT_EQ(LoadError("", std::nullopt, {"policy.shared_trunk=true", "policy.vf=[]"}), "(no error)");
@@ -227,8 +237,8 @@ TEST(PresetTest, Phase2DiffersFromPhase1OnlyWhereTheStudySays) {
   EXPECT_TRUE(SameValues(p, c));
 }
 
-TEST(PresetTest, Phase3AndPhase4) {
-  const Config c3 = LoadConfig("phase3", std::nullopt, {});
+TEST(PresetTest, LiteralPhase3AndPhase4) {
+  const Config c3 = LoadConfig("phase3-literal", std::nullopt, {});
   EXPECT_EQ(c3.ppo.lr, 2.5e-4);
   EXPECT_EQ(c3.ppo.lr_schedule, LrSchedule::kConstant);
   EXPECT_EQ(c3.ppo.n_steps, 2048);
@@ -249,7 +259,7 @@ TEST(PresetTest, Phase3AndPhase4) {
   EXPECT_EQ(UpdateSize(c3), 8192);
   EXPECT_EQ(NumUpdates(c3), 37);
 
-  const Config c4 = LoadConfig("phase4", std::nullopt, {});
+  const Config c4 = LoadConfig("phase4-literal", std::nullopt, {});
   EXPECT_EQ(c4.ppo.lr_schedule, LrSchedule::kStudy);
   EXPECT_EQ(c4.ppo.lr_floor, 1e-5);
   EXPECT_EQ(c4.ppo.ent_coef, 0.002);
@@ -263,23 +273,59 @@ TEST(PresetTest, Phase3AndPhase4) {
   p.ppo.ent_coef = 0.002;
   p.oppo.multi_batch = 2;
   p.norm.clip_reward = 5.0;
-  p.run.name = "phase4";
+  p.run.name = "phase4-literal";
   EXPECT_TRUE(SameValues(p, c4));
 }
 
-TEST(PresetTest, EllipticalVariantsOnlySwapTheBonus) {
+// The three readings share every hyperparameter outside the OPPO+ section (and the published loop's keys).
+Config WithOppoOf(Config c, const Config& from) {
+  c.oppo = from.oppo;
+  c.run.loop = from.run.loop;
+  c.run.study_rounds = from.run.study_rounds;
+  c.run.name = from.run.name;
+  return c;
+}
+
+TEST(PresetTest, TheoryPhasesKeepTheStudysHyperparameters) {
   for (const std::string base : {"phase3", "phase4"}) {
-    const Config e = LoadConfig(base + "-elliptical", std::nullopt, {});
-    EXPECT_EQ(e.oppo.bonus, BonusKind::kElliptical);
-    Config b = LoadConfig(base, std::nullopt, {});
-    b.oppo.bonus = BonusKind::kElliptical;
-    b.run.name = base + "-elliptical";
-    EXPECT_TRUE(SameValues(b, e)) << base;
+    const Config theory = LoadConfig(base, std::nullopt, {});
+    const Config literal = LoadConfig(base + "-literal", std::nullopt, {});
+    EXPECT_TRUE(SameValues(WithOppoOf(literal, theory), theory)) << base;
+    EXPECT_EQ(theory.oppo.multi_batch, literal.oppo.multi_batch) << base;
+    EXPECT_EQ(theory.oppo.bonus, BonusKind::kElliptical);
+    EXPECT_TRUE(theory.oppo.truncate);
+    EXPECT_FALSE(theory.oppo.q_reward);
+    EXPECT_FALSE(theory.oppo.reward_scale);
+    EXPECT_EQ(theory.run.loop, RunLoop::kLearn);
   }
 }
 
+TEST(PresetTest, PublishedPhasesAreTheScriptsLoopAroundPlainPpo) {
+  for (const auto& [base, rounds, updates] : {std::tuple{"phase3", 4, 144}, std::tuple{"phase4", 2, 146}}) {
+    const Config pub = LoadConfig(std::string(base) + "-published", std::nullopt, {});
+    const Config literal = LoadConfig(std::string(base) + "-literal", std::nullopt, {});
+    EXPECT_TRUE(SameValues(WithOppoOf(literal, pub), pub)) << base;
+    EXPECT_EQ(pub.run.loop, RunLoop::kStudy);
+    EXPECT_EQ(pub.run.study_rounds, rounds);
+    EXPECT_EQ(pub.oppo.multi_batch, 1);
+    EXPECT_EQ(pub.oppo.bonus, BonusKind::kNone);
+    EXPECT_FALSE(pub.oppo.q_reward || pub.oppo.reward_scale || pub.oppo.truncate);
+    // total // (n_steps * K) iterations of K updates: 36 x 4 and 73 x 2.
+    EXPECT_EQ(NumUpdates(pub), updates) << base;
+    EXPECT_EQ(TrainedTimesteps(pub), updates * 2048) << base;
+  }
+}
+
+TEST(PresetTest, Phase4LongIsPhase4OverFourTimesTheSteps) {
+  const Config lng = LoadConfig("phase4-long", std::nullopt, {});
+  Config p = LoadConfig("phase4", std::nullopt, {});
+  p.run.total_timesteps = 1200000;
+  p.run.name = "phase4-long";
+  EXPECT_TRUE(SameValues(p, lng));
+}
+
 TEST(PresetTest, EveryPresetSetsEveryKeyAndCommentsEveryLine) {
-  ASSERT_EQ(PresetSources().size(), 7u);
+  ASSERT_EQ(PresetSources().size(), 10u);
   for (const PresetSource& p : PresetSources()) {
     std::istringstream lines{std::string(p.toml)};
     std::set<std::string> keys;

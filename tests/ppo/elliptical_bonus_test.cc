@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <cmath>
 #include <random>
 
 namespace gridppo::ppo {
@@ -63,6 +64,30 @@ TEST(EllipticalBonusTest, SlotsAreIndependentAndLambdaMustBePositive) {
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(), "oppo.bonus_lambda must be > 0 (got 0)");
   }
+}
+
+TEST(EllipticalBonusTest, StateActionBlocksKeepASeldomTakenActionOptimistic) {
+  // phi = (1, 0), lambda = 1: the n-th visit of a block scores 1 / sqrt(1 + n) (phi^T (I + n phi phi^T)^-1 phi).
+  Config cfg;
+  cfg.oppo.bonus_features = BonusFeatures::kStateAction;
+  const BonusSlots layout = BonusLayout(cfg.oppo, 4, 3);
+  ASSERT_EQ(layout.count(), 3);  // multi-batch scope: one block per action, shared by every env
+  EllipticalBonus bonus(2, 1.0, layout.count());
+  const float phi[2] = {1.0f, 0.0f};
+  EXPECT_NEAR(bonus.Observe(layout, 0, 0, true, phi), 1.0, 1e-12);
+  EXPECT_NEAR(bonus.Observe(layout, 1, 0, false, phi), 1.0 / std::sqrt(2.0), 1e-12);  // env 1 shares the block
+  EXPECT_NEAR(bonus.Observe(layout, 2, 0, true, phi), 1.0 / std::sqrt(3.0), 1e-12);   // no reset in this scope
+  EXPECT_NEAR(bonus.Observe(layout, 0, 2, false, phi), 1.0, 1e-12);  // action 2 in the same state: still new
+  // Episode scope: each env owns its blocks and drops them at its episode start.
+  cfg.oppo.bonus_scope = BonusScope::kEpisode;
+  const BonusSlots per_env = BonusLayout(cfg.oppo, 2, 3);
+  ASSERT_EQ(per_env.count(), 6);
+  EXPECT_EQ(per_env.Slot(1, 2), 5);
+  EllipticalBonus episodic(2, 1.0, per_env.count());
+  EXPECT_NEAR(episodic.Observe(per_env, 1, 1, false, phi), 1.0, 1e-12);
+  EXPECT_NEAR(episodic.Observe(per_env, 1, 1, false, phi), 1.0 / std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(episodic.Observe(per_env, 0, 1, false, phi), 1.0, 1e-12);
+  EXPECT_NEAR(episodic.Observe(per_env, 1, 1, true, phi), 1.0, 1e-12);  // env 1's new episode
 }
 
 }  // namespace

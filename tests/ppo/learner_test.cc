@@ -148,7 +148,7 @@ TEST(LearnerTest, ResumeIsBitExactForAPhaseFourRun) {
 
 TEST(LearnerTest, ResumeIsBitExactWithTheEpisodeScopedEllipticalBonus) {
   ExpectResumeIsBitExact(
-      LoadConfig("phase4-elliptical", std::nullopt,
+      LoadConfig("phase4", std::nullopt,
                  std::vector<std::string>{"ppo.n_steps=256", "env.n_envs=2", "oppo.bonus_scope=episode",
                                           "run.total_timesteps=2048"}),
       2, "phase4e");
