@@ -23,23 +23,66 @@ struct Variant {
   std::vector<std::string> sets;
 };
 
-std::vector<Variant> AllVariants() {
-  std::vector<Variant> v;
-  // From phase 4, switch off each code-level optimization and each OPPO+ element, one at a time.
-  v.push_back({"phase4-off", "phase4", "phase4", {}});
-  const std::vector<std::pair<std::string, std::vector<std::string>>> off = {
+// The code-level optimizations, each as the override that switches it off (from a preset that has it on).
+const std::vector<std::pair<std::string, std::vector<std::string>>>& CodeLevelOff() {
+  static const std::vector<std::pair<std::string, std::vector<std::string>>> off = {
       {"orthogonal init", {"policy.init=default"}},
       {"tanh", {"policy.activation=relu"}},
       {"lr schedule", {"ppo.lr_schedule=constant"}},
       {"obs normalization", {"norm.norm_obs=false"}},
       {"reward normalization", {"norm.norm_reward=false"}},
       {"grad clipping", {"ppo.max_grad_norm=0"}},
-      {"multi-batch", {"oppo.multi_batch=1"}},
-      {"reward scaling", {"oppo.reward_scale=false"}},
-      {"std bonus", {"oppo.bonus=none"}},
-      {"q_reward", {"oppo.q_reward=false"}},
   };
-  for (const auto& [what, sets] : off) v.push_back({"phase4-off", "phase4 - " + what, "phase4", sets});
+  return off;
+}
+
+// The theory reading's OPPO+ elements as overrides that switch each on with the values of the phase 4 preset.
+std::vector<std::pair<std::string, std::vector<std::string>>> TheoryElementsOn() {
+  const ppo::Config p4 = ppo::LoadConfig("phase4", std::nullopt, {});
+  return {
+      {"multi-batch", {fmt::format("oppo.multi_batch={}", p4.oppo.multi_batch)}},
+      {"elliptical bonus",
+       {"oppo.bonus=elliptical", fmt::format("oppo.beta0={}", p4.oppo.beta0),
+        fmt::format("oppo.bonus_lambda={}", p4.oppo.bonus_lambda),
+        p4.oppo.bonus_features == ppo::BonusFeatures::kStateAction ? "oppo.bonus_features=state_action"
+                                                                   : "oppo.bonus_features=state"}},
+      {"truncation", {"oppo.truncate=true"}},
+  };
+}
+
+std::vector<Variant> AllVariants() {
+  std::vector<Variant> v;
+  // From the theory reading's phase 4, switch off each OPPO+ element and each code-level optimization.
+  v.push_back({"theory-off", "phase4", "phase4", {}});
+  const std::vector<std::pair<std::string, std::vector<std::string>>> theory_off = {
+      {"multi-batch", {"oppo.multi_batch=1"}},
+      {"elliptical bonus", {"oppo.bonus=none"}},
+      {"truncation", {"oppo.truncate=false"}},
+      {"action blocks (phi(s) only)", {"oppo.bonus_features=state"}},
+      {"OPPO+ (all)", {"oppo.multi_batch=1", "oppo.bonus=none", "oppo.truncate=false"}},
+  };
+  for (const auto& [what, sets] : theory_off) v.push_back({"theory-off", "phase4 - " + what, "phase4", sets});
+  for (const auto& [what, sets] : CodeLevelOff()) v.push_back({"theory-off", "phase4 - " + what, "phase4", sets});
+  // From phase 1 and from phase 2 (plain PPO), switch each OPPO+ element of the theory reading on, then all.
+  for (const std::string base : {"phase1", "phase2"}) {
+    v.push_back({"theory-on", base, base, {}});
+    std::vector<std::string> all;
+    for (const auto& [what, sets] : TheoryElementsOn()) {
+      v.push_back({"theory-on", base + " + " + what, base, sets});
+      all.insert(all.end(), sets.begin(), sets.end());
+    }
+    v.push_back({"theory-on", base + " + OPPO+ (all)", base, all});
+  }
+  // The literal reading: from phase4-literal, switch off each element, to find what collapses it.
+  v.push_back({"literal-off", "phase4-literal", "phase4-literal", {}});
+  std::vector<std::pair<std::string, std::vector<std::string>>> literal_off = CodeLevelOff();
+  literal_off.insert(literal_off.end(), {{"multi-batch", {"oppo.multi_batch=1"}},
+                                         {"reward scaling", {"oppo.reward_scale=false"}},
+                                         {"std bonus", {"oppo.bonus=none"}},
+                                         {"q_reward", {"oppo.q_reward=false"}}});
+  for (const auto& [what, sets] : literal_off) {
+    v.push_back({"literal-off", "phase4-literal - " + what, "phase4-literal", sets});
+  }
   // From the paper's prose reading of phase 1 (no code-level optimizations), switch each one on.
   v.push_back({"vanilla-on", "phase1-vanilla", "phase1-vanilla", {}});
   const std::vector<std::pair<std::string, std::vector<std::string>>> on_code = {
@@ -53,22 +96,26 @@ std::vector<Variant> AllVariants() {
   for (const auto& [what, sets] : on_code) {
     v.push_back({"vanilla-on", "phase1-vanilla + " + what, "phase1-vanilla", sets});
   }
-  // From the study's phase 1 code, switch each OPPO+ element on.
-  v.push_back({"phase1-on", "phase1", "phase1", {}});
+  // From the study's phase 1 code, switch each element of the literal reading on.
+  v.push_back({"literal-on", "phase1", "phase1", {}});
   const std::vector<std::pair<std::string, std::vector<std::string>>> on_oppo = {
       {"multi-batch", {"oppo.multi_batch=4"}},
       {"reward scaling", {"oppo.reward_scale=true"}},
       {"std bonus", {"oppo.bonus=study"}},
-      {"elliptical bonus", {"oppo.bonus=elliptical"}},
       {"q_reward", {"oppo.q_reward=true"}},
   };
-  for (const auto& [what, sets] : on_oppo) v.push_back({"phase1-on", "phase1 + " + what, "phase1", sets});
+  for (const auto& [what, sets] : on_oppo) v.push_back({"literal-on", "phase1 + " + what, "phase1", sets});
   return v;
 }
 
+const std::vector<std::string>& GroupNames() {
+  static const std::vector<std::string> g = {"theory-off", "theory-on", "literal-off", "vanilla-on", "literal-on"};
+  return g;
+}
+
 struct AblateOptions {
-  std::vector<std::string> groups{"phase4-off", "vanilla-on", "phase1-on"};
-  int seeds = 5;
+  std::vector<std::string> groups{"theory-off", "theory-on"};
+  int seeds = 10;
   int episodes = 1000;
   int jobs = 2;
   std::string out = "runs/ablate";
@@ -84,15 +131,15 @@ std::string Slug(const std::string& name) {
 
 void RunAblate(const AblateOptions& o) {
   if (o.seeds < 1) throw std::invalid_argument(fmt::format("--seeds must be >= 1 (got {})", o.seeds));
+  for (const std::string& g : o.groups) {
+    if (std::find(GroupNames().begin(), GroupNames().end(), g) == GroupNames().end()) {
+      throw std::invalid_argument(fmt::format(
+          "--groups must be a list of theory-off, theory-on, literal-off, vanilla-on, literal-on (got \"{}\")", g));
+    }
+  }
   std::vector<Variant> variants;
   for (const Variant& v : AllVariants()) {
     if (std::find(o.groups.begin(), o.groups.end(), v.group) != o.groups.end()) variants.push_back(v);
-  }
-  for (const std::string& g : o.groups) {
-    if (g != "phase4-off" && g != "vanilla-on" && g != "phase1-on") {
-      throw std::invalid_argument(
-          fmt::format("--groups must be a list of phase4-off, vanilla-on, phase1-on (got \"{}\")", g));
-    }
   }
   std::vector<RunSpec> specs;
   for (const Variant& v : variants) {
@@ -113,27 +160,35 @@ void RunAblate(const AblateOptions& o) {
   fs::create_directories(o.out);
   std::ofstream csv(fs::path(o.out) / "ablation.csv");
   csv << "group,variant,seeds,success_iqm,success_low,success_high,steps_iqm,steps_low,steps_high,"
-         "optimality_iqm,optimality_low,optimality_high,train_seconds_mean\n";
+         "optimality_iqm,optimality_low,optimality_high,study_steps_iqm,study_steps_low,study_steps_high,"
+         "train_seconds_mean\n";
   std::string md = fmt::format(
-      "gridppo ablate: {} variants x {} seeds, {} deterministic eval episodes per run; IQM [95% bootstrap CI]\n\n"
-      "| variant | success rate | mean steps | optimality ratio | train time (s) |\n|---|---|---|---|---|\n",
+      "gridppo ablate: {} variants x {} seeds, {} eval episodes per run and protocol; IQM [95% bootstrap CI]\n\n"
+      "| variant | clean success | clean mean steps | optimality ratio (clean) | study mean steps | train time (s) |\n"
+      "|---|---|---|---|---|---|\n",
       variants.size(), o.seeds, o.episodes);
   for (size_t v = 0; v < variants.size(); ++v) {
-    std::vector<double> succ, steps, opt;
+    std::vector<double> succ, steps, opt, study_steps;
     double secs = 0;
     for (int s = 0; s < o.seeds; ++s) {
       const SessionResult& r = results[v * o.seeds + s];
       succ.push_back(100 * r.clean.success_rate);
       steps.push_back(r.clean.mean_steps);
       opt.push_back(r.clean.optimality_ratio);
+      study_steps.push_back(r.study.mean_steps);
       secs += r.train_seconds / o.seeds;
     }
-    const IntervalEstimate a = BootstrapIqm(succ), b = BootstrapIqm(steps), c = BootstrapIqm(opt);
-    csv << fmt::format("{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.4f},{:.4f},{:.4f},{:.3f}\n",
-                       variants[v].group, variants[v].name, o.seeds, a.iqm, a.low, a.high, b.iqm, b.low, b.high,
-                       c.iqm, c.low, c.high, secs);
-    md += fmt::format("| {} | {:.1f}% [{:.1f}, {:.1f}] | {:.1f} [{:.1f}, {:.1f}] | {:.2f} [{:.2f}, {:.2f}] | {:.1f} |\n",
-                      variants[v].name, a.iqm, a.low, a.high, b.iqm, b.low, b.high, c.iqm, c.low, c.high, secs);
+    const IntervalEstimate a = BootstrapIqm(succ), b = BootstrapIqm(steps), c = BootstrapIqm(opt),
+                           d = BootstrapIqm(study_steps);
+    csv << fmt::format(
+        "{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.4f},{:.4f},{:.4f},{:.3f},{:.3f},{:.3f},{:.3f}\n",
+        variants[v].group, variants[v].name, o.seeds, a.iqm, a.low, a.high, b.iqm, b.low, b.high, c.iqm, c.low,
+        c.high, d.iqm, d.low, d.high, secs);
+    md += fmt::format(
+        "| {} | {:.1f}% [{:.1f}, {:.1f}] | {:.1f} [{:.1f}, {:.1f}] | {:.2f} [{:.2f}, {:.2f}] | {:.1f} [{:.1f}, {:.1f}] "
+        "| {:.1f} |\n",
+        variants[v].name, a.iqm, a.low, a.high, b.iqm, b.low, b.high, c.iqm, c.low, c.high, d.iqm, d.low, d.high,
+        secs);
   }
   std::ofstream(fs::path(o.out) / "ablation.md") << md;
   std::cout << md;
@@ -144,7 +199,8 @@ void RunAblate(const AblateOptions& o) {
 void RegisterAblate(CLI::App& app) {
   auto opts = std::make_shared<AblateOptions>();
   CLI::App* cmd = app.add_subcommand("ablate", "Switch code-level optimizations and OPPO+ elements off/on one at a time");
-  cmd->add_option("--groups", opts->groups, "Variant families: phase4-off, vanilla-on, phase1-on")
+  cmd->add_option("--groups", opts->groups,
+                  "Variant families: theory-off, theory-on, literal-off, vanilla-on, literal-on")
       ->delimiter(',')
       ->capture_default_str();
   cmd->add_option("--seeds", opts->seeds, "Seeds per variant")->capture_default_str();
@@ -156,7 +212,7 @@ void RegisterAblate(CLI::App& app) {
   cmd->footer(
       "Examples:\n"
       "  gridppo ablate\n"
-      "  gridppo ablate --groups phase4-off --seeds 3 --episodes 500 --out runs/abl4");
+      "  gridppo ablate --groups literal-off,vanilla-on,literal-on --seeds 5 --out runs/abl-literal");
   cmd->callback([opts] { RunAblate(*opts); });
 }
 

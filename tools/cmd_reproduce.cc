@@ -1,7 +1,12 @@
-// `gridppo reproduce`: phases x seeds -> concurrent training sessions (both cores busy) -> evaluations -> the
-// study's Figure 2 table with our figures beside the published ones -> results.json, results.csv.
+// `gridppo reproduce`: phases x readings x seeds -> concurrent training sessions (both cores busy) -> evaluations ->
+// the study's Figure 2 table with our figures beside the published ones -> results.md, results.json, results.csv.
+//
+// Phases 3 and 4 come in three readings of the study's OPPO+ (README, "Three readings"): theory (the presets
+// phase3/phase4), literal (phase3-literal/phase4-literal) and published (phase3-published/phase4-published). The
+// theory reading also trains phase4-long, shown beside the study's phase 4.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -36,12 +41,21 @@ const std::map<std::string, Published>& PublishedFigures() {
   return p;
 }
 
+// The base phase a row's preset belongs to ("phase4-long" -> "phase4"), for the published figures.
+std::string BasePhase(const std::string& preset) { return preset.substr(0, preset.find('-')); }
+
+const std::vector<std::string>& Readings() {
+  static const std::vector<std::string> r = {"theory", "literal", "published"};
+  return r;
+}
+
 struct ReproduceOptions {
   std::vector<std::string> phases{"phase1", "phase2", "phase3", "phase4"};
+  std::string reading = "theory";
+  bool long_run = true;
   int seeds = 3;
   int episodes = 5000;
   int jobs = 2;
-  bool elliptical = false;
   std::string out = "runs/reproduce";
   std::vector<std::string> sets;
   bool quiet = false;
@@ -124,8 +138,24 @@ void WriteReproduceFigure(const std::vector<std::string>& phases, int seeds, con
 
 void RunReproduce(const ReproduceOptions& o) {
   if (o.seeds < 1) throw std::invalid_argument(fmt::format("--seeds must be >= 1 (got {})", o.seeds));
-  std::vector<std::string> phases = o.phases;
-  if (o.elliptical) phases.insert(phases.end(), {"phase3-elliptical", "phase4-elliptical"});
+  const std::vector<std::string>& known = Readings();
+  if (o.reading != "all" && std::find(known.begin(), known.end(), o.reading) == known.end()) {
+    throw std::invalid_argument(
+        fmt::format("--reading must be one of theory, literal, published, all (got \"{}\")", o.reading));
+  }
+  const std::vector<std::string> readings = o.reading == "all" ? known : std::vector<std::string>{o.reading};
+  // Phases 3 and 4 expand into one preset per reading; any other preset runs as it is.
+  std::vector<std::string> phases;
+  for (const std::string& phase : o.phases) {
+    if (phase != "phase3" && phase != "phase4") {
+      phases.push_back(phase);
+      continue;
+    }
+    for (const std::string& r : readings) phases.push_back(r == "theory" ? phase : phase + "-" + r);
+    if (phase == "phase4" && o.long_run && std::find(readings.begin(), readings.end(), "theory") != readings.end()) {
+      phases.push_back("phase4-long");
+    }
+  }
   std::vector<RunRow> rows;
   std::vector<RunSpec> specs;
   for (const std::string& phase : phases) {
@@ -185,7 +215,7 @@ void RunReproduce(const ReproduceOptions& o) {
       succ_c.push_back(100 * row.r.clean.success_rate);
       opt.push_back(row.r.clean.optimality_ratio);
     }
-    auto pub = PublishedFigures().find(phase);
+    auto pub = PublishedFigures().find(BasePhase(phase));
     table += fmt::format("| {} | {} | {} | {} | {}% | {}% | {} | {} |\n", phase, Fmt(MeanSd(t), 2),
                          Fmt(MeanSd(rew), 3), Fmt(MeanSd(steps), 2), Fmt(MeanSd(succ_s), 1), Fmt(MeanSd(succ_c), 1),
                          Fmt(MeanSd(opt), 3),
@@ -205,10 +235,14 @@ void RegisterReproduce(CLI::App& app) {
   auto opts = std::make_shared<ReproduceOptions>();
   CLI::App* cmd = app.add_subcommand("reproduce", "Train every phase for several seeds and print the study's table");
   cmd->add_option("--phases", opts->phases, "Phase presets to run")->delimiter(',')->capture_default_str();
+  cmd->add_option("--reading", opts->reading,
+                  "Reading of phases 3 and 4: theory (default), literal, published, or all side by side")
+      ->capture_default_str();
+  cmd->add_flag("--long,!--no-long", opts->long_run, "With the theory reading, also train phase4-long (1.2M steps)")
+      ->capture_default_str();
   cmd->add_option("--seeds", opts->seeds, "Seeds per phase (1..N)")->capture_default_str();
   cmd->add_option("--episodes", opts->episodes, "Evaluation episodes per run and protocol")->capture_default_str();
   cmd->add_option("--jobs", opts->jobs, "Runs trained concurrently")->capture_default_str();
-  cmd->add_flag("--elliptical", opts->elliptical, "Also run phase3-elliptical and phase4-elliptical");
   cmd->add_option("--out", opts->out, "Output directory")->capture_default_str();
   cmd->add_option("--set", opts->sets, "KEY=VALUE override for every run (repeatable)");
   cmd->add_flag("--quiet", opts->quiet, "No progress output");
@@ -216,7 +250,8 @@ void RegisterReproduce(CLI::App& app) {
       "Examples:\n"
       "  gridppo reproduce\n"
       "  gridppo reproduce --phases phase1,phase2 --seeds 5 --out runs/p12\n"
-      "  gridppo reproduce --elliptical --episodes 1000");
+      "  gridppo reproduce --reading all --seeds 5\n"
+      "  gridppo reproduce --phases phase3,phase4 --reading published --seeds 6 --no-long");
   cmd->callback([opts] { RunReproduce(*opts); });
 }
 
