@@ -1,8 +1,6 @@
 // safetensors reader/writer; see safetensors.h for the format and the guarantees.
 #include "nn/safetensors.h"
 
-#include <fcntl.h>
-#include <unistd.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -15,6 +13,8 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
+
+#include "nn/atomic_file.h"
 
 namespace gridppo::nn {
 namespace {
@@ -54,19 +54,6 @@ bool ParseDType(const std::string& s, DType* out) {
 }
 
 [[noreturn]] void Fail(const std::string& path, const std::string& what) { throw CheckpointError(path + ": " + what); }
-
-void WriteAll(int fd, const void* data, std::size_t n, const std::string& tmp) {
-  const char* p = static_cast<const char*>(data);
-  while (n > 0) {
-    const ssize_t w = ::write(fd, p, n);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      Fail(tmp, std::string("write failed: ") + std::strerror(errno));
-    }
-    p += w;
-    n -= static_cast<std::size_t>(w);
-  }
-}
 
 }  // namespace
 
@@ -139,38 +126,12 @@ void WriteSafetensors(const std::string& path, const std::vector<TensorToWrite>&
   std::uint64_t len = header_text.size();
   std::memcpy(len_bytes, &len, 8);
 
-  const std::filesystem::path target(path);
-  const std::filesystem::path dir = target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
-  std::string tmp = (dir / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
-  std::vector<char> tmpl(tmp.begin(), tmp.end());
-  tmpl.push_back('\0');
-  const int fd = ::mkstemp(tmpl.data());
-  if (fd < 0) Fail(path, std::string("cannot create a temporary file: ") + std::strerror(errno));
-  tmp = tmpl.data();
+  const std::span<const char> len_piece(reinterpret_cast<const char*>(len_bytes), 8);
+  const std::span<const char> payload_piece(reinterpret_cast<const char*>(payload.data()), payload.size());
   try {
-    WriteAll(fd, len_bytes, 8, tmp);
-    WriteAll(fd, header_text.data(), header_text.size(), tmp);
-    WriteAll(fd, payload.data(), payload.size(), tmp);
-    if (::fsync(fd) != 0) Fail(tmp, std::string("fsync failed: ") + std::strerror(errno));
-  } catch (...) {
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    throw;
-  }
-  if (::close(fd) != 0) {
-    ::unlink(tmp.c_str());
-    Fail(tmp, std::string("close failed: ") + std::strerror(errno));
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    Fail(path, std::string("cannot rename the temporary file into place: ") + std::strerror(err));
-  }
-  // The rename is durable only once the directory entry is on disk.
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
+    WriteFileAtomically(path, {len_piece, std::span<const char>(header_text), payload_piece});
+  } catch (const FileWriteError& e) {
+    throw CheckpointError(e.what());
   }
 }
 

@@ -8,9 +8,9 @@
 // The header is space-padded to a multiple of 8 bytes so numpy can view every tensor in place. Such a file is
 // read by the safetensors package and by plain numpy (np.frombuffer at 8 + N + begin).
 //
-// Writing is atomic: temp file in the same directory, fsync, rename over the target, fsync the directory — a
-// crash leaves the old file or the new one, never half of one. Reading validates everything and throws
-// CheckpointError (message "<path>: <what is wrong>") instead of crashing or loading garbage.
+// Writing is atomic (nn/atomic_file.h: temp file in the same directory, fsync, rename over the target, fsync the
+// directory): a crash leaves the old file or the new one, never half of one. Reading validates everything. Both
+// throw CheckpointError (message "<path>: <what is wrong>") instead of crashing or loading garbage.
 // Stateless functions and an immutable reader object; safe from any thread.
 #pragma once
 #include <cstddef>
