@@ -1,5 +1,5 @@
 // RunTrainingSession: the learner loop plus everything a run directory needs around it.
-#include "tools/train_session.h"
+#include "ppo/trainer.h"
 
 #include <fmt/format.h>
 
@@ -20,44 +20,24 @@
 
 #include <nlohmann/json.hpp>
 
+#include "nn/atomic_file.h"
 #include "nn/safetensors.h"
 #include "ppo/checkpoint.h"
 #include "ppo/config_keys.h"
 #include "ppo/progress_logger.h"
-#include "tools/learning_curve.h"
-#include "tools/progress_bar.h"
-#include "tools/stop_signal.h"
 
-namespace gridppo::tools {
+namespace gridppo::ppo {
 namespace fs = std::filesystem;
 
 namespace {
 
-// Same discipline as the checkpoints: temp file, fsync, rename, so a kill or a full disk leaves the old file.
+// config.toml, eval.json, summary.md, best_score.txt and a cut progress.csv: the checkpoints' durability.
 void WriteTextAtomically(const fs::path& path, const std::string& text) {
-  const std::string tmp = path.string() + ".tmp";
-  auto fail = [&](const char* what) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    throw CheckpointWriteError(fmt::format("cannot write {} ({}: {})", path.string(), what, std::strerror(err)));
-  };
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) fail("open");
-  for (size_t done = 0; done < text.size();) {
-    const ssize_t w = ::write(fd, text.data() + done, text.size() - done);
-    if (w < 0 && errno == EINTR) continue;
-    if (w < 0) {
-      ::close(fd);
-      fail("write");
-    }
-    done += static_cast<size_t>(w);
+  try {
+    nn::WriteFileAtomically(path.string(), text);
+  } catch (const nn::FileWriteError& e) {
+    throw CheckpointWriteError(fmt::format("cannot write {}", e.what()));
   }
-  if (::fsync(fd) != 0) {
-    ::close(fd);
-    fail("fsync");
-  }
-  if (::close(fd) != 0) fail("close");
-  if (::rename(tmp.c_str(), path.c_str()) != 0) fail("rename");
 }
 
 void EnsureWritableDir(const fs::path& dir) {
@@ -84,7 +64,7 @@ double RssMib() {
 // The first non-finite quantity of the last update ("train/loss", "a gradient", ...), or empty when all are finite.
 // Losses are the update's means, so a NaN in any minibatch shows; gradients are the last minibatch's (clipped);
 // parameters are the new weights, which every earlier non-finite gradient would have reached through Adam.
-std::string NonFiniteQuantity(const ppo::Learner& learner, double* value) {
+std::string NonFiniteQuantity(const Learner& learner, double* value) {
   for (const char* key : {"train/loss", "train/value_loss", "train/policy_gradient_loss", "train/entropy_loss"}) {
     auto it = learner.diagnostics().find(key);
     if (it != learner.diagnostics().end() && !std::isfinite(it->second)) {
@@ -103,12 +83,6 @@ std::string NonFiniteQuantity(const ppo::Learner& learner, double* value) {
   };
   if (std::string q = scan(learner.net().grads(), "gradient"); !q.empty()) return q;
   return scan(learner.net().params(), "policy parameter");
-}
-
-// GRIDPPO_TEST_INJECT_NAN_AT_UPDATE (see the header): the update after which to poison a parameter, or -1.
-int64_t InjectNanAtUpdate() {
-  const char* v = std::getenv("GRIDPPO_TEST_INJECT_NAN_AT_UPDATE");
-  return v == nullptr || *v == '\0' ? -1 : std::strtoll(v, nullptr, 10);
 }
 
 // progress.csv cut back to its header and the rows of updates 1..update (by the time/iterations column). Rows past
@@ -138,12 +112,12 @@ void TruncateProgress(const fs::path& csv, int64_t update) {
   WriteTextAtomically(csv, kept);
 }
 
-// Temp files of checkpoint writes a kill interrupted; nothing else names files this way.
+// Temp files of atomic writes a kill interrupted; nothing else names files this way.
 void RemoveStaleTempFiles(const fs::path& checkpoints) {
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(checkpoints, ec)) {
     const std::string name = e.path().filename().string();
-    if (name.size() > 1 && name[0] == '.' && name.find(".safetensors.tmp-") != std::string::npos) {
+    if (nn::IsAtomicTempFile(name)) {
       fs::remove(e.path(), ec);
     }
   }
@@ -163,9 +137,9 @@ void AppendLine(const fs::path& path, const std::string& line) {
   if (!out) throw CheckpointWriteError(fmt::format("cannot write {}", path.string()));
 }
 
-double Better(const ppo::EvalResult& r) { return r.success_rate * 1e6 - r.mean_steps; }
+double Better(const EvalResult& r) { return r.success_rate * 1e6 - r.mean_steps; }
 
-std::string SummaryMarkdown(const ppo::Config& cfg, const SessionResult& r) {
+std::string SummaryMarkdown(const Config& cfg, const SessionResult& r) {
   std::string s = fmt::format("# gridppo run `{}`\n\n", r.out_dir);
   s += fmt::format("- preset/name: {}\n- seed: {}\n- timesteps: {}\n- training time: {:.2f} s (rollout {:.2f} s, "
                    "GAE {:.3f} s, update {:.2f} s)\n- env steps/s: {:.0f}\n\n",
@@ -175,7 +149,7 @@ std::string SummaryMarkdown(const ppo::Config& cfg, const SessionResult& r) {
   if (r.clean.episodes > 0) {
     s += "| protocol | episodes | success | mean steps | steps on success | optimality ratio | study Avg. Reward |\n";
     s += "|---|---|---|---|---|---|---|\n";
-    for (const ppo::EvalResult* e : {&r.clean, &r.study}) {
+    for (const EvalResult* e : {&r.clean, &r.study}) {
       s += fmt::format("| {} | {} | {:.1f}% | {:.1f} | {:.2f} | {:.3f} | {} |\n",
                        e->study_protocol ? "study (stochastic, stats updating)"
                                          : (e->deterministic ? "clean (deterministic)" : "clean (stochastic)"),
@@ -188,25 +162,25 @@ std::string SummaryMarkdown(const ppo::Config& cfg, const SessionResult& r) {
 
 }  // namespace
 
-void EvaluateBoth(const ppo::Learner& learner, const ppo::Config& cfg, int episodes, bool deterministic,
-                  ppo::EvalResult& clean, ppo::EvalResult& study) {
-  ppo::EvalOptions o;
+void EvaluateBoth(const Learner& learner, const Config& cfg, int episodes, bool deterministic,
+                  EvalResult& clean, EvalResult& study) {
+  EvalOptions o;
   o.episodes = episodes;
   o.deterministic = deterministic;
-  o.seed = static_cast<uint64_t>(ppo::EvalSeed(cfg));
-  clean = ppo::Evaluate(learner.net(), learner.net().params(), learner.vecnorm(), cfg.env, o);
+  o.seed = static_cast<uint64_t>(EvalSeed(cfg));
+  clean = Evaluate(learner.net(), learner.net().params(), learner.vecnorm(), cfg.env, o);
   o.study_protocol = true;
-  study = ppo::Evaluate(learner.net(), learner.net().params(), learner.vecnorm(), cfg.env, o);
+  study = Evaluate(learner.net(), learner.net().params(), learner.vecnorm(), cfg.env, o);
 }
 
-std::string EvalJson(const ppo::EvalResult& clean, const ppo::EvalResult& study) {
-  nlohmann::json j = nlohmann::json::parse(ppo::ToJson(clean));
+std::string EvalJson(const EvalResult& clean, const EvalResult& study) {
+  nlohmann::json j = nlohmann::json::parse(ToJson(clean));
   j["study_avg_reward"] = std::isfinite(study.study_avg_reward) ? nlohmann::json(study.study_avg_reward) : nullptr;
-  j["study"] = nlohmann::json::parse(ppo::ToJson(study));
+  j["study"] = nlohmann::json::parse(ToJson(study));
   return j.dump(2);
 }
 
-SessionResult RunTrainingSession(const ppo::Config& config, const SessionOptions& opt) {
+SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt) {
   const fs::path dir(opt.out_dir);
   EnsureWritableDir(dir);
   EnsureWritableDir(dir / "checkpoints");
@@ -217,31 +191,31 @@ SessionResult RunTrainingSession(const ppo::Config& config, const SessionOptions
   const fs::path rollback_log = dir / "rollbacks.log";
 
   // A rollback changes the learning rate, so the session works on its own copy of the config.
-  ppo::Config cfg = config;
-  auto learner = std::make_unique<ppo::Learner>(cfg);
+  Config cfg = config;
+  auto learner = std::make_unique<Learner>(cfg);
   double best_score = -1e300;
   if (opt.resume) {
     if (!fs::exists(latest)) {
       throw std::runtime_error(fmt::format("cannot resume: {} does not exist", latest.string()));
     }
     RemoveStaleTempFiles(dir / "checkpoints");
-    ppo::LoadCheckpoint(latest.string(), *learner);
+    LoadCheckpoint(latest.string(), *learner);
     TruncateProgress(progress_csv, learner->update());
     // The best score so far, so that a resumed run picks the same best checkpoint as an uninterrupted one.
     std::ifstream in(best_score_file);
     if (double s; in >> s) best_score = s;
   } else {
-    WriteTextAtomically(dir / "config.toml", ppo::ToToml(cfg));
+    WriteTextAtomically(dir / "config.toml", ToToml(cfg));
   }
-  std::vector<std::string> log_keys = ppo::LearnerLogKeys();
+  std::vector<std::string> log_keys = LearnerLogKeys();
   log_keys.push_back("time/rss_mib");
-  auto logger = std::make_unique<ppo::ProgressLogger>(log_keys, progress_csv.string(), opt.resume, opt.verbose);
+  auto logger = std::make_unique<ProgressLogger>(log_keys, progress_csv.string(), opt.resume, opt.verbose);
   learner->set_logger(logger.get());
 
   // Every write goes through here: a failure names the file and says the previous checkpoint is still there.
   const auto save = [&](const fs::path& path) {
     try {
-      ppo::SaveCheckpoint(path.string(), *learner);
+      SaveCheckpoint(path.string(), *learner);
     } catch (const nn::CheckpointError& e) {
       throw CheckpointWriteError(fmt::format(
           "update {}: cannot write checkpoint {} ({}); the previous checkpoint is unchanged", learner->update(),
@@ -251,18 +225,12 @@ SessionResult RunTrainingSession(const ppo::Config& config, const SessionOptions
 
   SessionResult result;
   result.out_dir = dir.string();
-  ProgressBar bar(opt.label, ppo::TrainedTimesteps(cfg), "steps", opt.quiet);
-  const int64_t inject_nan_at = InjectNanAtUpdate();
-  bool injected = false;
   const auto t0 = std::chrono::steady_clock::now();
   while (!learner->Done()) {
     // Recorded before the update so that it lands in the update's row: the RSS after the previous update.
     logger->Record("time/rss_mib", RssMib());
     learner->RunUpdate();
-    if (!injected && learner->update() == inject_nan_at) {
-      learner->net().params()[0] = std::numeric_limits<float>::quiet_NaN();
-      injected = true;
-    }
+    if (opt.after_update_for_test) opt.after_update_for_test(*learner);
     double bad_value = 0;
     if (const std::string quantity = NonFiniteQuantity(*learner, &bad_value); !quantity.empty()) {
       const int64_t bad_update = learner->update();
@@ -276,17 +244,17 @@ SessionResult RunTrainingSession(const ppo::Config& config, const SessionOptions
         cfg.ppo.lr *= 0.5;
         cfg.ppo.lr_floor *= 0.5;
         logger.reset();
-        learner = std::make_unique<ppo::Learner>(cfg);
-        ppo::LoadCheckpoint(latest.string(), *learner);
+        learner = std::make_unique<Learner>(cfg);
+        LoadCheckpoint(latest.string(), *learner);
         TruncateProgress(progress_csv, learner->update());
-        logger = std::make_unique<ppo::ProgressLogger>(log_keys, progress_csv.string(), true, opt.verbose);
+        logger = std::make_unique<ProgressLogger>(log_keys, progress_csv.string(), true, opt.verbose);
         learner->set_logger(logger.get());
-        WriteTextAtomically(dir / "config.toml", ppo::ToToml(cfg));
+        WriteTextAtomically(dir / "config.toml", ToToml(cfg));
         const std::string line = fmt::format(
             "update {}: {} is {}; rolled back to the checkpoint of update {}, ppo.lr {} -> {}", bad_update, quantity,
-            bad_value, learner->update(), ppo::FormatDouble(old_lr), ppo::FormatDouble(cfg.ppo.lr));
+            bad_value, learner->update(), FormatDouble(old_lr), FormatDouble(cfg.ppo.lr));
         AppendLine(rollback_log, line);
-        if (!opt.quiet) std::fprintf(stderr, "\ngridppo: %s\n", line.c_str());
+        if (opt.on_rollback) opt.on_rollback(line);
         continue;
       }
       std::string kept = have_checkpoint
@@ -299,16 +267,16 @@ SessionResult RunTrainingSession(const ppo::Config& config, const SessionOptions
           fmt::format("update {}: {} is {} (non-finite); training stopped and {}", bad_update, quantity, bad_value, kept));
     }
     const bool periodic = cfg.run.checkpoint_every > 0 && learner->update() % cfg.run.checkpoint_every == 0;
-    const bool stop = StopRequested() != 0;
+    const bool stop = opt.stop_requested && opt.stop_requested();
     // best, then update_N, then latest: latest is replaced last, so a kill anywhere before it makes a resume redo
     // this update (identically) and a kill after it leaves nothing to redo.
     if ((periodic || learner->Done()) && opt.evaluate) {
       // A quick deterministic check picks the best checkpoint; the final evaluation below is the full one.
-      ppo::EvalOptions quick;
+      EvalOptions quick;
       quick.episodes = std::min(500, cfg.run.eval_episodes);
-      quick.seed = static_cast<uint64_t>(ppo::EvalSeed(cfg)) + 1;
-      const ppo::EvalResult q =
-          ppo::Evaluate(learner->net(), learner->net().params(), learner->vecnorm(), cfg.env, quick);
+      quick.seed = static_cast<uint64_t>(EvalSeed(cfg)) + 1;
+      const EvalResult q =
+          Evaluate(learner->net(), learner->net().params(), learner->vecnorm(), cfg.env, quick);
       if (Better(q) > best_score) {
         best_score = Better(q);
         save(best);
@@ -318,10 +286,6 @@ SessionResult RunTrainingSession(const ppo::Config& config, const SessionOptions
     if (periodic) save(dir / "checkpoints" / fmt::format("update_{:06d}.safetensors", learner->update()));
     if (periodic || learner->Done() || stop) save(latest);
     if (opt.on_update) opt.on_update(*learner);
-    const auto& d = learner->diagnostics();
-    auto it = d.find("rollout/ep_rew_mean");
-    bar.Update(learner->num_timesteps(),
-               it == d.end() ? "" : fmt::format("ep_rew_mean {:.3f}", it->second));
     if (stop) {
       result.stopped = true;
       break;
@@ -330,15 +294,12 @@ SessionResult RunTrainingSession(const ppo::Config& config, const SessionOptions
   result.train_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result.timesteps = learner->num_timesteps();
   result.split = learner->time_split();
-  bar.Finish();
   if (!result.stopped && opt.evaluate) {
     EvaluateBoth(*learner, cfg, cfg.run.eval_episodes, true, result.clean, result.study);
     WriteTextAtomically(dir / "eval.json", EvalJson(result.clean, result.study) + "\n");
   }
-  // learning_curve.png: return, success and episode length over timesteps, drawn from progress.csv.
-  WriteLearningCurve(progress_csv.string(), (dir / "learning_curve.png").string());
   WriteTextAtomically(dir / "summary.md", SummaryMarkdown(cfg, result));
   return result;
 }
 
-}  // namespace gridppo::tools
+}  // namespace gridppo::ppo

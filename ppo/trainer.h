@@ -1,5 +1,5 @@
-// One training run end to end: config -> run directory -> learner updates (progress, progress.csv, periodic and best
-// checkpoints) -> final checkpoint -> evaluation (clean + study protocols) -> eval.json, summary.md.
+// The run loop: config -> run directory -> learner updates (progress.csv, periodic and best checkpoints, non-finite
+// guards and rollback) -> final checkpoint -> evaluation (clean + study protocols) -> eval.json, summary.md.
 //
 // The run directory:
 //   config.toml                 the effective config
@@ -16,11 +16,15 @@
 // CheckpointWriteError; a non-finite loss, gradient or parameter throws NonFiniteError (or, with
 // NonFinitePolicy::kRollback, reloads the last checkpoint and continues at half the learning rate).
 //
-// Test hook (not a user setting): GRIDPPO_TEST_INJECT_NAN_AT_UPDATE=N makes the session write a NaN into the first
-// policy parameter right after update N, once per process, so the guards can be tested on a healthy config.
+// Front-ends (the CLI, the Python binding) attach through SessionOptions: on_update for progress display,
+// stop_requested for signals. Tests reach the guards through after_update_for_test, which no front-end sets: a
+// Release user cannot trip it from the environment or the command line.
+//
+// Every file the session writes whole goes through nn::WriteFileAtomically (unique temp file, fsync, rename, fsync of
+// the directory); learning_curve.png is the front-end's (it is a picture).
 //
 // Threading: RunTrainingSession may run on several threads at once (reproduce runs seeds concurrently); each call
-// owns its learner and directory.
+// owns its learner and directory. The callbacks run on the calling thread.
 #pragma once
 
 #include <cstdint>
@@ -32,7 +36,7 @@
 #include "ppo/evaluate.h"
 #include "ppo/learner.h"
 
-namespace gridppo::tools {
+namespace gridppo::ppo {
 
 // A non-finite loss, gradient or parameter; the message names the update and the quantity.
 class NonFiniteError : public std::runtime_error {
@@ -54,14 +58,18 @@ enum class NonFinitePolicy {
 struct SessionOptions {
   std::string out_dir;      // created if missing; must be writable
   bool resume = false;      // continue from out_dir/checkpoints/latest.safetensors
-  bool quiet = false;       // no progress bar
   int verbose = 0;          // 1: SB3's console table per update
   bool evaluate = true;     // final evaluation into eval.json
-  std::string label = "train";
   NonFinitePolicy on_nonfinite = NonFinitePolicy::kStop;
   int max_rollbacks = 3;    // per run directory, counted across resumes (rollbacks.log)
-  // Called after every update (e.g. a shared progress display); may be empty.
-  std::function<void(const ppo::Learner&)> on_update;
+  // Called after every update, once its checkpoints are written (e.g. a progress display); may be empty.
+  std::function<void(const Learner&)> on_update;
+  // Polled after every update: true ends the run after that update's checkpoint (SIGINT/SIGTERM); may be empty.
+  std::function<bool()> stop_requested;
+  // Called with the rollbacks.log line of each --on-nonfinite=rollback recovery; may be empty.
+  std::function<void(const std::string&)> on_rollback;
+  // Test seam: called right after each update, before the non-finite guards (a test poisons a weight here).
+  std::function<void(Learner&)> after_update_for_test;
 };
 
 struct SessionResult {
@@ -69,18 +77,18 @@ struct SessionResult {
   bool stopped = false;     // ended early by a stop request
   int64_t timesteps = 0;
   double train_seconds = 0;
-  ppo::TimeSplit split;
-  ppo::EvalResult clean, study;
+  TimeSplit split;
+  EvalResult clean, study;
 };
 
-SessionResult RunTrainingSession(const ppo::Config& cfg, const SessionOptions& options);
+SessionResult RunTrainingSession(const Config& cfg, const SessionOptions& options);
 
 // The clean-protocol result's keys plus study_avg_reward from the study protocol and the whole study result under
 // "study" (what `gridppo eval --json` prints and eval.json holds).
-std::string EvalJson(const ppo::EvalResult& clean, const ppo::EvalResult& study);
+std::string EvalJson(const EvalResult& clean, const EvalResult& study);
 
 // Evaluates a learner's current policy: clean (deterministic unless told otherwise) and study protocols.
-void EvaluateBoth(const ppo::Learner& learner, const ppo::Config& cfg, int episodes, bool deterministic,
-                  ppo::EvalResult& clean, ppo::EvalResult& study);
+void EvaluateBoth(const Learner& learner, const Config& cfg, int episodes, bool deterministic,
+                  EvalResult& clean, EvalResult& study);
 
-}  // namespace gridppo::tools
+}  // namespace gridppo::ppo

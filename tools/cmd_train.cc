@@ -51,12 +51,10 @@ int RunTrain(const TrainOptions& o) {
   SessionOptions so;
   so.out_dir = dir;
   so.resume = !o.resume.empty();
-  so.quiet = o.quiet;
   so.verbose = o.verbose;
-  so.label = cfg.run.name;
   so.on_nonfinite = o.on_nonfinite == "rollback" ? NonFinitePolicy::kRollback : NonFinitePolicy::kStop;
   so.max_rollbacks = o.max_rollbacks;
-  const SessionResult r = RunTrainingSession(cfg, so);
+  const SessionResult r = RunTrainingSession(cfg, so, cfg.run.name, o.quiet);
   if (r.stopped) {
     const int sig = StopRequested();
     std::fprintf(stderr,

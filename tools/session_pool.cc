@@ -28,9 +28,7 @@ std::vector<SessionResult> RunSessions(const std::vector<RunSpec>& specs, int jo
       try {
         SessionOptions so;
         so.out_dir = specs[i].out_dir;
-        so.quiet = true;
-        so.label = specs[i].label;
-        results[i] = RunTrainingSession(specs[i].config, so);
+        results[i] = RunTrainingSession(specs[i].config, so, specs[i].label, /*quiet=*/true);
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(error_mu);
         if (first_error.empty()) first_error = fmt::format("{}: {}", specs[i].label, e.what());

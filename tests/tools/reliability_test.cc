@@ -422,25 +422,8 @@ TEST(ReliabilityDiskTest, FullTmpfsGivesEnospcAndKeepsThePreviousCheckpoint) {
 }
 
 // ---------------------------------------------------------------------------------------------------------------
-// Numerical guards.
-
-TEST(ReliabilityNonFiniteTest, InjectedNanStopsNamingUpdateAndQuantityAndKeepsTheLastCheckpoint) {
-  TempDir tmp;
-  const fs::path run = tmp / "run";
-  SpawnOptions o;
-  o.env = {"GRIDPPO_TEST_INJECT_NAN_AT_UPDATE=5"};
-  std::string err;
-  EXPECT_EQ(RunCli(SmallRun(run), tmp / "nan", &err, o), 2);
-  EXPECT_EQ(err, "gridppo: error: update 5: policy parameter #0 is nan (non-finite); training stopped and the last "
-                 "good checkpoint " + Latest(run).string() + " was kept\n");
-  bool finite = false;
-  EXPECT_EQ(LoadedUpdate(Latest(run), &finite), 4);
-  EXPECT_TRUE(finite);
-  EXPECT_FALSE(fs::exists(run / "checkpoints" / "update_000005.safetensors"));
-  bool best_finite = false;
-  (void)LoadedUpdate(run / "checkpoints" / "best.safetensors", &best_finite);
-  EXPECT_TRUE(best_finite);
-}
+// Numerical guards (the poisoned-weight and rollback cases run in-process through the trainer's test seam:
+// tests/ppo/trainer_test.cc).
 
 TEST(ReliabilityNonFiniteTest, TrulyDivergingLearningRateStopsAtTheFirstUpdate) {
   TempDir tmp;
@@ -453,47 +436,6 @@ TEST(ReliabilityNonFiniteTest, TrulyDivergingLearningRateStopsAtTheFirstUpdate) 
   EXPECT_NE(err.find("nan (non-finite); training stopped and no checkpoint had been written yet\n"), std::string::npos)
       << err;
   EXPECT_FALSE(fs::exists(Latest(run)));
-}
-
-TEST(ReliabilityNonFiniteTest, RollbackReloadsTheLastCheckpointAtHalfTheLearningRate) {
-  TempDir tmp;
-  const fs::path run = tmp / "run";
-  SpawnOptions o;
-  o.env = {"GRIDPPO_TEST_INJECT_NAN_AT_UPDATE=5"};
-  std::vector<std::string> args = SmallRun(run);
-  args.push_back("--on-nonfinite=rollback");
-  std::string err;
-  EXPECT_EQ(RunCli(args, tmp / "rb", &err, o), 0) << err;
-  EXPECT_EQ(Slurp(run / "rollbacks.log"),
-            "update 5: policy parameter #0 is nan; rolled back to the checkpoint of update 4, ppo.lr 1e-4 -> 5e-5\n");
-  EXPECT_EQ(gridppo::ppo::CheckpointConfig(Latest(run).string()).ppo.lr, 5e-5);
-  EXPECT_NE(Slurp(run / "config.toml").find("\nlr = 5e-5\n"), std::string::npos);
-  EXPECT_EQ(LoadedUpdate(Latest(run)), 32);
-  EXPECT_EQ(ProgressIterations(run), OneTo(32));
-  // The learning-rate column shows the halving from the redone update 5 on.
-  std::ifstream in(run / "progress.csv");
-  std::string row;
-  std::getline(in, row);
-  for (int update = 1; std::getline(in, row); ++update) {
-    std::stringstream rs(row);
-    std::string cell;
-    for (int i = 0; i < 8; ++i) std::getline(rs, cell, ',');  // column 8: train/learning_rate
-    EXPECT_EQ(std::strtod(cell.c_str(), nullptr), update < 5 ? 1e-4 : 5e-5) << "update " << update;
-  }
-}
-
-TEST(ReliabilityNonFiniteTest, RollbackCapStopsTheRun) {
-  TempDir tmp;
-  const fs::path run = tmp / "run";
-  SpawnOptions o;
-  o.env = {"GRIDPPO_TEST_INJECT_NAN_AT_UPDATE=3"};
-  std::vector<std::string> args = SmallRun(run);
-  args.insert(args.end(), {"--on-nonfinite=rollback", "--max-rollbacks", "0"});
-  std::string err;
-  EXPECT_EQ(RunCli(args, tmp / "cap", &err, o), 2);
-  EXPECT_EQ(err, "gridppo: error: update 3: policy parameter #0 is nan (non-finite); training stopped and the last "
-                 "good checkpoint " + Latest(run).string() + " was kept (no rollback left: 0 of 0 used)\n");
-  EXPECT_EQ(LoadedUpdate(Latest(run)), 2);
 }
 
 // ---------------------------------------------------------------------------------------------------------------

@@ -1,0 +1,141 @@
+// The library's run loop, in-process: a NaN poisoned through the test seam stops the run naming the update and the
+// quantity and keeps the last good checkpoint; rollback reloads it at half the learning rate; the cap stops it.
+#include "ppo/trainer.h"
+
+#include <gtest/gtest.h>
+#include <stdlib.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "ppo/checkpoint.h"
+
+namespace gridppo::ppo {
+namespace {
+namespace fs = std::filesystem;
+
+struct TempRun {
+  TempRun() {
+    std::string t = testing::TempDir() + "gridppo-trainer-XXXXXX";
+    if (::mkdtemp(t.data()) == nullptr) ADD_FAILURE() << "mkdtemp failed";
+    root = t;
+  }
+  ~TempRun() {
+    std::error_code ec;
+    fs::remove_all(root, ec);
+  }
+  fs::path root;
+  fs::path run() const { return root / "run"; }
+  fs::path latest() const { return run() / "checkpoints" / "latest.safetensors"; }
+};
+
+Config SmallPhase1() {
+  return LoadConfig("phase1", std::nullopt,
+                    {"ppo.n_steps=256", "run.total_timesteps=8192", "run.checkpoint_every=1", "run.eval_episodes=50"});
+}
+
+// The seam: poison the first policy parameter right after update `at` (once).
+SessionOptions PoisonAfter(const TempRun& t, int64_t at) {
+  SessionOptions o;
+  o.out_dir = t.run().string();
+  o.after_update_for_test = [at, done = false](Learner& l) mutable {
+    if (!done && l.update() == at) l.net().params()[0] = std::numeric_limits<float>::quiet_NaN(), done = true;
+  };
+  return o;
+}
+
+int64_t LoadedUpdate(const fs::path& checkpoint, bool* finite) {
+  Learner learner(CheckpointConfig(checkpoint.string()));
+  LoadCheckpoint(checkpoint.string(), learner);
+  *finite = true;
+  for (float p : learner.net().params()) *finite = *finite && std::isfinite(p);
+  return learner.update();
+}
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+template <typename F>
+std::string NonFiniteMessage(F&& f) {
+  try {
+    f();
+  } catch (const NonFiniteError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(TrainerTest, PoisonedWeightStopsNamingUpdateAndQuantityAndKeepsTheLastCheckpoint) {
+  TempRun t;
+  const SessionOptions o = PoisonAfter(t, 5);
+  EXPECT_EQ(NonFiniteMessage([&] { RunTrainingSession(SmallPhase1(), o); }),
+            "update 5: policy parameter #0 is nan (non-finite); training stopped and the last good checkpoint " +
+                t.latest().string() + " was kept");
+  bool finite = false;
+  EXPECT_EQ(LoadedUpdate(t.latest(), &finite), 4);
+  EXPECT_TRUE(finite);
+  EXPECT_FALSE(fs::exists(t.run() / "checkpoints" / "update_000005.safetensors"));
+  bool best_finite = false;
+  (void)LoadedUpdate(t.run() / "checkpoints" / "best.safetensors", &best_finite);
+  EXPECT_TRUE(best_finite);
+}
+
+TEST(TrainerTest, RollbackReloadsTheLastCheckpointAtHalfTheLearningRate) {
+  TempRun t;
+  SessionOptions o = PoisonAfter(t, 5);
+  o.on_nonfinite = NonFinitePolicy::kRollback;
+  std::vector<std::string> notices;
+  o.on_rollback = [&](const std::string& line) { notices.push_back(line); };
+  std::vector<double> lrs;
+  o.on_update = [&](const Learner& l) { lrs.push_back(l.diagnostics().at("train/learning_rate")); };
+  const SessionResult r = RunTrainingSession(SmallPhase1(), o);
+  EXPECT_FALSE(r.stopped);
+  const std::string line =
+      "update 5: policy parameter #0 is nan; rolled back to the checkpoint of update 4, ppo.lr 1e-4 -> 5e-5";
+  EXPECT_EQ(Slurp(t.run() / "rollbacks.log"), line + "\n");
+  EXPECT_EQ(notices, std::vector<std::string>{line});
+  EXPECT_EQ(CheckpointConfig(t.latest().string()).ppo.lr, 5e-5);
+  EXPECT_NE(Slurp(t.run() / "config.toml").find("\nlr = 5e-5\n"), std::string::npos);
+  bool finite = false;
+  EXPECT_EQ(LoadedUpdate(t.latest(), &finite), 32);
+  // Updates 1-4 at 1e-4, the poisoned update 5 is not reported, then 5..32 again at 5e-5.
+  ASSERT_EQ(lrs.size(), 4u + 28u);
+  for (size_t i = 0; i < lrs.size(); ++i) EXPECT_EQ(lrs[i], i < 4 ? 1e-4 : 5e-5) << i;
+}
+
+TEST(TrainerTest, RollbackCapStopsTheRun) {
+  TempRun t;
+  SessionOptions o = PoisonAfter(t, 3);
+  o.on_nonfinite = NonFinitePolicy::kRollback;
+  o.max_rollbacks = 0;
+  EXPECT_EQ(NonFiniteMessage([&] { RunTrainingSession(SmallPhase1(), o); }),
+            "update 3: policy parameter #0 is nan (non-finite); training stopped and the last good checkpoint " +
+                t.latest().string() + " was kept (no rollback left: 0 of 0 used)");
+  bool finite = false;
+  EXPECT_EQ(LoadedUpdate(t.latest(), &finite), 2);
+}
+
+TEST(TrainerTest, StopRequestEndsTheRunAfterTheUpdateWithACheckpoint) {
+  TempRun t;
+  SessionOptions o;
+  o.out_dir = t.run().string();
+  int updates = 0;
+  o.on_update = [&](const Learner&) { ++updates; };
+  o.stop_requested = [&] { return updates >= 2; };
+  const SessionResult r = RunTrainingSession(SmallPhase1(), o);
+  EXPECT_TRUE(r.stopped);
+  bool finite = false;
+  EXPECT_EQ(LoadedUpdate(t.latest(), &finite), 3);  // polled before on_update: first true after update 3
+}
+
+}  // namespace
+}  // namespace gridppo::ppo
