@@ -1,5 +1,6 @@
 // Slab state machine of the trajectory buffer: FREE -> FILLING -> FULL -> IN_USE -> FREE, one atomic word per slot.
 #include "engine/trajectory_buffer.h"
+#include "engine/check.h"
 
 #include <cassert>
 #include <stdexcept>
@@ -88,7 +89,7 @@ TrajectorySlab* TrajectoryBuffer::BeginBlock(uint64_t seq) {
 
 void TrajectoryBuffer::EndBlock(uint64_t seq) {
   Slot& slot = SlotFor(seq);
-  assert(((slot.word.load() >> kSeqShift) == seq) && "EndBlock for a slab this writer does not hold");
+  GRIDPPO_CHECK((slot.word.load() >> kSeqShift) == seq, "EndBlock for a slab this writer does not hold");
   if (slot.blocks_left.fetch_sub(1, std::memory_order_acq_rel) == 1) {
     StoreKeepingStop(slot.word, Word(seq, kFull), kStopBit);
   }
@@ -105,7 +106,8 @@ TrajectorySlab* TrajectoryBuffer::Acquire(uint64_t seq) {
 
 void TrajectoryBuffer::Release(uint64_t seq) {
   Slot& slot = SlotFor(seq);
-  assert(((slot.word.load() & ~kStopBit) == Word(seq, kInUse)) && "Release of a slab the learner does not hold");
+  GRIDPPO_CHECK((slot.word.load() & ~kStopBit) == Word(seq, kInUse),
+                "Release of a slab the learner does not hold");
   // blocks_left must be reset before the slot becomes visible as FREE, so the store below (release) orders it.
   slot.blocks_left.store(shape_.n_blocks, std::memory_order_relaxed);
   StoreKeepingStop(slot.word, Word(seq + slots_.size(), kFree), kStopBit);

@@ -1,5 +1,6 @@
 // Actor pool: driver thread -> TBB block tasks -> trajectory slabs, with the policy taken at fixed lag per update.
 #include "ppo/actor_pool.h"
+#include "engine/check.h"
 
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
@@ -22,7 +23,8 @@ size_t PolicyPayloadSize(const nn::ActorCritic& net) {
 void WritePolicyPayload(const nn::ActorCritic& net, std::span<const float> params, const VecNormalize& vecnorm,
                         std::span<float> out) {
   const int dim = vecnorm.dim();
-  assert(params.size() == net.num_params() && out.size() == PolicyPayloadSize(net));
+  GRIDPPO_CHECK(params.size() == net.num_params() && out.size() == PolicyPayloadSize(net),
+                "policy payload of the wrong size");
   net.Pack(params.data(), out.data());
   float* mean = out.data() + net.packed_size();
   float* inv_std = mean + dim;
@@ -98,7 +100,8 @@ void ActorPool::Start(uint32_t first_update, int64_t vector_steps, std::span<con
 }
 
 bool ActorPool::Publish(std::span<const float> payload, uint32_t version) {
-  assert(payload.size() == store_.n_params() && version > first_update_);
+  GRIDPPO_CHECK(payload.size() == store_.n_params() && version > first_update_,
+                "publish of a wrong-sized or stale policy");
   const uint64_t needed = static_cast<uint64_t>(version) + static_cast<uint64_t>(lag_);
   uint64_t w = gate_.load(std::memory_order_acquire);
   while (!(w & 1) && (w >> 1) < needed) {
@@ -132,7 +135,8 @@ void ActorPool::DriverLoop() {
     if (!store_.WaitForVersion(static_cast<uint32_t>(want))) return;
     PolicyStore::Snapshot snap = store_.Acquire();
     // Publish(w) waits for this update's acquisition when w would be too new, so the latest is exactly `want`.
-    assert(snap && snap.version() == static_cast<uint32_t>(want));
+    GRIDPPO_CHECK(snap && snap.version() == static_cast<uint32_t>(want),
+                  "actors would act with a policy of the wrong version");
     uint64_t w = gate_.load(std::memory_order_relaxed);
     while (!gate_.compare_exchange_weak(w, (static_cast<uint64_t>(u + 1) << 1) | (w & 1), std::memory_order_acq_rel,
                                         std::memory_order_relaxed)) {

@@ -1,5 +1,6 @@
 // Slot pool behind PolicyStore: pin-then-recheck on the reader side, pick-unpinned-non-latest on the writer side.
 #include "ppo/policy_store.h"
+#include "engine/check.h"
 
 #include <cassert>
 #include <cstring>
@@ -44,7 +45,7 @@ void PolicyStore::Publish(const float* params, uint32_t version) {
       break;
     }
   }
-  assert(target >= 0 && "more live snapshots than max_readers");
+  GRIDPPO_CHECK(target >= 0, "more live snapshots than max_readers");
   Slot& slot = slots_[target];
   std::memcpy(slot.data.get(), params, n_params_ * sizeof(float));
   slot.version = version;
