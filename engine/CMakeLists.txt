@@ -1,6 +1,8 @@
 # engine: structure-of-arrays batch of RobotToExit grids, stepped by TBB workers; trajectory buffer; rendering.
-file(GLOB GRIDPPO_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-add_library(gridppo_engine ${GRIDPPO_ENGINE_SOURCES})
+# Explicit sources: adding a file is a reviewed change to this list, not a side effect of a glob.
+add_library(gridppo_engine
+  batched_env.cc check.cc env_config.cc grid_batch.cc layout.cc obs_encoder.cc render.cc shortest_path.cc step.cc
+  trace.cc trajectory_buffer.cc)
 add_library(gridppo::engine ALIAS gridppo_engine)
 target_include_directories(gridppo_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(gridppo_engine SYSTEM PUBLIC ${RANDOM123_INCLUDE_DIR})

@@ -1,6 +1,8 @@
 # nn: a small float32 MLP library on Eigen (one column per sample), Adam, safetensors checkpoints.
-file(GLOB GRIDPPO_NN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-add_library(gridppo_nn ${GRIDPPO_NN_SOURCES})
+# Explicit sources: adding a file is a reviewed change to this list, not a side effect of a glob.
+add_library(gridppo_nn
+  activation.cc actor_critic.cc adam.cc atomic_file.cc categorical.cc clip_grad_norm.cc dense_forward.cc init.cc
+  linear.cc mlp.cc parameter_io.cc safetensors.cc)
 add_library(gridppo::nn ALIAS gridppo_nn)
 target_include_directories(gridppo_nn PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(gridppo_nn SYSTEM PUBLIC ${RANDOM123_INCLUDE_DIR})

@@ -1,11 +1,17 @@
 # ppo: the PPO/OPPO+ learner and everything around it (normalization, schedules, presets, evaluation).
-file(GLOB GRIDPPO_PPO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-add_library(gridppo_ppo ${GRIDPPO_PPO_SOURCES})
+# Explicit sources: adding a file is a reviewed change to this list, not a side effect of a glob.
+add_library(gridppo_ppo
+  actor_pool.cc checkpoint.cc config.cc config_keys.cc elliptical_bonus.cc evaluate.cc gae.cc learner.cc loss.cc
+  policy_store.cc preset_registry.cc progress_logger.cc random_stream.cc reward_scaling.cc reward_shaping.cc
+  running_mean_std.cc schedule.cc sync_rollout.cc trainer.cc truncation.cc vec_normalize.cc)
 add_library(gridppo::ppo ALIAS gridppo_ppo)
 
 # Presets are TOML data files compiled into the library as strings (ppo/preset_registry.h); nothing is read from
 # disk at run time. The list travels '|'-separated because a ';' list would split into several arguments.
-file(GLOB GRIDPPO_PRESET_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/presets/*.toml)
+set(GRIDPPO_PRESET_NAMES
+  phase1-vanilla.toml phase1.toml phase2.toml phase3-literal.toml phase3-published.toml phase3.toml
+  phase4-literal.toml phase4-long.toml phase4-published.toml phase4.toml)
+list(TRANSFORM GRIDPPO_PRESET_NAMES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/presets/ OUTPUT_VARIABLE GRIDPPO_PRESET_FILES)
 string(REPLACE ";" "|" GRIDPPO_PRESET_ARG "${GRIDPPO_PRESET_FILES}")
 set(GRIDPPO_PRESET_CC ${CMAKE_CURRENT_BINARY_DIR}/preset_data.cc)
 add_custom_command(OUTPUT ${GRIDPPO_PRESET_CC}

@@ -7,10 +7,10 @@ set(sanitizer_env "")
 if(GRIDPPO_SANITIZE STREQUAL "address")
   set(sanitizer_env ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 endif()
-# <module>_tests: every tests/<module>/*_test.cc in one GoogleTest executable linked with `lib`, labelled <module>.
+# <module>_tests: the listed tests/<module>/*_test.cc in one GoogleTest executable linked with `lib`, labelled
+# <module>. Usage: gridppo_module_tests(module lib a_test.cc b_test.cc ...).
 function(gridppo_module_tests module lib)
-  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
-  add_executable(${module}_tests ${sources})
+  add_executable(${module}_tests ${ARGN})
   target_link_libraries(${module}_tests PRIVATE ${lib} gridppo_test_support gridppo_flags)
   gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module} ${sanitizer_env})
 endfunction()

@@ -1,8 +1,9 @@
 # tools: the `gridppo` command-line program. Everything but main.cc lives in gridppo_tools, one cmd_*.cc per
 # subcommand (registered in main.cc), so the tests can link the pieces (statistics, progress, sessions) directly.
-file(GLOB GRIDPPO_TOOLS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-list(REMOVE_ITEM GRIDPPO_TOOLS_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cc)
-add_library(gridppo_tools STATIC ${GRIDPPO_TOOLS_SOURCES})
+add_library(gridppo_tools STATIC
+  cmd_ablate.cc cmd_bench.cc cmd_bench_train.cc cmd_eval.cc cmd_render.cc cmd_replay.cc cmd_reproduce.cc cmd_train.cc
+  config_options.cc gif_writer.cc interval_estimates.cc learning_curve.cc plot.cc progress_bar.cc session_pool.cc
+  stop_signal.cc train_session.cc)
 add_library(gridppo::tools ALIAS gridppo_tools)
 target_include_directories(gridppo_tools PUBLIC ${PROJECT_SOURCE_DIR})
 # Plots are drawn with cairo (Debian libcairo2-dev; text in DejaVu Sans from fonts-dejavu-core). libpng and giflib
@@ -11,9 +12,10 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 target_link_libraries(gridppo_tools PUBLIC gridppo::ppo gridppo::engine gridppo::nn CLI11::CLI11 fmt::fmt
   nlohmann_json::nlohmann_json PNG::PNG GIF::GIF PRIVATE PkgConfig::CAIRO gridppo_flags)
-target_compile_definitions(gridppo_tools PRIVATE GRIDPPO_VERSION="${PROJECT_VERSION}"
+# The one definition of the version string: project(VERSION) in the top-level CMakeLists.txt, passed on to every
+# target that links gridppo_tools (the CLI included).
+target_compile_definitions(gridppo_tools PUBLIC GRIDPPO_VERSION="${PROJECT_VERSION}"
   GRIDPPO_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 
 add_executable(gridppo main.cc)
 target_link_libraries(gridppo PRIVATE gridppo::tools gridppo_flags)
-target_compile_definitions(gridppo PRIVATE GRIDPPO_VERSION="${PROJECT_VERSION}" GRIDPPO_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
