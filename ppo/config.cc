@@ -289,7 +289,8 @@ void Validate(const Config& cfg) {
       throw ConfigError("run.mode must be \"sync\" when run.loop is \"study\" (got \"async\")");
     }
     if (cfg.run.total_timesteps < RolloutSize(cfg) * cfg.run.study_rounds) {
-      throw ConfigError("run.total_timesteps must be >= n_steps * n_envs * run.study_rounds when run.loop is \"study\" (got " +
+      throw ConfigError(
+          "run.total_timesteps must be >= n_steps * n_envs * run.study_rounds when run.loop is \"study\" (got " +
                         std::to_string(cfg.run.total_timesteps) + " and " +
                         std::to_string(RolloutSize(cfg) * cfg.run.study_rounds) + ")");
     }

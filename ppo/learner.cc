@@ -156,8 +156,9 @@ void Learner::ComputeAdvantages() {
                slab.last_episode_start.data(), cfg_.ppo.gamma, cfg_.ppo.gae_lambda,
                advantages_.data() + k * per_slab, returns_.data() + k * per_slab);
     if (cfg_.oppo.truncate) {
-      truncated_ += TruncateOptimisticReturns(per_slab, slab.value.data(), static_cast<float>(OptimisticValueCap(cfg_)),
-                                              advantages_.data() + k * per_slab, returns_.data() + k * per_slab);
+      const float v_max = static_cast<float>(OptimisticValueCap(cfg_));
+      truncated_ += TruncateOptimisticReturns(per_slab, slab.value.data(), v_max, advantages_.data() + k * per_slab,
+                                              returns_.data() + k * per_slab);
     }
   }
 }

@@ -80,6 +80,14 @@ Stat MeanSd(const std::vector<double>& v) {
   return s;
 }
 std::string Fmt(const Stat& s, int prec) { return fmt::format("{:.{}f} ± {:.{}f}", s.mean, prec, s.sd, prec); }
+// Median [min, max] over seeds: the learning targets are stated as the median and the worst seed.
+std::string MedianRange(std::vector<double> v, int prec) {
+  if (v.empty()) return "-";
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  const double median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  return fmt::format("{:.{}f} [{:.{}f}, {:.{}f}]", median, prec, v.front(), prec, v.back(), prec);
+}
 
 // reproduce.png: per phase, the seeds' progress.csv rows aligned by update (every seed of a phase logs at the same
 // timesteps) -> mean line and min-max band, for ep_rew_mean and success_rate. A seed without a progress.csv (a run
@@ -201,8 +209,9 @@ void RunReproduce(const ReproduceOptions& o) {
   std::string table = fmt::format(
       "gridppo reproduce: {} runs ({} seeds per phase, {} eval episodes), wall time {:.1f} s\n\n"
       "| phase | train time (s) | Avg. Reward Value (study protocol) | avg steps to completion (study protocol) "
-      "| success (study) | success (clean, argmax) | optimality ratio (clean) | published: time / reward / steps |\n"
-      "|---|---|---|---|---|---|---|---|\n",
+      "| steps: median [min, max] | success (study) | success (clean, argmax) | clean success: median [min, max] "
+      "| optimality ratio (clean) | published: time / reward / steps |\n"
+      "|---|---|---|---|---|---|---|---|---|---|\n",
       rows.size(), o.seeds, o.episodes, wall);
   for (const std::string& phase : phases) {
     std::vector<double> t, rew, steps, succ_s, succ_c, opt;
@@ -216,9 +225,9 @@ void RunReproduce(const ReproduceOptions& o) {
       opt.push_back(row.r.clean.optimality_ratio);
     }
     auto pub = PublishedFigures().find(BasePhase(phase));
-    table += fmt::format("| {} | {} | {} | {} | {}% | {}% | {} | {} |\n", phase, Fmt(MeanSd(t), 2),
-                         Fmt(MeanSd(rew), 3), Fmt(MeanSd(steps), 2), Fmt(MeanSd(succ_s), 1), Fmt(MeanSd(succ_c), 1),
-                         Fmt(MeanSd(opt), 3),
+    table += fmt::format("| {} | {} | {} | {} | {} | {}% | {}% | {} | {} | {} |\n", phase, Fmt(MeanSd(t), 2),
+                         Fmt(MeanSd(rew), 3), Fmt(MeanSd(steps), 2), MedianRange(steps, 2), Fmt(MeanSd(succ_s), 1),
+                         Fmt(MeanSd(succ_c), 1), MedianRange(succ_c, 1), Fmt(MeanSd(opt), 3),
                          pub == PublishedFigures().end()
                              ? std::string("-")
                              : fmt::format("{:.3f} s / {:.3f} / {:.3f}", pub->second.seconds, pub->second.reward,
