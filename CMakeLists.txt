@@ -86,10 +86,43 @@ if(GRIDPPO_BUILD_FUZZERS)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+include(GNUInstallDirs)
 add_subdirectory(engine)
 add_subdirectory(nn)
 add_subdirectory(ppo)
 add_subdirectory(tools)
+
+# `cmake --install` puts the libraries, their headers and the CLI under the prefix, with a package config so that
+# another CMake project can `find_package(gridppo)` and link gridppo::ppo (tests/consumer builds one).
+include(CMakePackageConfigHelpers)
+install(TARGETS gridppo_engine gridppo_nn gridppo_ppo gridppo_flags EXPORT gridppoTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS gridppo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+foreach(module engine nn ppo)
+  install(DIRECTORY ${module}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/${module} FILES_MATCHING PATTERN "*.h")
+endforeach()
+install(EXPORT gridppoTargets NAMESPACE gridppo:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gridppo)
+# The package config finds what the libraries link (static archives carry their private dependencies along).
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/gridppoConfig.cmake.in [=[
+@PACKAGE_INIT@
+include(CMakeFindDependencyMacro)
+find_dependency(Eigen3 3.4 NO_MODULE)
+find_dependency(TBB)
+find_dependency(nlohmann_json 3.10)
+find_dependency(tomlplusplus)
+find_dependency(fmt)
+find_dependency(PNG)
+find_dependency(ZLIB)
+include("${CMAKE_CURRENT_LIST_DIR}/gridppoTargets.cmake")
+check_required_components(gridppo)
+]=])
+configure_package_config_file(${CMAKE_CURRENT_BINARY_DIR}/gridppoConfig.cmake.in
+                              ${CMAKE_CURRENT_BINARY_DIR}/gridppoConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gridppo)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/gridppoConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gridppoConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/gridppoConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gridppo)
 
 if(GRIDPPO_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -4,7 +4,9 @@ add_library(gridppo_nn
   activation.cc actor_critic.cc adam.cc atomic_file.cc categorical.cc clip_grad_norm.cc dense_forward.cc init.cc
   linear.cc mlp.cc parameter_io.cc safetensors.cc)
 add_library(gridppo::nn ALIAS gridppo_nn)
-target_include_directories(gridppo_nn PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(gridppo_nn PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(gridppo_nn PROPERTIES EXPORT_NAME nn)
 target_include_directories(gridppo_nn SYSTEM PUBLIC ${RANDOM123_INCLUDE_DIR})
 target_link_libraries(gridppo_nn PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json ZLIB::ZLIB gridppo_flags)
 target_compile_features(gridppo_nn PUBLIC cxx_std_20)

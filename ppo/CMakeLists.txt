@@ -20,7 +20,9 @@ add_custom_command(OUTPUT ${GRIDPPO_PRESET_CC}
   DEPENDS ${GRIDPPO_PRESET_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/preset_registry.cmake
   COMMENT "Embedding ppo presets" VERBATIM)
 target_sources(gridppo_ppo PRIVATE ${GRIDPPO_PRESET_CC})
-target_include_directories(gridppo_ppo PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(gridppo_ppo PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(gridppo_ppo PROPERTIES EXPORT_NAME ppo)
 target_link_libraries(gridppo_ppo PUBLIC gridppo::engine gridppo::nn TBB::tbb
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json gridppo_flags)
 target_compile_features(gridppo_ppo PUBLIC cxx_std_20)

@@ -20,3 +20,13 @@ foreach(module engine nn ppo tools)
     add_subdirectory(${module})
   endif()
 endforeach()
+
+# find_package(gridppo) from the installed tree, in a project of its own (not under the sanitizers, whose runtime
+# the consumer would not link).
+if(GRIDPPO_SANITIZE STREQUAL "")
+  add_test(NAME InstallTest.ConsumerBuildsAgainstTheInstalledTree
+           COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer_work -DGENERATOR=${CMAKE_GENERATOR}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+  set_tests_properties(InstallTest.ConsumerBuildsAgainstTheInstalledTree PROPERTIES LABELS install TIMEOUT 600)
+endif()
