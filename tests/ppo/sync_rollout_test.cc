@@ -61,7 +61,9 @@ TEST(StudyLoopTest, FollowsSb3sOrderOfOperationsStepByStep) {
     for (int t = 0; t < 4; ++t) {
       EXPECT_EQ(slab.truncated[t], t == (u % 2 == 0 ? 2 : 1)) << "update " << u << " row " << t;
     }
-    if (u == 0) EXPECT_EQ(slab.episode_start[0], 1);  // learn()'s reset
+    if (u == 0) {
+      EXPECT_EQ(slab.episode_start[0], 1);  // learn()'s reset
+    }
     if (u == 1) {
       last_obs_of_update_1 = slab.last_obs;
       last_start_of_update_1 = slab.last_episode_start[0];
