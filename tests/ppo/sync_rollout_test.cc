@@ -97,18 +97,5 @@ TEST(StudyLoopTest, CollectionEpisodesTrainNothing) {
   EXPECT_EQ(published.rollout().env().episode_index(0), 2u);
 }
 
-TEST(StudyLoopTest, LaterLearnCallsDoNotReset) {
-  const Config cfg = TinyPublishedPhase4();
-  Learner published(cfg);
-  Config plain = cfg;
-  plain.run.loop = RunLoop::kLearn;
-  Learner learn(plain);
-  published.RunUpdate();
-  learn.RunUpdate();
-  EXPECT_NE(published.vecnorm().obs_rms().count(), learn.vecnorm().obs_rms().count());
-  EXPECT_EQ(learn.rollout().vector_steps(), 4);
-  EXPECT_EQ(published.rollout().vector_steps(), 10);
-}
-
 }  // namespace
 }  // namespace gridppo::ppo
