@@ -1,10 +1,13 @@
 // Learner <-> safetensors: every state tensor written by SaveCheckpoint is read back by LoadCheckpoint.
 #include "ppo/checkpoint.h"
 
+#include <algorithm>
 #include <cstring>
+#include <memory>
 
 #include "nn/parameter_io.h"
 #include "nn/safetensors.h"
+#include "ppo/state_registry.h"
 
 namespace gridppo::ppo {
 namespace {
@@ -14,56 +17,142 @@ using Shape = std::vector<std::int64_t>;
 
 std::int64_t I(size_t n) { return static_cast<std::int64_t>(n); }
 
+// The per-layer tensors of a flat parameter layout (the weights, Adam's moments), under SB3's names + prefix.
+void AddLayout(StateRegistry& reg, const nn::ActorCritic& net, std::span<float> flat, const std::string& prefix) {
+  for (const TensorToWrite& t : nn::LayoutTensors(net, flat, prefix)) {
+    std::int64_t n = 1;
+    for (std::int64_t d : t.shape) n *= d;
+    const size_t offset = static_cast<size_t>(static_cast<const float*>(t.data) - flat.data());
+    reg.AddSpan<float>(t.name, t.shape, flat.subspan(offset, static_cast<size_t>(n)));
+  }
+}
+
+// The policy's entries: the network's weights, then the VecNormalize statistics.
+void RegisterPolicy(StateRegistry& reg, nn::ActorCritic& net, VecNormalize& vn, std::int64_t n_envs) {
+  const std::int64_t obs = vn.dim();
+  AddLayout(reg, net, net.params(), "");
+  const auto vn_field = [&](const std::string& name, std::vector<std::int64_t> shape,
+                            std::function<std::vector<double>(const VecNormalizeState&)> get,
+                            std::function<void(VecNormalizeState&, const std::vector<double>&)> set) {
+    reg.AddValues<double>(
+        name, std::move(shape), [&vn, get] { return get(vn.ExportState()); },
+        [&vn, set](const std::vector<double>& x) {
+          VecNormalizeState st = vn.ExportState();
+          set(st, x);
+          vn.ImportState(st);
+        });
+  };
+  vn_field("vecnorm.obs_mean", {obs}, [](const VecNormalizeState& s) { return s.obs_mean; },
+           [](VecNormalizeState& s, const std::vector<double>& x) { s.obs_mean = x; });
+  vn_field("vecnorm.obs_var", {obs}, [](const VecNormalizeState& s) { return s.obs_var; },
+           [](VecNormalizeState& s, const std::vector<double>& x) { s.obs_var = x; });
+  vn_field("vecnorm.obs_count", {1}, [](const VecNormalizeState& s) { return std::vector<double>{s.obs_count}; },
+           [](VecNormalizeState& s, const std::vector<double>& x) { s.obs_count = x[0]; });
+  vn_field("vecnorm.ret_mean", {1}, [](const VecNormalizeState& s) { return std::vector<double>{s.ret_mean}; },
+           [](VecNormalizeState& s, const std::vector<double>& x) { s.ret_mean = x[0]; });
+  vn_field("vecnorm.ret_var", {1}, [](const VecNormalizeState& s) { return std::vector<double>{s.ret_var}; },
+           [](VecNormalizeState& s, const std::vector<double>& x) { s.ret_var = x[0]; });
+  vn_field("vecnorm.ret_count", {1}, [](const VecNormalizeState& s) { return std::vector<double>{s.ret_count}; },
+           [](VecNormalizeState& s, const std::vector<double>& x) { s.ret_count = x[0]; });
+  vn_field("vecnorm.returns", {n_envs}, [](const VecNormalizeState& s) { return s.returns; },
+           [](VecNormalizeState& s, const std::vector<double>& x) { s.returns = x; });
+}
+
 }  // namespace
 
-void SaveCheckpoint(const std::string& path, Learner& learner) {
+StateRegistry LearnerState(Learner& learner) {
   const Config& cfg = learner.config();
   nn::ActorCritic& net = learner.net();
-  std::vector<TensorToWrite> t = nn::LayoutTensors(net, net.params());
-  for (auto& x : nn::LayoutTensors(net, learner.adam().exp_avg(), "adam.exp_avg.")) t.push_back(std::move(x));
-  for (auto& x : nn::LayoutTensors(net, learner.adam().exp_avg_sq(), "adam.exp_avg_sq.")) t.push_back(std::move(x));
-  const std::int64_t adam_step = learner.adam().step();
-  t.push_back(TensorToWrite::Of<std::int64_t>("adam.step", {1}, std::span<const std::int64_t>(&adam_step, 1)));
+  const std::int64_t n_envs = cfg.env.n_envs, obs = cfg.env.ObsSize();
+  StateRegistry reg;
+  RegisterPolicy(reg, net, learner.vecnorm(), n_envs);
+  nn::Adam& adam = learner.adam();
+  // Adam's state is set as a whole (step, m, v); the moments are staged here and set with the step.
+  auto m = std::make_shared<std::vector<float>>(adam.exp_avg().begin(), adam.exp_avg().end());
+  auto v = std::make_shared<std::vector<float>>(adam.exp_avg_sq().begin(), adam.exp_avg_sq().end());
+  AddLayout(reg, net, *m, "adam.exp_avg.");
+  AddLayout(reg, net, *v, "adam.exp_avg_sq.");
+  reg.AddValues<std::int64_t>(
+      "adam.step", {1}, [&adam] { return std::vector<std::int64_t>{adam.step()}; },
+      [&adam, m, v](const std::vector<std::int64_t>& s) { adam.SetState(s[0], *m, *v); });
 
-  const VecNormalizeState vn = learner.vecnorm().ExportState();
-  t.push_back(TensorToWrite::Of<double>("vecnorm.obs_mean", {I(vn.obs_mean.size())}, vn.obs_mean));
-  t.push_back(TensorToWrite::Of<double>("vecnorm.obs_var", {I(vn.obs_var.size())}, vn.obs_var));
-  t.push_back(TensorToWrite::Of<double>("vecnorm.obs_count", {1}, std::span<const double>(&vn.obs_count, 1)));
-  t.push_back(TensorToWrite::Of<double>("vecnorm.ret_mean", {1}, std::span<const double>(&vn.ret_mean, 1)));
-  t.push_back(TensorToWrite::Of<double>("vecnorm.ret_var", {1}, std::span<const double>(&vn.ret_var, 1)));
-  t.push_back(TensorToWrite::Of<double>("vecnorm.ret_count", {1}, std::span<const double>(&vn.ret_count, 1)));
-  t.push_back(TensorToWrite::Of<double>("vecnorm.returns", {I(vn.returns.size())}, vn.returns));
-
-  std::vector<engine::StateColumn> cols = learner.rollout().env().StateColumns();
-  for (const auto& c : cols) {
-    t.push_back({"env." + std::string(c.name), nn::DType::kU8, {I(c.bytes.size())}, c.bytes.data()});
-  }
+  // The engine's own state columns (walls, agents, step counts, episode RNG), mid-episode.
   SyncRollout& ro = learner.rollout();
-  const int n_envs = cfg.env.n_envs, obs = cfg.env.ObsSize();
-  t.push_back(TensorToWrite::Of<float>("rollout.obs", {n_envs, obs}, ro.current_obs()));
-  t.push_back(TensorToWrite::Of<std::uint8_t>("rollout.episode_starts", {n_envs}, ro.episode_starts()));
-  const std::int64_t vsteps = ro.vector_steps();
-  t.push_back(TensorToWrite::Of<std::int64_t>("rollout.vector_steps", {1}, std::span<const std::int64_t>(&vsteps, 1)));
-  const std::int64_t counters[3] = {learner.update(), learner.num_timesteps(), learner.n_gradient_epochs()};
-  t.push_back(TensorToWrite::Of<std::int64_t>("learner.counters", {3}, std::span<const std::int64_t>(counters, 3)));
-
-  const std::vector<double> ep_r(learner.episodes().returns().begin(), learner.episodes().returns().end());
-  const std::vector<std::int32_t> ep_l(learner.episodes().lengths().begin(), learner.episodes().lengths().end());
-  t.push_back(TensorToWrite::Of<double>("episodes.returns", {I(ep_r.size())}, ep_r));
-  t.push_back(TensorToWrite::Of<std::int32_t>("episodes.lengths", {I(ep_l.size())}, ep_l));
-
-  const RunningMeanStd& rs = learner.reward_scaler().rms();
-  const double rs_state[3] = {rs.mean()[0], rs.var()[0], rs.count()};
-  t.push_back(TensorToWrite::Of<double>("oppo.reward_rms", {3}, std::span<const double>(rs_state, 3)));
-  t.push_back(TensorToWrite::Of<float>("oppo.q_reward", {n_envs}, learner.q_reward_state()));
-  std::vector<double> inverse;
-  if (EllipticalBonus* b = ro.bonus()) {
-    for (int s = 0; s < b->slots(); ++s) inverse.insert(inverse.end(), b->inverse(s).data(), b->inverse(s).data() + b->inverse(s).size());
-    t.push_back(TensorToWrite::Of<double>("oppo.bonus_inverse", {b->slots(), b->dim(), b->dim()}, inverse));
+  for (const engine::StateColumn& c : ro.env().StateColumns()) {
+    const std::span<std::uint8_t> bytes(reinterpret_cast<std::uint8_t*>(c.bytes.data()), c.bytes.size());
+    reg.AddSpan<std::uint8_t>("env." + std::string(c.name), {I(c.bytes.size())}, bytes);
   }
+  reg.AddSpan<float>("rollout.obs", {n_envs, obs}, ro.current_obs());
+  reg.AddSpan<std::uint8_t>("rollout.episode_starts", {n_envs}, ro.episode_starts());
+  reg.AddValues<std::int64_t>(
+      "rollout.vector_steps", {1}, [&ro] { return std::vector<std::int64_t>{ro.vector_steps()}; },
+      [&ro](const std::vector<std::int64_t>& x) { ro.set_vector_steps(x[0]); });
+  reg.AddValues<std::int64_t>(
+      "learner.counters", {3},
+      [&learner] {
+        return std::vector<std::int64_t>{learner.update(), learner.num_timesteps(), learner.n_gradient_epochs()};
+      },
+      [&learner](const std::vector<std::int64_t>& c) { learner.RestoreCounters(c[0], c[1], c[2]); });
 
-  nn::WriteSafetensors(path, t,
-                       {{"config", ToToml(cfg)}, {"policy", nn::ToJson(net.config())}, {"gridppo", kCheckpointFormat}});
+  // The last-100-episodes window, oldest first. The lengths are staged first so that the returns' check can hold
+  // the two to the same length; both land when the returns are set.
+  EpisodeInfoBuffer& ep = learner.episodes();
+  auto lengths = std::make_shared<std::vector<std::int32_t>>();
+  reg.AddValues<std::int32_t>(
+      "episodes.lengths", {StateRegistry::kAnyLength},
+      [&ep] { return std::vector<std::int32_t>(ep.lengths().begin(), ep.lengths().end()); },
+      [](const std::vector<std::int32_t>&) {},
+      [lengths](const std::vector<std::int32_t>& l) {
+        *lengths = l;
+        return std::string();
+      });
+  reg.AddValues<double>(
+      "episodes.returns", {StateRegistry::kAnyLength},
+      [&ep] { return std::vector<double>(ep.returns().begin(), ep.returns().end()); },
+      [&ep, lengths](const std::vector<double>& r) {
+        ep.Clear();
+        for (size_t i = 0; i < r.size(); ++i) ep.Add(r[i], (*lengths)[i]);
+      },
+      [lengths](const std::vector<double>& r) {
+        return r.size() != lengths->size() || r.size() > EpisodeInfoBuffer::kCapacity
+                   ? std::string("and episodes.lengths disagree in size")
+                   : std::string();
+      });
+
+  // OPPO+ state: the reward scaler's statistics, q_reward, the elliptical bonus's inverses.
+  RewardScaler& scaler = learner.reward_scaler();
+  reg.AddValues<double>(
+      "oppo.reward_rms", {3},
+      [&scaler] {
+        const RunningMeanStd& r = scaler.rms();
+        return std::vector<double>{r.mean()[0], r.var()[0], r.count()};
+      },
+      [&scaler](const std::vector<double>& x) {
+        scaler.mutable_rms().SetState(std::span<const double>(&x[0], 1), std::span<const double>(&x[1], 1), x[2]);
+      });
+  reg.AddSpan<float>("oppo.q_reward", {n_envs}, learner.q_reward_state());
+  if (EllipticalBonus* b = ro.bonus()) {
+    reg.AddValues<double>(
+        "oppo.bonus_inverse", {b->slots(), b->dim(), b->dim()},
+        [b] {
+          std::vector<double> inv;
+          for (int s = 0; s < b->slots(); ++s) {
+            inv.insert(inv.end(), b->inverse(s).data(), b->inverse(s).data() + b->inverse(s).size());
+          }
+          return inv;
+        },
+        [b](const std::vector<double>& inv) {
+          const size_t per = static_cast<size_t>(b->dim()) * b->dim();
+          for (int s = 0; s < b->slots(); ++s) std::copy_n(inv.data() + s * per, per, b->mutable_inverse(s).data());
+        });
+  }
+  return reg;
+}
+
+void SaveCheckpoint(const std::string& path, Learner& learner) {
+  LearnerState(learner).Write(path, {{"config", ToToml(learner.config())},
+                                     {"policy", nn::ToJson(learner.net().config())},
+                                     {"gridppo", kCheckpointFormat}});
 }
 
 namespace {
@@ -88,76 +177,23 @@ Config CheckpointConfig(const std::string& path) {
   return cfg;
 }
 
+LoadedPolicy LoadPolicy(const std::string& path) {
+  const nn::SafetensorsFile f = ReadCheckpointFile(path);
+  Config cfg;
+  ApplyToml(cfg, f.metadata().at("config"), path + " (metadata 'config')");
+  Validate(cfg);
+  LoadedPolicy p{cfg, nn::ActorCritic(PolicyConfig(cfg), static_cast<std::uint64_t>(cfg.run.seed)),
+                 VecNormalize(cfg.env.ObsSize(), cfg.env.n_envs, cfg.norm, cfg.ppo.gamma)};
+  StateRegistry reg;
+  RegisterPolicy(reg, p.net, p.vecnorm, cfg.env.n_envs);
+  reg.Read(f);
+  p.vecnorm.set_training(false);
+  return p;
+}
+
 void LoadCheckpoint(const std::string& path, Learner& learner) {
-  nn::SafetensorsFile f = ReadCheckpointFile(path);
-  const Config& cfg = learner.config();
-  nn::ActorCritic& net = learner.net();
-  const size_t n = net.num_params();
-  std::vector<float> params(n), m(n), v(n);
-  nn::ReadLayoutTensors(f, net, params);
-  nn::ReadLayoutTensors(f, net, m, "adam.exp_avg.");
-  nn::ReadLayoutTensors(f, net, v, "adam.exp_avg_sq.");
-  const Shape one{1};
-  const std::int64_t adam_step = f.Get<std::int64_t>("adam.step", &one)[0];
-
-  const int n_envs = cfg.env.n_envs, obs = cfg.env.ObsSize();
-  const Shape obs_shape{obs}, env_shape{n_envs}, three{3};
-  VecNormalizeState vn;
-  vn.obs_mean = f.Get<double>("vecnorm.obs_mean", &obs_shape);
-  vn.obs_var = f.Get<double>("vecnorm.obs_var", &obs_shape);
-  vn.obs_count = f.Get<double>("vecnorm.obs_count", &one)[0];
-  vn.ret_mean = f.Get<double>("vecnorm.ret_mean", &one)[0];
-  vn.ret_var = f.Get<double>("vecnorm.ret_var", &one)[0];
-  vn.ret_count = f.Get<double>("vecnorm.ret_count", &one)[0];
-  vn.returns = f.Get<double>("vecnorm.returns", &env_shape);
-
-  SyncRollout& ro = learner.rollout();
-  std::vector<engine::StateColumn> cols = ro.env().StateColumns();
-  std::vector<std::vector<std::uint8_t>> col_bytes;
-  for (const auto& c : cols) {
-    const Shape s{I(c.bytes.size())};
-    col_bytes.push_back(f.Get<std::uint8_t>("env." + std::string(c.name), &s));
-  }
-  const Shape obs2{n_envs, obs};
-  std::vector<float> cur_obs = f.Get<float>("rollout.obs", &obs2);
-  std::vector<std::uint8_t> starts = f.Get<std::uint8_t>("rollout.episode_starts", &env_shape);
-  const std::int64_t vsteps = f.Get<std::int64_t>("rollout.vector_steps", &one)[0];
-  const std::vector<std::int64_t> counters = f.Get<std::int64_t>("learner.counters", &three);
-  const std::vector<double> ep_r = f.Get<double>("episodes.returns");
-  const std::vector<std::int32_t> ep_l = f.Get<std::int32_t>("episodes.lengths");
-  const Shape three_d{3};
-  const std::vector<double> rs_state = f.Get<double>("oppo.reward_rms", &three_d);
-  std::vector<float> q = f.Get<float>("oppo.q_reward", &env_shape);
-  std::vector<double> inverse;
-  EllipticalBonus* bonus = ro.bonus();
-  if (bonus != nullptr) {
-    const Shape inv_shape{bonus->slots(), bonus->dim(), bonus->dim()};
-    inverse = f.Get<double>("oppo.bonus_inverse", &inv_shape);
-  }
-  if (ep_r.size() != ep_l.size() || ep_r.size() > EpisodeInfoBuffer::kCapacity) {
-    throw nn::CheckpointError(path + ": episodes.returns and episodes.lengths disagree in size");
-  }
-
-  // Everything was read and checked; only now is the learner touched.
-  std::copy(params.begin(), params.end(), net.params().begin());
-  learner.adam().SetState(adam_step, m, v);
-  learner.vecnorm().ImportState(vn);
-  for (size_t i = 0; i < cols.size(); ++i) std::memcpy(cols[i].bytes.data(), col_bytes[i].data(), col_bytes[i].size());
-  std::copy(cur_obs.begin(), cur_obs.end(), ro.current_obs().begin());
-  std::copy(starts.begin(), starts.end(), ro.episode_starts().begin());
-  ro.set_vector_steps(vsteps);
-  learner.episodes().Clear();
-  for (size_t i = 0; i < ep_r.size(); ++i) learner.episodes().Add(ep_r[i], ep_l[i]);
-  learner.reward_scaler().mutable_rms().SetState(std::span<const double>(&rs_state[0], 1),
-                                                 std::span<const double>(&rs_state[1], 1), rs_state[2]);
-  std::copy(q.begin(), q.end(), learner.q_reward_state().begin());
-  if (bonus != nullptr) {
-    const size_t per = static_cast<size_t>(bonus->dim()) * bonus->dim();
-    for (int s = 0; s < bonus->slots(); ++s) {
-      std::copy_n(inverse.data() + s * per, per, bonus->mutable_inverse(s).data());
-    }
-  }
-  learner.RestoreCounters(counters[0], counters[1], counters[2]);
+  const nn::SafetensorsFile f = ReadCheckpointFile(path);
+  LearnerState(learner).Read(f);
 }
 
 }  // namespace gridppo::ppo

@@ -1,4 +1,5 @@
-// Learner checkpoints: the whole state of a run -> one safetensors file -> a learner that continues bit-exactly.
+// Learner checkpoints: the whole state of a run -> one safetensors file -> a learner that continues bit-exactly, or
+// (LoadPolicy) just the policy and its statistics, for evaluation, rendering and a Python policy.
 //
 // Tensors (all little-endian; names are stable and documented in the README):
 //   <SB3 parameter names>                     F32  the policy (mlp_extractor.policy_net.0.weight, ..., value_net.bias)
@@ -14,6 +15,7 @@
 // __metadata__: "config" = the effective config as TOML, "policy" = the network config as JSON, "gridppo" = format.
 //
 // Every random stream is counter-based (keyed by seed, update, vector step), so the counters above are the RNG state.
+// The list lives in one place, LearnerState (ppo/state_registry.h): saving and loading are one loop over it.
 // Threading: call from the learner thread while the learner is idle.
 #pragma once
 
@@ -21,15 +23,30 @@
 
 #include "ppo/config.h"
 #include "ppo/learner.h"
+#include "ppo/state_registry.h"
 
 namespace gridppo::ppo {
 
 inline constexpr const char* kCheckpointFormat = "gridppo-checkpoint-1";
 
+// The one list of a learner's state tensors (the names above) over its live components: SaveCheckpoint writes it,
+// LoadCheckpoint reads it back. Build it right before use: value entries snapshot their state when written.
+StateRegistry LearnerState(Learner& learner);
+
 // Atomic (temp file, fsync, rename): a crash leaves the previous file intact.
 void SaveCheckpoint(const std::string& path, Learner& learner);
 // The config stored in a checkpoint (throws nn::CheckpointError for a bad file, ConfigError for a bad config).
 Config CheckpointConfig(const std::string& path);
+// What evaluation, rendering and a Python policy need from a checkpoint: the run's config, the network with its
+// weights, and the normalization statistics (to be used frozen). No env, optimizer or rollout is built.
+struct LoadedPolicy {
+  Config config;
+  nn::ActorCritic net;
+  VecNormalize vecnorm;
+};
+// Throws nn::CheckpointError (a bad or foreign file, a tensor of the wrong shape), ConfigError (a bad config).
+LoadedPolicy LoadPolicy(const std::string& path);
+
 // Restores every piece of state into a learner built from the same config; throws nn::CheckpointError naming the
 // file and the tensor on any mismatch, leaving the learner unusable only if it throws mid-way (callers rebuild).
 void LoadCheckpoint(const std::string& path, Learner& learner);

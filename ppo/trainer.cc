@@ -32,13 +32,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // config.toml, eval.json, summary.md, best_score.txt and a cut progress.csv: the checkpoints' durability.
-void WriteTextAtomically(const fs::path& path, const std::string& text) {
-  try {
-    nn::WriteFileAtomically(path.string(), text);
-  } catch (const nn::FileWriteError& e) {
-    throw CheckpointWriteError(fmt::format("cannot write {}", e.what()));
-  }
-}
+void WriteTextAtomically(const fs::path& path, const std::string& text) { WriteRunFile(path.string(), text); }
 
 void EnsureWritableDir(const fs::path& dir) {
   std::error_code ec;
@@ -162,15 +156,23 @@ std::string SummaryMarkdown(const Config& cfg, const SessionResult& r) {
 
 }  // namespace
 
-void EvaluateBoth(const Learner& learner, const Config& cfg, int episodes, bool deterministic,
-                  EvalResult& clean, EvalResult& study) {
+void EvaluateBoth(const nn::ActorCritic& net, const VecNormalize& vecnorm, const Config& cfg, int episodes,
+                  bool deterministic, EvalResult& clean, EvalResult& study) {
   EvalOptions o;
   o.episodes = episodes;
   o.deterministic = deterministic;
   o.seed = static_cast<uint64_t>(EvalSeed(cfg));
-  clean = Evaluate(learner.net(), learner.net().params(), learner.vecnorm(), cfg.env, o);
+  clean = Evaluate(net, net.params(), vecnorm, cfg.env, o);
   o.study_protocol = true;
-  study = Evaluate(learner.net(), learner.net().params(), learner.vecnorm(), cfg.env, o);
+  study = Evaluate(net, net.params(), vecnorm, cfg.env, o);
+}
+
+void WriteRunFile(const std::string& path, const std::string& text) {
+  try {
+    nn::WriteFileAtomically(path, text);
+  } catch (const nn::FileWriteError& e) {
+    throw CheckpointWriteError(fmt::format("cannot write {}", e.what()));
+  }
 }
 
 std::string EvalJson(const EvalResult& clean, const EvalResult& study) {
@@ -295,7 +297,7 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
   result.timesteps = learner->num_timesteps();
   result.split = learner->time_split();
   if (!result.stopped && opt.evaluate) {
-    EvaluateBoth(*learner, cfg, cfg.run.eval_episodes, true, result.clean, result.study);
+    EvaluateBoth(learner->net(), learner->vecnorm(), cfg, cfg.run.eval_episodes, true, result.clean, result.study);
     WriteTextAtomically(dir / "eval.json", EvalJson(result.clean, result.study) + "\n");
   }
   WriteTextAtomically(dir / "summary.md", SummaryMarkdown(cfg, result));

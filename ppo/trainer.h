@@ -85,10 +85,14 @@ SessionResult RunTrainingSession(const Config& cfg, const SessionOptions& option
 
 // The clean-protocol result's keys plus study_avg_reward from the study protocol and the whole study result under
 // "study" (what `gridppo eval --json` prints and eval.json holds).
+// A whole run-directory file (eval.json, summary.md, ...) written atomically; throws CheckpointWriteError.
+void WriteRunFile(const std::string& path, const std::string& text);
+
 std::string EvalJson(const EvalResult& clean, const EvalResult& study);
 
 // Evaluates a learner's current policy: clean (deterministic unless told otherwise) and study protocols.
-void EvaluateBoth(const Learner& learner, const Config& cfg, int episodes, bool deterministic,
+void EvaluateBoth(const nn::ActorCritic& net, const VecNormalize& vecnorm, const Config& cfg, int episodes,
+                  bool deterministic,
                   EvalResult& clean, EvalResult& study);
 
 }  // namespace gridppo::ppo

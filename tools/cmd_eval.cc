@@ -1,4 +1,4 @@
-// `gridppo eval RUN_OR_CHECKPOINT`: checkpoint -> learner state -> clean + study evaluations -> report / JSON,
+// `gridppo eval RUN_OR_CHECKPOINT`: checkpoint -> LoadPolicy -> clean + study evaluations -> report / JSON,
 // and eval.json in the run directory.
 #include <fmt/format.h>
 
@@ -34,19 +34,15 @@ void RunEval(const EvalCmdOptions& o) {
     ckpt = ckpt / "checkpoints" / "latest.safetensors";
   }
   if (!fs::exists(ckpt)) throw std::runtime_error(fmt::format("no checkpoint at {}", ckpt.string()));
-  ppo::Config cfg = ppo::CheckpointConfig(ckpt.string());
+  ppo::LoadedPolicy policy = ppo::LoadPolicy(ckpt.string());
+  ppo::Config& cfg = policy.config;
   if (o.seed) cfg.run.seed = *o.seed;
   ThreadLimit threads(cfg.run.threads);
-  ppo::Learner learner(cfg);
-  ppo::LoadCheckpoint(ckpt.string(), learner);
   const int episodes = o.episodes > 0 ? o.episodes : cfg.run.eval_episodes;
   ppo::EvalResult clean, study;
-  EvaluateBoth(learner, cfg, episodes, !o.stochastic, clean, study);
+  EvaluateBoth(policy.net, policy.vecnorm, cfg, episodes, !o.stochastic, clean, study);
   const std::string json = EvalJson(clean, study);
-  if (!run_dir.empty()) {
-    std::ofstream out(run_dir / "eval.json");
-    out << json << "\n";
-  }
+  if (!run_dir.empty()) ppo::WriteRunFile((run_dir / "eval.json").string(), json + "\n");
   if (o.json) {
     std::cout << nlohmann::json::parse(json).dump() << "\n";
     return;

@@ -1,6 +1,6 @@
 // `gridppo render`, two modes:
 //   layout:  (env options, seed, env index, episode) -> GenerateLayout -> RenderFrame at the start -> PNG.
-//   episode: checkpoint -> learner (policy + frozen VecNormalize) -> one env on the eval seed's layouts, stepped
+//   episode: checkpoint -> LoadPolicy (network + frozen VecNormalize) -> one env on the eval seed's layouts, stepped
 //            without auto-reset -> per state: RenderFrame + view-cone outline + caption (cairo) -> GifWriter.
 //
 // Frames: each episode gives 1 + its length frames (the start, then the state after every action); the last frame
@@ -24,7 +24,6 @@
 #include "engine/step.h"
 #include "nn/categorical.h"
 #include "ppo/checkpoint.h"
-#include "ppo/learner.h"
 #include "ppo/random_stream.h"
 #include "tools/commands.h"
 #include "tools/config_options.h"
@@ -172,15 +171,14 @@ void RenderEpisodes(const RenderOptions& o) {
   fs::path ckpt(o.checkpoint);
   if (fs::is_directory(ckpt)) ckpt = ckpt / "checkpoints" / "latest.safetensors";
   if (!fs::exists(ckpt)) throw std::runtime_error(fmt::format("no checkpoint at {}", ckpt.string()));
-  const ppo::Config cfg = ppo::CheckpointConfig(ckpt.string());
+  const ppo::LoadedPolicy policy_file = ppo::LoadPolicy(ckpt.string());
+  const ppo::Config& cfg = policy_file.config;
   ThreadLimit threads(cfg.run.threads);
-  ppo::Learner learner(cfg);
-  ppo::LoadCheckpoint(ckpt.string(), learner);
   const engine::EnvConfig& env = cfg.env;
   if (o.tile_px < 4 || o.tile_px > 256) throw std::invalid_argument(fmt::format("--tile-px must be in [4, 256] (got {})", o.tile_px));
 
   const uint64_t seed = o.seed ? *o.seed : static_cast<uint64_t>(ppo::EvalSeed(cfg));
-  const nn::ActorCritic& net = learner.net();
+  const nn::ActorCritic& net = policy_file.net;
   const int D = env.ObsSize(), A = net.config().n_actions;
   engine::GridBatch batch(env, 1, seed);
   std::vector<uint8_t> obs(D);
@@ -207,7 +205,7 @@ void RenderEpisodes(const RenderOptions& o) {
                  o.delay_cs);
     for (int step = 1;; ++step) {
       for (int i = 0; i < D; ++i) raw[i] = static_cast<float>(obs[i]);
-      learner.vecnorm().NormalizeObs(raw.data(), normed.data(), 1);
+      policy_file.vecnorm.NormalizeObs(raw.data(), normed.data(), 1);
       std::copy(normed.begin(), normed.end(), X.col(0).data());
       net.Infer(policy, X, ws, logits, values);
       const float* z = logits.col(0).data();

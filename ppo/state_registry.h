@@ -1,0 +1,81 @@
+// A run's state as one list of named tensors: every stateful piece registers once, with how it is written out and
+// how it is read back, and SaveCheckpoint / LoadCheckpoint are one loop each over that list.
+//
+//   StateRegistry reg;
+//   reg.AddSpan("rollout.episode_starts", {n_envs}, rollout.episode_starts());        // live storage, both ways
+//   reg.AddValues<double>("vecnorm.obs_count", {1}, get, set);                        // state behind accessors
+//   reg.Write(path, metadata);   reg.Read(file);
+//
+// Read is two-phase: every entry is read from the file and checked (dtype, shape, the entry's own rule) into a
+// staging copy first, and only when all of them passed are the components written, so a bad file never leaves a
+// half-restored run. A shape dimension of kAnyLength accepts any length (the episode window).
+//
+// Threading: build, write and read from the thread that owns the components (the learner thread, while idle).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "nn/safetensors.h"
+
+namespace gridppo::ppo {
+
+class StateRegistry {
+ public:
+  static constexpr std::int64_t kAnyLength = -1;
+
+  // Contiguous live storage of exactly product(shape) elements.
+  template <typename T>
+  void AddSpan(std::string name, std::vector<std::int64_t> shape, std::span<T> live) {
+    AddValues<T>(
+        std::move(name), std::move(shape), [live] { return std::vector<T>(live.begin(), live.end()); },
+        [live](const std::vector<T>& v) { std::copy(v.begin(), v.end(), live.begin()); });
+  }
+  // State behind accessors. `set` runs only after every entry was read; `check` (optional) rejects a read value
+  // with a message before anything is written.
+  template <typename T>
+  void AddValues(std::string name, std::vector<std::int64_t> shape, std::function<std::vector<T>()> get,
+                 std::function<void(const std::vector<T>&)> set,
+                 std::function<std::string(const std::vector<T>&)> check = {}) {
+    Entry e;
+    e.name = name;
+    e.save = [name, shape, get](std::vector<std::vector<unsigned char>>& keep) {
+      const std::vector<T> v = get();
+      std::vector<std::int64_t> s = shape;
+      for (std::int64_t& d : s) d = d == kAnyLength ? static_cast<std::int64_t>(v.size()) : d;
+      keep.emplace_back(reinterpret_cast<const unsigned char*>(v.data()),
+                        reinterpret_cast<const unsigned char*>(v.data() + v.size()));
+      return nn::TensorToWrite{name, nn::DTypeOf<T>(), s, keep.back().data()};
+    };
+    e.stage = [name, shape, set, check](const nn::SafetensorsFile& f) -> std::function<void()> {
+      const bool any = !shape.empty() && shape[0] == kAnyLength;
+      std::vector<T> v = any ? f.Get<T>(name) : f.Get<T>(name, &shape);
+      if (check) {
+        if (std::string why = check(v); !why.empty()) throw nn::CheckpointError(f.path() + ": " + name + " " + why);
+      }
+      return [set, v = std::move(v)] { set(v); };
+    };
+    entries_.push_back(std::move(e));
+  }
+
+  // The registered names, in registration order (the order tensors are written in).
+  std::vector<std::string> Names() const;
+  // Writes every entry into one safetensors file (atomically) with the given metadata.
+  void Write(const std::string& path, const std::map<std::string, std::string>& metadata) const;
+  // Reads and checks every entry, then restores them all; throws nn::CheckpointError naming the file and tensor.
+  void Read(const nn::SafetensorsFile& file) const;
+
+ private:
+  struct Entry {
+    std::string name;
+    std::function<nn::TensorToWrite(std::vector<std::vector<unsigned char>>&)> save;
+    std::function<std::function<void()>(const nn::SafetensorsFile&)> stage;
+  };
+  std::vector<Entry> entries_;
+};
+
+}  // namespace gridppo::ppo
