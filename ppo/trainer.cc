@@ -297,7 +297,8 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
   result.timesteps = learner->num_timesteps();
   result.split = learner->time_split();
   if (!result.stopped && opt.evaluate) {
-    EvaluateBoth(learner->net(), learner->vecnorm(), cfg, cfg.run.eval_episodes, true, result.clean, result.study);
+    EvaluateBoth(learner->net(), learner->vecnorm(), cfg, cfg.run.eval_episodes, true, result.clean,
+                 result.study);
     WriteTextAtomically(dir / "eval.json", EvalJson(result.clean, result.study) + "\n");
   }
   WriteTextAtomically(dir / "summary.md", SummaryMarkdown(cfg, result));
