@@ -1,0 +1,77 @@
+// Reliability: SIGKILL at pseudo-random moments of the real `gridppo`, then resume bit-exactly.
+// The moments come from a fixed-seed generator scaled by the measured length of an uninterrupted run, so the test
+// is reproducible in intent though not in the exact instruction a kill lands on, which is the point.
+#include "reliability_support.h"
+
+namespace gridppo::reliability_test {
+namespace {
+
+// ---------------------------------------------------------------------------------------------------------------
+// SIGKILL at pseudo-random moments, then resume: the final checkpoint equals an uninterrupted run's byte for byte.
+
+// The Release stage lands 20 kills. Under ASan+UBSan every run is several times slower, so that stage lands 6: the
+// same code paths checked for memory errors, without the one test taking four minutes of the suite.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kKills = 6;
+#else
+constexpr int kKills = 20;
+#endif
+
+TEST(ReliabilityKillTest, SigkillAtRandomMomentsThenResumeIsBitExact) {
+  TempDir tmp;
+  const fs::path ref = tmp / "reference";
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string err;
+  ASSERT_EQ(RunCli(SmallRun(ref), tmp / "ref", &err), 0) << err;
+  const double ref_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::string ref_latest = Slurp(Latest(ref));
+  const std::string ref_best = Slurp(ref / "checkpoints" / "best.safetensors");
+  ASSERT_FALSE(ref_latest.empty());
+
+  std::mt19937_64 rng(20240613);  // fixed: the kill schedule never comes from the clock
+  std::uniform_real_distribution<double> moment(0.0, 1.0);
+  int landed = 0, chains = 0, no_checkpoint_restarts = 0;
+  while (landed < kKills) {
+    const fs::path run = tmp / ("chain" + std::to_string(chains++));
+    bool done = false;
+    for (int kills_in_chain = 0; !done; ++kills_in_chain) {
+      const bool resume = fs::exists(Latest(run));
+      std::vector<std::string> args = resume ? std::vector<std::string>{"train", "--resume", run.string(), "--quiet"}
+                                             : SmallRun(run);
+      Child c(args, tmp / "child");
+      if (kills_in_chain < 3) {
+        // A moment within the uninterrupted run's length; a resumed run is shorter, so some kills come too late.
+        const auto delay = std::chrono::duration<double>(moment(rng) * ref_seconds);
+        const auto until = std::chrono::steady_clock::now() + delay;
+        while (std::chrono::steady_clock::now() < until && !c.Exited()) std::this_thread::sleep_for(1ms);
+        if (!c.Exited()) {
+          c.Signal(SIGKILL);
+          c.Wait();
+          ASSERT_TRUE(c.KilledBySignal());
+          ++landed;
+          if (fs::exists(Latest(run))) {
+            ExpectEvalLoads(run, tmp);
+          } else {
+            ++no_checkpoint_restarts;
+          }
+          continue;
+        }
+      }
+      ASSERT_EQ(c.Wait(), 0) << c.err();
+      done = true;
+    }
+    EXPECT_TRUE(Slurp(Latest(run)) == ref_latest) << run << ": final checkpoint differs from the uninterrupted run";
+    EXPECT_TRUE(Slurp(run / "checkpoints" / "best.safetensors") == ref_best) << run << ": best checkpoint differs";
+    // Resume cut progress.csv back to each checkpoint, so every update has exactly one row.
+    EXPECT_EQ(ProgressIterations(run), OneTo(32)) << run;
+    for (const auto& e : fs::directory_iterator(run / "checkpoints")) {
+      EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << "stale temp file " << e.path();
+    }
+  }
+  std::printf("[ kills ] %d SIGKILLs landed over %d chains (%d before any checkpoint); reference run %.2f s\n", landed,
+              chains, no_checkpoint_restarts, ref_seconds);
+}
+
+
+}  // namespace
+}  // namespace gridppo::reliability_test

@@ -1,0 +1,76 @@
+// Reliability: SIGINT/SIGTERM stop `gridppo train` after an update with a checkpoint and a resume hint.
+#include "reliability_support.h"
+
+namespace gridppo::reliability_test {
+namespace {
+
+// ---------------------------------------------------------------------------------------------------------------
+// Signals.
+
+TEST(ReliabilitySignalTest, SigintThenSigtermStopAfterAnUpdateWithACheckpointAndAResumeHint) {
+  TempDir tmp;
+  const fs::path run = tmp / "run";
+  // Periodic checkpoints are far apart, so the latest checkpoint can only come from the stop itself.
+  std::vector<std::string> args = SmallRun(run, 1'000'000);
+  args.insert(args.end(), {"--set", "run.checkpoint_every=100000"});
+  {
+    Child c(args, tmp / "first");
+    ASSERT_TRUE(WaitForRows(run, 2, c)) << c.err();
+    c.Signal(SIGINT);
+    EXPECT_EQ(c.Wait(), 130);
+    EXPECT_FALSE(c.KilledBySignal());
+    EXPECT_NE(c.err().find("Resume with: gridppo train --resume " + run.string() + "\n"), std::string::npos) << c.err();
+    bool finite = false;
+    const int64_t update = LoadedUpdate(Latest(run), &finite);
+    EXPECT_TRUE(finite);
+    EXPECT_GE(update, 2);
+    // The logs were flushed: one row per update up to the checkpoint, and none after it.
+    EXPECT_EQ(ProgressIterations(run), OneTo(update));
+    ExpectEvalLoads(run, tmp);
+  }
+  const int64_t first_stop = LoadedUpdate(Latest(run));
+  {
+    Child c({"train", "--resume", run.string(), "--quiet"}, tmp / "second");
+    ASSERT_TRUE(WaitForRows(run, first_stop + 2, c)) << c.err();
+    c.Signal(SIGTERM);
+    EXPECT_EQ(c.Wait(), 143);
+    EXPECT_FALSE(c.KilledBySignal());
+    EXPECT_NE(c.err().find("stopped by signal 15"), std::string::npos) << c.err();
+    EXPECT_NE(c.err().find("Resume with: gridppo train --resume " + run.string()), std::string::npos) << c.err();
+    const int64_t update = LoadedUpdate(Latest(run));
+    EXPECT_GE(update, first_stop + 2);
+    EXPECT_EQ(ProgressIterations(run), OneTo(update));
+    ExpectEvalLoads(run, tmp);
+  }
+}
+
+TEST(ReliabilitySignalTest, SecondSigintExitsAtOnceAndKeepsTheCheckpoint) {
+  TempDir tmp;
+  const fs::path run = tmp / "run";
+  // Long updates (16384 steps each) so that the second SIGINT arrives mid-update.
+  std::vector<std::string> args = SmallRun(run, 10'000'000);
+  args.insert(args.end(), {"--set", "ppo.n_steps=16384", "--set", "ppo.batch_size=4096"});
+  Child c(args, tmp / "child");
+  ASSERT_TRUE(WaitForRows(run, 1, c)) << c.err();
+  // Wait for the first update's checkpoint to be in place.
+  while (!fs::exists(Latest(run)) && !c.Exited()) std::this_thread::sleep_for(5ms);
+  const std::string before = Slurp(Latest(run));
+  c.Signal(SIGINT);
+  std::this_thread::sleep_for(50ms);  // two signals sent back to back could merge into one
+  const auto t = std::chrono::steady_clock::now();
+  c.Signal(SIGINT);
+  EXPECT_EQ(c.Wait(), 130);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  EXPECT_LT(seconds, 1.0);
+  EXPECT_NE(c.err().find("second interrupt, exiting now"), std::string::npos) << c.err();
+  // Whatever instant the exit came at, latest.safetensors is one whole checkpoint: the old one or a new one.
+  bool finite = false;
+  EXPECT_GE(LoadedUpdate(Latest(run), &finite), 1);
+  EXPECT_TRUE(finite);
+  ExpectEvalLoads(run, tmp);
+  (void)before;
+}
+
+
+}  // namespace
+}  // namespace gridppo::reliability_test
