@@ -11,8 +11,6 @@
 #include <cstring>
 
 #include "engine/rng_domains.h"
-#include "nn/categorical.h"
-#include "ppo/random_stream.h"
 
 namespace gridppo::ppo {
 
@@ -67,14 +65,10 @@ ActorPool::ActorPool(const Config& cfg, const nn::ActorCritic& net)
     b.begin = begin;
     b.end = std::min(n_envs_, begin + bs);
     const int n = b.end - b.begin;
-    net_.ReserveInference(b.ws, n);
-    b.logits.resize(n_actions, n);
-    b.values.resize(1, n);
+    b.step.Reserve(net_, n, cfg.oppo.bonus == BonusKind::kElliptical);
     b.terminal_norm.resize(obs_size_, n);
-    b.actions.resize(n);
     b.timeouts.reserve(n);
     if (cfg.oppo.bonus == BonusKind::kElliptical) {
-      b.latent.resize(phi_dim, n);
       b.bonus_slots = BonusLayout(cfg.oppo, n, n_actions);
       b.bonus = std::make_unique<EllipticalBonus>(phi_dim, cfg.oppo.bonus_lambda, b.bonus_slots.count());
     }
@@ -185,7 +179,6 @@ void ActorPool::FillBlock(Block& b, uint64_t seq, const float* payload, uint32_t
   const int n = b.end - b.begin;
   const size_t obs_off = static_cast<size_t>(b.begin) * obs_size_;
   const uint64_t seed = static_cast<uint64_t>(cfg_.run.seed);
-  const int n_actions = net_.config().n_actions;
   const int64_t step0 = vector_steps0_ + static_cast<int64_t>(seq) * n_steps_;
 
   // Row 0: the obs the previous slab ended on, normalized with this slab's snapshot.
@@ -198,27 +191,20 @@ void ActorPool::FillBlock(Block& b, uint64_t seq, const float* payload, uint32_t
     const size_t row = slab.Index(t, 0);
     const bool last = t + 1 == n_steps_;
     nn::ConstMatrixMap obs(slab.obs.data() + (row + b.begin) * obs_size_, obs_size_, n);
-    if (b.bonus) {
-      net_.Infer(policy, obs, b.ws, b.logits.leftCols(n), b.values.leftCols(n), b.latent.leftCols(n));
-    } else {
-      net_.Infer(policy, obs, b.ws, b.logits.leftCols(n), b.values.leftCols(n));
-    }
+    const ActionDraw draw{.seed = seed, .step = static_cast<uint64_t>(step0 + t)};
+    b.step.Act(net_, policy, obs, draw, [&b](int k) { return b.begin + k; },
+               std::span<float>(slab.log_prob.data() + row + b.begin, n));
     for (int k = 0; k < n; ++k) {
       const int env = b.begin + k;
-      const double u = Uniform01(seed, engine::kRngPolicySample, static_cast<uint64_t>(step0 + t), env);
-      b.actions[k] = nn::Sample(b.logits.col(k).data(), n_actions, u);
-      slab.action[row + env] = static_cast<uint8_t>(b.actions[k]);
-      slab.value[row + env] = b.values(0, k);
+      slab.action[row + env] = static_cast<uint8_t>(b.step.actions()[k]);
+      slab.value[row + env] = b.step.value(k);
       slab.policy_version[row + env] = version;
     }
-    nn::LogSoftmax(b.logits.leftCols(n), b.logits.leftCols(n));
-    nn::LogProb(b.logits.leftCols(n), std::span<const int32_t>(b.actions.data(), n),
-                std::span<float>(slab.log_prob.data() + row + b.begin, n));
     if (b.bonus) {
       for (int k = 0; k < n; ++k) {
         const size_t i = row + b.begin + k;
         slab.bonus[i] = static_cast<float>(
-            b.bonus->Observe(b.bonus_slots, k, slab.action[i], slab.episode_start[i] != 0, b.latent.col(k).data()));
+            b.bonus->Observe(b.bonus_slots, k, slab.action[i], slab.episode_start[i] != 0, b.step.latent(k)));
       }
     }
 
@@ -251,14 +237,14 @@ void ActorPool::FillBlock(Block& b, uint64_t seq, const float* payload, uint32_t
         const size_t src = static_cast<size_t>(b.begin + b.timeouts[j]) * obs_size_;
         Normalize(mean, inv_std, terminal_raw_.data() + src, b.terminal_norm.col(j).data(), 1);
       }
-      net_.Infer(policy, b.terminal_norm.leftCols(m), b.ws, b.logits.leftCols(m), b.values.leftCols(m));
-      for (int j = 0; j < m; ++j) slab.bootstrap_value[row + b.begin + b.timeouts[j]] = b.values(0, j);
+      b.step.Values(net_, policy, b.terminal_norm.leftCols(m));
+      for (int j = 0; j < m; ++j) slab.bootstrap_value[row + b.begin + b.timeouts[j]] = b.step.value(j);
     }
   }
   // V(last obs) with the same policy, for GAE's bootstrap at the slab's end.
   nn::ConstMatrixMap last_obs(slab.last_obs.data() + obs_off, obs_size_, n);
-  net_.Infer(policy, last_obs, b.ws, b.logits.leftCols(n), b.values.leftCols(n));
-  for (int k = 0; k < n; ++k) slab.last_value[b.begin + k] = b.values(0, k);
+  b.step.Values(net_, policy, last_obs);
+  for (int k = 0; k < n; ++k) slab.last_value[b.begin + k] = b.step.value(k);
   std::copy_n(slab.last_raw_obs.data() + obs_off, static_cast<size_t>(n) * obs_size_, current_raw_.data() + obs_off);
   std::copy_n(slab.last_episode_start.data() + b.begin, n, episode_starts_.data() + b.begin);
   buffer_.EndBlock(seq);

@@ -46,6 +46,7 @@
 #include "nn/actor_critic.h"
 #include "ppo/config.h"
 #include "ppo/elliptical_bonus.h"
+#include "ppo/policy_step.h"
 #include "ppo/policy_store.h"
 #include "ppo/vec_normalize.h"
 
@@ -94,9 +95,8 @@ class ActorPool {
  private:
   struct Block {
     int begin = 0, end = 0;
-    nn::InferenceWorkspace ws;
-    nn::Matrix logits, values, latent, terminal_norm;
-    std::vector<int32_t> actions;
+    PolicyStep step;
+    nn::Matrix terminal_norm;
     std::vector<int> timeouts;  // block-local indices of truncated-not-terminated envs this step
     std::unique_ptr<EllipticalBonus> bonus;
     BonusSlots bonus_slots;

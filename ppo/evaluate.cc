@@ -12,10 +12,8 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/batched_env.h"
-#include "engine/rng_domains.h"
 #include "engine/shortest_path.h"
-#include "nn/categorical.h"
-#include "ppo/random_stream.h"
+#include "ppo/policy_step.h"
 
 namespace gridppo::ppo {
 namespace {
@@ -46,7 +44,6 @@ EvalResult Evaluate(const nn::ActorCritic& net, std::span<const float> params, c
   const bool deterministic = opt.deterministic && !study;
   const int M = study ? StudyParallelism(opt.episodes) : std::min(opt.episodes, std::max(1, opt.max_parallel));
   const int D = env_config.ObsSize();
-  const int A = net.config().n_actions;
 
   engine::BatchedEnv env(env_config, M, opt.seed);
   env.Reset();
@@ -70,10 +67,10 @@ EvalResult Evaluate(const nn::ActorCritic& net, std::span<const float> params, c
   std::vector<float> raw(static_cast<size_t>(M) * D), normed(static_cast<size_t>(M) * D);
   std::vector<float> episode_norm_reward(M, 0.0f), raw_rewards(M), norm_rewards(M);
   std::vector<uint8_t> dones(M), actions(M, 0);
-  nn::Matrix X(D, M), logits(A, M), values(1, M);
+  nn::Matrix X(D, M);
   const int n_chunks = (M + kChunk - 1) / kChunk;
-  std::vector<nn::InferenceWorkspace> ws(n_chunks);
-  for (auto& w : ws) net.ReserveInference(w, kChunk);
+  std::vector<PolicyStep> actors(n_chunks);
+  for (PolicyStep& p : actors) p.Reserve(net, kChunk, false);
   nn::PackedPolicy packed;
   const nn::PackedParams policy = packed.Pack(net, params.data());
 
@@ -97,17 +94,13 @@ EvalResult Evaluate(const nn::ActorCritic& net, std::span<const float> params, c
       std::copy_n(normed.data() + static_cast<size_t>(e) * D, D, X.col(k).data());
     }
     const int chunks = (n + kChunk - 1) / kChunk;
+    const ActionDraw draw{.greedy = deterministic, .seed = opt.seed, .step = step};
     tbb::parallel_for(0, chunks, [&](int c) {
       const int b = c * kChunk, len = std::min(kChunk, n - b);
-      net.Infer(policy, X.middleCols(b, len), ws[c], logits.middleCols(b, len), values.middleCols(b, len));
+      const auto env_of = [&](int k) { return study ? b + k : active[b + k]; };
+      actors[c].Act(net, policy, X.middleCols(b, len), draw, env_of);
+      for (int k = 0; k < len; ++k) actions[env_of(k)] = static_cast<uint8_t>(actors[c].actions()[k]);
     });
-    for (int k = 0; k < n; ++k) {
-      const int e = study ? k : active[k];
-      const float* z = logits.col(k).data();
-      actions[e] = static_cast<uint8_t>(
-          deterministic ? nn::Argmax(z, A)
-                        : nn::Sample(z, A, Uniform01(opt.seed, engine::kRngPolicySample, step, e)));
-    }
     env.Step(actions);
     const auto term = env.terminated(), trunc = env.truncated();
     to_float(env.obs());

@@ -6,9 +6,6 @@
 #include <algorithm>
 #include <cassert>
 
-#include "engine/rng_domains.h"
-#include "nn/categorical.h"
-#include "ppo/random_stream.h"
 
 namespace gridppo::ppo {
 
@@ -24,16 +21,12 @@ SyncRollout::SyncRollout(const Config& cfg, const nn::ActorCritic& net, VecNorma
     Block& b = blocks_.emplace_back();
     b.begin = begin;
     b.end = std::min(n_envs_, begin + bs);
-    net_.ReserveInference(b.ws, b.end - b.begin);
-    b.logits.resize(net_.config().n_actions, b.end - b.begin);
-    b.values.resize(1, b.end - b.begin);
-    b.actions.resize(b.end - b.begin);
+    b.step.Reserve(net_, b.end - b.begin, cfg.oppo.bonus == BonusKind::kElliptical);
   }
   if (cfg.oppo.bonus == BonusKind::kElliptical) {
     const int phi_dim = cfg.policy.shared_trunk ? cfg.policy.pi.back() : cfg.policy.vf.back();
     bonus_slots_ = BonusLayout(cfg.oppo, n_envs_, net_.config().n_actions);
     bonus_ = std::make_unique<EllipticalBonus>(phi_dim, cfg.oppo.bonus_lambda, bonus_slots_.count());
-    for (Block& b : blocks_) b.latent.resize(phi_dim, b.end - b.begin);
   }
   current_obs_.resize(static_cast<size_t>(n_envs_) * obs_size_);
   episode_starts_.assign(n_envs_, 1);
@@ -110,24 +103,13 @@ void SyncRollout::ActAndStep(Block& block, nn::PackedParams policy, engine::Traj
   const int n = block.end - block.begin;
   const size_t row = slab.Index(t, 0);
   nn::ConstMatrixMap obs(slab.obs.data() + (row + block.begin) * obs_size_, obs_size_, n);
-  if (bonus_) {
-    net_.Infer(policy, obs, block.ws, block.logits.leftCols(n), block.values.leftCols(n), block.latent.leftCols(n));
-  } else {
-    net_.Infer(policy, obs, block.ws, block.logits.leftCols(n), block.values.leftCols(n));
-  }
-  const uint64_t seed = static_cast<uint64_t>(cfg_.run.seed);
-  const int n_actions = net_.config().n_actions;
+  const ActionDraw draw{.seed = static_cast<uint64_t>(cfg_.run.seed), .step = static_cast<uint64_t>(vector_steps_)};
+  block.step.Act(net_, policy, obs, draw, [&block](int k) { return block.begin + k; },
+                 std::span<float>(slab.log_prob.data() + row + block.begin, n));
   for (int k = 0; k < n; ++k) {
-    const int env = block.begin + k;
-    const double u = Uniform01(seed, engine::kRngPolicySample, static_cast<uint64_t>(vector_steps_), env);
-    block.actions[k] = nn::Sample(block.logits.col(k).data(), n_actions, u);
-    slab.action[row + env] = static_cast<uint8_t>(block.actions[k]);
-    slab.value[row + env] = block.values(0, k);
+    slab.action[row + block.begin + k] = static_cast<uint8_t>(block.step.actions()[k]);
+    slab.value[row + block.begin + k] = block.step.value(k);
   }
-  // The same log-softmax the update uses, so that the first minibatch's ratio is exactly 1.
-  nn::LogSoftmax(block.logits.leftCols(n), block.logits.leftCols(n));
-  nn::LogProb(block.logits.leftCols(n), std::span<const int32_t>(block.actions.data(), n),
-              std::span<float>(slab.log_prob.data() + row + block.begin, n));
   engine::StepOutputs out = env_.outputs();
   env_.StepBlock(block.begin, block.end, slab.action.data() + row, out);
 }
@@ -142,7 +124,7 @@ void SyncRollout::ObserveBonus(engine::TrajectorySlab& slab, int t) {
     for (int k = 0; k < b.end - b.begin; ++k) {
       const int env = b.begin + k;
       slab.bonus[row + env] = static_cast<float>(bonus_->Observe(
-          bonus_slots_, env, slab.action[row + env], slab.episode_start[row + env] != 0, b.latent.col(k).data()));
+          bonus_slots_, env, slab.action[row + env], slab.episode_start[row + env] != 0, b.step.latent(k)));
     }
   }
 }
@@ -160,9 +142,7 @@ void SyncRollout::BootstrapTimeouts(nn::PackedParams policy, engine::TrajectoryS
     // Timeouts come in bursts of at most n_envs; growing once to that size keeps later steps allocation-free.
     terminal_raw_.resize(obs_size_, n_envs_);
     terminal_norm_.resize(obs_size_, n_envs_);
-    terminal_logits_.resize(net_.config().n_actions, n_envs_);
-    terminal_values_.resize(1, n_envs_);
-    net_.ReserveInference(terminal_ws_, n_envs_);
+    terminal_step_.Reserve(net_, n_envs_, false);
   }
   const std::span<const uint8_t> term = env_.terminal_obs();
   for (int k = 0; k < m; ++k) {
@@ -170,9 +150,8 @@ void SyncRollout::BootstrapTimeouts(nn::PackedParams policy, engine::TrajectoryS
     for (int d = 0; d < obs_size_; ++d) terminal_raw_(d, k) = static_cast<float>(src[d]);
   }
   vecnorm_.NormalizeObs(terminal_raw_.data(), terminal_norm_.data(), m);
-  net_.Infer(policy, terminal_norm_.leftCols(m), terminal_ws_, terminal_logits_.leftCols(m),
-             terminal_values_.leftCols(m));
-  for (int k = 0; k < m; ++k) slab.bootstrap_value[row + timeout_envs_[k]] = terminal_values_(0, k);
+  terminal_step_.Values(net_, policy, terminal_norm_.leftCols(m));
+  for (int k = 0; k < m; ++k) slab.bootstrap_value[row + timeout_envs_[k]] = terminal_step_.value(k);
 }
 
 void SyncRollout::Collect(const float* params, uint32_t policy_version, engine::TrajectorySlab& slab,
@@ -217,8 +196,8 @@ void SyncRollout::Collect(const float* params, uint32_t policy_version, engine::
   for (Block& b : blocks_) {
     const int n = b.end - b.begin;
     nn::ConstMatrixMap obs(slab.last_obs.data() + static_cast<size_t>(b.begin) * obs_size_, obs_size_, n);
-    net_.Infer(policy, obs, b.ws, b.logits.leftCols(n), b.values.leftCols(n));
-    for (int k = 0; k < n; ++k) slab.last_value[b.begin + k] = b.values(0, k);
+    b.step.Values(net_, policy, obs);
+    for (int k = 0; k < n; ++k) slab.last_value[b.begin + k] = b.step.value(k);
   }
   std::copy(slab.last_obs.begin(), slab.last_obs.end(), current_obs_.begin());
   std::copy(slab.last_episode_start.begin(), slab.last_episode_start.end(), episode_starts_.begin());

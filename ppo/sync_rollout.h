@@ -27,6 +27,7 @@
 #include "nn/actor_critic.h"
 #include "ppo/config.h"
 #include "ppo/elliptical_bonus.h"
+#include "ppo/policy_step.h"
 #include "ppo/progress_logger.h"
 #include "ppo/vec_normalize.h"
 
@@ -71,9 +72,7 @@ class SyncRollout {
  private:
   struct Block {
     int begin = 0, end = 0;
-    nn::InferenceWorkspace ws;
-    nn::Matrix logits, values, latent;
-    std::vector<int32_t> actions;
+    PolicyStep step;
   };
 
   // Inference, sampling and stepping for one env block at vector step t.
@@ -99,8 +98,8 @@ class SyncRollout {
   std::vector<float> raw_rewards_f_;     // [n_envs]
   std::vector<uint8_t> dones_;           // [n_envs]
   std::vector<int> timeout_envs_;
-  nn::Matrix terminal_raw_, terminal_norm_, terminal_logits_, terminal_values_;
-  nn::InferenceWorkspace terminal_ws_;
+  nn::Matrix terminal_raw_, terminal_norm_;
+  PolicyStep terminal_step_;
   nn::PackedPolicy policy_;  // Collect's params, packed once per slab
   std::unique_ptr<EllipticalBonus> bonus_;  // null unless oppo.bonus = "elliptical"
   BonusSlots bonus_slots_;

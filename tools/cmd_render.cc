@@ -19,12 +19,10 @@
 #include "engine/layout.h"
 #include "engine/obs_encoder.h"
 #include "engine/render.h"
-#include "engine/rng_domains.h"
 #include "engine/shortest_path.h"
 #include "engine/step.h"
-#include "nn/categorical.h"
 #include "ppo/checkpoint.h"
-#include "ppo/random_stream.h"
+#include "ppo/policy_step.h"
 #include "tools/commands.h"
 #include "tools/config_options.h"
 #include "tools/gif_writer.h"
@@ -179,13 +177,13 @@ void RenderEpisodes(const RenderOptions& o) {
 
   const uint64_t seed = o.seed ? *o.seed : static_cast<uint64_t>(ppo::EvalSeed(cfg));
   const nn::ActorCritic& net = policy_file.net;
-  const int D = env.ObsSize(), A = net.config().n_actions;
+  const int D = env.ObsSize();
   engine::GridBatch batch(env, 1, seed);
   std::vector<uint8_t> obs(D);
   std::vector<float> raw(D), normed(D);
-  nn::Matrix X(D, 1), logits(A, 1), values(1, 1);
-  nn::InferenceWorkspace ws;
-  net.ReserveInference(ws, 1);
+  nn::Matrix X(D, 1);
+  ppo::PolicyStep act;
+  act.Reserve(net, 1, false);
   nn::PackedPolicy packed;
   const nn::PackedParams policy = packed.Pack(net, net.params().data());
 
@@ -207,10 +205,9 @@ void RenderEpisodes(const RenderOptions& o) {
       for (int i = 0; i < D; ++i) raw[i] = static_cast<float>(obs[i]);
       policy_file.vecnorm.NormalizeObs(raw.data(), normed.data(), 1);
       std::copy(normed.begin(), normed.end(), X.col(0).data());
-      net.Infer(policy, X, ws, logits, values);
-      const float* z = logits.col(0).data();
-      const int action =
-          o.stochastic ? nn::Sample(z, A, ppo::Uniform01(seed, engine::kRngPolicySample, step, ep)) : nn::Argmax(z, A);
+      act.Act(net, policy, X, {.greedy = !o.stochastic, .seed = seed, .step = static_cast<uint64_t>(step)},
+              [ep](int) { return ep; });
+      const int action = act.actions()[0];
       const engine::Transition t = engine::StepEnv(batch, 0, static_cast<uint8_t>(action));
       engine::EncodeObs(batch, 0, obs.data());
       const bool done = t.terminated || t.truncated;
