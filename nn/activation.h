@@ -2,11 +2,10 @@
 #pragma once
 #include <string_view>
 
+#include "nn/network_choices.h"
 #include "nn/types.h"
 
 namespace gridppo::nn {
-
-enum class Activation { kTanh, kRelu };
 
 // "tanh" / "relu" (the names SB3 configs use, lower case).
 std::string_view ToString(Activation activation);

@@ -9,11 +9,10 @@
 #include <cstdint>
 #include <string_view>
 
+#include "nn/network_choices.h"
 #include "nn/types.h"
 
 namespace gridppo::nn {
-
-enum class Init { kDefault, kOrthogonal };
 
 // "default" / "orthogonal".
 std::string_view ToString(Init init);

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "engine/env_config.h"
+#include "nn/network_choices.h"
 
 namespace gridppo::ppo {
 
@@ -39,8 +40,9 @@ class ConfigFileError : public std::runtime_error {
 };
 
 enum class LrSchedule { kConstant, kLinear, kStudy };
-enum class Activation { kTanh, kRelu };
-enum class InitScheme { kDefault, kOrthogonal };
+// The network's own enums: the config names nn's choices rather than mirroring them.
+using Activation = nn::Activation;
+using InitScheme = nn::Init;
 enum class BonusKind { kNone, kStudy, kElliptical };
 enum class BonusScope { kMultiBatch, kEpisode };
 enum class BonusFeatures { kState, kStateAction };

@@ -39,8 +39,8 @@ nn::ActorCriticConfig PolicyConfig(const Config& cfg) {
   nc.n_actions = 7;
   nc.pi_widths = cfg.policy.pi;
   nc.vf_widths = cfg.policy.vf;
-  nc.activation = cfg.policy.activation == Activation::kTanh ? nn::Activation::kTanh : nn::Activation::kRelu;
-  nc.init = cfg.policy.init == InitScheme::kOrthogonal ? nn::Init::kOrthogonal : nn::Init::kDefault;
+  nc.activation = cfg.policy.activation;
+  nc.init = cfg.policy.init;
   nc.shared_trunk = cfg.policy.shared_trunk;
   return nc;
 }
