@@ -247,8 +247,8 @@ void RegisterReproduce(CLI::App& app) {
   cmd->add_option("--reading", opts->reading,
                   "Reading of phases 3 and 4: theory (default), literal, published, or all side by side")
       ->capture_default_str();
-  cmd->add_flag("--long,!--no-long", opts->long_run, "With the theory reading, also train phase4-long (1.2M steps)")
-      ->capture_default_str();
+  cmd->add_flag("--long,!--no-long", opts->long_run,
+                "With the theory reading, also train phase4-long (1.2M steps); on unless --no-long");
   cmd->add_option("--seeds", opts->seeds, "Seeds per phase (1..N)")->capture_default_str();
   cmd->add_option("--episodes", opts->episodes, "Evaluation episodes per run and protocol")->capture_default_str();
   cmd->add_option("--jobs", opts->jobs, "Runs trained concurrently")->capture_default_str();
