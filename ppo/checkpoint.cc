@@ -31,31 +31,21 @@ void AddLayout(StateRegistry& reg, const nn::ActorCritic& net, std::span<float> 
 void RegisterPolicy(StateRegistry& reg, nn::ActorCritic& net, VecNormalize& vn, std::int64_t n_envs) {
   const std::int64_t obs = vn.dim();
   AddLayout(reg, net, net.params(), "");
-  const auto vn_field = [&](const std::string& name, std::vector<std::int64_t> shape,
-                            std::function<std::vector<double>(const VecNormalizeState&)> get,
-                            std::function<void(VecNormalizeState&, const std::vector<double>&)> set) {
-    reg.AddValues<double>(
-        name, std::move(shape), [&vn, get] { return get(vn.ExportState()); },
-        [&vn, set](const std::vector<double>& x) {
-          VecNormalizeState st = vn.ExportState();
-          set(st, x);
-          vn.ImportState(st);
-        });
-  };
-  vn_field("vecnorm.obs_mean", {obs}, [](const VecNormalizeState& s) { return s.obs_mean; },
-           [](VecNormalizeState& s, const std::vector<double>& x) { s.obs_mean = x; });
-  vn_field("vecnorm.obs_var", {obs}, [](const VecNormalizeState& s) { return s.obs_var; },
-           [](VecNormalizeState& s, const std::vector<double>& x) { s.obs_var = x; });
-  vn_field("vecnorm.obs_count", {1}, [](const VecNormalizeState& s) { return std::vector<double>{s.obs_count}; },
-           [](VecNormalizeState& s, const std::vector<double>& x) { s.obs_count = x[0]; });
-  vn_field("vecnorm.ret_mean", {1}, [](const VecNormalizeState& s) { return std::vector<double>{s.ret_mean}; },
-           [](VecNormalizeState& s, const std::vector<double>& x) { s.ret_mean = x[0]; });
-  vn_field("vecnorm.ret_var", {1}, [](const VecNormalizeState& s) { return std::vector<double>{s.ret_var}; },
-           [](VecNormalizeState& s, const std::vector<double>& x) { s.ret_var = x[0]; });
-  vn_field("vecnorm.ret_count", {1}, [](const VecNormalizeState& s) { return std::vector<double>{s.ret_count}; },
-           [](VecNormalizeState& s, const std::vector<double>& x) { s.ret_count = x[0]; });
-  vn_field("vecnorm.returns", {n_envs}, [](const VecNormalizeState& s) { return s.returns; },
-           [](VecNormalizeState& s, const std::vector<double>& x) { s.returns = x; });
+  // VecNormalize's statistics are staged in one state and imported once, with the last of its tensors.
+  auto st = std::make_shared<VecNormalizeState>(vn.ExportState());
+  const auto one = [](double& x) { return std::span<double>(&x, 1); };
+  reg.AddSpan<double>("vecnorm.obs_mean", {obs}, st->obs_mean);
+  reg.AddSpan<double>("vecnorm.obs_var", {obs}, st->obs_var);
+  reg.AddSpan<double>("vecnorm.obs_count", {1}, one(st->obs_count));
+  reg.AddSpan<double>("vecnorm.ret_mean", {1}, one(st->ret_mean));
+  reg.AddSpan<double>("vecnorm.ret_var", {1}, one(st->ret_var));
+  reg.AddSpan<double>("vecnorm.ret_count", {1}, one(st->ret_count));
+  reg.AddValues<double>(
+      "vecnorm.returns", {n_envs}, [st] { return st->returns; },
+      [&vn, st](const std::vector<double>& r) {
+        st->returns = r;
+        vn.ImportState(*st);
+      });
 }
 
 }  // namespace
