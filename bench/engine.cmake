@@ -1,5 +1,5 @@
 # Engine benchmarks: step_benchmark (step + obs over N x threads, obs encoding alone), layout_benchmark, and the
-# trajectory buffer's throughput (producers -> ring -> one consumer).
+# slot ring's throughput (producers -> ring -> one consumer).
 gridppo_benchmark(step_benchmark gridppo::engine TBB::tbb)
 gridppo_benchmark(layout_benchmark gridppo::engine)
-gridppo_benchmark(trajectory_buffer_benchmark gridppo::engine)
+gridppo_benchmark(slot_ring_benchmark gridppo::engine)

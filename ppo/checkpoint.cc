@@ -55,8 +55,8 @@ StateRegistry LearnerState(Learner& learner) {
   nn::ActorCritic& net = learner.net();
   const std::int64_t n_envs = cfg.env.n_envs, obs = cfg.env.ObsSize();
   StateRegistry reg;
-  RegisterPolicy(reg, net, learner.vecnorm(), n_envs);
-  nn::Adam& adam = learner.adam();
+  RegisterPolicy(reg, net, learner.vecnorm_, n_envs);
+  nn::Adam& adam = learner.adam_;
   // Adam's state is set as a whole (step, m, v); the moments are staged here and set with the step.
   auto m = std::make_shared<std::vector<float>>(adam.exp_avg().begin(), adam.exp_avg().end());
   auto v = std::make_shared<std::vector<float>>(adam.exp_avg_sq().begin(), adam.exp_avg_sq().end());
@@ -66,17 +66,16 @@ StateRegistry LearnerState(Learner& learner) {
       "adam.step", {1}, [&adam] { return std::vector<std::int64_t>{adam.step()}; },
       [&adam, m, v](const std::vector<std::int64_t>& s) { adam.SetState(s[0], *m, *v); });
 
-  // The engine's own state columns (walls, agents, step counts, episode RNG), mid-episode.
-  SyncRollout& ro = learner.rollout();
-  for (const engine::StateColumn& c : ro.env().StateColumns()) {
+  // The rollout: the engine's own state columns (walls, agents, step counts, episode RNG, obs), mid-episode, and
+  // the pending obs. Live in sync mode; in async mode the resume point the last trained update ended on.
+  const RolloutState ro = learner.rollout().CheckpointState();
+  for (const engine::StateColumn& c : ro.env) {
     const std::span<std::uint8_t> bytes(reinterpret_cast<std::uint8_t*>(c.bytes.data()), c.bytes.size());
     reg.AddSpan<std::uint8_t>("env." + std::string(c.name), {I(c.bytes.size())}, bytes);
   }
-  reg.AddSpan<float>("rollout.obs", {n_envs, obs}, ro.current_obs());
-  reg.AddSpan<std::uint8_t>("rollout.episode_starts", {n_envs}, ro.episode_starts());
-  reg.AddValues<std::int64_t>(
-      "rollout.vector_steps", {1}, [&ro] { return std::vector<std::int64_t>{ro.vector_steps()}; },
-      [&ro](const std::vector<std::int64_t>& x) { ro.set_vector_steps(x[0]); });
+  reg.AddSpan<float>("rollout.obs", {n_envs, obs}, ro.obs);
+  reg.AddSpan<std::uint8_t>("rollout.episode_starts", {n_envs}, ro.episode_starts);
+  reg.AddSpan<std::int64_t>("rollout.vector_steps", {1}, std::span<std::int64_t>(ro.vector_steps, 1));
   reg.AddValues<std::int64_t>(
       "learner.counters", {3},
       [&learner] {
@@ -86,7 +85,7 @@ StateRegistry LearnerState(Learner& learner) {
 
   // The last-100-episodes window, oldest first. The lengths are staged first so that the returns' check can hold
   // the two to the same length; both land when the returns are set.
-  EpisodeInfoBuffer& ep = learner.episodes();
+  EpisodeInfoBuffer& ep = learner.episodes_;
   auto lengths = std::make_shared<std::vector<std::int32_t>>();
   reg.AddValues<std::int32_t>(
       "episodes.lengths", {StateRegistry::kAnyLength},
@@ -110,7 +109,7 @@ StateRegistry LearnerState(Learner& learner) {
       });
 
   // OPPO+ state: the reward scaler's statistics, q_reward, the elliptical bonus's inverses.
-  RewardScaler& scaler = learner.reward_scaler();
+  RewardScaler& scaler = learner.reward_scaler_;
   reg.AddValues<double>(
       "oppo.reward_rms", {3},
       [&scaler] {
@@ -120,8 +119,8 @@ StateRegistry LearnerState(Learner& learner) {
       [&scaler](const std::vector<double>& x) {
         scaler.mutable_rms().SetState(std::span<const double>(&x[0], 1), std::span<const double>(&x[1], 1), x[2]);
       });
-  reg.AddSpan<float>("oppo.q_reward", {n_envs}, learner.q_reward_state());
-  if (EllipticalBonus* b = ro.bonus()) {
+  reg.AddSpan<float>("oppo.q_reward", {n_envs}, std::span<float>(learner.q_));
+  if (EllipticalBonus* b = learner.rollout().shared_bonus()) {
     reg.AddValues<double>(
         "oppo.bonus_inverse", {b->slots(), b->dim(), b->dim()},
         [b] {

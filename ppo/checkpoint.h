@@ -11,7 +11,7 @@
 //   learner.counters I64 [3] = update, num_timesteps, gradient epochs (train/n_updates)
 //   episodes.returns F64 [k], episodes.lengths I32 [k]   the last-100-episodes window
 //   oppo.reward_rms F64 [3] (mean, var, count of the OPPO+ reward scaler), oppo.q_reward F32 [n_envs],
-//   oppo.bonus_inverse F64 [slots, d, d] (only with the elliptical bonus)
+//   oppo.bonus_inverse F64 [slots, d, d] (only with the elliptical bonus, in sync mode; async actors own theirs)
 // __metadata__: "config" = the effective config as TOML, "policy" = the network config as JSON, "gridppo" = format.
 //
 // Every random stream is counter-based (keyed by seed, update, vector step), so the counters above are the RNG state.

@@ -83,15 +83,12 @@ double Mean(const std::vector<float>& v) {
 Learner::Learner(const Config& cfg)
     : cfg_(cfg),
       num_updates_(NumUpdates(cfg)),
-      n_steps_(cfg.ppo.n_steps),
-      n_envs_(cfg.env.n_envs),
-      obs_size_(cfg.env.ObsSize()),
-      multi_batch_(cfg.oppo.multi_batch),
       samples_(static_cast<size_t>(UpdateSize(cfg))),
       net_(PolicyConfig(cfg), static_cast<uint64_t>(cfg.run.seed)),
       adam_(net_.num_params(), nn::AdamOptions{.beta1 = 0.9, .beta2 = 0.999, .eps = cfg.ppo.adam_eps}),
       vecnorm_(cfg.env.ObsSize(), cfg.env.n_envs, cfg.norm, cfg.ppo.gamma),
       rollout_(cfg_, net_, vecnorm_),
+      policy_(net_, cfg.norm),
       loss_(LossConfig(cfg), cfg.ppo.batch_size),
       reward_scaler_(cfg.env.n_envs, cfg.oppo.reward_clip),
       q_(cfg.env.n_envs, 0.0f) {
@@ -101,16 +98,15 @@ Learner::Learner(const Config& cfg)
       throw ConfigError("run.max_policy_lag must be >= 1 when run.mode = \"async\" (got " +
                         std::to_string(cfg_.run.max_policy_lag) + ")");
     }
-    pool_ = std::make_unique<ActorPool>(cfg_, net_);
-    payload_.resize(PolicyPayloadSize(net_));
-    raw_obs_f_.resize(static_cast<size_t>(n_envs_) * obs_size_);
+    pool_ = std::make_unique<ActorPool>(cfg_, rollout_, policy_);
+    raw_obs_f_.resize(static_cast<size_t>(cfg_.env.n_envs) * cfg_.env.ObsSize());
     norm_scratch_.resize(raw_obs_f_.size());
-    raw_rewards_f_.resize(n_envs_);
-    dones_.resize(n_envs_);
-    cur_.resize(multi_batch_, nullptr);
+    raw_rewards_f_.resize(cfg_.env.n_envs);
+    dones_.resize(cfg_.env.n_envs);
+    cur_.resize(cfg_.oppo.multi_batch, nullptr);
   } else {
-    const engine::SlabShape shape{.n_steps = n_steps_, .n_envs = n_envs_, .obs_size = obs_size_, .n_blocks = 1};
-    for (int k = 0; k < multi_batch_; ++k) slabs_.push_back(std::make_unique<engine::TrajectorySlab>(shape));
+    const SlabSchema schema{.n_steps = cfg_.ppo.n_steps, .n_envs = cfg_.env.n_envs, .obs_size = cfg_.env.ObsSize()};
+    for (int k = 0; k < cfg_.oppo.multi_batch; ++k) slabs_.push_back(std::make_unique<TrajectorySlab>(schema));
     for (auto& slab : slabs_) cur_.push_back(slab.get());
   }
   rewards_.resize(samples_);
@@ -119,7 +115,7 @@ Learner::Learner(const Config& cfg)
   permutation_.resize(samples_);
   const int b = cfg.ppo.batch_size;
   net_.Reserve(b);
-  mb_obs_.resize(obs_size_, b);
+  mb_obs_.resize(cfg_.env.ObsSize(), b);
   mb_actions_.resize(b);
   mb_old_log_prob_.resize(b);
   mb_old_values_.resize(b);
@@ -148,10 +144,11 @@ void Learner::RestoreCounters(int64_t update, int64_t num_timesteps, int64_t n_e
 
 void Learner::ComputeAdvantages() {
   truncated_ = 0;
-  const size_t per_slab = static_cast<size_t>(n_steps_) * n_envs_;
-  for (int k = 0; k < multi_batch_; ++k) {
-    const engine::TrajectorySlab& slab = *cur_[k];
-    ComputeGae(n_steps_, n_envs_, rewards_.data() + k * per_slab, slab.value.data(), slab.episode_start.data(),
+  const size_t per_slab = static_cast<size_t>(cfg_.ppo.n_steps) * cfg_.env.n_envs;
+  for (int k = 0; k < cfg_.oppo.multi_batch; ++k) {
+    const TrajectorySlab& slab = *cur_[k];
+    ComputeGae(cfg_.ppo.n_steps, cfg_.env.n_envs, rewards_.data() + k * per_slab, slab.value.data(),
+               slab.episode_start.data(),
                slab.last_value.data(),
                slab.last_episode_start.data(), cfg_.ppo.gamma, cfg_.ppo.gae_lambda,
                advantages_.data() + k * per_slab, returns_.data() + k * per_slab);
@@ -164,12 +161,13 @@ void Learner::ComputeAdvantages() {
 }
 
 void Learner::GatherMinibatch(const int32_t* indices, int n) {
-  const size_t per_slab = static_cast<size_t>(n_steps_) * n_envs_;
+  const size_t per_slab = static_cast<size_t>(cfg_.ppo.n_steps) * cfg_.env.n_envs;
+  const int obs_size = cfg_.env.ObsSize();
   for (int j = 0; j < n; ++j) {
     const size_t s = static_cast<size_t>(indices[j]);
-    const engine::TrajectorySlab& slab = *cur_[s / per_slab];
+    const TrajectorySlab& slab = *cur_[s / per_slab];
     const size_t i = s % per_slab;
-    std::copy_n(slab.obs.data() + i * obs_size_, obs_size_, mb_obs_.col(j).data());
+    std::copy_n(slab.obs.data() + i * obs_size, obs_size, mb_obs_.col(j).data());
     mb_actions_[j] = slab.action[i];
     mb_old_log_prob_[j] = slab.log_prob[i];
     mb_old_values_[j] = slab.value[i];
@@ -191,7 +189,7 @@ void Learner::TrainEpochs(double lr) {
       if (stop_requested()) return;
       GatherMinibatch(permutation_.data() + static_cast<size_t>(mb) * b, b);
       PpoMinibatch batch{
-          .obs = nn::ConstMatrixMap(mb_obs_.data(), obs_size_, b),
+          .obs = nn::ConstMatrixMap(mb_obs_.data(), cfg_.env.ObsSize(), b),
           .actions = mb_actions_,
           .old_log_prob = mb_old_log_prob_,
           .old_values = mb_old_values_,
@@ -222,51 +220,44 @@ void Learner::TrainEpochs(double lr) {
 }
 
 void Learner::CollectSync() {
-  const size_t per_slab = static_cast<size_t>(n_steps_) * n_envs_;
+  const size_t per_slab = static_cast<size_t>(cfg_.ppo.n_steps) * cfg_.env.n_envs;
   const uint32_t version = static_cast<uint32_t>(update_);
+  policy_.Set(net_.params(), vecnorm_);
   // The published scripts' outer loop: each learn(n_steps * R) call of R updates is preceded by an env reset and R
   // unrecorded collection episodes; only the first call resets the env again (SB3's _setup_learn).
   if (cfg_.run.loop == RunLoop::kStudy && update_ % cfg_.run.study_rounds == 0) {
     rollout_.StudyReset(update_ == 0);
-    for (int r = 0; r < cfg_.run.study_rounds; ++r) rollout_.StudyEpisode(net_.params().data());
+    for (int r = 0; r < cfg_.run.study_rounds; ++r) rollout_.StudyEpisode(policy_);
     if (update_ == 0) rollout_.StudyLearnReset();
   }
   rollout_.BeginUpdate();
-  for (int k = 0; k < multi_batch_; ++k) {
-    rollout_.Collect(net_.params().data(), version, *cur_[k],
-                     std::span<float>(rewards_.data() + k * per_slab, per_slab));
+  for (int k = 0; k < cfg_.oppo.multi_batch; ++k) {
+    rollout_.CollectInline(policy_, version, *cur_[k], std::span<float>(rewards_.data() + k * per_slab, per_slab));
   }
 }
 
 void Learner::StartActorPool() {
-  // The actors start where the sync rollout stands: the fresh reset (whose obs already went through
+  // The actors start where the rollout stands: the fresh reset (whose obs already went through
   // VecNormalize::OnReset) or a loaded checkpoint's env state.
-  std::vector<engine::StateColumn> from = rollout_.env().StateColumns();
-  std::vector<engine::StateColumn> to = pool_->env().StateColumns();
-  assert(from.size() == to.size());
-  for (size_t i = 0; i < from.size(); ++i) {
-    assert(from[i].bytes.size() == to[i].bytes.size());
-    std::memcpy(to[i].bytes.data(), from[i].bytes.data(), from[i].bytes.size());
-  }
-  std::copy(rollout_.episode_starts().begin(), rollout_.episode_starts().end(), pool_->episode_starts().begin());
-  WritePolicyPayload(net_, net_.params(), vecnorm_, payload_);
-  pool_->Start(static_cast<uint32_t>(update_), rollout_.vector_steps(), payload_);
+  policy_.Set(net_.params(), vecnorm_);
+  pool_->Start(static_cast<uint32_t>(update_), policy_);
 }
 
 bool Learner::CollectAsync() {
-  const size_t per_slab = static_cast<size_t>(n_steps_) * n_envs_;
-  const size_t obs_row = static_cast<size_t>(n_envs_) * obs_size_;
-  for (int k = 0; k < multi_batch_; ++k) {
-    engine::TrajectorySlab* slab = pool_->Acquire(update_, k);
+  const size_t per_slab = static_cast<size_t>(cfg_.ppo.n_steps) * cfg_.env.n_envs;
+  const size_t obs_row = static_cast<size_t>(cfg_.env.n_envs) * cfg_.env.ObsSize();
+  for (int k = 0; k < cfg_.oppo.multi_batch; ++k) {
+    TrajectorySlab* slab = pool_->Acquire(update_, k);
     if (slab == nullptr) return false;
     cur_[k] = slab;
     // SB3's VecNormalize sequence: row t's step feeds the obs after it (row t + 1, or the slab's last obs).
-    for (int t = 0; t < n_steps_; ++t) {
+    const int n_steps = cfg_.ppo.n_steps;
+    for (int t = 0; t < n_steps; ++t) {
       const size_t row = slab->Index(t, 0);
-      const uint8_t* next_raw =
-          t + 1 < n_steps_ ? slab->raw_obs.data() + slab->Index(t + 1, 0) * obs_size_ : slab->last_raw_obs.data();
+      const uint8_t* next_raw = t + 1 < n_steps ? slab->raw_obs.data() + slab->Index(t + 1, 0) * slab->schema.obs_size
+                                                : slab->last_raw_obs.data();
       for (size_t i = 0; i < obs_row; ++i) raw_obs_f_[i] = static_cast<float>(next_raw[i]);
-      for (int e = 0; e < n_envs_; ++e) {
+      for (int e = 0; e < cfg_.env.n_envs; ++e) {
         // DummyVecEnv stores rewards in a float32 buffer before VecNormalize sees them.
         raw_rewards_f_[e] = static_cast<float>(slab->reward[row + e]);
         dones_[e] = slab->terminated[row + e] | slab->truncated[row + e];
@@ -279,12 +270,12 @@ bool Learner::CollectAsync() {
 }
 
 void Learner::RecordSlabStats() {
-  const size_t per_slab = static_cast<size_t>(n_steps_) * n_envs_;
+  const size_t per_slab = static_cast<size_t>(cfg_.ppo.n_steps) * cfg_.env.n_envs;
   const uint32_t version = static_cast<uint32_t>(update_);
   uint32_t vmin = UINT32_MAX, vmax = 0;
   double lag_sum = 0;
-  for (int k = 0; k < multi_batch_; ++k) {
-    const engine::TrajectorySlab& slab = *cur_[k];
+  for (int k = 0; k < cfg_.oppo.multi_batch; ++k) {
+    const TrajectorySlab& slab = *cur_[k];
     for (size_t i = 0; i < per_slab; ++i) {
       if (slab.terminated[i] | slab.truncated[i]) episodes_.Add(slab.episode_return[i], slab.episode_length[i]);
       const uint32_t v = slab.policy_version[i];
@@ -335,18 +326,22 @@ void Learner::RunUpdate() {
   ++update_;
   RecordDiagnostics(lr, Seconds(t0, t3));
   if (pool_) {
-    for (int k = 0; k < multi_batch_; ++k) pool_->Release(update_ - 1, k);
+    // The env as the trained update left it is what a checkpoint taken now resumes from.
+    rollout_.KeepResumePoint(*cur_[cfg_.oppo.multi_batch - 1]);
+    for (int k = 0; k < cfg_.oppo.multi_batch; ++k) pool_->Release(update_ - 1, k);
     // Waiting here for the actors to take their policy for update `update_ + L - 1` is rollout time too.
-    WritePolicyPayload(net_, net_.params(), vecnorm_, payload_);
-    pool_->Publish(payload_, static_cast<uint32_t>(update_));
+    policy_.Set(net_.params(), vecnorm_);
+    pool_->Publish(policy_, static_cast<uint32_t>(update_));
     time_.rollout += Seconds(t3, std::chrono::steady_clock::now());
   }
 }
 
 void Learner::RecordDiagnostics(double lr, double /*seconds_this_update*/) {
   std::vector<float> values(samples_);
-  const size_t per_slab = static_cast<size_t>(n_steps_) * n_envs_;
-  for (int k = 0; k < multi_batch_; ++k) std::copy_n(cur_[k]->value.data(), per_slab, values.data() + k * per_slab);
+  const size_t per_slab = static_cast<size_t>(cfg_.ppo.n_steps) * cfg_.env.n_envs;
+  for (int k = 0; k < cfg_.oppo.multi_batch; ++k) {
+    std::copy_n(cur_[k]->value.data(), per_slab, values.data() + k * per_slab);
+  }
   const double elapsed = Seconds(start_time_, std::chrono::steady_clock::now());
   diagnostics_.clear();
   diagnostics_["time/total_timesteps"] = static_cast<double>(num_timesteps_);

@@ -12,14 +12,16 @@
 //   gridppo::ppo::Learner learner(gridppo::ppo::LoadConfig("phase1", std::nullopt, {}));
 //   while (!learner.Done()) learner.RunUpdate();
 //
-// Modes. sync: SyncRollout fills the K slabs with the current weights (lag 0), SB3's alternation. async (ppo/actor_pool.h):
-// the actor pool fills the slabs of update u with policy version max(u0, u - L) while this thread trains, L =
-// run.max_policy_lag >= 1, u0 the update the pool started at; the learner publishes its weights and obs statistics
-// after each update. The fixed lag keeps async runs deterministic for a seed whatever the thread count.
-// Checkpoints in async mode hold the learner's state (weights, Adam, VecNormalize, counters, episodes, OPPO+ state)
-// but the env/rollout tensors are those the actors started from, not where they are (they run ahead), so an async
-// resume restarts the actors there with lag 0 for its first L updates: it continues training but is not bit-exact.
-// Sync resume is bit-exact.
+// Modes, over one Rollout (ppo/rollout.h) and its one env. sync: this thread runs the rollout inline with the current
+// weights (lag 0), SB3's alternation. async (ppo/actor_pool.h): the actor pool drives the same rollout and fills the
+// slabs of update u with policy version max(u0, u - L) while this thread trains, L = run.max_policy_lag >= 1, u0 the
+// update the pool started at; the learner publishes its Policy (weights + obs statistics) after each update. The
+// fixed lag keeps async runs deterministic for a seed whatever the thread count.
+// Checkpoints in async mode hold the learner's state (weights, Adam, VecNormalize, counters, episodes, q_reward) and
+// the env as it stood at the end of the last trained update (the resume point its last slab carries), not where the
+// actors are (they run ahead); the pool's per-block bonus Lambdas are not saved (in the multi-batch scope they restart
+// with every update anyway). An async resume restarts the actors there with lag 0 for its first L updates: it
+// continues training but is not bit-exact. Sync resume is bit-exact.
 //
 // Threading: every method is for the one learner thread, except RequestStop (any thread). RunUpdate uses TBB workers
 // for the rollout internally; in async mode the actor pool runs on its own driver thread plus TBB workers.
@@ -33,18 +35,21 @@
 #include <string>
 #include <vector>
 
-#include "engine/trajectory_buffer.h"
 #include "nn/actor_critic.h"
 #include "nn/adam.h"
 #include "ppo/actor_pool.h"
 #include "ppo/config.h"
 #include "ppo/loss.h"
+#include "ppo/policy.h"
 #include "ppo/progress_logger.h"
 #include "ppo/reward_scaling.h"
-#include "ppo/sync_rollout.h"
+#include "ppo/rollout.h"
+#include "ppo/trajectory_slab.h"
 #include "ppo/vec_normalize.h"
 
 namespace gridppo::ppo {
+
+class StateRegistry;
 
 // Wall-clock split of the work so far, in seconds.
 struct TimeSplit {
@@ -93,26 +98,25 @@ class Learner {
 
   nn::ActorCritic& net() { return net_; }
   const nn::ActorCritic& net() const { return net_; }
-  nn::Adam& adam() { return adam_; }
-  VecNormalize& vecnorm() { return vecnorm_; }
   const VecNormalize& vecnorm() const { return vecnorm_; }
-  SyncRollout& rollout() { return rollout_; }
-  EpisodeInfoBuffer& episodes() { return episodes_; }
-  RewardScaler& reward_scaler() { return reward_scaler_; }
-  std::span<float> q_reward_state() { return q_; }
+  Rollout& rollout() { return rollout_; }
+  const EpisodeInfoBuffer& episodes() const { return episodes_; }
   // The K slabs of the last update (their policy_version column records the behaviour policy). Sync mode only: in
   // async mode they have been handed back to the actors.
-  const engine::TrajectorySlab& slab(int k) const { return *slabs_[k]; }
+  const TrajectorySlab& slab(int k) const { return *slabs_[k]; }
   // Lowest and highest policy_version over every transition of the last update.
   uint32_t policy_version_min() const { return version_min_; }
   uint32_t policy_version_max() const { return version_max_; }
   ActorPool* actor_pool() { return pool_.get(); }
   size_t update_size() const { return samples_; }
 
-  // Checkpoint restore of the counters (everything else is restored through the accessors above).
+ private:
+  // The one list of the learner's state tensors (ppo/checkpoint.h) reads and writes its components directly, so
+  // that none of them needs a mutable accessor.
+  friend StateRegistry LearnerState(Learner& learner);
+  // Checkpoint restore of the counters.
   void RestoreCounters(int64_t update, int64_t num_timesteps, int64_t n_epochs_done);
 
- private:
   // Fills cur_ with K slabs and rewards_ with the VecNormalize-scaled rewards; false if stopped (async).
   void CollectSync();
   bool CollectAsync();
@@ -126,25 +130,24 @@ class Learner {
 
   Config cfg_;
   int64_t num_updates_;
-  int n_steps_, n_envs_, obs_size_, multi_batch_;
   size_t samples_;  // K * n_steps * n_envs
 
   nn::ActorCritic net_;
   nn::Adam adam_;
   VecNormalize vecnorm_;
-  SyncRollout rollout_;
+  Rollout rollout_;
+  Policy policy_;  // the current weights and statistics, as the rollout acts with them
   PpoLoss loss_;
   RewardScaler reward_scaler_;
   std::vector<float> q_;  // [n_envs] running q_reward
   EpisodeInfoBuffer episodes_;
   ProgressLogger* logger_ = nullptr;
 
-  std::vector<std::unique_ptr<engine::TrajectorySlab>> slabs_;  // K slabs of one update (sync mode)
-  std::vector<engine::TrajectorySlab*> cur_;                    // the K slabs being trained on (either mode)
-  // Async mode: the pool (started at the first RunUpdate, so a checkpoint can be loaded first), its payload, and
-  // VecNormalize replay scratch.
+  std::vector<std::unique_ptr<TrajectorySlab>> slabs_;  // K slabs of one update (sync mode)
+  std::vector<TrajectorySlab*> cur_;                    // the K slabs being trained on (either mode)
+  // Async mode: the pool (started at the first RunUpdate, so a checkpoint can be loaded first) and VecNormalize
+  // replay scratch.
   std::unique_ptr<ActorPool> pool_;
-  std::vector<float> payload_;
   std::vector<float> raw_obs_f_, raw_rewards_f_, norm_scratch_;
   std::vector<uint8_t> dones_;
   std::atomic<bool> stop_requested_{false};

@@ -11,10 +11,10 @@
 namespace gridppo::ppo {
 
 void ShapeRewards(const Config& cfg, std::int64_t update, std::int64_t num_updates,
-                  std::span<engine::TrajectorySlab* const> slabs, RewardScaler& scaler, std::span<float> q,
+                  std::span<TrajectorySlab* const> slabs, RewardScaler& scaler, std::span<float> q,
                   std::span<float> rewards) {
   const int multi_batch = static_cast<int>(slabs.size());
-  const int n_envs = slabs[0]->shape.n_envs;
+  const int n_envs = slabs[0]->schema.n_envs;
   const size_t per_slab = slabs[0]->transitions();
   const size_t samples = rewards.size();
   assert(samples == per_slab * slabs.size() && q.size() == static_cast<size_t>(n_envs));
@@ -42,7 +42,7 @@ void ShapeRewards(const Config& cfg, std::int64_t update, std::int64_t num_updat
     const float gamma = static_cast<float>(cfg.ppo.gamma);
     if (op.q_reward_scope == QRewardScope::kMultiBatch) std::fill(q.begin(), q.end(), 0.0f);
     for (int k = 0; k < multi_batch; ++k) {
-      const engine::TrajectorySlab& slab = *slabs[k];
+      const TrajectorySlab& slab = *slabs[k];
       for (size_t i = 0; i < per_slab; ++i) {
         const int env = static_cast<int>(i % n_envs);
         if (op.q_reward_scope == QRewardScope::kEpisode && slab.episode_start[i]) q[env] = 0.0f;
@@ -55,7 +55,7 @@ void ShapeRewards(const Config& cfg, std::int64_t update, std::int64_t num_updat
   // SB3's timeout fix: a truncation that is not a termination bootstraps through the reward.
   const float gamma = static_cast<float>(cfg.ppo.gamma);
   for (int k = 0; k < multi_batch; ++k) {
-    const engine::TrajectorySlab& slab = *slabs[k];
+    const TrajectorySlab& slab = *slabs[k];
     for (size_t i = 0; i < per_slab; ++i) {
       if (slab.truncated[i] && !slab.terminated[i]) {
         float& r = rewards[k * per_slab + i];

@@ -16,7 +16,7 @@
 #include <cstdint>
 #include <span>
 
-#include "engine/trajectory_buffer.h"
+#include "ppo/trajectory_slab.h"
 #include "ppo/config.h"
 #include "ppo/reward_scaling.h"
 
@@ -24,7 +24,7 @@ namespace gridppo::ppo {
 
 // rewards: [slabs.size()][n_steps][n_envs]; q: [n_envs], the q_reward carried between updates (episode scope).
 void ShapeRewards(const Config& cfg, std::int64_t update, std::int64_t num_updates,
-                  std::span<engine::TrajectorySlab* const> slabs, RewardScaler& scaler, std::span<float> q,
+                  std::span<TrajectorySlab* const> slabs, RewardScaler& scaler, std::span<float> q,
                   std::span<float> rewards);
 
 }  // namespace gridppo::ppo

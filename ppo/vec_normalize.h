@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "ppo/config.h"
+#include "ppo/obs_normalization.h"
 #include "ppo/running_mean_std.h"
 
 namespace gridppo::ppo {
@@ -43,6 +44,8 @@ class VecNormalize {
 
   // With the current stats; no update. rows x dim. Identity (a copy) when norm_obs is off.
   void NormalizeObs(const float* obs, float* out, int rows) const;
+  // The current statistics as the one normalization kernel's view; valid until the next OnStep/OnReset/ImportState.
+  ObsNormalization obs_normalization() const;
   void NormalizeRewards(const float* rewards, float* out, int n) const;
 
   // false freezes every statistic (evaluation); returns still accumulate and reset as in SB3.
@@ -70,6 +73,9 @@ class VecNormalize {
   RunningMeanStd obs_rms_;
   RunningMeanStd ret_rms_;
   std::vector<double> returns_;
+  std::vector<double> obs_std_;  // sqrt(obs var + eps), refreshed whenever the obs statistics change
+
+  void UpdateObsStats(const float* obs);
 };
 
 }  // namespace gridppo::ppo

@@ -1,10 +1,10 @@
 // GRIDPPO_CHECK stays on in every build type (Release included: this suite runs there), names what broke and aborts;
-// the trajectory buffer's ownership protocol is guarded by it.
+// the slot ring's ownership protocol is guarded by it.
 #include "engine/check.h"
 
 #include <gtest/gtest.h>
 
-#include "engine/trajectory_buffer.h"
+#include "engine/slot_ring.h"
 
 namespace gridppo::engine {
 namespace {
@@ -15,13 +15,13 @@ TEST(CheckDeathTest, FailingCheckAbortsNamingTheInvariant) {
   GRIDPPO_CHECK(slots == 2, "never printed");
 }
 
-TEST(CheckDeathTest, ReleasingASlabTheLearnerDoesNotHoldAbortsInRelease) {
+TEST(CheckDeathTest, ReleasingASlotTheReaderDoesNotHoldAbortsInRelease) {
   EXPECT_DEATH(
       {
-        TrajectoryBuffer buffer(SlabShape{.n_steps = 2, .n_envs = 2, .obs_size = 1, .n_blocks = 1}, 2);
-        buffer.Release(0);
+        SlotRingProtocol ring(2, 1);
+        ring.Release(0);
       },
-      "Release of a slab the learner does not hold");
+      "Release of a slot the reader does not hold");
 }
 
 }  // namespace

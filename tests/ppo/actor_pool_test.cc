@@ -160,28 +160,33 @@ TEST(AsyncLearnerTest, FirstUpdateIsBitIdenticalToSyncWithoutObsNormalization) {
 // ---- The pool on its own ----
 
 struct PoolFixture {
-  explicit PoolFixture(const Config& c) : cfg(c), net(PolicyConfig(cfg), 1), vecnorm(cfg.env.ObsSize(), cfg.env.n_envs, cfg.norm, 0.99) {
-    pool = std::make_unique<ActorPool>(cfg, net);
-    payload.resize(PolicyPayloadSize(net));
-    WritePolicyPayload(net, net.params(), vecnorm, payload);
+  explicit PoolFixture(const Config& c)
+      : cfg(c),
+        net(PolicyConfig(cfg), 1),
+        vecnorm(cfg.env.ObsSize(), cfg.env.n_envs, cfg.norm, 0.99),
+        rollout(cfg, net, vecnorm),
+        policy(net, cfg.norm) {
+    rollout.Reset();
+    policy.Set(net.params(), vecnorm);
+    pool = std::make_unique<ActorPool>(cfg, rollout, policy);
   }
   Config cfg;
   nn::ActorCritic net;
   VecNormalize vecnorm;
+  Rollout rollout;
+  Policy policy;
   std::unique_ptr<ActorPool> pool;
-  std::vector<float> payload;
 };
 
 TEST(ActorPoolTest, SlabsAreContinuousAndCarryTheirVersion) {
   PoolFixture f(AsyncConfig({"env.n_envs=600", "ppo.n_steps=16", "env.max_steps=12"}));
   ActorPool& pool = *f.pool;
-  f.pool->env().Reset();
-  pool.Start(0, 0, f.payload);
+  pool.Start(0, f.policy);
   const int n_envs = 600, obs = f.cfg.env.ObsSize(), T = 16;
   std::vector<uint8_t> prev_last_raw, prev_last_start;
   int64_t episodes = 0;
   for (int64_t u = 0; u < 5; ++u) {
-    engine::TrajectorySlab* slab = pool.Acquire(u, 0);
+    TrajectorySlab* slab = pool.Acquire(u, 0);
     ASSERT_NE(slab, nullptr);
     const uint32_t want = static_cast<uint32_t>(std::max<int64_t>(0, u - 1));
     for (uint32_t v : slab->policy_version) ASSERT_EQ(v, want) << "update " << u;
@@ -217,7 +222,7 @@ TEST(ActorPoolTest, SlabsAreContinuousAndCarryTheirVersion) {
     prev_last_start = slab->last_episode_start;
     ASSERT_EQ(prev_last_raw.size(), static_cast<size_t>(n_envs) * obs);
     pool.Release(u, 0);
-    ASSERT_TRUE(pool.Publish(f.payload, static_cast<uint32_t>(u + 1)));
+    ASSERT_TRUE(pool.Publish(f.policy, static_cast<uint32_t>(u + 1)));
   }
   EXPECT_GT(episodes, n_envs * 5);  // 80 steps with 12-step episodes: at least 6 episodes per env
   pool.Stop();
@@ -229,8 +234,7 @@ TEST(ActorPoolTest, StopJoinsWithinOneSecondMidFilling) {
   for (int delay_ms : {0, 1, 3, 10, 30}) {
     for (bool hold : {false, true}) {
       PoolFixture f(AsyncConfig({"env.n_envs=1024", "ppo.n_steps=64", "ppo.batch_size=1024"}));
-      f.pool->env().Reset();
-      f.pool->Start(0, 0, f.payload);
+      f.pool->Start(0, f.policy);
       if (hold) {
         ASSERT_NE(f.pool->Acquire(0, 0), nullptr);
       }
@@ -244,14 +248,13 @@ TEST(ActorPoolTest, StopJoinsWithinOneSecondMidFilling) {
 
 TEST(ActorPoolTest, PublishAndAcquireReturnOnceStopped) {
   PoolFixture f(AsyncConfig({}));
-  f.pool->env().Reset();
-  f.pool->Start(0, 0, f.payload);
+  f.pool->Start(0, f.policy);
   std::thread stopper([&] {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     f.pool->RequestStop();
   });
   // Version 5 needs the actors to reach update 5, which they cannot without the learner: only Stop ends the wait.
-  EXPECT_FALSE(f.pool->Publish(f.payload, 5));
+  EXPECT_FALSE(f.pool->Publish(f.policy, 5));
   stopper.join();
   EXPECT_EQ(f.pool->Acquire(7, 0), nullptr);
   const auto t0 = Clock::now();

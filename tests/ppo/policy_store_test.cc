@@ -1,4 +1,5 @@
-// PolicyStore: one learner publishing versions while actors read; every snapshot must be one whole version.
+// VersionedStore: one learner publishing versions while actors read; every snapshot must be one whole version.
+// The values here are plain float vectors (the store is generic); the learner publishes Policy values.
 #include "ppo/policy_store.h"
 
 #include <gtest/gtest.h>
@@ -9,6 +10,9 @@
 
 namespace gridppo::ppo {
 namespace {
+
+using Weights = std::vector<float>;
+using Store = VersionedStore<Weights>;
 
 // Weights of version v: every entry is a function of (v, index), and the last entry is the sum of the others, so a
 // snapshot mixing two versions fails both checks.
@@ -30,19 +34,19 @@ bool SnapshotIsWhole(const float* w, size_t n, uint32_t v) {
   return w[n - 1] == static_cast<float>(sum);
 }
 
-TEST(PolicyStoreTest, EmptyBeforeFirstPublish) {
-  PolicyStore store(4, 1);
+TEST(VersionedStoreTest, EmptyBeforeFirstPublish) {
+  Store store(Weights(4), 1);
   EXPECT_FALSE(store.Acquire());
 }
 
-TEST(PolicyStoreTest, SnapshotsAreNeverTornUnderConcurrentPublishing) {
+TEST(VersionedStoreTest, SnapshotsAreNeverTornUnderConcurrentPublishing) {
   constexpr size_t kParams = 4096;
   constexpr int kReaders = 3;
   constexpr uint32_t kVersions = 3000;
-  PolicyStore store(kParams, kReaders);
+  Store store(Weights(kParams), kReaders);
   std::vector<float> w(kParams);
   FillWeights(w, 0);
-  store.Publish(w.data(), 0);
+  store.Publish(w, 0);
   std::atomic<bool> done{false};
   std::atomic<uint64_t> torn{0}, reads{0}, went_backwards{0};
   std::vector<std::thread> readers;
@@ -50,8 +54,8 @@ TEST(PolicyStoreTest, SnapshotsAreNeverTornUnderConcurrentPublishing) {
     readers.emplace_back([&] {
       uint32_t last = 0;
       while (!done.load(std::memory_order_acquire)) {
-        PolicyStore::Snapshot snap = store.Acquire();
-        if (!SnapshotIsWhole(snap.data(), kParams, snap.version())) ++torn;
+        Store::Snapshot snap = store.Acquire();
+        if (!SnapshotIsWhole(snap->data(), kParams, snap.version())) ++torn;
         if (snap.version() < last) ++went_backwards;
         last = snap.version();
         ++reads;
@@ -60,7 +64,7 @@ TEST(PolicyStoreTest, SnapshotsAreNeverTornUnderConcurrentPublishing) {
   }
   for (uint32_t v = 1; v <= kVersions; ++v) {
     FillWeights(w, v);
-    store.Publish(w.data(), v);
+    store.Publish(w, v);
   }
   done = true;
   for (auto& t : readers) t.join();
@@ -70,30 +74,30 @@ TEST(PolicyStoreTest, SnapshotsAreNeverTornUnderConcurrentPublishing) {
   EXPECT_EQ(store.latest_version(), kVersions);
 }
 
-TEST(PolicyStoreTest, PinnedSnapshotSurvivesLaterPublishes) {
-  PolicyStore store(8, 1);
+TEST(VersionedStoreTest, PinnedSnapshotSurvivesLaterPublishes) {
+  Store store(Weights(8), 1);
   std::vector<float> w(8);
   FillWeights(w, 1);
-  store.Publish(w.data(), 1);
-  PolicyStore::Snapshot held = store.Acquire();
+  store.Publish(w, 1);
+  Store::Snapshot held = store.Acquire();
   for (uint32_t v = 2; v < 50; ++v) {
     FillWeights(w, v);
-    store.Publish(w.data(), v);
+    store.Publish(w, v);
   }
   EXPECT_EQ(held.version(), 1u);
-  EXPECT_TRUE(SnapshotIsWhole(held.data(), 8, 1));
+  EXPECT_TRUE(SnapshotIsWhole(held->data(), 8, 1));
   EXPECT_EQ(store.Acquire().version(), 49u);
 }
 
-TEST(PolicyStoreTest, WaitForVersionWakesOnPublishAndOnStop) {
-  PolicyStore store(2, 1);
+TEST(VersionedStoreTest, WaitForVersionWakesOnPublishAndOnStop) {
+  Store store(Weights(2), 1);
   std::vector<float> w(2, 0.0f);
   std::atomic<int> result{-1};
   std::thread waiter([&] { result = store.WaitForVersion(3) ? 1 : 0; });
-  store.Publish(w.data(), 2);
+  store.Publish(w, 2);
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
   EXPECT_EQ(result.load(), -1);
-  store.Publish(w.data(), 3);
+  store.Publish(w, 3);
   waiter.join();
   EXPECT_EQ(result.load(), 1);
 

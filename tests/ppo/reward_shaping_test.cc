@@ -34,7 +34,7 @@ ToyBatch RunToy(const std::string& preset) {
   int T = 0;
   for (int n : kStays) T += n == kMaxSteps ? kMaxSteps : n + 1;
   T *= 3;
-  engine::TrajectorySlab slab(engine::SlabShape{.n_steps = T, .n_envs = 1, .obs_size = 1, .n_blocks = 1});
+  TrajectorySlab slab(SlabSchema{.n_steps = T, .n_envs = 1, .obs_size = 1});
   VecNormalize vecnorm(1, 1, cfg.norm, cfg.ppo.gamma);
   const BonusSlots layout = BonusLayout(cfg.oppo, 1, 7);
   EllipticalBonus bonus(64, cfg.oppo.bonus_lambda, layout.count());
@@ -67,7 +67,7 @@ ToyBatch RunToy(const std::string& preset) {
   }
   RewardScaler scaler(1, cfg.oppo.reward_clip);
   std::vector<float> q(1, 0.0f);
-  engine::TrajectorySlab* slabs[] = {&slab};
+  TrajectorySlab* slabs[] = {&slab};
   ShapeRewards(cfg, 0, NumUpdates(cfg), slabs, scaler, q, rewards);
   const std::vector<float> values(T, 0.0f);
   const float last_value = 0.0f;

@@ -46,8 +46,13 @@ TEST(ReliabilityKillTest, SigkillAtRandomMomentsThenResumeIsBitExact) {
         while (std::chrono::steady_clock::now() < until && !c.Exited()) std::this_thread::sleep_for(1ms);
         if (!c.Exited()) {
           c.Signal(SIGKILL);
-          c.Wait();
-          ASSERT_TRUE(c.KilledBySignal());
+          const int code = c.Wait();
+          if (!c.KilledBySignal()) {
+            // The run finished between the check and the signal: the kill came too late, like the ones above.
+            ASSERT_EQ(code, 0) << c.err();
+            done = true;
+            continue;
+          }
           ++landed;
           if (fs::exists(Latest(run))) {
             ExpectEvalLoads(run, tmp);

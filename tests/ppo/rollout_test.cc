@@ -2,7 +2,7 @@
 // what SB3 2.3.2 does with phase4.py: env.reset(); K collection episodes, each followed by env.reset(); learn(n_steps
 // * K, reset_num_timesteps=False), whose first call alone resets (_last_obs is None), whose later calls act first
 // on the _last_obs of the previous call, and whose progress_remaining restarts with every call.
-#include "ppo/sync_rollout.h"
+#include "ppo/rollout.h"
 
 #include <gtest/gtest.h>
 
@@ -50,13 +50,13 @@ TEST(StudyLoopTest, FollowsSb3sOrderOfOperationsStepByStep) {
   for (int u = 0; u < 4; ++u) {
     learner.RunUpdate();
     const After& w = want[u];
-    SyncRollout& ro = learner.rollout();
+    Rollout& ro = learner.rollout();
     EXPECT_EQ(ro.env().episode_index(0), w.episode) << "update " << u;
     EXPECT_EQ(ro.vector_steps(), w.vector_steps) << "update " << u;
     EXPECT_NEAR(learner.vecnorm().obs_rms().count() - 1e-4, w.obs_count, 1e-9) << "update " << u;
     EXPECT_EQ(learner.num_timesteps(), w.num_timesteps) << "update " << u;
     EXPECT_DOUBLE_EQ(learner.diagnostics().at("train/learning_rate"), w.lr) << "update " << u;
-    const engine::TrajectorySlab& slab = learner.slab(0);
+    const TrajectorySlab& slab = learner.slab(0);
     // Episodes time out at their step 3: row 2 of updates 0 and 2 (fresh episodes), row 1 of updates 1 and 3.
     for (int t = 0; t < 4; ++t) {
       EXPECT_EQ(slab.truncated[t], t == (u % 2 == 0 ? 2 : 1)) << "update " << u << " row " << t;
@@ -71,7 +71,7 @@ TEST(StudyLoopTest, FollowsSb3sOrderOfOperationsStepByStep) {
     if (u == 2) {
       // _last_obs carry-over: the first action of the second learn() call is chosen on the obs that ended the first
       // one (normalized with the statistics of that time), not on the env's freshly reset obs.
-      EXPECT_EQ(std::vector<float>(slab.obs.begin(), slab.obs.begin() + slab.shape.obs_size), last_obs_of_update_1);
+      EXPECT_EQ(std::vector<float>(slab.obs.begin(), slab.obs.begin() + slab.schema.obs_size), last_obs_of_update_1);
       EXPECT_EQ(slab.episode_start[0], last_start_of_update_1);
       EXPECT_EQ(slab.episode_start[0], 0);  // update 1 ended mid-episode
     }
@@ -90,7 +90,9 @@ TEST(StudyLoopTest, CollectionEpisodesTrainNothing) {
   auto weights = [](const Learner& l) { return std::vector<float>(l.net().params().begin(), l.net().params().end()); };
   EXPECT_EQ(weights(published), weights(learn));
   published.rollout().StudyReset(true);
-  published.rollout().StudyEpisode(published.net().params().data());
+  Policy policy(published.net(), cfg.norm);
+  policy.Set(published.net().params(), published.vecnorm());
+  published.rollout().StudyEpisode(policy);
   EXPECT_EQ(weights(published), weights(learn));
   EXPECT_EQ(published.rollout().vector_steps(), 3);
   EXPECT_NEAR(published.vecnorm().obs_rms().count() - 1e-4, 5, 1e-9);  // the reset obs, 3 steps, env.reset()
