@@ -1,4 +1,9 @@
-// Evaluation loop: fixed per-env episode quotas, active-env compaction for inference, BFS per layout.
+// Evaluation: options -> a protocol (clean or study) -> M envs with fixed per-env episode quotas -> per step: the
+// acting envs' normalized obs -> inference in fixed chunks -> env step -> normalization (and, for the study, reward
+// sums) -> finished episodes recorded, the next layout's BFS -> EvalResult.
+//
+// One loop (RunEpisodes) serves both protocols; what they differ in lives in CleanProtocol and StudyProtocol, so
+// neither the loop nor the bookkeeping asks which protocol it runs.
 #include "ppo/evaluate.h"
 
 #include <tbb/parallel_for.h>
@@ -7,6 +12,8 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numeric>
+#include <stdexcept>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -29,114 +36,93 @@ int StudyParallelism(int episodes) {
   return 1;
 }
 
+// Sums over finished episodes, in the order they finish.
 struct Accumulator {
   int episodes = 0, successes = 0, solvable = 0, solvable_success = 0;
-  double steps = 0, steps_success = 0, ret = 0, ratio = 0, ratio_success = 0, norm_reward = 0;
+  double steps = 0, steps_success = 0, ret = 0, ratio = 0, ratio_success = 0;
+
+  // episode_steps is max_steps for a failure; shortest <= 0 marks a layout whose goal is unreachable.
+  void Record(bool success, int episode_steps, double episode_return, int shortest) {
+    ++episodes;
+    steps += episode_steps;
+    ret += episode_return;
+    if (success) ++successes, steps_success += episode_steps;
+    if (shortest > 0) {
+      ++solvable;
+      ratio += static_cast<double>(episode_steps) / shortest;
+      if (success) ++solvable_success, ratio_success += static_cast<double>(episode_steps) / shortest;
+    }
+  }
+
+  // Every field but the protocol's own (deterministic, study_protocol, study_avg_reward) and the wall time.
+  EvalResult Result() const {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    EvalResult r;
+    r.episodes = episodes;
+    r.success_rate = static_cast<double>(successes) / episodes;
+    r.mean_steps = steps / episodes;
+    r.mean_steps_success = successes ? steps_success / successes : nan;
+    r.mean_return = ret / episodes;
+    r.optimality_ratio = solvable ? ratio / solvable : nan;
+    r.optimality_ratio_success = solvable_success ? ratio_success / solvable_success : nan;
+    r.solvable_fraction = static_cast<double>(solvable) / episodes;
+    return r;
+  }
 };
 
-}  // namespace
-
-EvalResult Evaluate(const nn::ActorCritic& net, std::span<const float> params, const VecNormalize& trained_norm,
-                    const engine::EnvConfig& env_config, const EvalOptions& opt) {
-  const auto t0 = std::chrono::steady_clock::now();
-  if (opt.episodes < 1) throw std::invalid_argument("eval episodes must be >= 1 (got " + std::to_string(opt.episodes) + ")");
-  const bool study = opt.study_protocol;
-  const bool deterministic = opt.deterministic && !study;
-  const int M = study ? StudyParallelism(opt.episodes) : std::min(opt.episodes, std::max(1, opt.max_parallel));
-  const int D = env_config.ObsSize();
-
-  engine::BatchedEnv env(env_config, M, opt.seed);
-  env.Reset();
-  // The clean protocol normalizes with the trained statistics, frozen; the study protocol keeps updating a copy.
-  VecNormalize norm(D, M, trained_norm.config(), trained_norm.gamma());
-  {
+// The M envs stepped together: their obs raw and as the policy sees them, and the episodes each still owes. active
+// lists the envs with a quota left; its order changes nothing, since action draws are keyed by env.
+struct EvalEnvs {
+  EvalEnvs(const engine::EnvConfig& config, int m, const EvalOptions& opt, const VecNormalize& trained_norm)
+      : M(m),
+        D(config.ObsSize()),
+        max_steps(config.MaxSteps()),
+        env(config, m, opt.seed),
+        norm(D, M, trained_norm.config(), trained_norm.gamma()),
+        quota(M),
+        active(M),
+        bfs(M),
+        raw(static_cast<size_t>(M) * D),
+        normed(static_cast<size_t>(M) * D),
+        actions(M, 0) {
+    env.Reset();
+    // A copy of the trained statistics; their per-env discounted returns belong to training's envs, so these M
+    // start from zero.
     VecNormalizeState st = trained_norm.ExportState();
     st.returns.assign(M, 0.0);
     norm.ImportState(st);
+    for (int e = 0; e < M; ++e) {
+      quota[e] = opt.episodes / M + (e < opt.episodes % M ? 1 : 0);
+      active[e] = e;
+      bfs[e] = engine::ShortestPath(env.layout(e)).value_or(-1);
+    }
+    active.erase(std::remove_if(active.begin(), active.end(), [&](int e) { return quota[e] == 0; }), active.end());
+    ReadObs();
   }
-  norm.set_training(study);
 
-  std::vector<int> quota(M), active(M), bfs(M);
-  for (int e = 0; e < M; ++e) {
-    quota[e] = opt.episodes / M + (e < opt.episodes % M ? 1 : 0);
-    active[e] = e;
-    bfs[e] = engine::ShortestPath(env.layout(e)).value_or(-1);
-  }
-  active.erase(std::remove_if(active.begin(), active.end(), [&](int e) { return quota[e] == 0; }), active.end());
-
-  std::vector<float> raw(static_cast<size_t>(M) * D), normed(static_cast<size_t>(M) * D);
-  std::vector<float> episode_norm_reward(M, 0.0f), raw_rewards(M), norm_rewards(M);
-  std::vector<uint8_t> dones(M), actions(M, 0);
-  nn::Matrix X(D, M);
-  const int n_chunks = (M + kChunk - 1) / kChunk;
-  std::vector<PolicyStep> actors(n_chunks);
-  for (PolicyStep& p : actors) p.Reserve(net, kChunk, false);
-  nn::PackedPolicy packed;
-  const nn::PackedParams policy = packed.Pack(net, params.data());
-
-  auto to_float = [&](std::span<const uint8_t> obs) {
+  void ReadObs() {
+    const std::span<const uint8_t> obs = env.obs();
     for (size_t i = 0; i < obs.size(); ++i) raw[i] = static_cast<float>(obs[i]);
-  };
-  to_float(env.obs());
-  if (study) {
-    norm.OnReset(raw.data(), normed.data());
-  } else {
-    norm.NormalizeObs(raw.data(), normed.data(), M);
   }
+  const float* raw_row(int e) const { return raw.data() + static_cast<size_t>(e) * D; }
+  float* normed_row(int e) { return normed.data() + static_cast<size_t>(e) * D; }
 
-  Accumulator acc;
-  const int max_steps = env_config.MaxSteps();
-  for (uint64_t step = 0; !active.empty(); ++step) {
-    // Study protocol: every env acts (all of them move the statistics); clean: only envs with episodes left.
-    const int n = study ? M : static_cast<int>(active.size());
-    for (int k = 0; k < n; ++k) {
-      const int e = study ? k : active[k];
-      std::copy_n(normed.data() + static_cast<size_t>(e) * D, D, X.col(k).data());
-    }
-    const int chunks = (n + kChunk - 1) / kChunk;
-    const ActionDraw draw{.greedy = deterministic, .seed = opt.seed, .step = step};
-    tbb::parallel_for(0, chunks, [&](int c) {
-      const int b = c * kChunk, len = std::min(kChunk, n - b);
-      const auto env_of = [&](int k) { return study ? b + k : active[b + k]; };
-      actors[c].Act(net, policy, X.middleCols(b, len), draw, env_of);
-      for (int k = 0; k < len; ++k) actions[env_of(k)] = static_cast<uint8_t>(actors[c].actions()[k]);
-    });
-    env.Step(actions);
+  // Records the episodes that ended this step (on_end(e) after each), then gives each such env its next layout's
+  // BFS, or retires it when its quota is done.
+  template <typename OnEnd>
+  void RecordFinished(Accumulator& acc, OnEnd on_end) {
     const auto term = env.terminated(), trunc = env.truncated();
-    to_float(env.obs());
-    if (study) {
-      for (int e = 0; e < M; ++e) {
-        dones[e] = term[e] | trunc[e];
-        raw_rewards[e] = static_cast<float>(env.reward()[e]);
-      }
-      norm.OnStep(raw.data(), raw_rewards.data(), dones.data(), normed.data(), norm_rewards.data());
-    } else {
-      for (int e : active) {
-        norm.NormalizeObs(raw.data() + static_cast<size_t>(e) * D, normed.data() + static_cast<size_t>(e) * D, 1);
-      }
-    }
     for (size_t k = 0; k < active.size();) {
       const int e = active[k];
-      if (study) episode_norm_reward[e] += norm_rewards[e];
       if (!(term[e] | trunc[e])) {
         ++k;
         continue;
       }
       const bool success = term[e] != 0;
-      const int steps = success ? env.episode_length()[e] : max_steps;
-      ++acc.episodes;
-      acc.steps += steps;
-      acc.ret += env.episode_return()[e];
-      acc.norm_reward += episode_norm_reward[e];
-      episode_norm_reward[e] = 0;
-      if (success) ++acc.successes, acc.steps_success += steps;
-      if (bfs[e] > 0) {
-        ++acc.solvable;
-        acc.ratio += static_cast<double>(steps) / bfs[e];
-        if (success) ++acc.solvable_success, acc.ratio_success += static_cast<double>(steps) / bfs[e];
-      }
+      acc.Record(success, success ? env.episode_length()[e] : max_steps, env.episode_return()[e], bfs[e]);
+      on_end(e);
       if (--quota[e] == 0) {
-        active[k] = active.back();  // order of the active list changes nothing: draws are keyed by env
+        active[k] = active.back();
         active.pop_back();
       } else {
         bfs[e] = engine::ShortestPath(env.layout(e)).value_or(-1);
@@ -145,19 +131,154 @@ EvalResult Evaluate(const nn::ActorCritic& net, std::span<const float> params, c
     }
   }
 
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  EvalResult r;
-  r.episodes = acc.episodes;
-  r.deterministic = deterministic;
-  r.study_protocol = study;
-  r.success_rate = static_cast<double>(acc.successes) / acc.episodes;
-  r.mean_steps = acc.steps / acc.episodes;
-  r.mean_steps_success = acc.successes ? acc.steps_success / acc.successes : nan;
-  r.mean_return = acc.ret / acc.episodes;
-  r.optimality_ratio = acc.solvable ? acc.ratio / acc.solvable : nan;
-  r.optimality_ratio_success = acc.solvable_success ? acc.ratio_success / acc.solvable_success : nan;
-  r.solvable_fraction = static_cast<double>(acc.solvable) / acc.episodes;
-  r.study_avg_reward = study ? acc.norm_reward / acc.episodes : nan;
+  const int M, D, max_steps;
+  engine::BatchedEnv env;
+  VecNormalize norm;
+  std::vector<int> quota, active, bfs;
+  std::vector<float> raw, normed;
+  std::vector<uint8_t> actions;
+};
+
+// The policy over the acting envs: their normalized rows gathered into columns, kChunk columns per TBB task.
+class ChunkedPolicy {
+ public:
+  ChunkedPolicy(const nn::ActorCritic& net, std::span<const float> params, int M, int D)
+      : net_(net), D_(D), X_(D, M), actors_((M + kChunk - 1) / kChunk) {
+    for (PolicyStep& p : actors_) p.Reserve(net, kChunk, false);
+    policy_ = packed_.Pack(net, params.data());
+  }
+
+  // actions[e] for every acting env e.
+  void Act(std::span<const int> acting, const std::vector<float>& normed, const ActionDraw& draw,
+           std::vector<uint8_t>& actions) {
+    const int n = static_cast<int>(acting.size());
+    for (int k = 0; k < n; ++k) std::copy_n(normed.data() + static_cast<size_t>(acting[k]) * D_, D_, X_.col(k).data());
+    const int chunks = (n + kChunk - 1) / kChunk;
+    tbb::parallel_for(0, chunks, [&](int c) {
+      const int b = c * kChunk, len = std::min(kChunk, n - b);
+      const auto env_of = [&](int k) { return acting[b + k]; };
+      actors_[c].Act(net_, policy_, X_.middleCols(b, len), draw, env_of);
+      for (int k = 0; k < len; ++k) actions[env_of(k)] = static_cast<uint8_t>(actors_[c].actions()[k]);
+    });
+  }
+
+ private:
+  const nn::ActorCritic& net_;
+  const int D_;
+  nn::Matrix X_;
+  std::vector<PolicyStep> actors_;
+  nn::PackedPolicy packed_;
+  nn::PackedParams policy_;
+};
+
+// Clean protocol: the trained statistics frozen, so only envs with episodes left act and each is normalized alone.
+class CleanProtocol {
+ public:
+  explicit CleanProtocol(const EvalOptions& opt)
+      : parallel_(std::min(opt.episodes, std::max(1, opt.max_parallel))), deterministic_(opt.deterministic) {}
+
+  int parallel() const { return parallel_; }
+  bool deterministic() const { return deterministic_; }
+  void Start(EvalEnvs& envs) {
+    envs.norm.set_training(false);
+    envs.norm.NormalizeObs(envs.raw.data(), envs.normed.data(), envs.M);
+  }
+  std::span<const int> Acting(const EvalEnvs& envs) const { return envs.active; }
+  void AfterStep(EvalEnvs& envs) {
+    for (int e : envs.active) envs.norm.NormalizeObs(envs.raw_row(e), envs.normed_row(e), 1);
+  }
+  void EndEpisode(int /*e*/) {}
+  void Finish(EvalResult& r) const {
+    r.deterministic = deterministic_;
+    r.study_protocol = false;
+    r.study_avg_reward = std::numeric_limits<double>::quiet_NaN();
+  }
+
+ private:
+  int parallel_;
+  bool deterministic_;
+};
+
+// Study protocol: every env acts, even one whose quota is done, because each step moves the shared statistics as
+// in training (OnReset/OnStep); actions are sampled, and an episode's normalized rewards are summed for the study's
+// "Avg. Reward Value".
+class StudyProtocol {
+ public:
+  explicit StudyProtocol(const EvalOptions& opt)
+      : all_(StudyParallelism(opt.episodes)),
+        dones_(all_.size()),
+        rewards_(all_.size()),
+        norm_rewards_(all_.size()),
+        episode_reward_(all_.size(), 0.0f) {
+    std::iota(all_.begin(), all_.end(), 0);
+  }
+
+  int parallel() const { return static_cast<int>(all_.size()); }
+  bool deterministic() const { return false; }
+  void Start(EvalEnvs& envs) {
+    envs.norm.set_training(true);
+    envs.norm.OnReset(envs.raw.data(), envs.normed.data());
+  }
+  std::span<const int> Acting(const EvalEnvs& /*envs*/) const { return all_; }
+  void AfterStep(EvalEnvs& envs) {
+    const auto term = envs.env.terminated(), trunc = envs.env.truncated();
+    for (int e = 0; e < envs.M; ++e) {
+      dones_[e] = term[e] | trunc[e];
+      rewards_[e] = static_cast<float>(envs.env.reward()[e]);
+    }
+    envs.norm.OnStep(envs.raw.data(), rewards_.data(), dones_.data(), envs.normed.data(), norm_rewards_.data());
+    for (int e : envs.active) episode_reward_[e] += norm_rewards_[e];
+  }
+  void EndEpisode(int e) {
+    reward_sum_ += episode_reward_[e];
+    episode_reward_[e] = 0;
+  }
+  void Finish(EvalResult& r) const {
+    r.deterministic = false;
+    r.study_protocol = true;
+    r.study_avg_reward = reward_sum_ / r.episodes;
+  }
+
+ private:
+  std::vector<int> all_;
+  std::vector<uint8_t> dones_;
+  std::vector<float> rewards_, norm_rewards_, episode_reward_;
+  double reward_sum_ = 0;
+};
+
+// The loop both protocols share. A protocol supplies parallel() envs, deterministic() actions, Start (the
+// statistics' mode and the first obs), Acting (the envs inference runs on), AfterStep (normalization after an env
+// step), EndEpisode (an env's episode was just recorded) and Finish (its own result fields).
+template <typename Protocol>
+EvalResult RunEpisodes(const nn::ActorCritic& net, std::span<const float> params, const VecNormalize& trained_norm,
+                       const engine::EnvConfig& env_config, const EvalOptions& opt, Protocol protocol) {
+  EvalEnvs envs(env_config, protocol.parallel(), opt, trained_norm);
+  ChunkedPolicy policy(net, params, envs.M, envs.D);
+  protocol.Start(envs);
+  Accumulator acc;
+  for (uint64_t step = 0; !envs.active.empty(); ++step) {
+    const ActionDraw draw{.greedy = protocol.deterministic(), .seed = opt.seed, .step = step};
+    policy.Act(protocol.Acting(envs), envs.normed, draw, envs.actions);
+    envs.env.Step(envs.actions);
+    envs.ReadObs();
+    protocol.AfterStep(envs);
+    envs.RecordFinished(acc, [&](int e) { protocol.EndEpisode(e); });
+  }
+  EvalResult r = acc.Result();
+  protocol.Finish(r);
+  return r;
+}
+
+}  // namespace
+
+EvalResult Evaluate(const nn::ActorCritic& net, std::span<const float> params, const VecNormalize& trained_norm,
+                    const engine::EnvConfig& env_config, const EvalOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (opt.episodes < 1) {
+    throw std::invalid_argument("eval episodes must be >= 1 (got " + std::to_string(opt.episodes) + ")");
+  }
+  EvalResult r = opt.study_protocol ? RunEpisodes(net, params, trained_norm, env_config, opt, StudyProtocol(opt))
+                                    : RunEpisodes(net, params, trained_norm, env_config, opt, CleanProtocol(opt));
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }
