@@ -1,5 +1,5 @@
-// Figure -> per panel: data limits -> nice ticks -> axis frame, grid, labels -> bands, lines (clipped) -> legend
-// in the emptiest corner -> cairo_surface_write_to_png.
+// Figure -> per panel: data limits -> nice ticks -> grid and ticks, frame, labels -> bands, then lines (clipped)
+// -> legend in the emptiest corner -> cairo_surface_write_to_png.
 #include "tools/plot.h"
 
 #include <cairo.h>
@@ -85,7 +85,15 @@ void ForEachRun(size_t n, const std::function<bool(size_t)>& ok, Fn&& run) {
   }
 }
 
-void DrawPanel(cairo_t* cr, const Panel& panel, double px, double py, double pw, double ph) {
+// A panel's plot area in pixels and its ticks.
+struct Frame {
+  Axes ax;
+  std::vector<double> xt, yt;  // tick positions
+  double xs = 1, ys = 1;       // tick spacings (1 with a single tick), for labels and the in-range test
+};
+
+// The data range (a fixed y range replaces the data's), widened to whole ticks unless the y range is fixed.
+Frame LayOutFrame(const Panel& panel, double px, double py, double pw, double ph) {
   Limits xl, yl;
   for (const Series& s : panel.series) {
     for (double v : s.x) xl.Add(v);
@@ -96,37 +104,52 @@ void DrawPanel(cairo_t* cr, const Panel& panel, double px, double py, double pw,
   if (panel.y_range) yl.lo = panel.y_range->first, yl.hi = panel.y_range->second;
   xl.Settle();
   yl.Settle();
-  const std::vector<double> xt = NiceTicks(xl.lo, xl.hi, 6), yt = NiceTicks(yl.lo, yl.hi, 5);
-  Axes ax{px + kLeft, py + kTop, pw - kLeft - kRight, ph - kTop - kBottom, xl.lo, xl.hi, yl.lo, yl.hi};
-  if (!panel.y_range) ax.ylo = std::min(yl.lo, yt.front()), ax.yhi = std::max(yl.hi, yt.back());
-  ax.xlo = std::min(xl.lo, xt.front()), ax.xhi = std::max(xl.hi, xt.back());
-  const double xs = xt.size() > 1 ? xt[1] - xt[0] : 1, ys = yt.size() > 1 ? yt[1] - yt[0] : 1;
+  Frame f{.ax = {px + kLeft, py + kTop, pw - kLeft - kRight, ph - kTop - kBottom, xl.lo, xl.hi, yl.lo, yl.hi},
+          .xt = NiceTicks(xl.lo, xl.hi, 6),
+          .yt = NiceTicks(yl.lo, yl.hi, 5)};
+  if (!panel.y_range) f.ax.ylo = std::min(yl.lo, f.yt.front()), f.ax.yhi = std::max(yl.hi, f.yt.back());
+  f.ax.xlo = std::min(xl.lo, f.xt.front()), f.ax.xhi = std::max(xl.hi, f.xt.back());
+  if (f.xt.size() > 1) f.xs = f.xt[1] - f.xt[0];
+  if (f.yt.size() > 1) f.ys = f.yt[1] - f.yt[0];
+  return f;
+}
 
-  // Grid lines and ticks.
+// Lines on whole pixels plus half a pixel, so that a 1 px line covers one pixel column or row instead of two grey
+// ones; the 1e-9 tolerance keeps a tick that sits on a limit up to rounding.
+void DrawGridAndTicks(cairo_t* cr, const Frame& f) {
+  const Axes& ax = f.ax;
   cairo_set_line_width(cr, 1);
-  for (double t : xt) {
-    if (t < ax.xlo - 1e-9 * xs || t > ax.xhi + 1e-9 * xs) continue;
+  for (double t : f.xt) {
+    if (t < ax.xlo - 1e-9 * f.xs || t > ax.xhi + 1e-9 * f.xs) continue;
     const double x = std::round(ax.X(t)) + 0.5;
     cairo_set_source_rgb(cr, 0.88, 0.88, 0.88);
     cairo_move_to(cr, x, ax.y0), cairo_line_to(cr, x, ax.y0 + ax.h), cairo_stroke(cr);
     cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
     cairo_move_to(cr, x, ax.y0 + ax.h), cairo_line_to(cr, x, ax.y0 + ax.h + 5), cairo_stroke(cr);
-    Text(cr, TickLabel(t, xs), x, ax.y0 + ax.h + 8, 12, 0.5, 0);
+    Text(cr, TickLabel(t, f.xs), x, ax.y0 + ax.h + 8, 12, 0.5, 0);
   }
-  for (double t : yt) {
-    if (t < ax.ylo - 1e-9 * ys || t > ax.yhi + 1e-9 * ys) continue;
+  for (double t : f.yt) {
+    if (t < ax.ylo - 1e-9 * f.ys || t > ax.yhi + 1e-9 * f.ys) continue;
     const double y = std::round(ax.Y(t)) + 0.5;
     cairo_set_source_rgb(cr, 0.88, 0.88, 0.88);
     cairo_move_to(cr, ax.x0, y), cairo_line_to(cr, ax.x0 + ax.w, y), cairo_stroke(cr);
     cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
     cairo_move_to(cr, ax.x0 - 5, y), cairo_line_to(cr, ax.x0, y), cairo_stroke(cr);
-    Text(cr, TickLabel(t, ys), ax.x0 - 8, y, 12, 1, 0.5);
+    Text(cr, TickLabel(t, f.ys), ax.x0 - 8, y, 12, 1, 0.5);
   }
+}
+
+// Drawn after the grid so that it covers the grid lines' ends.
+void DrawFrame(cairo_t* cr, const Axes& ax) {
   cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+  cairo_set_line_width(cr, 1);
   cairo_rectangle(cr, std::round(ax.x0) + 0.5, std::round(ax.y0) + 0.5, std::round(ax.w), std::round(ax.h));
   cairo_stroke(cr);
+}
 
-  // Labels and title.
+// The title above the plot area, the x label below the tick labels, the y label turned along the left edge.
+void DrawLabels(cairo_t* cr, const Panel& panel, const Axes& ax, double px, double py) {
+  cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
   Text(cr, panel.title, ax.x0 + ax.w / 2, py + 10, 15, 0.5, 0, true);
   Text(cr, panel.x_label, ax.x0 + ax.w / 2, ax.y0 + ax.h + 30, 13, 0.5, 0);
   cairo_save(cr);
@@ -134,55 +157,59 @@ void DrawPanel(cairo_t* cr, const Panel& panel, double px, double py, double pw,
   cairo_rotate(cr, -std::numbers::pi / 2);
   Text(cr, panel.y_label, 0, 0, 13, 0.5, 0.5);
   cairo_restore(cr);
+}
 
-  // Bands, then lines, clipped to the plot area.
+// One filled polygon per run of points where x, lo and hi are all finite; a band not matching x in size is skipped.
+void DrawBand(cairo_t* cr, const Series& s, const Axes& ax) {
+  if (s.lo.size() != s.x.size() || s.hi.size() != s.x.size()) return;
+  ForEachRun(
+      s.x.size(), [&](size_t i) { return std::isfinite(s.x[i]) && std::isfinite(s.lo[i]) && std::isfinite(s.hi[i]); },
+      [&](size_t b, size_t e) {
+        cairo_move_to(cr, ax.X(s.x[b]), ax.Y(s.hi[b]));
+        for (size_t i = b + 1; i < e; ++i) cairo_line_to(cr, ax.X(s.x[i]), ax.Y(s.hi[i]));
+        for (size_t i = e; i-- > b;) cairo_line_to(cr, ax.X(s.x[i]), ax.Y(s.lo[i]));
+        cairo_close_path(cr);
+        cairo_set_source_rgba(cr, s.color.r, s.color.g, s.color.b, 0.22);
+        cairo_fill(cr);
+      });
+}
+
+// One polyline per run of finite points, so a NaN breaks the line.
+void DrawLine(cairo_t* cr, const Series& s, const Axes& ax) {
+  const size_t n = std::min(s.x.size(), s.y.size());
+  cairo_set_source_rgb(cr, s.color.r, s.color.g, s.color.b);
+  cairo_set_line_width(cr, 2);
+  ForEachRun(
+      n, [&](size_t i) { return std::isfinite(s.x[i]) && std::isfinite(s.y[i]); },
+      [&](size_t b, size_t e) {
+        if (e - b == 1) {  // a lone point still shows
+          cairo_arc(cr, ax.X(s.x[b]), ax.Y(s.y[b]), 2.5, 0, 2 * std::numbers::pi);
+          cairo_fill(cr);
+          return;
+        }
+        cairo_move_to(cr, ax.X(s.x[b]), ax.Y(s.y[b]));
+        for (size_t i = b + 1; i < e; ++i) cairo_line_to(cr, ax.X(s.x[i]), ax.Y(s.y[i]));
+        cairo_stroke(cr);
+      });
+}
+
+// Every band before any line, so that no band veils another series' line.
+void DrawSeries(cairo_t* cr, const Panel& panel, const Axes& ax) {
   cairo_save(cr);
   cairo_rectangle(cr, ax.x0 - 2, ax.y0 - 2, ax.w + 4, ax.h + 4);  // a line on a limit (success 1.0) stays whole
   cairo_clip(cr);
-  for (const Series& s : panel.series) {
-    if (s.lo.size() != s.x.size() || s.hi.size() != s.x.size()) continue;
-    ForEachRun(
-        s.x.size(), [&](size_t i) { return std::isfinite(s.x[i]) && std::isfinite(s.lo[i]) && std::isfinite(s.hi[i]); },
-        [&](size_t b, size_t e) {
-          cairo_move_to(cr, ax.X(s.x[b]), ax.Y(s.hi[b]));
-          for (size_t i = b + 1; i < e; ++i) cairo_line_to(cr, ax.X(s.x[i]), ax.Y(s.hi[i]));
-          for (size_t i = e; i-- > b;) cairo_line_to(cr, ax.X(s.x[i]), ax.Y(s.lo[i]));
-          cairo_close_path(cr);
-          cairo_set_source_rgba(cr, s.color.r, s.color.g, s.color.b, 0.22);
-          cairo_fill(cr);
-        });
-  }
+  for (const Series& s : panel.series) DrawBand(cr, s, ax);
   cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
   cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
-  for (const Series& s : panel.series) {
-    const size_t n = std::min(s.x.size(), s.y.size());
-    cairo_set_source_rgb(cr, s.color.r, s.color.g, s.color.b);
-    cairo_set_line_width(cr, 2);
-    ForEachRun(
-        n, [&](size_t i) { return std::isfinite(s.x[i]) && std::isfinite(s.y[i]); },
-        [&](size_t b, size_t e) {
-          if (e - b == 1) {  // a lone point still shows
-            cairo_arc(cr, ax.X(s.x[b]), ax.Y(s.y[b]), 2.5, 0, 2 * std::numbers::pi);
-            cairo_fill(cr);
-            return;
-          }
-          cairo_move_to(cr, ax.X(s.x[b]), ax.Y(s.y[b]));
-          for (size_t i = b + 1; i < e; ++i) cairo_line_to(cr, ax.X(s.x[i]), ax.Y(s.y[i]));
-          cairo_stroke(cr);
-        });
-  }
+  for (const Series& s : panel.series) DrawLine(cr, s, ax);
   cairo_restore(cr);
+}
 
-  // Legend, in the corner of the plot area that covers the fewest data points.
-  std::vector<const Series*> shown;
-  for (const Series& s : panel.series) {
-    if (!s.label.empty()) shown.push_back(&s);
-  }
-  if (shown.empty()) return;
-  constexpr double kRow = 20, kSample = 26, kPad = 8;
-  double text_w = 0;
-  for (const Series* s : shown) text_w = std::max(text_w, TextWidth(cr, s->label, 12));
-  const double bw = kPad * 3 + kSample + text_w, bh = kPad * 2 + kRow * shown.size() - 4;
+constexpr double kLegendRow = 20, kLegendSample = 26, kLegendPad = 8;  // row pitch, line sample length, padding
+
+// The top-left of a bw x bh legend box in the corner (10 px inside the plot area) that covers the fewest data
+// points (y, lo and hi, with a 6 px margin); ties go to the first of top-left, top-right, bottom-left, bottom-right.
+std::pair<double, double> LegendCorner(const Panel& panel, const Axes& ax, double bw, double bh) {
   const std::array<std::pair<double, double>, 4> corners = {{{ax.x0 + 10, ax.y0 + 10},
                                                              {ax.x0 + ax.w - bw - 10, ax.y0 + 10},
                                                              {ax.x0 + 10, ax.y0 + ax.h - bh - 10},
@@ -202,27 +229,52 @@ void DrawPanel(cairo_t* cr, const Panel& panel, double px, double py, double pw,
     }
     if (hits < best_hits) best = c, best_hits = hits;
   }
-  const auto [lx, ly] = corners[best];
+  return corners[best];
+}
+
+// One legend row at height cy in the box starting at lx; a band swatch under the line sample when the series has
+// a band.
+void DrawLegendRow(cairo_t* cr, const Series& s, double lx, double cy) {
+  const PlotColor& c = s.color;
+  if (!s.lo.empty()) {
+    cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.22);
+    cairo_rectangle(cr, lx + kLegendPad, cy - 6, kLegendSample, 12);
+    cairo_fill(cr);
+  }
+  cairo_set_source_rgb(cr, c.r, c.g, c.b);
+  cairo_set_line_width(cr, 2.5);
+  cairo_move_to(cr, lx + kLegendPad, cy), cairo_line_to(cr, lx + kLegendPad + kLegendSample, cy), cairo_stroke(cr);
+  cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+  Text(cr, s.label, lx + kLegendPad * 2 + kLegendSample, cy, 12, 0, 0.5);
+}
+
+// Only labelled series get a row; a panel without any has no legend.
+void DrawLegend(cairo_t* cr, const Panel& panel, const Axes& ax) {
+  std::vector<const Series*> shown;
+  for (const Series& s : panel.series) {
+    if (!s.label.empty()) shown.push_back(&s);
+  }
+  if (shown.empty()) return;
+  double text_w = 0;
+  for (const Series* s : shown) text_w = std::max(text_w, TextWidth(cr, s->label, 12));
+  const double bw = kLegendPad * 3 + kLegendSample + text_w, bh = kLegendPad * 2 + kLegendRow * shown.size() - 4;
+  const auto [lx, ly] = LegendCorner(panel, ax, bw, bh);
   cairo_rectangle(cr, std::round(lx) + 0.5, std::round(ly) + 0.5, std::round(bw), std::round(bh));
   cairo_set_source_rgba(cr, 1, 1, 1, 0.88);
   cairo_fill_preserve(cr);
   cairo_set_source_rgb(cr, 0.75, 0.75, 0.75);
   cairo_set_line_width(cr, 1);
   cairo_stroke(cr);
-  for (size_t k = 0; k < shown.size(); ++k) {
-    const double cy = ly + kPad + kRow * k + 8;
-    const PlotColor& c = shown[k]->color;
-    if (!shown[k]->lo.empty()) {
-      cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.22);
-      cairo_rectangle(cr, lx + kPad, cy - 6, kSample, 12);
-      cairo_fill(cr);
-    }
-    cairo_set_source_rgb(cr, c.r, c.g, c.b);
-    cairo_set_line_width(cr, 2.5);
-    cairo_move_to(cr, lx + kPad, cy), cairo_line_to(cr, lx + kPad + kSample, cy), cairo_stroke(cr);
-    cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
-    Text(cr, shown[k]->label, lx + kPad * 2 + kSample, cy, 12, 0, 0.5);
-  }
+  for (size_t k = 0; k < shown.size(); ++k) DrawLegendRow(cr, *shown[k], lx, ly + kLegendPad + kLegendRow * k + 8);
+}
+
+void DrawPanel(cairo_t* cr, const Panel& panel, double px, double py, double pw, double ph) {
+  const Frame f = LayOutFrame(panel, px, py, pw, ph);
+  DrawGridAndTicks(cr, f);
+  DrawFrame(cr, f.ax);
+  DrawLabels(cr, panel, f.ax, px, py);
+  DrawSeries(cr, panel, f.ax);
+  DrawLegend(cr, panel, f.ax);
 }
 
 }  // namespace
