@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "ppo/config_keys.h"
+#include "ppo/errors.h"
 #include "tools/commands.h"
 
 namespace {
@@ -67,8 +68,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "gridppo: error: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "gridppo: error: %s\n", e.what());
-    return 2;
+    const gridppo::ppo::ErrorKind kind = gridppo::ppo::ClassifyError(e);
+    std::fprintf(stderr, "gridppo: %s: %s\n", gridppo::ppo::ErrorLabel(kind), e.what());
+    return gridppo::ppo::ExitCodeFor(kind);
   }
   return exit_code;
 }
