@@ -20,6 +20,26 @@ option(GRIDPPO_WERROR "Treat warnings as errors" OFF)
 option(GRIDPPO_BUILD_FUZZERS "Build the libFuzzer harnesses in tests/fuzz (clang only)" OFF)
 set(GRIDPPO_SANITIZE "" CACHE STRING "Sanitizer build: '' (none), 'address' (ASan+UBSan) or 'thread' (TSan)")
 set_property(CACHE GRIDPPO_SANITIZE PROPERTY STRINGS "" address thread)
+# The Python binding (tools/python) is on when pybind11 and the interpreter's headers are found, except in
+# sanitizer builds, where the interpreter would need the sanitizer runtime preloaded. The system interpreter comes
+# first: the package is built for the python3 that has Debian's numpy and pytest, not one a version manager put on
+# PATH.
+if(EXISTS /usr/bin/python3 AND NOT DEFINED Python_EXECUTABLE)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(Python COMPONENTS Interpreter Development.Module QUIET)
+find_package(pybind11 CONFIG QUIET)
+if(pybind11_FOUND AND Python_FOUND AND GRIDPPO_SANITIZE STREQUAL "")
+  set(GRIDPPO_PYTHON_DEFAULT ON)
+else()
+  set(GRIDPPO_PYTHON_DEFAULT OFF)
+endif()
+option(GRIDPPO_PYTHON "Build the Python binding (tools/python)" ${GRIDPPO_PYTHON_DEFAULT})
+if(GRIDPPO_PYTHON)
+  # The libraries are linked into the binding's shared module too.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 set(GRIDPPO_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
     "Folder holding golden/ and reference/ (read by the tests, never copied)")
 
@@ -91,6 +111,9 @@ add_subdirectory(engine)
 add_subdirectory(nn)
 add_subdirectory(ppo)
 add_subdirectory(tools)
+if(GRIDPPO_PYTHON)
+  add_subdirectory(tools/python)
+endif()
 
 # `cmake --install` puts the libraries, their headers and the CLI under the prefix, with a package config so that
 # another CMake project can `find_package(gridppo)` and link gridppo::ppo (tests/consumer builds one).

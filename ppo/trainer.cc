@@ -269,7 +269,7 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
           fmt::format("update {}: {} is {} (non-finite); training stopped and {}", bad_update, quantity, bad_value, kept));
     }
     const bool periodic = cfg.run.checkpoint_every > 0 && learner->update() % cfg.run.checkpoint_every == 0;
-    const bool stop = opt.stop_requested && opt.stop_requested();
+    bool stop = opt.stop_requested && opt.stop_requested();
     // best, then update_N, then latest: latest is replaced last, so a kill anywhere before it makes a resume redo
     // this update (identically) and a kill after it leaves nothing to redo.
     if ((periodic || learner->Done()) && opt.evaluate) {
@@ -288,6 +288,11 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
     if (periodic) save(dir / "checkpoints" / fmt::format("update_{:06d}.safetensors", learner->update()));
     if (periodic || learner->Done() || stop) save(latest);
     if (opt.on_update) opt.on_update(*learner);
+    // A stop asked for by on_update itself (a Python callback returning False) ends the run at this update too.
+    if (!stop && opt.stop_requested && opt.stop_requested()) {
+      stop = true;
+      if (!periodic && !learner->Done()) save(latest);
+    }
     if (stop) {
       result.stopped = true;
       break;

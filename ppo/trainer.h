@@ -64,7 +64,8 @@ struct SessionOptions {
   int max_rollbacks = 3;    // per run directory, counted across resumes (rollbacks.log)
   // Called after every update, once its checkpoints are written (e.g. a progress display); may be empty.
   std::function<void(const Learner&)> on_update;
-  // Polled after every update: true ends the run after that update's checkpoint (SIGINT/SIGTERM); may be empty.
+  // Polled after every update, before its checkpoints and again after on_update: true ends the run after that
+  // update, with a checkpoint (SIGINT/SIGTERM, a Python callback returning False); may be empty.
   std::function<bool()> stop_requested;
   // Called with the rollbacks.log line of each --on-nonfinite=rollback recovery; may be empty.
   std::function<void(const std::string&)> on_rollback;

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ppo/checkpoint.h"
+#include "tools/checkpoint_target.h"
 #include "tools/commands.h"
 #include "tools/config_options.h"
 #include "tools/train_session.h"
@@ -27,14 +28,10 @@ struct EvalCmdOptions {
 };
 
 void RunEval(const EvalCmdOptions& o) {
-  fs::path ckpt(o.target);
-  fs::path run_dir;
-  if (fs::is_directory(ckpt)) {
-    run_dir = ckpt;
-    ckpt = ckpt / "checkpoints" / "latest.safetensors";
-  }
-  if (!fs::exists(ckpt)) throw std::runtime_error(fmt::format("no checkpoint at {}", ckpt.string()));
-  ppo::LoadedPolicy policy = ppo::LoadPolicy(ckpt.string());
+  const CheckpointTarget target = ResolveCheckpoint(o.target);
+  const fs::path ckpt(target.checkpoint);
+  const fs::path run_dir(target.run_dir);
+  ppo::LoadedPolicy policy = ppo::LoadPolicy(target.checkpoint);
   ppo::Config& cfg = policy.config;
   if (o.seed) cfg.run.seed = *o.seed;
   ThreadLimit threads(cfg.run.threads);

@@ -23,6 +23,7 @@
 #include "engine/step.h"
 #include "ppo/checkpoint.h"
 #include "ppo/policy_step.h"
+#include "tools/checkpoint_target.h"
 #include "tools/commands.h"
 #include "tools/config_options.h"
 #include "tools/gif_writer.h"
@@ -166,10 +167,7 @@ void RenderEpisodes(const RenderOptions& o) {
   if (fs::path(out).extension() != ".gif") {
     throw std::invalid_argument(fmt::format("--out must name a .gif file with --checkpoint (got '{}')", out));
   }
-  fs::path ckpt(o.checkpoint);
-  if (fs::is_directory(ckpt)) ckpt = ckpt / "checkpoints" / "latest.safetensors";
-  if (!fs::exists(ckpt)) throw std::runtime_error(fmt::format("no checkpoint at {}", ckpt.string()));
-  const ppo::LoadedPolicy policy_file = ppo::LoadPolicy(ckpt.string());
+  const ppo::LoadedPolicy policy_file = ppo::LoadPolicy(ResolveCheckpoint(o.checkpoint).checkpoint);
   const ppo::Config& cfg = policy_file.config;
   ThreadLimit threads(cfg.run.threads);
   const engine::EnvConfig& env = cfg.env;

@@ -28,20 +28,9 @@ struct TrainOptions {
 };
 
 int RunTrain(const TrainOptions& o) {
-  ppo::Config cfg;
-  std::string dir;
-  if (!o.resume.empty()) {
-    // A resumed run keeps its own config: the one it was started with, stored beside its checkpoints.
-    dir = o.resume;
-    const std::string config_path = (std::filesystem::path(dir) / "config.toml").string();
-    if (!std::filesystem::exists(config_path)) {
-      throw std::runtime_error(fmt::format("cannot resume: {} does not exist", config_path));
-    }
-    cfg = ppo::LoadConfig("", config_path, {});
-  } else {
-    cfg = o.config.Load();
-    dir = o.out.empty() ? DefaultRunDir(cfg.run.name) : o.out;
-  }
+  const TrainTarget target = ResolveTrainTarget(o.config, o.out, o.resume);
+  const ppo::Config& cfg = target.config;
+  const std::string& dir = target.dir;
   if (o.print_config) {
     std::cout << ppo::ToToml(cfg);
     return 0;
@@ -50,7 +39,7 @@ int RunTrain(const TrainOptions& o) {
   InstallStopSignalHandlers();
   SessionOptions so;
   so.out_dir = dir;
-  so.resume = !o.resume.empty();
+  so.resume = target.resume;
   so.verbose = o.verbose;
   so.on_nonfinite = o.on_nonfinite == "rollback" ? NonFinitePolicy::kRollback : NonFinitePolicy::kStop;
   so.max_rollbacks = o.max_rollbacks;

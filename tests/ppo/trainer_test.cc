@@ -134,7 +134,8 @@ TEST(TrainerTest, StopRequestEndsTheRunAfterTheUpdateWithACheckpoint) {
   const SessionResult r = RunTrainingSession(SmallPhase1(), o);
   EXPECT_TRUE(r.stopped);
   bool finite = false;
-  EXPECT_EQ(LoadedUpdate(t.latest(), &finite), 3);  // polled before on_update: first true after update 3
+  // Polled again after on_update: a stop that on_update itself causes ends the run at that update.
+  EXPECT_EQ(LoadedUpdate(t.latest(), &finite), 2);
 }
 
 }  // namespace

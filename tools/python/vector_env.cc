@@ -1,0 +1,196 @@
+// _VectorEnv: Python actions -> checked into a uint8 buffer -> engine::BatchedEnv::Step (GIL released, in the env's
+// own TBB arena) -> the engine's obs, flags and terminal obs exposed as read-only numpy views; rewards widened to
+// float32 once per step. The Python wrapper (gridppo/vector_env.py) copies them or hands the views out.
+//
+// Bad actions are rejected before anything moves, so a failed step leaves every env exactly where it was.
+//
+// Threading: one Python thread at a time per env (the GIL serializes callers); Step fans out to TBB workers.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <tbb/task_arena.h>
+
+#include <fmt/format.h>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/batched_env.h"
+#include "engine/layout.h"
+#include "engine/render.h"
+#include "ppo/config.h"
+#include "tools/python/bindings.h"
+
+namespace py = pybind11;
+
+namespace gridppo::python {
+namespace {
+
+// The env section of a config built from "env.KEY=VALUE" overrides, through the same registry as the CLI's --set.
+engine::EnvConfig EnvConfigFrom(const std::vector<std::string>& overrides) {
+  for (const std::string& o : overrides) {
+    if (o.rfind("env.n_envs=", 0) == 0) {
+      throw std::invalid_argument("n_envs is not an env option here: pass num_envs");
+    }
+  }
+  return ppo::LoadConfig("", std::nullopt, overrides).env;
+}
+
+class NativeVectorEnv {
+ public:
+  NativeVectorEnv(int num_envs, uint64_t seed, int threads, const std::vector<std::string>& overrides)
+      : config_(EnvConfigFrom(overrides)), threads_(threads) {
+    if (threads < 0) throw std::invalid_argument(fmt::format("threads must be >= 0 (got {})", threads));
+    if (threads > 0) arena_ = std::make_unique<tbb::task_arena>(threads);
+    Build(num_envs, seed);
+  }
+
+  // gymnasium's reset(seed=...): a new seed restarts every env's layout stream from episode 0.
+  void Reset(std::optional<uint64_t> seed) {
+    if (seed) {
+      Build(env_->num_envs(), *seed);
+      return;
+    }
+    Run([&] { env_->Reset(); });
+  }
+
+  void Step(const py::handle& actions_in) {
+    const int n = env_->num_envs();
+    py::array arr = py::array::ensure(actions_in);
+    if (!arr) throw py::value_error("actions must be an array of integers");
+    const char kind = arr.dtype().kind();
+    if (kind != 'i' && kind != 'u') {
+      throw py::value_error(fmt::format("actions must be integers (got dtype {})",
+                                        py::str(arr.dtype()).cast<std::string>()));
+    }
+    if (arr.ndim() != 1 || arr.shape(0) != n) {
+      std::string shape;
+      for (py::ssize_t d = 0; d < arr.ndim(); ++d) shape += (d ? ", " : "") + std::to_string(arr.shape(d));
+      throw py::value_error(fmt::format("actions must have shape ({},) (got ({}{}))", n, shape, arr.ndim() == 1 ? "," : ""));
+    }
+    const auto values = py::array_t<int64_t, py::array::forcecast>::ensure(arr);
+    const auto v = values.unchecked<1>();
+    for (int e = 0; e < n; ++e) {
+      if (v(e) < 0 || v(e) >= engine::kNumActions) {
+        throw py::value_error(fmt::format("actions[{}] = {} is not an action (0..{})", e, v(e), engine::kNumActions - 1));
+      }
+      actions_[e] = static_cast<uint8_t>(v(e));
+    }
+    py::gil_scoped_release release;
+    Run([&] { env_->Step(actions_); });
+    const auto reward = env_->reward();
+    for (int e = 0; e < n; ++e) reward_f32_[e] = static_cast<float>(reward[e]);
+  }
+
+  // Read-only views into the engine's buffers, valid until the next reset with a seed (which rebuilds them).
+  py::array Obs(py::handle self) {
+    const int v = config_.view_size;
+    return View(py::dtype::of<uint8_t>(), {env_->num_envs(), v, v, 3}, env_->obs().data(), self);
+  }
+  py::array TerminalObs(py::handle self) {
+    const int v = config_.view_size;
+    return View(py::dtype::of<uint8_t>(), {env_->num_envs(), v, v, 3}, env_->terminal_obs().data(), self);
+  }
+  py::array Reward(py::handle self) { return View(py::dtype::of<float>(), {env_->num_envs()}, reward_f32_.data(), self); }
+  // The engine's 0/1 bytes, read as numpy bool (same size, same values).
+  py::array Terminated(py::handle self) {
+    return View(py::dtype::of<bool>(), {env_->num_envs()}, env_->terminated().data(), self);
+  }
+  py::array Truncated(py::handle self) {
+    return View(py::dtype::of<bool>(), {env_->num_envs()}, env_->truncated().data(), self);
+  }
+
+  // An RGB uint8 [H, W, 3] frame of env `index`, drawn as `gridppo render` draws it.
+  py::array Render(int index, int tile_px) {
+    CheckIndex(index);
+    const engine::Image img = engine::RenderFrame(env_->layout(index), env_->agent_x(index), env_->agent_y(index),
+                                                  env_->agent_dir(index), config_, tile_px);
+    py::array_t<uint8_t> out({img.height, img.width, 3});
+    std::copy(img.rgb.begin(), img.rgb.end(), out.mutable_data());
+    return out;
+  }
+
+  // Replay: env `index` restarts its episode on the grid with these inner walls (border walls are implied).
+  void SetLayout(int index, const std::vector<std::pair<int, int>>& walls) {
+    CheckIndex(index);
+    engine::Layout layout = engine::EmptyLayout(config_.size);
+    for (auto [x, y] : walls) {
+      if (x < 1 || y < 1 || x > config_.size - 2 || y > config_.size - 2) {
+        throw py::value_error(fmt::format("wall ({}, {}) is outside the inner cells 1..{}", x, y, config_.size - 2));
+      }
+      layout.SetWall(x, y, true);
+    }
+    env_->SetLayout(index, layout);
+  }
+
+  py::tuple AgentState(int index) const {
+    CheckIndex(index);
+    return py::make_tuple(py::make_tuple(env_->agent_x(index), env_->agent_y(index)), env_->agent_dir(index));
+  }
+
+  int num_envs() const { return env_->num_envs(); }
+  const engine::EnvConfig& config() const { return config_; }
+  int threads() const { return threads_; }
+
+ private:
+  void Build(int num_envs, uint64_t seed) {
+    env_ = std::make_unique<engine::BatchedEnv>(config_, num_envs, seed);
+    actions_.assign(num_envs, 0);
+    reward_f32_.assign(num_envs, 0.f);
+  }
+  template <typename F>
+  void Run(F&& f) {
+    if (arena_) {
+      arena_->execute(f);
+    } else {
+      f();
+    }
+  }
+  void CheckIndex(int index) const {
+    if (index < 0 || index >= env_->num_envs()) {
+      throw py::index_error(fmt::format("env index {} is outside 0..{}", index, env_->num_envs() - 1));
+    }
+  }
+  static py::array View(const py::dtype& dtype, std::vector<py::ssize_t> shape, const void* data, py::handle base) {
+    py::array a(dtype, shape, {}, data, base);
+    py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+    return a;
+  }
+
+  engine::EnvConfig config_;
+  int threads_;
+  std::unique_ptr<tbb::task_arena> arena_;
+  std::unique_ptr<engine::BatchedEnv> env_;
+  std::vector<uint8_t> actions_;
+  std::vector<float> reward_f32_;
+};
+
+}  // namespace
+
+void RegisterVectorEnv(py::module_& m) {
+  py::class_<NativeVectorEnv>(m, "_VectorEnv")
+      .def(py::init<int, uint64_t, int, const std::vector<std::string>&>(), py::arg("num_envs"), py::arg("seed"),
+           py::arg("threads"), py::arg("overrides"))
+      .def("reset", &NativeVectorEnv::Reset, py::arg("seed") = py::none())
+      .def("step", &NativeVectorEnv::Step, py::arg("actions"))
+      .def_property_readonly("obs", [](py::object self) { return self.cast<NativeVectorEnv&>().Obs(self); })
+      .def_property_readonly("terminal_obs",
+                             [](py::object self) { return self.cast<NativeVectorEnv&>().TerminalObs(self); })
+      .def_property_readonly("reward", [](py::object self) { return self.cast<NativeVectorEnv&>().Reward(self); })
+      .def_property_readonly("terminated",
+                             [](py::object self) { return self.cast<NativeVectorEnv&>().Terminated(self); })
+      .def_property_readonly("truncated",
+                             [](py::object self) { return self.cast<NativeVectorEnv&>().Truncated(self); })
+      .def("render", &NativeVectorEnv::Render, py::arg("index") = 0, py::arg("tile_px") = 32)
+      .def("set_layout", &NativeVectorEnv::SetLayout, py::arg("index"), py::arg("walls"))
+      .def("agent_state", &NativeVectorEnv::AgentState, py::arg("index"))
+      .def_property_readonly("num_envs", &NativeVectorEnv::num_envs)
+      .def_property_readonly("view_size", [](const NativeVectorEnv& e) { return e.config().view_size; })
+      .def_property_readonly("max_steps", [](const NativeVectorEnv& e) { return e.config().MaxSteps(); })
+      .def_property_readonly("size", [](const NativeVectorEnv& e) { return e.config().size; });
+}
+
+}  // namespace gridppo::python
