@@ -37,8 +37,11 @@ else()
 endif()
 option(GRIDPPO_PYTHON "Build the Python binding (tools/python)" ${GRIDPPO_PYTHON_DEFAULT})
 if(GRIDPPO_PYTHON)
-  # The libraries are linked into the binding's shared module too.
+  # The libraries are linked into the binding's shared module too, so they are position-independent; without
+  # semantic interposition (which gridppo never relies on), GCC still inlines and calls directly as it would in an
+  # executable.
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
 endif()
 set(GRIDPPO_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
     "Folder holding golden/ and reference/ (read by the tests, never copied)")

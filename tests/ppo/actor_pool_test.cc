@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "nn/safetensors.h"
 #include "ppo/checkpoint.h"
 #include "ppo/evaluate.h"
 #include "ppo/learner.h"
@@ -60,6 +61,36 @@ TEST(AsyncLearnerTest, SameSeedGivesIdenticalCheckpointBytesWithOneAndTwoThreads
   Config other = cfg;
   other.run.seed = 6;
   EXPECT_FALSE(TrainAndCheckpoint(other, 2, "a3") == two) << "the seed changes nothing";
+}
+
+// An async checkpoint holds the env where the last trained update left it (the resume point its last slab carries),
+// not where the actors started and not where they are now; resuming from it continues that very trajectory.
+TEST(AsyncLearnerTest, CheckpointHoldsTheEnvWhereTheLastTrainedUpdateEnded) {
+  const Config cfg = AsyncConfig({"run.max_policy_lag=2", "oppo.multi_batch=2", "run.total_timesteps=48000"});
+  Learner a(cfg);
+  for (int u = 0; u < 3; ++u) a.RunUpdate();
+  const std::string path = (std::filesystem::temp_directory_path() / "gridppo_actor_pool_test_resume").string();
+  SaveCheckpoint(path, a);
+  const nn::SafetensorsFile f = nn::SafetensorsFile::Read(path);
+  // 3 updates x K = 2 slabs x n_steps = 8 vector steps, although the actors have run up to two updates further.
+  EXPECT_EQ(f.Get<int64_t>("rollout.vector_steps")[0], 3 * 2 * 8);
+  EXPECT_FALSE(f.Has("oppo.bonus_inverse"));
+  Learner b(cfg);
+  LoadCheckpoint(path, b);
+  std::filesystem::remove(path);
+  // b's actors start from the resume point: its step counts and obs are a's after update 3, not a fresh reset's.
+  Learner fresh(cfg);
+  const auto step_counts = [](Learner& l) {
+    for (const engine::StateColumn& c : l.rollout().CheckpointState().env) {
+      if (c.name == "step_count") return std::vector<std::byte>(c.bytes.begin(), c.bytes.end());
+    }
+    return std::vector<std::byte>();
+  };
+  ASSERT_FALSE(step_counts(b).empty());
+  EXPECT_EQ(step_counts(b), step_counts(a));
+  EXPECT_NE(step_counts(b), step_counts(fresh));
+  b.RunUpdate();
+  EXPECT_EQ(b.update(), 4);
 }
 
 // Every transition of update u was collected with version max(0, u - L); the lag shows up in the diagnostics.

@@ -10,10 +10,15 @@ foreach(f ${GRIDPPO_PY_SOURCES})
   configure_file(gridppo/${f} ${CMAKE_CURRENT_BINARY_DIR}/gridppo/${f} COPYONLY)
 endforeach()
 
-# `cmake --install` puts the package where this interpreter imports from (its platlib, or the prefix's equivalent).
-execute_process(COMMAND ${Python_EXECUTABLE} -c
-                "import sysconfig; print(sysconfig.get_path('platlib', vars={'platbase': '.', 'base': '.'}))"
-                OUTPUT_VARIABLE GRIDPPO_PY_SITE OUTPUT_STRIP_TRAILING_WHITESPACE)
+# `cmake --install` puts the package where this interpreter imports from under the install prefix: its own
+# site directory when that lies under the prefix (Debian: /usr/local -> lib/python3.X/dist-packages), else the
+# standard lib/python3.X/site-packages below the prefix.
+execute_process(COMMAND ${Python_EXECUTABLE} -c [=[
+import os, sys, sysconfig
+prefix, site = sys.argv[1], sysconfig.get_path("platlib")
+print(os.path.relpath(site, prefix) if site.startswith(prefix.rstrip("/") + "/")
+      else os.path.normpath(sysconfig.get_path("platlib", "posix_prefix", vars={"platbase": "."})))
+]=] ${CMAKE_INSTALL_PREFIX} OUTPUT_VARIABLE GRIDPPO_PY_SITE OUTPUT_STRIP_TRAILING_WHITESPACE)
 set(GRIDPPO_PYTHON_INSTALL_DIR ${GRIDPPO_PY_SITE} CACHE PATH "Install directory of the gridppo Python package")
 install(TARGETS _gridppo LIBRARY DESTINATION ${GRIDPPO_PYTHON_INSTALL_DIR}/gridppo)
 list(TRANSFORM GRIDPPO_PY_SOURCES PREPEND gridppo/ OUTPUT_VARIABLE GRIDPPO_PY_FILES)

@@ -16,6 +16,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "engine/batched_env.h"
@@ -57,32 +58,39 @@ class NativeVectorEnv {
     Run([&] { env_->Reset(); });
   }
 
-  void Step(const py::handle& actions_in) {
+  // Returns whether any episode ended in this step (so the wrapper builds final_observation only then).
+  bool Step(const py::handle& actions_in) {
     const int n = env_->num_envs();
     py::array arr = py::array::ensure(actions_in);
     if (!arr) throw py::value_error("actions must be an array of integers");
-    const char kind = arr.dtype().kind();
-    if (kind != 'i' && kind != 'u') {
-      throw py::value_error(fmt::format("actions must be integers (got dtype {})",
-                                        py::str(arr.dtype()).cast<std::string>()));
-    }
     if (arr.ndim() != 1 || arr.shape(0) != n) {
       std::string shape;
       for (py::ssize_t d = 0; d < arr.ndim(); ++d) shape += (d ? ", " : "") + std::to_string(arr.shape(d));
-      throw py::value_error(fmt::format("actions must have shape ({},) (got ({}{}))", n, shape, arr.ndim() == 1 ? "," : ""));
+      throw py::value_error(
+          fmt::format("actions must have shape ({},) (got ({}{}))", n, shape, arr.ndim() == 1 ? "," : ""));
     }
-    const auto values = py::array_t<int64_t, py::array::forcecast>::ensure(arr);
-    const auto v = values.unchecked<1>();
-    for (int e = 0; e < n; ++e) {
-      if (v(e) < 0 || v(e) >= engine::kNumActions) {
-        throw py::value_error(fmt::format("actions[{}] = {} is not an action (0..{})", e, v(e), engine::kNumActions - 1));
-      }
-      actions_[e] = static_cast<uint8_t>(v(e));
+    // Checked in the caller's own integer type: no converted copy of the batch on the way in.
+    const py::dtype dt = arr.dtype();
+    if (dt.kind() != 'i' && dt.kind() != 'u') {
+      throw py::value_error(fmt::format("actions must be integers (got dtype {})", dt.attr("name").cast<std::string>()));
+    }
+    const bool is_signed = dt.kind() == 'i';
+    switch (dt.itemsize()) {
+      case 1: is_signed ? Check<int8_t>(arr) : Check<uint8_t>(arr); break;
+      case 2: is_signed ? Check<int16_t>(arr) : Check<uint16_t>(arr); break;
+      case 4: is_signed ? Check<int32_t>(arr) : Check<uint32_t>(arr); break;
+      default: is_signed ? Check<int64_t>(arr) : Check<uint64_t>(arr); break;
     }
     py::gil_scoped_release release;
     Run([&] { env_->Step(actions_); });
     const auto reward = env_->reward();
-    for (int e = 0; e < n; ++e) reward_f32_[e] = static_cast<float>(reward[e]);
+    const auto terminated = env_->terminated(), truncated = env_->truncated();
+    uint8_t any_done = 0;
+    for (int e = 0; e < n; ++e) {
+      reward_f32_[e] = static_cast<float>(reward[e]);
+      any_done |= terminated[e] | truncated[e];
+    }
+    return any_done != 0;
   }
 
   // Read-only views into the engine's buffers, valid until the next reset with a seed (which rebuilds them).
@@ -140,6 +148,21 @@ class NativeVectorEnv {
     env_ = std::make_unique<engine::BatchedEnv>(config_, num_envs, seed);
     actions_.assign(num_envs, 0);
     reward_f32_.assign(num_envs, 0.f);
+  }
+  // Copies the caller's actions into actions_, or throws naming the first bad one (nothing is stepped then).
+  template <typename T>
+  void Check(const py::array& arr) {
+    const auto v = arr.unchecked<T, 1>();
+    for (py::ssize_t e = 0; e < v.shape(0); ++e) {
+      const T a = v(e);
+      bool bad = a >= static_cast<T>(engine::kNumActions);
+      if constexpr (std::is_signed_v<T>) bad = bad || a < 0;
+      if (bad) {
+        throw py::value_error(fmt::format("actions[{}] = {} is not an action (0..{})", e, static_cast<int64_t>(a),
+                                          engine::kNumActions - 1));
+      }
+      actions_[e] = static_cast<uint8_t>(a);
+    }
   }
   template <typename F>
   void Run(F&& f) {

@@ -69,16 +69,17 @@ class VectorEnv(_Base):
 
     def step(self, actions):
         """actions: int array [num_envs] in 0..6 -> (obs, reward, terminated, truncated, info)."""
-        self._env.step(actions)
-        done = self._terminated | self._truncated
         info = {}
-        if done.any():
+        if self._env.step(actions):
+            done = self._terminated | self._truncated
+            idx = done.nonzero()[0]
             final_obs = np.empty(self.num_envs, dtype=object)
             final_info = np.empty(self.num_envs, dtype=object)
-            for i in np.flatnonzero(done):
-                final_obs[i] = self._terminal[i].copy()
+            # One gather copies every ended episode's last obs; the object array then holds views of that copy.
+            for i, o in zip(idx.tolist(), self._terminal[idx]):
+                final_obs[i] = o
                 final_info[i] = {}
-            info = {"final_observation": final_obs, "_final_observation": done.copy(),
+            info = {"final_observation": final_obs, "_final_observation": done,
                     "final_info": final_info, "_final_info": done.copy()}
         return (self._out(self._obs), self._out(self._reward), self._out(self._terminated),
                 self._out(self._truncated), info)
