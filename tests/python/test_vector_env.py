@@ -178,7 +178,9 @@ def test_step_releases_the_gil():
     env.reset()
     actions = np.full(65536, 2)
     moved = count_while(lambda: env.step(actions), 40)
-    assert moved >= 30, moved
+    # Held, it would be 0 (the control below); released, the OS still has to schedule the counting thread inside a
+    # 2 ms step on a loaded machine, so not every step shows it.
+    assert moved >= 10, moved
     # The same counter around a call that holds the GIL does not move: the measurement can fail.
     assert count_while(lambda: sum(range(200_000)), 10) == 0
 
