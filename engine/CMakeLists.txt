@@ -1,8 +1,9 @@
-# engine: structure-of-arrays batch of RobotToExit grids, stepped by TBB workers; generic lock-free slot ring; rendering.
+# engine: structure-of-arrays batch of RobotToExit and Minigrid-task grids, stepped by TBB workers; generic
+# lock-free slot ring; rendering.
 # Explicit sources: adding a file is a reviewed change to this list, not a side effect of a glob.
 add_library(gridppo_engine
-  batched_env.cc check.cc env_config.cc grid_batch.cc layout.cc obs_encoder.cc render.cc shortest_path.cc step.cc
-  slot_ring.cc trace.cc)
+  batched_env.cc cell_kernel.cc check.cc env_config.cc grid_batch.cc layout.cc obs_encoder.cc render.cc
+  shortest_path.cc step.cc slot_ring.cc task.cc task_layout.cc trace.cc)
 add_library(gridppo::engine ALIAS gridppo_engine)
 target_include_directories(gridppo_engine PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -10,3 +11,6 @@ set_target_properties(gridppo_engine PROPERTIES EXPORT_NAME engine)
 target_include_directories(gridppo_engine SYSTEM PUBLIC ${RANDOM123_INCLUDE_DIR})
 target_link_libraries(gridppo_engine PUBLIC TBB::tbb PRIVATE PNG::PNG nlohmann_json::nlohmann_json fmt::fmt gridppo_flags)
 target_compile_features(gridppo_engine PUBLIC cxx_std_20)
+# Minigrid's reward 1 - 0.9 * (t / max_steps) is a Python double expression: a fused multiply-add rounds once
+# instead of twice and differs in the last bit for about a third of the step counts, so the cell kernel forbids it.
+set_source_files_properties(cell_kernel.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -28,7 +28,7 @@ const EnvConfig& Checked(const EnvConfig& config, int num_envs, int block_size) 
 BatchedEnv::BatchedEnv(const EnvConfig& config, int num_envs, uint64_t seed, int block_size)
     : batch_(Checked(config, num_envs, block_size), num_envs, seed),
       block_size_(block_size),
-      obs_size_(config.ObsSize()),
+      obs_size_(batch_.config.ObsSize()),
       obs_(static_cast<size_t>(num_envs) * obs_size_, 0),
       terminal_obs_(static_cast<size_t>(num_envs) * obs_size_, 0),
       terminated_(num_envs, 0),
@@ -79,10 +79,24 @@ void BatchedEnv::SetLayout(int env, const Layout& layout) {
   if (env < 0 || env >= num_envs()) {
     throw std::invalid_argument(fmt::format("env index must be in [0, {}) (got {})", num_envs(), env));
   }
-  if (layout.size != config().size) {
+  if (config().IsCellTask() || layout.size != config().size) {
     throw std::invalid_argument(fmt::format("layout size must be {} (got {})", config().size, layout.size));
   }
   batch_.SetEnvLayout(env, layout);
+  EncodeObs(batch_, env, obs_.data() + static_cast<size_t>(env) * obs_size_);
+  reward_[env] = 0.0;
+  terminated_[env] = truncated_[env] = 0;
+}
+
+void BatchedEnv::SetTaskLayout(int env, const TaskLayout& layout) {
+  if (env < 0 || env >= num_envs()) {
+    throw std::invalid_argument(fmt::format("env index must be in [0, {}) (got {})", num_envs(), env));
+  }
+  if (!config().IsCellTask() || layout.size != config().size) {
+    throw std::invalid_argument(fmt::format("a task layout of size {} does not fit {} (size {})", layout.size,
+                                            TaskName(config().task), config().size));
+  }
+  batch_.SetEnvTaskLayout(env, layout);
   EncodeObs(batch_, env, obs_.data() + static_cast<size_t>(env) * obs_size_);
   reward_[env] = 0.0;
   terminated_[env] = truncated_[env] = 0;

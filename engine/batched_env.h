@@ -1,4 +1,4 @@
-// BatchedEnv: the facade over N RobotToExit envs. actions[N] -> Step -> TBB parallel_for over fixed env blocks ->
+// BatchedEnv: the facade over N envs of one task (RobotToExit or a Minigrid task, EnvConfig::task). actions[N] -> Step -> TBB parallel_for over fixed env blocks ->
 // StepRange per block -> owned, preallocated outputs (obs, reward, flags, terminal obs, episode stats).
 //
 // Example:
@@ -32,7 +32,7 @@ class BatchedEnv {
   BatchedEnv(const EnvConfig& config, int num_envs, uint64_t seed, int block_size = kDefaultBlockSize);
 
   int num_envs() const { return batch_.num_envs; }
-  const EnvConfig& config() const { return batch_.config; }
+  const EnvConfig& config() const { return batch_.config; }  // Resolved(): the settings in force
   int obs_size() const { return obs_size_; }
   int block_size() const { return block_size_; }
   uint64_t seed() const { return batch_.seed; }
@@ -43,6 +43,8 @@ class BatchedEnv {
   void ResetEnvs(std::span<const int> envs);
   // Replay: force a layout on env and restart its episode there (episode index unchanged); obs rewritten.
   void SetLayout(int env, const Layout& layout);
+  // The same for a Minigrid task (cell plane and agent start); layout.size must be the task's.
+  void SetTaskLayout(int env, const TaskLayout& layout);
   // Steps all envs; actions.size() must be num_envs() (else std::invalid_argument).
   void Step(std::span<const uint8_t> actions);
   // One block for an external pipeline; writes only [begin, end) of out (absolute indices).
@@ -68,7 +70,10 @@ class BatchedEnv {
   int agent_dir(int env) const { return batch_.agent_dir[env]; }
   int step_count(int env) const { return batch_.step_count[env]; }
   uint64_t episode_index(int env) const { return batch_.episode_index[env]; }
-  Layout layout(int env) const { return batch_.EnvLayout(env); }
+  Layout layout(int env) const { return batch_.EnvLayout(env); }  // RobotToExit only
+  TaskLayout task_layout(int env) const { return batch_.EnvTaskLayout(env); }  // Minigrid tasks only
+  // The carried object's cell code (kCellEmpty: nothing); always empty in RobotToExit.
+  uint8_t carrying(int env) const { return batch_.config.IsCellTask() ? batch_.carrying[env] : uint8_t{0}; }
   const GridBatch& batch() const { return batch_; }
 
   // Whole state (GridBatch columns plus the current obs), as named byte spans: writing saved bytes back into

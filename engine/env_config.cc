@@ -6,8 +6,22 @@
 
 namespace gridppo::engine {
 
+EnvConfig EnvConfig::Resolved() const {
+  EnvConfig c = *this;
+  if (!IsCellTask()) return c;
+  const TaskSpec& spec = Spec(task);
+  c.size = spec.size;
+  c.see_through_walls = spec.see_through_walls;
+  c.max_steps = MaxSteps();
+  c.ensure_solvable = false;  // every Minigrid layout is solvable by construction
+  return c;
+}
+
 void EnvConfig::Validate() const {
-  if (size < kMinSize || size > kMaxSize) {
+  if (static_cast<int>(task) >= kNumTasks) {
+    throw EnvConfigError(fmt::format("env.task must be a known task id (got {})", static_cast<int>(task)));
+  }
+  if (!IsCellTask() && (size < kMinSize || size > kMaxSize)) {
     throw EnvConfigError(fmt::format("env.size must be in [{}, {}] (got {})", kMinSize, kMaxSize, size));
   }
   if (!(wall_prob >= 0.0 && wall_prob <= 1.0)) {  // also rejects NaN

@@ -3,6 +3,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "engine/task.h"
+
 namespace gridppo::engine {
 
 // A bad env parameter; the message names the field (`env.<field>`) and the bad value.
@@ -11,7 +13,10 @@ class EnvConfigError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
-// The study's RobotToExit task: a square grid with a wall ring, start (1,1) facing right, goal (size-2, size-2).
+// The study's RobotToExit task (the default): a square grid with a wall ring, start (1,1) facing right, goal
+// (size-2, size-2). Any other task is a Minigrid env whose constructor fixes size and see_through_walls, so for
+// those env.size, env.wall_prob, env.see_through_walls and env.ensure_solvable are ignored (Resolved() states the
+// values in force) and env.max_steps = 0 means the task's own limit.
 struct EnvConfig {
   static constexpr int kMinSize = 5;
   static constexpr int kMaxSize = 16;
@@ -24,8 +29,16 @@ struct EnvConfig {
   int view_size = 7;             // side of the egocentric view, odd, in [3, 11]
   bool see_through_walls = true; // false: Minigrid's Grid.process_vis occlusion
   bool ensure_solvable = false;  // redraw layouts whose goal cannot be reached (next redraw index of the same draw)
+  Task task = Task::kRobotToExit;
 
-  int MaxSteps() const { return max_steps == 0 ? 4 * size * size : max_steps; }
+  // True for the Minigrid tasks, which live in the cell plane instead of RobotToExit's wall masks.
+  bool IsCellTask() const { return task != Task::kRobotToExit; }
+  // The settings in force: for a Minigrid task its size, occlusion and step limit; RobotToExit unchanged.
+  EnvConfig Resolved() const;
+  int MaxSteps() const {
+    if (max_steps != 0) return max_steps;
+    return IsCellTask() ? Spec(task).max_steps : 4 * size * size;
+  }
   int ObsSize() const { return view_size * view_size * 3; }
   int GoalX() const { return size - 2; }
   int GoalY() const { return size - 2; }

@@ -1,15 +1,16 @@
 // GridBatch: Layout <-> padded row/column masks, episode starts, and the named column export.
 #include "engine/grid_batch.h"
 
+#include <algorithm>
 #include <cassert>
 
 namespace gridppo::engine {
 namespace {
 
 // Validates before any column is sized from the config.
-const EnvConfig& Validated(const EnvConfig& config) {
+EnvConfig Validated(const EnvConfig& config) {
   config.Validate();
-  return config;
+  return config.Resolved();
 }
 
 }  // namespace
@@ -18,18 +19,20 @@ GridBatch::GridBatch(const EnvConfig& cfg, int n, uint64_t s)
     : config(Validated(cfg)),
       num_envs(n),
       seed(s),
-      half_view(cfg.view_size / 2),
-      bit_offset(cfg.view_size - 1),
-      mask_count(cfg.size + 2 * (cfg.view_size / 2)),
-      max_steps(cfg.MaxSteps()),
-      walls(static_cast<size_t>(n) * 2 * mask_count, ~uint64_t{0}),
+      half_view(config.view_size / 2),
+      bit_offset(config.view_size - 1),
+      mask_count(config.size + 2 * (config.view_size / 2)),
+      max_steps(config.MaxSteps()),
+      walls(config.IsCellTask() ? 0 : static_cast<size_t>(n) * 2 * mask_count, ~uint64_t{0}),
       agent_x(n, 1),
       agent_y(n, 1),
       agent_dir(n, 0),
       step_count(n, 0),
       episode_return(n, 0.0),
       episode_length(n, 0),
-      episode_index(n, 0) {
+      episode_index(n, 0),
+      cells(config.IsCellTask() ? static_cast<size_t>(n) * kPlaneCells : 0, kCellWall),
+      carrying(config.IsCellTask() ? n : 0, kCellEmpty) {
   assert(n >= 1);
   // The widest mask needs size + 2 * (view_size - 1) bits.
   static_assert(EnvConfig::kMaxSize + 2 * (EnvConfig::kMaxViewSize - 1) <= 64);
@@ -55,11 +58,39 @@ void GridBatch::SetEnvLayout(int env, const Layout& layout) {
   episode_length[env] = 0;
 }
 
+void GridBatch::SetEnvTaskLayout(int env, const TaskLayout& layout) {
+  assert(config.IsCellTask() && layout.size == config.size);
+  std::copy(layout.cells.begin(), layout.cells.end(), cells.begin() + static_cast<ptrdiff_t>(env) * kPlaneCells);
+  agent_x[env] = static_cast<uint8_t>(layout.agent_x);
+  agent_y[env] = static_cast<uint8_t>(layout.agent_y);
+  agent_dir[env] = static_cast<uint8_t>(layout.agent_dir);
+  carrying[env] = kCellEmpty;
+  step_count[env] = 0;
+  episode_return[env] = 0.0;
+  episode_length[env] = 0;
+}
+
+TaskLayout GridBatch::EnvTaskLayout(int env) const {
+  assert(config.IsCellTask());
+  TaskLayout l;
+  l.size = config.size;
+  std::copy(Plane(env), Plane(env) + kPlaneCells, l.cells.begin());
+  l.agent_x = agent_x[env];
+  l.agent_y = agent_y[env];
+  l.agent_dir = agent_dir[env];
+  return l;
+}
+
 void GridBatch::ResetEnv(int env) {
+  if (config.IsCellTask()) {
+    SetEnvTaskLayout(env, GenerateTaskLayout(config.task, seed, static_cast<uint64_t>(env), episode_index[env]));
+    return;
+  }
   SetEnvLayout(env, GenerateLayout(config, seed, static_cast<uint64_t>(env), episode_index[env]));
 }
 
 Layout GridBatch::EnvLayout(int env) const {
+  assert(!config.IsCellTask());
   Layout l;
   l.size = config.size;
   for (int y = 0; y < config.size; ++y)
@@ -73,6 +104,17 @@ static std::span<std::byte> Bytes(std::vector<T>& v) {
 }
 
 std::vector<StateColumn> GridBatch::Columns() {
+  if (config.IsCellTask()) {
+    return {{"cells", Bytes(cells)},
+            {"carrying", Bytes(carrying)},
+            {"agent_x", Bytes(agent_x)},
+            {"agent_y", Bytes(agent_y)},
+            {"agent_dir", Bytes(agent_dir)},
+            {"step_count", Bytes(step_count)},
+            {"episode_return", Bytes(episode_return)},
+            {"episode_length", Bytes(episode_length)},
+            {"episode_index", Bytes(episode_index)}};
+  }
   return {{"walls", Bytes(walls)},
           {"agent_x", Bytes(agent_x)},
           {"agent_y", Bytes(agent_y)},
@@ -85,7 +127,7 @@ std::vector<StateColumn> GridBatch::Columns() {
 
 size_t GridBatch::StateBytes() const {
   return walls.size() * 8 + agent_x.size() * 3 + step_count.size() * 4 + episode_return.size() * 8 +
-         episode_length.size() * 4 + episode_index.size() * 8;
+         episode_length.size() * 4 + episode_index.size() * 8 + cells.size() + carrying.size();
 }
 
 }  // namespace gridppo::engine

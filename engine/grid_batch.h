@@ -5,6 +5,9 @@
 //   row mask    r (0 <= r < mask_count): world row y = r - half_view,   bit (x + view_size - 1) = wall at (x, y)
 //   column mask c (0 <= c < mask_count): world column x = c - half_view, bit (y + view_size - 1) = wall at (x, y)
 // where mask_count = size + 2 * half_view; everything outside the grid reads as wall.
+// The Minigrid tasks (config.IsCellTask()) keep no masks: their state is a cell plane of one code per cell
+// (cell.h), kPlaneCells bytes per env whatever the task's size, plus the carried object's code. RobotToExit keeps
+// no plane and no carry column, so its columns, checkpoints and speed are what they were before the tasks existed.
 // Threading: a GridBatch is plain data; concurrent writers must touch disjoint env ranges.
 #pragma once
 #include <cstddef>
@@ -15,6 +18,7 @@
 
 #include "engine/env_config.h"
 #include "engine/layout.h"
+#include "engine/task_layout.h"
 
 namespace gridppo::engine {
 
@@ -27,7 +31,7 @@ struct StateColumn {
 struct GridBatch {
   GridBatch(const EnvConfig& config, int num_envs, uint64_t seed);
 
-  EnvConfig config;
+  EnvConfig config;  // Resolved(): a Minigrid task's own size, occlusion and step limit
   int num_envs;
   uint64_t seed;
   int half_view;     // view_size / 2
@@ -42,18 +46,28 @@ struct GridBatch {
   std::vector<double> episode_return;
   std::vector<int32_t> episode_length;
   std::vector<uint64_t> episode_index;  // the per-env RNG state: layouts draw from (seed, env, episode_index)
+  // Minigrid tasks only (empty for RobotToExit): kPlaneCells codes per env, and the carried code (kCellEmpty: none).
+  std::vector<uint8_t> cells;
+  std::vector<uint8_t> carrying;
 
   const uint64_t* RowMasks(int env) const { return walls.data() + static_cast<size_t>(env) * 2 * mask_count; }
   const uint64_t* ColumnMasks(int env) const { return RowMasks(env) + mask_count; }
   bool IsWall(int env, int x, int y) const {
+    if (config.IsCellTask()) return Plane(env)[y * kPlaneSide + x] == kCellWall;
     return (RowMasks(env)[y + half_view] >> (x + bit_offset)) & 1;
   }
+  const uint8_t* Plane(int env) const { return cells.data() + static_cast<size_t>(env) * kPlaneCells; }
 
   // Starts episode episode_index[env] on its generated layout (agent at (1,1) facing right, counters zero).
   void ResetEnv(int env);
   // Forces a layout (replay) and restarts the env's episode on it; episode_index is left unchanged.
   void SetEnvLayout(int env, const Layout& layout);
+  // RobotToExit only (the wall bitboard cannot hold a 19x19 grid or objects).
   Layout EnvLayout(int env) const;
+  // Minigrid tasks only: restart the env's episode on a cell layout (episode_index unchanged), or read it back
+  // (the current plane, with the agent's current pose).
+  void SetEnvTaskLayout(int env, const TaskLayout& layout);
+  TaskLayout EnvTaskLayout(int env) const;
 
   // Every state column, for checkpointing: copying these bytes out and back in resumes bit-exactly.
   std::vector<StateColumn> Columns();

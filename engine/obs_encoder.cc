@@ -5,11 +5,16 @@
 #include <cstring>
 #include <type_traits>
 
+#include "engine/cell_kernel.h"
 #include "engine/obs_encoder_impl.h"
 
 namespace gridppo::engine {
 
 void EncodeObs(const GridBatch& batch, int env, uint8_t* out) {
+  if (batch.config.IsCellTask()) {
+    EncodeCellObs(batch, env, out);
+    return;
+  }
   detail::DispatchViewSize(batch.config.view_size,
                            [&](auto v) { detail::EncodeObsFixed<decltype(v)::value>(batch, env, out); });
 }

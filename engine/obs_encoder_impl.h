@@ -40,6 +40,27 @@ constexpr ColumnTable<V> MakeColumnTable() {
 template <int V>
 inline constexpr ColumnTable<V> kColumnTable = MakeColumnTable<V>();
 
+// One view row of Grid.process_vis in closed form: bit k of `transparent` is view column k of row j; `seeds` are
+// the cells the row below made visible (bit kH alone for the agent's row). Returns the visible bits of row j and
+// replaces seeds with the row above's. Occluded fills (log steps) spread through transparent cells from the
+// transparent seeds, rightwards and leftwards; each reached transparent cell also shows its next neighbour (the
+// first opaque cell stops the spread).
+template <int V>
+inline uint32_t VisibleRow(uint32_t transparent, uint32_t& seeds) {
+  constexpr uint32_t kMask = (1u << V) - 1;
+  uint32_t right = seeds & transparent, left = right, pr = transparent, pl = transparent;
+  for (int k = 1; k < V; k <<= 1) {
+    right |= pr & (right << k);
+    pr &= pr << k;
+    left |= pl & (left >> k);
+    pl &= pl >> k;
+  }
+  const uint32_t vis = (seeds | right | (right << 1) | left | (left >> 1)) & kMask;
+  const uint32_t t = vis & transparent;
+  seeds = (t | (t << 1) | (t >> 1)) & kMask;
+  return vis;
+}
+
 // The encoder core takes only scalars and the env's mask pointers: obs bytes are uint8_t stores, which may alias
 // anything, so reading GridBatch fields inside the loop would force the compiler to reload them after every store.
 // goal = size - 2 (the goal's x and y).
@@ -104,18 +125,7 @@ inline void EncodeObsCore(const uint64_t* rows, const uint64_t* cols, int ax, in
       const int idx = perp_base + ahead * (V - 1 - j);
       const uint64_t word = static_cast<unsigned>(idx) < static_cast<unsigned>(mask_count) ? perp[idx] : ~uint64_t{0};
       const uint32_t transparent = ~static_cast<uint32_t>(word >> perp_shift) & kMask;
-      // Occluded fills (log steps) through transparent cells from the transparent seeds, rightwards and leftwards;
-      // each reached transparent cell also shows its next neighbour (the first opaque cell stops the spread).
-      uint32_t right = seeds & transparent, left = right, pr = transparent, pl = transparent;
-      for (int k = 1; k < V; k <<= 1) {
-        right |= pr & (right << k);
-        pr &= pr << k;
-        left |= pl & (left >> k);
-        pl &= pl >> k;
-      }
-      const uint32_t vis = (seeds | right | (right << 1) | left | (left >> 1)) & kMask;
-      const uint32_t t = vis & transparent;
-      seeds = (t | (t << 1) | (t >> 1)) & kMask;
+      const uint32_t vis = VisibleRow<V>(transparent, seeds);
       uint32_t hidden = ~vis & kMask;
       while (hidden) {
         const int k = __builtin_ctz(hidden);

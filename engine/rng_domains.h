@@ -16,5 +16,7 @@ inline constexpr uint64_t kRngPolicySample = 3;
 inline constexpr uint64_t kRngNnInit = 4;
 // Minibatch shuffling (ppo): counter = {kRngShuffle, update, epoch, block}.
 inline constexpr uint64_t kRngShuffle = 5;
+// Minigrid task layouts (task_layout.cc): counter = {kRngTaskLayout, env index, episode index, block}.
+inline constexpr uint64_t kRngTaskLayout = 6;
 
 }  // namespace gridppo::engine

@@ -1,11 +1,12 @@
-// Step kernels: branch-free turn/move per env, rare done branch (terminal obs, episode stats, reset), then the
-// inlined table-driven obs encode.
+// Step kernels: Minigrid tasks go to the cell kernel once per block; RobotToExit keeps its branch-free turn/move
+// per env, rare done branch (terminal obs, episode stats, reset), then the inlined table-driven obs encode.
 #include "engine/step.h"
 
 #include <cassert>
 #include <type_traits>
 
 #include "engine/actions.h"
+#include "engine/cell_kernel.h"
 #include "engine/obs_encoder_impl.h"
 
 namespace gridppo::engine {
@@ -114,10 +115,18 @@ void StepRangeFixed(GridBatch& b, int begin, int end, const uint8_t* actions, co
 
 }  // namespace
 
-Transition StepEnv(GridBatch& batch, int env, uint8_t action) { return StepOne(Columns(batch), env, action); }
+Transition StepEnv(GridBatch& batch, int env, uint8_t action) {
+  if (batch.config.IsCellTask()) return StepCellEnv(batch, env, action);
+  return StepOne(Columns(batch), env, action);
+}
 
 void StepRange(GridBatch& batch, int begin, int end, const uint8_t* actions, const StepOutputs& out) {
   assert(begin >= 0 && begin <= end && end <= batch.num_envs);
+  // One kernel choice per block (see cell_kernel.h for why there are two).
+  if (batch.config.IsCellTask()) {
+    StepCellRange(batch, begin, end, actions, out);
+    return;
+  }
   detail::DispatchViewSize(batch.config.view_size, [&](auto v) {
     StepRangeFixed<decltype(v)::value>(batch, begin, end, actions, out);
   });

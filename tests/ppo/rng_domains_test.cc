@@ -14,13 +14,15 @@ namespace {
 
 TEST(RngDomainsTest, EveryModulesDomainTagIsDistinct) {
   const std::uint64_t tags[] = {engine::kRngLayout,       engine::kRngBenchActions, engine::kRngPolicySample,
-                                engine::kRngNnInit,       engine::kRngShuffle,      nn::kInitDomainTag};
+                                engine::kRngNnInit,       engine::kRngShuffle,      engine::kRngTaskLayout,
+                                nn::kInitDomainTag};
   // engine's table reserves kRngNnInit for nn; nn's own constant must be that one and no other module's.
   EXPECT_EQ(nn::kInitDomainTag, engine::kRngNnInit);
   const std::set<std::uint64_t> engine_tags = {engine::kRngLayout, engine::kRngBenchActions, engine::kRngPolicySample,
-                                               engine::kRngNnInit, engine::kRngShuffle};
-  EXPECT_EQ(engine_tags.size(), 5u) << "two engine domains share a tag";
-  EXPECT_EQ(std::set<std::uint64_t>(std::begin(tags), std::end(tags)).size(), 5u);
+                                               engine::kRngNnInit, engine::kRngShuffle,
+                                               engine::kRngTaskLayout};
+  EXPECT_EQ(engine_tags.size(), 6u) << "two engine domains share a tag";
+  EXPECT_EQ(std::set<std::uint64_t>(std::begin(tags), std::end(tags)).size(), 6u);
 }
 
 }  // namespace
