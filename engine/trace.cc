@@ -1,5 +1,6 @@
 // Trace I/O with nlohmann-json: strict field checks (line + field in every message), and replay on a one-env
-// GridBatch with StepEnv + EncodeObs so the terminal state is recorded before any reset.
+// GridBatch with StepEnv + EncodeObs so the terminal state is recorded before any reset. Both trace formats share
+// the step fields; a task trace adds its header and "carrying".
 #include "engine/trace.h"
 
 #include <fmt/format.h>
@@ -9,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/actions.h"
+#include "engine/cell.h"
 #include "engine/grid_batch.h"
 #include "engine/obs_encoder.h"
 #include "engine/step.h"
@@ -33,7 +35,7 @@ int IntAt(const Json& v, const std::string& where, int line) {
   return static_cast<int>(i);
 }
 
-TraceStep ParseStep(const Json& s, int k, int line, int obs_size) {
+TraceStep ParseStep(const Json& s, int k, int line, int obs_size, bool with_carrying) {
   const std::string at = fmt::format("steps[{}]", k);
   if (!s.is_object()) Fail(line, fmt::format("{} must be an object", at));
   TraceStep step;
@@ -60,7 +62,84 @@ TraceStep ParseStep(const Json& s, int k, int line, int obs_size) {
     if (!b.is_boolean()) Fail(line, fmt::format("{}.{} must be true or false", at, name));
     *dst = b.get<bool>();
   }
+  if (with_carrying) {
+    const Json& c = Field(s, "carrying", line);
+    if (!c.is_null()) {
+      if (!c.is_array() || c.size() != 3) Fail(line, fmt::format("{}.carrying must be null or [type, color, state]", at));
+      std::array<uint8_t, 3> triple{};
+      for (int i = 0; i < 3; ++i) {
+        const int v = IntAt(c[i], fmt::format("{}.carrying[{}]", at, i), line);
+        if (v < 0 || v > 255) Fail(line, fmt::format("{}.carrying[{}] = {} is outside 0..255", at, i, v));
+        triple[i] = static_cast<uint8_t>(v);
+      }
+      step.carrying = triple;
+    }
+  }
   return step;
+}
+
+std::pair<int, int> PairAt(const Json& obj, const char* name, int line) {
+  const Json& v = Field(obj, name, line);
+  if (!v.is_array() || v.size() != 2) Fail(line, fmt::format("{} must be [x, y]", name));
+  return {IntAt(v[0], fmt::format("{}[0]", name), line), IntAt(v[1], fmt::format("{}[1]", name), line)};
+}
+
+// A task trace's header: env_id -> task, the (width, height, 3) x-major grid -> cell codes, agent start, limits.
+void ParseTaskHeader(const Json& j, int line, Trace& t) {
+  const Json& env_id = Field(j, "env_id", line);
+  if (!env_id.is_string()) Fail(line, "env_id must be a string");
+  const std::optional<Task> task = TaskFromName(env_id.get<std::string>());
+  if (!task || *task == Task::kRobotToExit) {
+    Fail(line, fmt::format("env_id = {} is not a Minigrid task the engine knows", env_id.dump()));
+  }
+  t.task = task;
+  const int size = Spec(*task).size;
+  for (const char* name : {"width", "height"}) {
+    const int v = IntAt(Field(j, name, line), name, line);
+    if (v != size) Fail(line, fmt::format("{} = {} but {} is {}x{}", name, v, env_id.get<std::string>(), size, size));
+  }
+  const Json& grid = Field(j, "grid", line);
+  if (!grid.is_array() || static_cast<int>(grid.size()) != size * size * 3) {
+    Fail(line, fmt::format("grid must be an array of {} integers (width * height * 3)", size * size * 3));
+  }
+  t.initial = BorderedTaskLayout(size);
+  for (int x = 0; x < size; ++x) {
+    for (int y = 0; y < size; ++y) {
+      const int k = (x * size + y) * 3;
+      int v[3];
+      for (int c = 0; c < 3; ++c) {
+        v[c] = IntAt(grid[k + c], fmt::format("grid[{}]", k + c), line);
+        if (v[c] < 0 || v[c] > 255) Fail(line, fmt::format("grid[{}] = {} is outside 0..255", k + c, v[c]));
+      }
+      const auto code = CellFromTriple(static_cast<uint8_t>(v[0]), static_cast<uint8_t>(v[1]), static_cast<uint8_t>(v[2]));
+      if (!code) Fail(line, fmt::format("grid cell ({}, {}) = [{}, {}, {}] is not an object the engine models", x, y, v[0], v[1], v[2]));
+      t.initial.Set(x, y, *code);
+    }
+  }
+  const auto [ax, ay] = PairAt(j, "agent_start", line);
+  if (ax < 1 || ay < 1 || ax > size - 2 || ay > size - 2 || !kCellTable[t.initial.At(ax, ay)].overlap) {
+    Fail(line, fmt::format("agent_start = [{}, {}] is not a free inner cell", ax, ay));
+  }
+  const int dir = IntAt(Field(j, "agent_start_dir", line), "agent_start_dir", line);
+  if (dir < 0 || dir > 3) Fail(line, fmt::format("agent_start_dir = {} is outside 0..3", dir));
+  t.initial.agent_x = ax;
+  t.initial.agent_y = ay;
+  t.initial.agent_dir = dir;
+  t.max_steps = IntAt(Field(j, "max_steps", line), "max_steps", line);
+  if (t.max_steps < 1) Fail(line, fmt::format("max_steps = {} must be >= 1", t.max_steps));
+  if (auto it = j.find("see_through_walls"); it != j.end()) {
+    if (!it->is_boolean() || it->get<bool>() != Spec(*task).see_through_walls) {
+      Fail(line, fmt::format("see_through_walls = {} but {} has {}", it->dump(), env_id.get<std::string>(),
+                             Spec(*task).see_through_walls));
+    }
+  }
+  if (auto it = j.find("agent_view_size"); it != j.end()) {
+    t.view_size = IntAt(*it, "agent_view_size", line);
+    if (t.view_size < EnvConfig::kMinViewSize || t.view_size > EnvConfig::kMaxViewSize || t.view_size % 2 == 0) {
+      Fail(line, fmt::format("agent_view_size = {} must be odd and in [{}, {}]", t.view_size,
+                             EnvConfig::kMinViewSize, EnvConfig::kMaxViewSize));
+    }
+  }
 }
 
 // A trace nests four levels deep ({"steps": [{"obs": [...]}]}); nlohmann parses any depth without recursion, but
@@ -87,10 +166,60 @@ int NestingDepth(std::string_view text) {
   return max_depth;
 }
 
+std::vector<uint8_t> ParseActions(const Json& j, int line) {
+  std::vector<uint8_t> out;
+  const Json& actions = Field(j, "actions", line);
+  if (!actions.is_array()) Fail(line, "actions must be an array of integers");
+  for (size_t k = 0; k < actions.size(); ++k) {
+    if (!actions[k].is_number_integer()) {
+      Fail(line, fmt::format("actions[{}] = {} is not an integer", k, actions[k].dump()));
+    }
+    const int64_t a = actions[k].get<int64_t>();
+    if (a < 0 || a >= kNumActions) Fail(line, fmt::format("actions[{}] = {} is outside 0..{}", k, a, kNumActions - 1));
+    out.push_back(static_cast<uint8_t>(a));
+  }
+  return out;
+}
+
+Trace ParseTaskTrace(Json& j, int line, Trace t) {
+  ParseTaskHeader(j, line, t);
+  t.actions = ParseActions(j, line);
+  const int obs_size = t.view_size * t.view_size * 3;
+  if (auto it = j.find("steps"); it != j.end()) {
+    if (!it->is_array()) Fail(line, "steps must be an array");
+    for (size_t k = 0; k < it->size(); ++k) {
+      t.steps.push_back(ParseStep((*it)[k], static_cast<int>(k), line, obs_size, true));
+    }
+  }
+  if (auto it = j.find("seeds"); it != j.end()) t.seeds_json = it->dump();
+  j["steps"] = nullptr;  // keeps the key's place, so FormatTrace puts the engine's steps where they were
+  t.header_json = j.dump();
+  return t;
+}
+
+Json StepJson(const TraceStep& s) {
+  Json js;
+  Json obs = Json::array();
+  for (uint8_t v : s.obs) obs.push_back(static_cast<int>(v));
+  js["obs"] = obs;
+  js["agent_pos"] = {s.x, s.y};
+  js["agent_dir"] = s.dir;
+  js["reward"] = s.reward;
+  js["terminated"] = s.terminated;
+  js["truncated"] = s.truncated;
+  return js;
+}
+
 }  // namespace
 
 EnvConfig TraceConfig(const Trace& trace) {
   EnvConfig c;
+  if (trace.task) {
+    c.task = *trace.task;
+    c.max_steps = trace.max_steps;
+    c.view_size = trace.view_size;
+    return c.Resolved();
+  }
   c.see_through_walls = trace.see_through_walls.value_or(true);
   return c;
 }
@@ -118,6 +247,7 @@ Trace ParseTraceLine(std::string_view text, int line, const EnvConfig& config) {
     if (!it->is_boolean()) Fail(line, fmt::format("see_through_walls = {} must be true or false", it->dump()));
     t.see_through_walls = it->get<bool>();
   }
+  if (j.contains("env_id")) return ParseTaskTrace(j, line, std::move(t));
   const int lo = 1, hi = config.size - 2;
   const Json& walls = Field(j, "walls", line);
   if (!walls.is_array()) Fail(line, "walls must be an array of [x, y] pairs");
@@ -134,20 +264,11 @@ Trace ParseTraceLine(std::string_view text, int line, const EnvConfig& config) {
     if (x == hi && y == hi) Fail(line, fmt::format("walls[{}] = [{}, {}] is on the goal", k, x, y));
     t.walls.emplace_back(static_cast<int>(x), static_cast<int>(y));
   }
-  const Json& actions = Field(j, "actions", line);
-  if (!actions.is_array()) Fail(line, "actions must be an array of integers");
-  for (size_t k = 0; k < actions.size(); ++k) {
-    if (!actions[k].is_number_integer()) {
-      Fail(line, fmt::format("actions[{}] = {} is not an integer", k, actions[k].dump()));
-    }
-    const int64_t a = actions[k].get<int64_t>();
-    if (a < 0 || a >= kNumActions) Fail(line, fmt::format("actions[{}] = {} is outside 0..{}", k, a, kNumActions - 1));
-    t.actions.push_back(static_cast<uint8_t>(a));
-  }
+  t.actions = ParseActions(j, line);
   if (auto it = j.find("steps"); it != j.end()) {
     if (!it->is_array()) Fail(line, "steps must be an array");
     for (size_t k = 0; k < it->size(); ++k) {
-      t.steps.push_back(ParseStep((*it)[k], static_cast<int>(k), line, config.ObsSize()));
+      t.steps.push_back(ParseStep((*it)[k], static_cast<int>(k), line, config.ObsSize(), false));
     }
   }
   if (auto it = j.find("seeds"); it != j.end()) t.seeds_json = it->dump();
@@ -173,9 +294,13 @@ std::vector<Trace> ReadTraceFile(const std::string& path, const EnvConfig& confi
 std::vector<TraceStep> RunTrace(const Trace& trace) {
   const EnvConfig config = TraceConfig(trace);
   GridBatch batch(config, 1, 0);
-  Layout layout = EmptyLayout(config.size);
-  for (auto [x, y] : trace.walls) layout.SetWall(x, y, true);
-  batch.SetEnvLayout(0, layout);
+  if (trace.task) {
+    batch.SetEnvTaskLayout(0, trace.initial);
+  } else {
+    Layout layout = EmptyLayout(config.size);
+    for (auto [x, y] : trace.walls) layout.SetWall(x, y, true);
+    batch.SetEnvLayout(0, layout);
+  }
   auto snap = [&](double reward, bool terminated, bool truncated) {
     TraceStep s;
     s.obs.resize(config.ObsSize());
@@ -186,6 +311,7 @@ std::vector<TraceStep> RunTrace(const Trace& trace) {
     s.reward = reward;
     s.terminated = terminated;
     s.truncated = truncated;
+    if (trace.task && batch.carrying[0] != kCellEmpty) s.carrying = kCellTable[batch.carrying[0]].triple;
     return s;
   };
   std::vector<TraceStep> steps;
@@ -199,6 +325,17 @@ std::vector<TraceStep> RunTrace(const Trace& trace) {
 }
 
 std::string FormatTrace(const Trace& trace) {
+  if (trace.task) {
+    Json j = Json::parse(trace.header_json);
+    Json steps = Json::array();
+    for (const TraceStep& s : trace.steps) {
+      Json js = StepJson(s);
+      js["carrying"] = s.carrying ? Json{(*s.carrying)[0], (*s.carrying)[1], (*s.carrying)[2]} : Json(nullptr);
+      steps.push_back(js);
+    }
+    j["steps"] = steps;
+    return j.dump();
+  }
   Json j;
   j["id"] = trace.id;
   if (trace.kind) j["kind"] = *trace.kind;
@@ -210,18 +347,7 @@ std::string FormatTrace(const Trace& trace) {
   for (uint8_t a : trace.actions) actions.push_back(static_cast<int>(a));
   j["actions"] = actions;
   Json steps = Json::array();
-  for (const TraceStep& s : trace.steps) {
-    Json js;
-    Json obs = Json::array();
-    for (uint8_t v : s.obs) obs.push_back(static_cast<int>(v));
-    js["obs"] = obs;
-    js["agent_pos"] = {s.x, s.y};
-    js["agent_dir"] = s.dir;
-    js["reward"] = s.reward;
-    js["terminated"] = s.terminated;
-    js["truncated"] = s.truncated;
-    steps.push_back(js);
-  }
+  for (const TraceStep& s : trace.steps) steps.push_back(StepJson(s));
   j["steps"] = steps;
   if (!trace.seeds_json.empty()) j["seeds"] = Json::parse(trace.seeds_json);
   return j.dump();

@@ -1,5 +1,7 @@
-// Golden trace format (FORMAT.md in the golden data): JSONL text -> ParseTraces -> Trace (walls, actions, recorded
-// steps) -> RunTrace (the engine's own steps) -> FormatTrace -> one JSONL line in the same format.
+// Golden trace formats: JSONL text -> ParseTraces -> Trace (initial state, actions, recorded steps) -> RunTrace (the
+// engine's own steps) -> FormatTrace -> one JSONL line in the same format. Two initial states exist: RobotToExit's
+// "walls" list (FORMAT.md in the golden data) and a Minigrid task's full "grid" with its env_id and agent start
+// (FORMAT_MORE.md in golden_more), whose steps also carry "carrying".
 #pragma once
 #include <cstdint>
 #include <istream>
@@ -10,7 +12,10 @@
 #include <utility>
 #include <vector>
 
+#include <array>
+
 #include "engine/env_config.h"
+#include "engine/task_layout.h"
 
 namespace gridppo::engine {
 
@@ -26,6 +31,7 @@ struct TraceStep {
   int x = 0, y = 0, dir = 0;
   double reward = 0.0;
   bool terminated = false, truncated = false;
+  std::optional<std::array<uint8_t, 3>> carrying;  // task traces: the carried object's triple; nullopt = nothing
   bool operator==(const TraceStep&) const = default;
 };
 
@@ -37,12 +43,20 @@ struct Trace {
   std::vector<uint8_t> actions;
   std::vector<TraceStep> steps;            // empty when the line has no "steps"
   std::string seeds_json;                  // the "seeds" object verbatim (compact JSON), empty when absent
+  // Task traces only (task set): the decoded grid and agent start, the limits, and every field but "steps" in
+  // input order (compact JSON), so FormatTrace writes the line back as it came.
+  std::optional<Task> task;
+  TaskLayout initial;
+  int max_steps = 0;
+  int view_size = 7;
+  std::string header_json;
 };
 
-// The trace format fixes the study's 10x10 grid; see_through_walls is taken from the trace.
+// RobotToExit traces fix the study's 10x10 grid and take see_through_walls from the trace; task traces give the
+// task (from env_id), its view size and max_steps.
 EnvConfig TraceConfig(const Trace& trace);
 
-// One line; throws TraceError("line <line_number>: ...").
+// One line; throws TraceError("line <line_number>: ..."). A line with "env_id" is a task trace (config unused).
 Trace ParseTraceLine(std::string_view line, int line_number, const EnvConfig& config = EnvConfig{});
 // Every non-blank line of the stream.
 std::vector<Trace> ParseTraces(std::istream& in, const EnvConfig& config = EnvConfig{});
