@@ -10,6 +10,7 @@
 #include <cassert>
 
 #include "engine/obs_encoder.h"
+#include "engine/shortest_path.h"
 
 namespace gridppo::engine {
 namespace {
@@ -126,6 +127,10 @@ void BatchedEnv::Step(std::span<const uint8_t> actions) {
 void BatchedEnv::StepBlock(int begin, int end, const uint8_t* actions, const StepOutputs& out) {
   assert(begin >= 0 && begin <= end && end <= num_envs());
   StepRange(batch_, begin, end, actions, out);
+}
+
+std::optional<int> BatchedEnv::OptimalActions(int env) const {
+  return config().IsCellTask() ? ShortestPath(task_layout(env)) : ShortestPath(layout(env));
 }
 
 std::vector<StateColumn> BatchedEnv::StateColumns() {

@@ -11,6 +11,7 @@
 // out to TBB workers itself. StepBlock may be called from several threads at once on disjoint [begin, end).
 #pragma once
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -72,6 +73,8 @@ class BatchedEnv {
   uint64_t episode_index(int env) const { return batch_.episode_index[env]; }
   Layout layout(int env) const { return batch_.EnvLayout(env); }  // RobotToExit only
   TaskLayout task_layout(int env) const { return batch_.EnvTaskLayout(env); }  // Minigrid tasks only
+  // Fewest actions from the env's current state to the goal (ShortestPath of its layout), nullopt if unreachable.
+  std::optional<int> OptimalActions(int env) const;
   // The carried object's cell code (kCellEmpty: nothing); always empty in RobotToExit.
   uint8_t carrying(int env) const { return batch_.config.IsCellTask() ? batch_.carrying[env] : uint8_t{0}; }
   const GridBatch& batch() const { return batch_; }

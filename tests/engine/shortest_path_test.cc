@@ -1,7 +1,16 @@
-// ShortestPath on hand-made layouts with known answers, including unreachable goals.
+// ShortestPath on hand-made layouts with known answers, including unreachable goals, and on the Minigrid task
+// traces against the plan lengths Minigrid's own BFS recorded.
 #include "engine/shortest_path.h"
 
 #include <gtest/gtest.h>
+
+#include <cstring>
+#include <optional>
+#include <string>
+
+#include "engine/batched_env.h"
+#include "engine/cell.h"
+#include "engine/trace.h"
 
 namespace gridppo::engine {
 namespace {
@@ -59,6 +68,77 @@ TEST(ShortestPath, DiagonalWallCutsTheGrid) {
   EXPECT_FALSE(ShortestPath(l).has_value());
   l.SetWall(4, 5, false);  // one gap in the line opens a way through
   EXPECT_TRUE(ShortestPath(l).has_value());
+}
+
+}  // namespace
+}  // namespace gridppo::engine
+
+namespace gridppo::engine {
+namespace {
+
+// A "plan_len" or "final_plan_len" number out of a trace's compact seeds JSON; -1 when absent.
+int PlanLength(const std::string& seeds_json) {
+  for (const char* key : {"\"plan_len\":", "\"final_plan_len\":"}) {
+    const size_t at = seeds_json.find(key);
+    if (at != std::string::npos) return std::stoi(seeds_json.substr(at + std::strlen(key)));
+  }
+  return -1;
+}
+
+// Minigrid's own BFS (real MiniGridEnv.step on deep copies) planned the tail of every goal and interaction trace;
+// after replaying the head, the engine's BFS must find a path of exactly that length, pickup and toggle included.
+TEST(TaskShortestPath, MatchesThePlansRecordedFromMinigrid) {
+  int checked = 0;
+  for (const char* id : {"MiniGrid-Empty-8x8-v0", "MiniGrid-FourRooms-v0", "MiniGrid-SimpleCrossingS9N1-v0",
+                         "MiniGrid-LavaGapS7-v0", "MiniGrid-DoorKey-8x8-v0"}) {
+    for (const Trace& t : ReadTraceFile(std::string(GRIDPPO_SHARED_DIR) + "/golden_more/" + id + "_public.jsonl")) {
+      const int plan = PlanLength(t.seeds_json);
+      if (plan < 0 || t.kind == std::optional<std::string>("lava")) continue;  // lava traces plan into the lava
+      BatchedEnv env(TraceConfig(t), 1, 0);
+      env.SetTaskLayout(0, t.initial);
+      for (size_t k = 0; k + plan < t.actions.size(); ++k) env.Step(std::span<const uint8_t>(&t.actions[k], 1));
+      EXPECT_EQ(env.OptimalActions(0), std::optional<int>(plan)) << id << " " << t.id;
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 12);
+}
+
+TaskLayout DoorKeyByHand() {
+  // Split at x = 3, door at (3, 2), key at (1, 3), agent at (1, 1) facing right, goal (6, 6).
+  TaskLayout l = BorderedTaskLayout(8);
+  for (int y = 0; y < 8; ++y) l.Set(3, y, kCellWall);
+  l.Set(3, 2, DoorCell(kColorYellow, kDoorLocked));
+  l.Set(1, 3, KeyCell(kColorYellow));
+  l.Set(6, 6, kCellGoal);
+  return l;
+}
+
+TEST(TaskShortestPath, DoorKeyCountsPickupAndToggle) {
+  // Turn down 1, forward to (1,2) 2, pickup the key at (1,3) 3, turn right-facing 4, forward to (2,2) 5,
+  // toggle (unlock and open) 6, forward through the door to (6,2) 10, turn down 11, forward onto the goal 15.
+  EXPECT_EQ(ShortestPath(DoorKeyByHand()), std::optional<int>(15));
+}
+
+TEST(TaskShortestPath, WrongColouredKeyOrNoKeyMeansUnreachable) {
+  TaskLayout l = DoorKeyByHand();
+  l.Set(1, 3, KeyCell(kColorRed));
+  EXPECT_EQ(ShortestPath(l), std::nullopt);
+  l.Set(1, 3, kCellEmpty);
+  EXPECT_EQ(ShortestPath(l), std::nullopt);
+  // An unlocked door needs no key: forward, turn, forward to (2,2), turn, toggle 5, then the same 9 as above.
+  l.Set(3, 2, DoorCell(kColorYellow, kDoorClosed));
+  EXPECT_EQ(ShortestPath(l), std::optional<int>(14));
+}
+
+TEST(TaskShortestPath, LavaIsNotAPath) {
+  TaskLayout l = BorderedTaskLayout(7);
+  for (int y = 1; y <= 5; ++y) l.Set(3, y, kCellLava);
+  l.Set(5, 5, kCellGoal);
+  EXPECT_EQ(ShortestPath(l), std::nullopt);
+  // The gap straight ahead: forward to (5,1) 4, turn down 5, forward onto the goal (5,5) 9.
+  l.Set(3, 1, kCellEmpty);
+  EXPECT_EQ(ShortestPath(l), std::optional<int>(9));
 }
 
 }  // namespace
