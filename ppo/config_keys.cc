@@ -80,6 +80,13 @@ KeySpec Key(std::string_view key, std::string_view doc, std::optional<Bound> lo 
   return spec;
 }
 
+// In engine::Task order, so a choice's index is the enum value.
+std::vector<std::string_view> TaskChoices() {
+  std::vector<std::string_view> names;
+  for (const engine::TaskSpec& t : engine::kTaskSpecs) names.push_back(t.name);
+  return names;
+}
+
 constexpr Bound Ge(double v) { return {v, true}; }
 constexpr Bound Gt(double v) { return {v, false}; }
 constexpr Bound Le(double v) { return {v, true}; }
@@ -95,7 +102,7 @@ std::vector<KeySpec> BuildRegistry() {
   constexpr double kMinSize = engine::EnvConfig::kMinSize, kMaxSize = engine::EnvConfig::kMaxSize;
   constexpr double kMinView = engine::EnvConfig::kMinViewSize, kMaxView = engine::EnvConfig::kMaxViewSize;
   return {
-      // env: the RobotToExit task (engine::EnvConfig) and how many copies step in parallel.
+      // env: the task (engine::EnvConfig) and how many copies step in parallel.
       Key<&C::env, &E::size>("env.size", "grid side including the border walls", Ge(kMinSize), Le(kMaxSize)),
       Key<&C::env, &E::wall_prob>("env.wall_prob", "probability that an inner cell (not start or goal) is a wall",
                                   Ge(0), Le(1)),
@@ -105,6 +112,10 @@ std::vector<KeySpec> BuildRegistry() {
       Key<&C::env, &E::see_through_walls>("env.see_through_walls",
                                           "walls do not occlude the view (false: Minigrid's process_vis occlusion)"),
       Key<&C::env, &E::ensure_solvable>("env.ensure_solvable", "redraw layouts whose goal cannot be reached"),
+      Key<&C::env, &E::task>("env.task",
+                             "Minigrid's registered env id, or the study's RobotToExit (the default); a Minigrid task "
+                             "fixes size, occlusion and (when max_steps is 0) the step limit",
+                             std::nullopt, std::nullopt, TaskChoices()),
       Key<&C::env, &E::n_envs>("env.n_envs", "environments stepped in parallel per rollout", Ge(1), Le(65536)),
       // ppo: SB3 PPO hyperparameters.
       Key<&C::ppo, &P::n_steps>("ppo.n_steps", "steps per env per rollout", Ge(1), Le(1 << 24)),

@@ -94,7 +94,7 @@ struct EvalEnvs {
     for (int e = 0; e < M; ++e) {
       quota[e] = opt.episodes / M + (e < opt.episodes % M ? 1 : 0);
       active[e] = e;
-      bfs[e] = engine::ShortestPath(env.layout(e)).value_or(-1);
+      bfs[e] = env.OptimalActions(e).value_or(-1);
     }
     active.erase(std::remove_if(active.begin(), active.end(), [&](int e) { return quota[e] == 0; }), active.end());
     ReadObs();
@@ -118,14 +118,15 @@ struct EvalEnvs {
         ++k;
         continue;
       }
-      const bool success = term[e] != 0;
+      // Lava also terminates, with reward 0: only a rewarded termination is a success.
+      const bool success = term[e] != 0 && env.reward()[e] > 0.0;
       acc.Record(success, success ? env.episode_length()[e] : max_steps, env.episode_return()[e], bfs[e]);
       on_end(e);
       if (--quota[e] == 0) {
         active[k] = active.back();
         active.pop_back();
       } else {
-        bfs[e] = engine::ShortestPath(env.layout(e)).value_or(-1);
+        bfs[e] = env.OptimalActions(e).value_or(-1);
         ++k;
       }
     }

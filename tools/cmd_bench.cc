@@ -15,6 +15,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "engine/actions.h"
@@ -34,6 +35,7 @@ struct BenchEnvOptions {
   uint64_t seed = 1;
   engine::EnvConfig env;
   bool occluded = false;
+  std::string task = "RobotToExit";
 };
 
 // Uniform actions in 0..6 for envs [begin, end) at step t: one Philox draw seeds a splitmix64 walk per block.
@@ -69,6 +71,10 @@ void RunBenchEnv(const BenchEnvOptions& o) {
   if (o.repeats < 1) throw std::invalid_argument(fmt::format("--repeats must be >= 1 (got {})", o.repeats));
   engine::EnvConfig c = o.env;
   c.see_through_walls = !o.occluded;
+  const auto task = engine::TaskFromName(o.task);
+  if (!task) throw std::invalid_argument(fmt::format("--task: unknown task id '{}'", o.task));
+  c.task = *task;
+  c = c.Resolved();  // a Minigrid task's own occlusion, so the JSON line reports the mode that ran
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(o.threads));
   tbb::task_arena arena(o.threads);
   std::vector<double> rates, cpu_rates, utilization;
@@ -140,6 +146,7 @@ void RunBenchEnv(const BenchEnvOptions& o) {
   j["block_size"] = o.block_size;
   j["repeats"] = rates;
   j["see_through_walls"] = c.see_through_walls;
+  j["task"] = o.task;
   j["state_bytes"] = memory;
   j["peak_rss_kib"] = PeakRssKiB();
   j["steps_per_cpu_s"] = median_of(cpu_rates);
@@ -163,6 +170,8 @@ void RegisterBench(CLI::App& app) {
   env->add_option("--seed", o->seed, "Layout and action seed")->capture_default_str();
   env->add_option("--wall-prob", o->env.wall_prob, "Wall probability of an inner cell")->capture_default_str();
   env->add_flag("--occluded", o->occluded, "see_through_walls=false (Minigrid's process_vis occlusion)");
+  env->add_option("--task", o->task, "Task id (env.task): RobotToExit or a Minigrid id such as MiniGrid-FourRooms-v0")
+      ->capture_default_str();
   env->footer(
       "Prints each repeat, the median steps/s and ns/step, then one JSON line with steps_per_s, ns_per_step, envs,\n"
       "threads.\n\nExample:\n  gridppo bench env --envs 4096 --threads 1 --seconds 1");

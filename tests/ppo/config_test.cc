@@ -74,6 +74,19 @@ TEST(ConfigErrorTest, EnumListsItsValues) {
   EXPECT_EQ(OverrideError("ppo.lr_schedule=cosine"),
             "ppo.lr_schedule must be one of constant, linear, study (got \"cosine\")");
   EXPECT_EQ(OverrideError("oppo.bonus=\"ucb\""), "oppo.bonus must be one of none, study, elliptical (got \"ucb\")");
+  EXPECT_EQ(OverrideError("env.task=MiniGrid-DoorKey-5x5-v0"),
+            "env.task must be one of RobotToExit, MiniGrid-Empty-8x8-v0, MiniGrid-FourRooms-v0, "
+            "MiniGrid-SimpleCrossingS9N1-v0, MiniGrid-LavaGapS7-v0, MiniGrid-DoorKey-8x8-v0 (got "
+            "\"MiniGrid-DoorKey-5x5-v0\")");
+}
+
+TEST(ConfigTest, TaskDefaultsToRobotToExitAndTakesMinigridIds) {
+  Config c;
+  EXPECT_EQ(c.env.task, engine::Task::kRobotToExit);
+  ApplyOverride(c, "env.task=\"MiniGrid-FourRooms-v0\"");
+  EXPECT_EQ(c.env.task, engine::Task::kFourRooms);
+  EXPECT_EQ(c.env.Resolved().size, 19);
+  EXPECT_EQ(c.env.MaxSteps(), 100);
 }
 
 TEST(ConfigErrorTest, MalformedOverride) {
