@@ -90,3 +90,33 @@ TEST(BatchedEnvArgs, BadCountsAreRejected) {
 
 }  // namespace
 }  // namespace gridppo::engine
+
+namespace gridppo::engine {
+namespace {
+
+TEST(EnvConfig, MinigridTasksResolveToTheirOwnSettings) {
+  EnvConfig c;
+  EXPECT_EQ(c.task, Task::kRobotToExit);
+  EXPECT_EQ(c.Resolved().size, 10);  // RobotToExit unchanged
+  c.task = Task::kFourRooms;
+  c.size = 99;  // ignored for a Minigrid task, so not an error
+  c.see_through_walls = true;
+  c.Validate();
+  const EnvConfig r = c.Resolved();
+  EXPECT_EQ(r.size, 19);
+  EXPECT_FALSE(r.see_through_walls);
+  EXPECT_EQ(r.MaxSteps(), 100);
+  c.max_steps = 7;
+  EXPECT_EQ(c.Resolved().MaxSteps(), 7);
+  c.task = Task::kDoorKey8;
+  c.max_steps = 0;
+  EXPECT_EQ(c.MaxSteps(), 640);
+  EXPECT_EQ(BatchedEnv(c, 2, 1).config().size, 8);
+  c.task = static_cast<Task>(kNumTasks);
+  EXPECT_THROW(c.Validate(), EnvConfigError);
+  for (int i = 0; i < kNumTasks; ++i) EXPECT_EQ(TaskFromName(kTaskSpecs[i].name), static_cast<Task>(i));
+  EXPECT_EQ(TaskFromName("MiniGrid-Empty-5x5-v0"), std::nullopt);
+}
+
+}  // namespace
+}  // namespace gridppo::engine
