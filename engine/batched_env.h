@@ -7,6 +7,9 @@
 //   std::vector<uint8_t> actions(env.num_envs(), gridppo::engine::kForward);
 //   env.Step(actions);            // env.obs() is now [4096, 147] uint8, env.reward() [4096] double, ...
 //
+// Kernels: RobotToExit keeps its wall-mask fast path; every Minigrid task runs one generic cell-plane kernel. The
+// choice is made once per block, never per env (why two and not one or six: cell_kernel.h).
+//
 // Threading: one thread at a time calls Reset/ResetEnvs/SetLayout/Step and reads the outputs; Step fans the work
 // out to TBB workers itself. StepBlock may be called from several threads at once on disjoint [begin, end).
 #pragma once
