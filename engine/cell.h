@@ -11,7 +11,8 @@ namespace gridppo::engine {
 // Minigrid's OBJECT_TO_IDX, COLOR_TO_IDX and door STATE_TO_IDX values.
 inline constexpr uint8_t kObjUnseen = 0, kObjEmpty = 1, kObjWall = 2, kObjDoor = 4, kObjKey = 5, kObjGoal = 8,
                          kObjLava = 9;
-inline constexpr uint8_t kColorRed = 0, kColorGreen = 1, kColorYellow = 4, kColorGrey = 5;
+inline constexpr uint8_t kColorRed = 0, kColorGreen = 1, kColorBlue = 2, kColorPurple = 3, kColorYellow = 4,
+                         kColorGrey = 5;
 inline constexpr int kNumColors = 6;
 inline constexpr uint8_t kDoorOpen = 0, kDoorClosed = 1, kDoorLocked = 2;
 

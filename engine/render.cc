@@ -1,14 +1,17 @@
-// RenderFrame draws each tile from its cell kind and the agent's visibility mask (taken from the obs encoder, so
+// RenderFrame / RenderTaskFrame draw each tile from its cell (Minigrid's object shapes and colours) and the agent's
+// visibility mask (taken from the obs encoder, so
 // the highlight is exactly what the agent observes); WritePng hands the buffer to libpng's simplified API.
 #include "engine/render.h"
 
 #include <fmt/format.h>
 #include <png.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
 
+#include "engine/cell.h"
 #include "engine/grid_batch.h"
 #include "engine/obs_encoder.h"
 
@@ -31,38 +34,11 @@ bool InTriangle(double px, double py) {
   return !(neg && pos);
 }
 
-}  // namespace
-
-Image RenderFrame(const Layout& layout, int agent_x, int agent_y, int agent_dir, const EnvConfig& config,
-                  int tile_px) {
-  if (tile_px < 4 || tile_px > 256) throw std::invalid_argument(fmt::format("tile_px must be in [4, 256] (got {})", tile_px));
-  const int n = layout.size;
-  config.Validate();
-  if (n != config.size) throw std::invalid_argument(fmt::format("layout size must be {} (got {})", config.size, n));
-  if (agent_x < 1 || agent_x > n - 2 || agent_y < 1 || agent_y > n - 2 || layout.IsWall(agent_x, agent_y)) {
-    throw std::invalid_argument(fmt::format("agent position must be a free inner cell (got [{}, {}])", agent_x, agent_y));
-  }
-  if (agent_dir < 0 || agent_dir > 3) throw std::invalid_argument(fmt::format("agent_dir must be in 0..3 (got {})", agent_dir));
-  // Visibility: encode the agent's obs and map every seen view cell back to the world.
-  GridBatch batch(config, 1, 0);
-  batch.SetEnvLayout(0, layout);
-  batch.agent_x[0] = static_cast<uint8_t>(agent_x);
-  batch.agent_y[0] = static_cast<uint8_t>(agent_y);
-  batch.agent_dir[0] = static_cast<uint8_t>(agent_dir);
-  std::vector<uint8_t> obs(config.ObsSize());
-  EncodeObs(batch, 0, obs.data());
-  std::vector<uint8_t> highlight(static_cast<size_t>(n) * n, 0);
-  const int v = config.view_size, h = v / 2;
-  constexpr int kDx[4] = {1, 0, -1, 0}, kDy[4] = {0, 1, 0, -1};
-  const int dx = kDx[agent_dir], dy = kDy[agent_dir];
-  for (int i = 0; i < v; ++i) {
-    for (int j = 0; j < v; ++j) {
-      if (obs[(i * v + j) * 3] == 0) continue;  // unseen
-      const int f = v - 1 - j, r = i - h;
-      const int wx = agent_x + f * dx - r * dy, wy = agent_y + f * dy + r * dx;
-      if (wx >= 0 && wy >= 0 && wx < n && wy < n) highlight[wy * n + wx] = 1;
-    }
-  }
+// The tile loop shared by both renderers: supersampled pixels, each coloured by object(tx, ty, fx, fy, c) over the
+// grid lines, then the agent triangle, then the highlight of the cells the agent sees.
+template <typename Object>
+Image DrawFrame(int n, const std::vector<uint8_t>& highlight, int agent_x, int agent_y, int agent_dir, int tile_px,
+                Object object) {
   Image img;
   img.width = img.height = n * tile_px;
   img.rgb.assign(static_cast<size_t>(img.width) * img.height * 3, 0);
@@ -71,8 +47,6 @@ Image RenderFrame(const Layout& layout, int agent_x, int agent_y, int agent_dir,
   const double cos_t = std::cos(-theta), sin_t = std::sin(-theta);
   for (int ty = 0; ty < n; ++ty) {
     for (int tx = 0; tx < n; ++tx) {
-      const bool wall = layout.IsWall(tx, ty);
-      const bool goal = tx == n - 2 && ty == n - 2;
       const bool agent = tx == agent_x && ty == agent_y;
       for (int py = 0; py < tile_px; ++py) {
         for (int px = 0; px < tile_px; ++px) {
@@ -83,8 +57,7 @@ Image RenderFrame(const Layout& layout, int agent_x, int agent_y, int agent_dir,
               const double fy = (py * kSub + sy + 0.5) / (tile_px * kSub);
               Rgb c{0, 0, 0};
               if (fx <= 0.031 || fy <= 0.031) c = {100, 100, 100};  // grid lines on the tile's top and left
-              if (wall) c = {100, 100, 100};
-              if (goal) c = {0, 255, 0};
+              object(tx, ty, fx, fy, c);
               if (agent) {
                 const double x = fx - 0.5, y = fy - 0.5;
                 if (InTriangle(0.5 + x * cos_t - y * sin_t, 0.5 + y * cos_t + x * sin_t)) c = {255, 0, 0};
@@ -105,6 +78,155 @@ Image RenderFrame(const Layout& layout, int agent_x, int agent_y, int agent_dir,
     }
   }
   return img;
+}
+
+// Seen view cells mapped back to the world (obs type 0 = unseen), so the highlight is exactly what the agent sees.
+std::vector<uint8_t> Highlight(const std::vector<uint8_t>& obs, int n, int v, int agent_x, int agent_y,
+                               int agent_dir) {
+  std::vector<uint8_t> highlight(static_cast<size_t>(n) * n, 0);
+  const int h = v / 2;
+  constexpr int kDx[4] = {1, 0, -1, 0}, kDy[4] = {0, 1, 0, -1};
+  const int dx = kDx[agent_dir], dy = kDy[agent_dir];
+  for (int i = 0; i < v; ++i) {
+    for (int j = 0; j < v; ++j) {
+      if (obs[(i * v + j) * 3] == 0) continue;  // unseen
+      const int f = v - 1 - j, r = i - h;
+      const int wx = agent_x + f * dx - r * dy, wy = agent_y + f * dy + r * dx;
+      if (wx >= 0 && wy >= 0 && wx < n && wy < n) highlight[wy * n + wx] = 1;
+    }
+  }
+  return highlight;
+}
+
+void CheckTile(int tile_px) {
+  if (tile_px < 4 || tile_px > 256) throw std::invalid_argument(fmt::format("tile_px must be in [4, 256] (got {})", tile_px));
+}
+
+// Minigrid's COLORS.
+constexpr Rgb kPalette[kNumColors] = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255}, {112, 39, 195}, {255, 255, 0},
+                                      {100, 100, 100}};
+
+bool InRect(double x, double y, double x0, double x1, double y0, double y1) {
+  return x >= x0 && x <= x1 && y >= y0 && y <= y1;
+}
+bool InCircle(double x, double y, double cx, double cy, double r) {
+  return (x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r;
+}
+// Within r of the segment (x0, y0)-(x1, y1), as Minigrid's point_in_line.
+bool InLine(double x, double y, double x0, double y0, double x1, double y1, double r) {
+  const double dx = x1 - x0, dy = y1 - y0, len = std::sqrt(dx * dx + dy * dy);
+  const double ux = dx / len, uy = dy / len;
+  const double t = std::clamp((x - x0) * ux + (y - y0) * uy, 0.0, len);
+  const double px = x0 + t * ux, py = y0 + t * uy;
+  return (x - px) * (x - px) + (y - py) * (y - py) <= r * r;
+}
+
+bool InKey(double x, double y) {
+  return (InRect(x, y, 0.50, 0.63, 0.31, 0.88) || InRect(x, y, 0.38, 0.50, 0.59, 0.66) ||
+          InRect(x, y, 0.38, 0.50, 0.81, 0.88) || InCircle(x, y, 0.56, 0.28, 0.190)) &&
+         !InCircle(x, y, 0.56, 0.28, 0.064);
+}
+
+// Each object's render() in world_object.py, on tile coordinates in [0, 1].
+void PaintCell(uint8_t code, double x, double y, Rgb& c) {
+  switch (code) {
+    case kCellEmpty: return;
+    case kCellWall: c = kPalette[kColorGrey]; return;
+    case kCellGoal: c = kPalette[kColorGreen]; return;
+    case kCellLava: {
+      c = {255, 128, 0};
+      for (int i = 0; i < 3; ++i) {
+        const double lo = 0.3 + 0.2 * i, hi = 0.4 + 0.2 * i;
+        if (InLine(x, y, 0.1, lo, 0.3, hi, 0.03) || InLine(x, y, 0.3, hi, 0.5, lo, 0.03) ||
+            InLine(x, y, 0.5, lo, 0.7, hi, 0.03) || InLine(x, y, 0.7, hi, 0.9, lo, 0.03)) {
+          c = {0, 0, 0};
+        }
+      }
+      return;
+    }
+    default: break;
+  }
+  const Rgb col = kPalette[CellColor(code)];
+  if (IsKeyCell(code)) {
+    if (InKey(x, y)) c = col;
+    return;
+  }
+  switch (DoorState(code)) {
+    case kDoorOpen:
+      if (InRect(x, y, 0.88, 1.00, 0.00, 1.00)) c = col;
+      if (InRect(x, y, 0.92, 0.96, 0.04, 0.96)) c = {0, 0, 0};
+      return;
+    case kDoorLocked:
+      c = col;
+      if (InRect(x, y, 0.06, 0.94, 0.06, 0.94)) c = {0.45 * col.r, 0.45 * col.g, 0.45 * col.b};
+      if (InRect(x, y, 0.52, 0.75, 0.50, 0.56)) c = col;  // the key slot
+      return;
+    default:  // closed
+      c = col;
+      if (InRect(x, y, 0.04, 0.96, 0.04, 0.96)) c = {0, 0, 0};
+      if (InRect(x, y, 0.08, 0.92, 0.08, 0.92)) c = col;
+      if (InRect(x, y, 0.12, 0.88, 0.12, 0.88)) c = {0, 0, 0};
+      if (InCircle(x, y, 0.75, 0.50, 0.08)) c = col;  // the handle
+      return;
+  }
+}
+
+}  // namespace
+
+Image RenderFrame(const Layout& layout, int agent_x, int agent_y, int agent_dir, const EnvConfig& config,
+                  int tile_px) {
+  CheckTile(tile_px);
+  const int n = layout.size;
+  config.Validate();
+  if (config.IsCellTask()) throw std::invalid_argument("a Minigrid task renders from a TaskLayout (RenderTaskFrame)");
+  if (n != config.size) throw std::invalid_argument(fmt::format("layout size must be {} (got {})", config.size, n));
+  if (agent_x < 1 || agent_x > n - 2 || agent_y < 1 || agent_y > n - 2 || layout.IsWall(agent_x, agent_y)) {
+    throw std::invalid_argument(fmt::format("agent position must be a free inner cell (got [{}, {}])", agent_x, agent_y));
+  }
+  if (agent_dir < 0 || agent_dir > 3) throw std::invalid_argument(fmt::format("agent_dir must be in 0..3 (got {})", agent_dir));
+  GridBatch batch(config, 1, 0);
+  batch.SetEnvLayout(0, layout);
+  batch.agent_x[0] = static_cast<uint8_t>(agent_x);
+  batch.agent_y[0] = static_cast<uint8_t>(agent_y);
+  batch.agent_dir[0] = static_cast<uint8_t>(agent_dir);
+  std::vector<uint8_t> obs(config.ObsSize());
+  EncodeObs(batch, 0, obs.data());
+  const auto highlight = Highlight(obs, n, config.view_size, agent_x, agent_y, agent_dir);
+  return DrawFrame(n, highlight, agent_x, agent_y, agent_dir, tile_px,
+                   [&](int tx, int ty, double, double, Rgb& c) {
+                     if (layout.IsWall(tx, ty)) c = {100, 100, 100};
+                     if (tx == n - 2 && ty == n - 2) c = {0, 255, 0};
+                   });
+}
+
+Image RenderTaskFrame(const TaskLayout& layout, uint8_t carrying, const EnvConfig& config, int tile_px) {
+  CheckTile(tile_px);
+  config.Validate();
+  const EnvConfig c = config.Resolved();
+  const int n = layout.size;
+  if (!c.IsCellTask() || n != c.size) {
+    throw std::invalid_argument(fmt::format("a task layout of size {} does not fit {}", n, TaskName(c.task)));
+  }
+  const int ax = layout.agent_x, ay = layout.agent_y, dir = layout.agent_dir;
+  if (ax < 1 || ax > n - 2 || ay < 1 || ay > n - 2 || !kCellTable[layout.At(ax, ay)].overlap) {
+    throw std::invalid_argument(fmt::format("agent position must be a free inner cell (got [{}, {}])", ax, ay));
+  }
+  if (dir < 0 || dir > 3) throw std::invalid_argument(fmt::format("agent_dir must be in 0..3 (got {})", dir));
+  if (carrying >= kNumCellCodes) throw std::invalid_argument(fmt::format("carrying must be a cell code (got {})", carrying));
+  GridBatch batch(c, 1, 0);
+  batch.SetEnvTaskLayout(0, layout);
+  batch.carrying[0] = carrying;
+  std::vector<uint8_t> obs(c.ObsSize());
+  EncodeObs(batch, 0, obs.data());
+  const auto highlight = Highlight(obs, n, c.view_size, ax, ay, dir);
+  return DrawFrame(n, highlight, ax, ay, dir, tile_px, [&](int tx, int ty, double fx, double fy, Rgb& col) {
+    PaintCell(layout.At(tx, ty), fx, fy, col);
+    // Minigrid's full render does not show the carried object; a half-size copy in the agent tile's top-left
+    // quarter does, under the agent triangle.
+    if (tx == ax && ty == ay && carrying != kCellEmpty && fx < 0.5 && fy < 0.5) {
+      PaintCell(carrying, 2 * fx, 2 * fy, col);
+    }
+  });
 }
 
 void WritePng(const std::string& path, const Image& image) {

@@ -1,4 +1,4 @@
-// Rendering: (Layout, agent pose, EnvConfig) -> RenderFrame -> RGB8 Image in Minigrid's look -> WritePng (libpng).
+// Rendering: (Layout or TaskLayout, agent pose, EnvConfig) -> RenderFrame / RenderTaskFrame -> RGB8 Image in Minigrid's look -> WritePng (libpng).
 // The frame renderer is reusable per step (a GIF writer can draw whole episodes with it).
 #pragma once
 #include <cstdint>
@@ -7,6 +7,7 @@
 
 #include "engine/env_config.h"
 #include "engine/layout.h"
+#include "engine/task_layout.h"
 
 namespace gridppo::engine {
 
@@ -22,6 +23,11 @@ struct Image {
 // 30 % towards white. 3x3 supersampling per pixel, as Minigrid does. tile_px must be in [4, 256].
 Image RenderFrame(const Layout& layout, int agent_x, int agent_y, int agent_dir, const EnvConfig& config,
                   int tile_px = 32);
+
+// The same for a Minigrid task: every object drawn as world_object.py renders it (lava with its waves, keys, doors
+// open, closed and locked in their colour), the agent at layout.agent_*, and the carried object (a cell code,
+// kCellEmpty for none) as a half-size copy in the agent tile's top-left quarter.
+Image RenderTaskFrame(const TaskLayout& layout, uint8_t carrying, const EnvConfig& config, int tile_px = 32);
 
 // Writes an 8-bit RGB PNG; throws std::runtime_error naming the path on failure.
 void WritePng(const std::string& path, const Image& image);

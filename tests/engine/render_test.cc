@@ -1,6 +1,8 @@
 // RenderFrame: tile colours, the agent triangle's orientation and the view highlight; WritePng errors.
 #include "engine/render.h"
 
+#include "engine/cell.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -70,6 +72,37 @@ TEST(Render, WritesAPngAndNamesTheBadPath) {
   EXPECT_THROW(RenderFrame(EmptyLayout(10), 1, 1, 4, EnvConfig{}, 8), std::invalid_argument);
   EXPECT_THROW(RenderFrame(EmptyLayout(10), 0, 1, 0, EnvConfig{}, 8), std::invalid_argument);
   EXPECT_THROW(RenderFrame(EmptyLayout(12), 1, 1, 0, EnvConfig{}, 8), std::invalid_argument);
+}
+
+// A DoorKey-sized room by hand: the agent at (1,1) facing right and carrying a red key sees x = 1..7, y = 1..4
+// (the border hides y < 1); lava (4,1) and a yellow key (3,3) are in view, the doors and goal on row 5 and 6 not.
+TEST(Render, TaskObjectsInMinigridColours) {
+  EnvConfig c;
+  c.task = Task::kDoorKey8;
+  TaskLayout l = BorderedTaskLayout(8);
+  l.Set(4, 1, kCellLava);
+  l.Set(1, 5, DoorCell(kColorYellow, kDoorLocked));
+  l.Set(5, 5, DoorCell(kColorBlue, kDoorOpen));
+  l.Set(6, 6, kCellGoal);
+  l.Set(3, 3, KeyCell(kColorYellow));
+  const Image img = RenderTaskFrame(l, KeyCell(kColorRed), c, 32);
+  // Lava ahead, in the view: orange lightened by 30 % (floor(v + 0.3 (255 - v))).
+  EXPECT_EQ(At(img, 32, 4, 1, 0.2, 0.15), (std::array<int, 3>{255, 166, 76}));
+  EXPECT_EQ(At(img, 32, 5, 5, 0.5, 0.5), (std::array<int, 3>{0, 0, 0}));          // open door: black middle
+  EXPECT_EQ(At(img, 32, 5, 5, 0.90, 0.5), (std::array<int, 3>{0, 0, 255}));       // its blue edge, unseen
+  EXPECT_EQ(At(img, 32, 3, 3, 0.56, 0.6)[2], 76);                                 // key shaft in view: yellow lit
+  EXPECT_EQ(At(img, 32, 3, 3, 0.56, 0.6)[0], 255);
+  EXPECT_EQ(At(img, 32, 3, 3, 0.56, 0.28)[0], 76);                                // the ring's hole: floor, lit
+  EXPECT_EQ(At(img, 32, 6, 6, 0.5, 0.5), (std::array<int, 3>{0, 255, 0}));        // goal, unseen
+  // The carried red key's shaft in the agent tile's top-left quarter, above the triangle, lit.
+  EXPECT_EQ(At(img, 32, 1, 1, 0.28, 0.2), (std::array<int, 3>{255, 76, 76}));
+  EXPECT_EQ(At(RenderTaskFrame(l, kCellEmpty, c, 32), 32, 1, 1, 0.28, 0.2), (std::array<int, 3>{76, 76, 76}));
+  // The locked door: yellow frame, 0.45-dark body.
+  EXPECT_EQ(At(img, 32, 1, 5, 0.02, 0.5), (std::array<int, 3>{255, 255, 0}));
+  EXPECT_EQ(At(img, 32, 1, 5, 0.3, 0.3), (std::array<int, 3>{114, 114, 0}));
+  // RobotToExit layouts cannot be drawn as a task, and the reverse.
+  EXPECT_THROW(RenderTaskFrame(l, kCellEmpty, EnvConfig{}, 32), std::invalid_argument);
+  EXPECT_THROW(RenderFrame(EmptyLayout(8), 1, 1, 0, c, 32), std::invalid_argument);
 }
 
 }  // namespace
