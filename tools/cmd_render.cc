@@ -1,5 +1,6 @@
 // `gridppo render`, two modes:
-//   layout:  (env options, seed, env index, episode) -> GenerateLayout -> RenderFrame at the start -> PNG.
+//   layout:  (env options or --task, seed, env index, episode) -> GenerateLayout / GenerateTaskLayout ->
+//            RenderFrame / RenderTaskFrame at the start -> PNG.
 //   episode: checkpoint -> LoadPolicy (network + frozen VecNormalize) -> one env on the eval seed's layouts, stepped
 //            without auto-reset -> per state: RenderFrame + view-cone outline + caption (cairo) -> GifWriter.
 //
@@ -15,6 +16,7 @@
 #include <memory>
 #include <string>
 
+#include "engine/cell.h"
 #include "engine/grid_batch.h"
 #include "engine/layout.h"
 #include "engine/obs_encoder.h"
@@ -43,6 +45,7 @@ struct RenderOptions {
   int tile_px = 32;
   engine::EnvConfig env;
   bool occluded = false;
+  std::string task = "RobotToExit";
   // episode mode
   std::string checkpoint;
   int episodes = 3;
@@ -69,9 +72,9 @@ class FrameComposer {
   FrameComposer(const FrameComposer&) = delete;
   FrameComposer& operator=(const FrameComposer&) = delete;
 
-  const engine::Image& Compose(const engine::Layout& layout, int ax, int ay, int dir, const std::string& line1,
+  // grid: the engine's frame of the state (RenderFrame or RenderTaskFrame).
+  const engine::Image& Compose(const engine::Image& grid, int ax, int ay, int dir, const std::string& line1,
                                const std::string& line2) {
-    const engine::Image grid = engine::RenderFrame(layout, ax, ay, dir, env_, tile_px_);
     cairo_surface_flush(surface_);
     uint8_t* data = cairo_image_surface_get_data(surface_);
     const int stride = cairo_image_surface_get_stride(surface_);
@@ -143,8 +146,19 @@ void RenderLayout(const RenderOptions& o) {
   if (!o.seed) throw std::invalid_argument("render needs --seed S (draw a layout) or --checkpoint RUN (animate a policy)");
   engine::EnvConfig c = o.env;
   c.see_through_walls = !o.occluded;
+  const auto task = engine::TaskFromName(o.task);
+  if (!task) throw std::invalid_argument(fmt::format("--task: unknown task id '{}'", o.task));
+  c.task = *task;
   c.Validate();
   const std::string out = o.out.empty() ? "layout.png" : o.out;
+  if (c.IsCellTask()) {
+    const engine::TaskLayout l = engine::GenerateTaskLayout(c.task, *o.seed, o.env_index, o.episode);
+    engine::WritePng(out, engine::RenderTaskFrame(l, engine::kCellEmpty, c, o.tile_px));
+    const auto path = engine::ShortestPath(l);
+    fmt::print("wrote {} ({}x{} px, {}, shortest path {})\n", out, l.size * o.tile_px, l.size * o.tile_px, o.task,
+               path ? std::to_string(*path) : "none: unreachable");
+    return;
+  }
   const engine::Layout layout = engine::GenerateLayout(c, *o.seed, o.env_index, o.episode);
   engine::WritePng(out, engine::RenderFrame(layout, 1, 1, 0, c, o.tile_px));
   const auto path = engine::ShortestPath(layout);
@@ -172,7 +186,7 @@ void RenderEpisodes(const RenderOptions& o) {
   const ppo::LoadedPolicy policy_file = ppo::LoadPolicy(ckpt.string());
   const ppo::Config& cfg = policy_file.config;
   ThreadLimit threads(cfg.run.threads);
-  const engine::EnvConfig& env = cfg.env;
+  const engine::EnvConfig env = cfg.env.Resolved();  // a Minigrid task's own size and occlusion
   if (o.tile_px < 4 || o.tile_px > 256) throw std::invalid_argument(fmt::format("--tile-px must be in [4, 256] (got {})", o.tile_px));
 
   const uint64_t seed = o.seed ? *o.seed : static_cast<uint64_t>(ppo::EvalSeed(cfg));
@@ -196,9 +210,15 @@ void RenderEpisodes(const RenderOptions& o) {
   for (int ep = 0; ep < o.episodes; ++ep) {
     batch.episode_index[0] = static_cast<uint64_t>(ep);
     engine::ResetRange(batch, 0, 1, obs.data());
-    const engine::Layout layout = batch.EnvLayout(0);
+    // RobotToExit's walls never change within an episode; a task's plane (doors, keys) is read at every frame.
+    const engine::Layout layout = env.IsCellTask() ? engine::Layout{} : batch.EnvLayout(0);
+    auto grid = [&] {
+      return env.IsCellTask() ? engine::RenderTaskFrame(batch.EnvTaskLayout(0), batch.carrying[0], env, o.tile_px)
+                              : engine::RenderFrame(layout, batch.agent_x[0], batch.agent_y[0], batch.agent_dir[0],
+                                                    env, o.tile_px);
+    };
     const std::string head = fmt::format("episode {}/{}", ep + 1, o.episodes);
-    gif.AddFrame(composer.Compose(layout, batch.agent_x[0], batch.agent_y[0], batch.agent_dir[0],
+    gif.AddFrame(composer.Compose(grid(), batch.agent_x[0], batch.agent_y[0], batch.agent_dir[0],
                                   fmt::format("{}  step 0/{}", head, max_steps), "start"),
                  o.delay_cs);
     for (int step = 1;; ++step) {
@@ -212,14 +232,16 @@ void RenderEpisodes(const RenderOptions& o) {
       engine::EncodeObs(batch, 0, obs.data());
       const bool done = t.terminated || t.truncated;
       std::string line2 = fmt::format("action: {}", kActionNames[action]);
-      if (t.terminated) line2 += "  -> exit reached";
+      const bool reached = t.terminated && t.reward > 0;  // lava also terminates, with reward 0
+      if (reached) line2 += "  -> exit reached";
+      if (t.terminated && !reached) line2 += "  -> lava";
       if (t.truncated) line2 += "  -> time limit";
-      gif.AddFrame(composer.Compose(layout, batch.agent_x[0], batch.agent_y[0], batch.agent_dir[0],
+      gif.AddFrame(composer.Compose(grid(), batch.agent_x[0], batch.agent_y[0], batch.agent_dir[0],
                                     fmt::format("{}  step {}/{}", head, step, max_steps), line2),
                    done ? o.hold_cs : o.delay_cs);
       if (done) {
         lengths.push_back(step);
-        successes += t.terminated;
+        successes += reached;
         break;
       }
     }
@@ -248,6 +270,7 @@ void RegisterRender(CLI::App& app) {
   const std::vector<CLI::Option*> layout_only = {
       cmd->add_option("--env-index", o->env_index, "Env index within the batch")->capture_default_str(),
       cmd->add_option("--episode", o->episode, "Episode index of that env")->capture_default_str(),
+      cmd->add_option("--task", o->task, "Task id (env.task): RobotToExit or a Minigrid id")->capture_default_str(),
       cmd->add_option("--size", o->env.size, "Grid side including the border")->capture_default_str(),
       cmd->add_option("--wall-prob", o->env.wall_prob, "Wall probability of an inner cell")->capture_default_str(),
       cmd->add_option("--view-size", o->env.view_size, "Agent view side (odd)")->capture_default_str(),
@@ -258,6 +281,7 @@ void RegisterRender(CLI::App& app) {
   cmd->footer(
       "Examples:\n"
       "  gridppo render --seed 42 --env-index 3 --out layout.png\n"
+      "  gridppo render --seed 1 --task MiniGrid-DoorKey-8x8-v0 --out doorkey.png\n"
       "  gridppo render --checkpoint runs/p4 --episodes 3 --out episode.gif\n"
       "  gridppo render --checkpoint runs/p4/checkpoints/best.safetensors --stochastic --seed 7");
   cmd->callback([o] {
