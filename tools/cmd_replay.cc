@@ -12,13 +12,17 @@ namespace gridppo::tools {
 void RegisterReplay(CLI::App& app) {
   auto path = std::make_shared<std::string>();
   CLI::App* cmd = app.add_subcommand("replay", "Replay traces (walls + actions) on the engine and print its trace");
-  cmd->add_option("traces", *path, "JSONL trace file (golden format; only id, walls, actions are needed)")
+  cmd->add_option("traces", *path,
+                  "JSONL trace file (golden format: id, walls, actions; or a Minigrid task's env_id, grid, agent start, "
+                  "max_steps, actions)")
       ->required();
   cmd->footer(
       "Each output line keeps the input's id, kind, see_through_walls, walls, actions and seeds; steps are computed\n"
-      "by the engine. Bad input exits 2 with the line and field.\n\n"
+      "by the engine. A Minigrid task trace keeps every header field and gains \"carrying\" per step. Bad input\n"
+      "exits 2 with the line and field.\n\n"
       "Example:\n  gridppo replay ../shared/golden/public.jsonl > engine.jsonl && cmp engine.jsonl "
-      "../shared/golden/public.jsonl");
+      "../shared/golden/public.jsonl\n"
+      "  gridppo replay ../shared/golden_more/MiniGrid-DoorKey-8x8-v0_public.jsonl");
   cmd->callback([path] {
     std::vector<engine::Trace> traces = engine::ReadTraceFile(*path);
     for (engine::Trace& t : traces) {
