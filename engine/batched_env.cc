@@ -10,6 +10,7 @@
 #include <cassert>
 
 #include "engine/obs_encoder.h"
+#include "engine/shortest_path.h"
 
 namespace gridppo::engine {
 namespace {
@@ -28,7 +29,7 @@ const EnvConfig& Checked(const EnvConfig& config, int num_envs, int block_size) 
 BatchedEnv::BatchedEnv(const EnvConfig& config, int num_envs, uint64_t seed, int block_size)
     : batch_(Checked(config, num_envs, block_size), num_envs, seed),
       block_size_(block_size),
-      obs_size_(config.ObsSize()),
+      obs_size_(batch_.config.ObsSize()),
       obs_(static_cast<size_t>(num_envs) * obs_size_, 0),
       terminal_obs_(static_cast<size_t>(num_envs) * obs_size_, 0),
       terminated_(num_envs, 0),
@@ -79,10 +80,24 @@ void BatchedEnv::SetLayout(int env, const Layout& layout) {
   if (env < 0 || env >= num_envs()) {
     throw std::invalid_argument(fmt::format("env index must be in [0, {}) (got {})", num_envs(), env));
   }
-  if (layout.size != config().size) {
+  if (config().IsCellTask() || layout.size != config().size) {
     throw std::invalid_argument(fmt::format("layout size must be {} (got {})", config().size, layout.size));
   }
   batch_.SetEnvLayout(env, layout);
+  EncodeObs(batch_, env, obs_.data() + static_cast<size_t>(env) * obs_size_);
+  reward_[env] = 0.0;
+  terminated_[env] = truncated_[env] = 0;
+}
+
+void BatchedEnv::SetTaskLayout(int env, const TaskLayout& layout) {
+  if (env < 0 || env >= num_envs()) {
+    throw std::invalid_argument(fmt::format("env index must be in [0, {}) (got {})", num_envs(), env));
+  }
+  if (!config().IsCellTask() || layout.size != config().size) {
+    throw std::invalid_argument(fmt::format("a task layout of size {} does not fit {} (size {})", layout.size,
+                                            TaskName(config().task), config().size));
+  }
+  batch_.SetEnvTaskLayout(env, layout);
   EncodeObs(batch_, env, obs_.data() + static_cast<size_t>(env) * obs_size_);
   reward_[env] = 0.0;
   terminated_[env] = truncated_[env] = 0;
@@ -112,6 +127,10 @@ void BatchedEnv::Step(std::span<const uint8_t> actions) {
 void BatchedEnv::StepBlock(int begin, int end, const uint8_t* actions, const StepOutputs& out) {
   assert(begin >= 0 && begin <= end && end <= num_envs());
   StepRange(batch_, begin, end, actions, out);
+}
+
+std::optional<int> BatchedEnv::OptimalActions(int env) const {
+  return config().IsCellTask() ? ShortestPath(task_layout(env)) : ShortestPath(layout(env));
 }
 
 std::vector<StateColumn> BatchedEnv::StateColumns() {

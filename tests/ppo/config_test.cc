@@ -74,6 +74,19 @@ TEST(ConfigErrorTest, EnumListsItsValues) {
   EXPECT_EQ(OverrideError("ppo.lr_schedule=cosine"),
             "ppo.lr_schedule must be one of constant, linear, study (got \"cosine\")");
   EXPECT_EQ(OverrideError("oppo.bonus=\"ucb\""), "oppo.bonus must be one of none, study, elliptical (got \"ucb\")");
+  EXPECT_EQ(OverrideError("env.task=MiniGrid-DoorKey-5x5-v0"),
+            "env.task must be one of RobotToExit, MiniGrid-Empty-8x8-v0, MiniGrid-FourRooms-v0, "
+            "MiniGrid-SimpleCrossingS9N1-v0, MiniGrid-LavaGapS7-v0, MiniGrid-DoorKey-8x8-v0 (got "
+            "\"MiniGrid-DoorKey-5x5-v0\")");
+}
+
+TEST(ConfigTest, TaskDefaultsToRobotToExitAndTakesMinigridIds) {
+  Config c;
+  EXPECT_EQ(c.env.task, engine::Task::kRobotToExit);
+  ApplyOverride(c, "env.task=\"MiniGrid-FourRooms-v0\"");
+  EXPECT_EQ(c.env.task, engine::Task::kFourRooms);
+  EXPECT_EQ(c.env.Resolved().size, 19);
+  EXPECT_EQ(c.env.MaxSteps(), 100);
 }
 
 TEST(ConfigErrorTest, MalformedOverride) {
@@ -82,8 +95,9 @@ TEST(ConfigErrorTest, MalformedOverride) {
 
 TEST(ConfigErrorTest, UnknownPresetListsTheValidOnes) {
   EXPECT_EQ(LoadError("phase9", std::nullopt, {}),
-            "unknown preset 'phase9' (valid: phase1, phase1-vanilla, phase2, phase3, phase3-literal, "
-            "phase3-published, phase4, phase4-literal, phase4-long, phase4-published)");
+            "unknown preset 'phase9' (valid: crossing-ppo, doorkey8-ppo, empty8-ppo, fourrooms-ppo, lavagap-ppo, "
+            "phase1, phase1-vanilla, phase2, phase3, phase3-literal, phase3-published, phase4, phase4-literal, "
+            "phase4-long, phase4-published)");
 }
 
 TEST(ConfigErrorTest, CrossFieldRules) {
@@ -325,7 +339,7 @@ TEST(PresetTest, Phase4LongIsPhase4OverFourTimesTheSteps) {
 }
 
 TEST(PresetTest, EveryPresetSetsEveryKeyAndCommentsEveryLine) {
-  ASSERT_EQ(PresetSources().size(), 10u);
+  ASSERT_EQ(PresetSources().size(), 15u);
   for (const PresetSource& p : PresetSources()) {
     std::istringstream lines{std::string(p.toml)};
     std::set<std::string> keys;
