@@ -202,3 +202,20 @@ def test_rss_stays_flat_over_a_million_steps():
         env.step(actions[k % 50])
     growth = rss_kib() - start
     assert growth < 4096, f"RSS grew by {growth} KiB over 900,000 steps"
+
+
+@pytest.mark.parametrize("task", ["MiniGrid-Empty-8x8-v0", "MiniGrid-DoorKey-8x8-v0", "MiniGrid-LavaGapS7-v0"])
+def test_minigrid_tasks_step_and_render(task):
+    env = gridppo.VectorEnv(16, seed=3, task=task)
+    obs, _ = env.reset()
+    assert obs.shape == (16, 7, 7, 3)
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        obs, reward, terminated, truncated, info = env.step(rng.integers(0, 7, 16))
+    assert reward.dtype == np.float32
+    frame = env.render(0)
+    assert frame.ndim == 3 and frame.shape[0] == frame.shape[1] == 32 * env.size
+    with pytest.raises(ValueError, match="RobotToExit"):
+        env.set_layout(0, [])
+    with pytest.raises(ValueError, match="env.task"):
+        gridppo.VectorEnv(2, task="MiniGrid-Foo-v0")

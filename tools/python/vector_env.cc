@@ -95,11 +95,11 @@ class NativeVectorEnv {
 
   // Read-only views into the engine's buffers, valid until the next reset with a seed (which rebuilds them).
   py::array Obs(py::handle self) {
-    const int v = config_.view_size;
+    const int v = env_->config().view_size;
     return View(py::dtype::of<uint8_t>(), {env_->num_envs(), v, v, 3}, env_->obs().data(), self);
   }
   py::array TerminalObs(py::handle self) {
-    const int v = config_.view_size;
+    const int v = env_->config().view_size;
     return View(py::dtype::of<uint8_t>(), {env_->num_envs(), v, v, 3}, env_->terminal_obs().data(), self);
   }
   py::array Reward(py::handle self) { return View(py::dtype::of<float>(), {env_->num_envs()}, reward_f32_.data(), self); }
@@ -114,8 +114,11 @@ class NativeVectorEnv {
   // An RGB uint8 [H, W, 3] frame of env `index`, drawn as `gridppo render` draws it.
   py::array Render(int index, int tile_px) {
     CheckIndex(index);
-    const engine::Image img = engine::RenderFrame(env_->layout(index), env_->agent_x(index), env_->agent_y(index),
-                                                  env_->agent_dir(index), config_, tile_px);
+    const engine::EnvConfig& c = env_->config();
+    const engine::Image img =
+        c.IsCellTask() ? engine::RenderTaskFrame(env_->task_layout(index), env_->carrying(index), c, tile_px)
+                       : engine::RenderFrame(env_->layout(index), env_->agent_x(index), env_->agent_y(index),
+                                             env_->agent_dir(index), c, tile_px);
     py::array_t<uint8_t> out({img.height, img.width, 3});
     std::copy(img.rgb.begin(), img.rgb.end(), out.mutable_data());
     return out;
@@ -124,6 +127,7 @@ class NativeVectorEnv {
   // Replay: env `index` restarts its episode on the grid with these inner walls (border walls are implied).
   void SetLayout(int index, const std::vector<std::pair<int, int>>& walls) {
     CheckIndex(index);
+    if (env_->config().IsCellTask()) throw py::value_error("set_layout replays RobotToExit walls only");
     engine::Layout layout = engine::EmptyLayout(config_.size);
     for (auto [x, y] : walls) {
       if (x < 1 || y < 1 || x > config_.size - 2 || y > config_.size - 2) {
@@ -141,6 +145,8 @@ class NativeVectorEnv {
 
   int num_envs() const { return env_->num_envs(); }
   const engine::EnvConfig& config() const { return config_; }
+  // The settings in force (a Minigrid task's own size and step limit).
+  const engine::EnvConfig& env_config() const { return env_->config(); }
   int threads() const { return threads_; }
 
  private:
@@ -211,9 +217,9 @@ void RegisterVectorEnv(py::module_& m) {
       .def("set_layout", &NativeVectorEnv::SetLayout, py::arg("index"), py::arg("walls"))
       .def("agent_state", &NativeVectorEnv::AgentState, py::arg("index"))
       .def_property_readonly("num_envs", &NativeVectorEnv::num_envs)
-      .def_property_readonly("view_size", [](const NativeVectorEnv& e) { return e.config().view_size; })
-      .def_property_readonly("max_steps", [](const NativeVectorEnv& e) { return e.config().MaxSteps(); })
-      .def_property_readonly("size", [](const NativeVectorEnv& e) { return e.config().size; });
+      .def_property_readonly("view_size", [](const NativeVectorEnv& e) { return e.env_config().view_size; })
+      .def_property_readonly("max_steps", [](const NativeVectorEnv& e) { return e.env_config().MaxSteps(); })
+      .def_property_readonly("size", [](const NativeVectorEnv& e) { return e.env_config().size; });
 }
 
 }  // namespace gridppo::python

@@ -28,7 +28,8 @@ def _overrides(env_config):
 class VectorEnv(_Base):
     """num_envs RobotToExit envs stepped together by the C++ engine.
 
-    Any env.* config key is a keyword (size, wall_prob, max_steps, view_size, see_through_walls, ensure_solvable);
+    Any env.* config key is a keyword (task, size, wall_prob, max_steps, view_size, see_through_walls,
+    ensure_solvable); task is a Minigrid id (e.g. "MiniGrid-DoorKey-8x8-v0") or "RobotToExit", the default;
     a bad key or value raises ValueError with the CLI's message. threads=0 uses every core.
 
     copy=True (default) returns fresh arrays. copy=False returns read-only views into the engine's buffers: they
@@ -99,7 +100,13 @@ class VectorEnv(_Base):
 
     @property
     def max_steps(self):
+        """The episode step limit in force (a Minigrid task's own unless env.max_steps overrides it)."""
         return self._env.max_steps
+
+    @property
+    def size(self):
+        """The grid's side, border included."""
+        return self._env.size
 
     def close(self, **kwargs):
         self.closed = True
