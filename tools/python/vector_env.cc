@@ -155,19 +155,31 @@ class NativeVectorEnv {
     actions_.assign(num_envs, 0);
     reward_f32_.assign(num_envs, 0.f);
   }
-  // Copies the caller's actions into actions_, or throws naming the first bad one (nothing is stepped then).
+  // Copies the caller's actions into actions_, or throws naming the first bad one (nothing is stepped then). The
+  // common case is one branch-free pass the compiler vectorizes; only a failure looks for the culprit.
   template <typename T>
   void Check(const py::array& arr) {
-    const auto v = arr.unchecked<T, 1>();
-    for (py::ssize_t e = 0; e < v.shape(0); ++e) {
-      const T a = v(e);
-      bool bad = a >= static_cast<T>(engine::kNumActions);
-      if constexpr (std::is_signed_v<T>) bad = bad || a < 0;
-      if (bad) {
-        throw py::value_error(fmt::format("actions[{}] = {} is not an action (0..{})", e, static_cast<int64_t>(a),
+    const auto c = py::array_t<T, py::array::c_style>::ensure(arr);  // no copy when already contiguous
+    const T* v = c.data();
+    const py::ssize_t n = c.shape(0);
+    const auto bad = [](T a) {
+      if constexpr (std::is_signed_v<T>) {
+        return a < 0 || a >= static_cast<T>(engine::kNumActions);
+      } else {
+        return a >= static_cast<T>(engine::kNumActions);
+      }
+    };
+    bool any_bad = false;
+    for (py::ssize_t e = 0; e < n; ++e) {
+      any_bad |= bad(v[e]);
+      actions_[e] = static_cast<uint8_t>(v[e]);
+    }
+    if (!any_bad) return;
+    for (py::ssize_t e = 0; e < n; ++e) {
+      if (bad(v[e])) {
+        throw py::value_error(fmt::format("actions[{}] = {} is not an action (0..{})", e, static_cast<int64_t>(v[e]),
                                           engine::kNumActions - 1));
       }
-      actions_[e] = static_cast<uint8_t>(a);
     }
   }
   template <typename F>
