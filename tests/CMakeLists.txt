@@ -15,6 +15,15 @@ function(gridppo_module_tests module lib)
   gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module} ${sanitizer_env})
 endfunction()
 
+# The lock-free protocols alone (engine's slot ring, ppo's versioned store) in one small program, for the TSan stage:
+# it builds and runs only this, not the whole ppo library (whose TBB-threaded tests TSan cannot check anyway).
+if(GRIDPPO_SANITIZE STREQUAL "thread")
+  add_executable(concurrency_tests engine/slot_ring_test.cc ppo/policy_store_test.cc
+                 ${PROJECT_SOURCE_DIR}/ppo/policy_store.cc)
+  target_link_libraries(concurrency_tests PRIVATE gridppo::engine gridppo_test_support gridppo_flags)
+  gtest_discover_tests(concurrency_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS concurrency)
+endif()
+
 foreach(module engine nn ppo tools)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
