@@ -12,6 +12,7 @@ import os
 import numpy as np
 
 from . import _gridppo
+from .overrides import override_strings
 
 
 @dataclasses.dataclass
@@ -33,15 +34,6 @@ def load_checkpoint(path):
     return _gridppo.load_checkpoint(os.fspath(path))
 
 
-def _override_strings(overrides):
-    out = []
-    for key, value in (overrides or {}).items():
-        if isinstance(value, bool):
-            value = "true" if value else "false"
-        elif isinstance(value, (list, tuple)):
-            value = "[" + ", ".join(str(v) for v in value) + "]"
-        out.append(f"{key}={value}")
-    return out
 
 
 def train(preset="phase1", *, seed=None, out=None, overrides=None, config=None, resume=None, quiet=True, verbose=0,
@@ -53,7 +45,7 @@ def train(preset="phase1", *, seed=None, out=None, overrides=None, config=None, 
     The GIL is released while training; Ctrl-C stops after the current update, with a checkpoint, then raises
     KeyboardInterrupt.
     """
-    r = _gridppo._train(preset, seed, _path(out), _override_strings(overrides), _path(config), _path(resume),
+    r = _gridppo._train(preset, seed, _path(out), override_strings(overrides), _path(config), _path(resume),
                         bool(quiet), int(verbose), callback)
     return RunResult(r["out_dir"], r["stopped"], r["timesteps"], r["train_seconds"],
                      json.loads(r["eval_json"]) if r["eval_json"] else {})

@@ -10,19 +10,12 @@ import numpy as np
 
 from . import _gridppo
 from . import spaces
+from .overrides import override_strings
 
 _gym = spaces.gymnasium()
 _Base = _gym.vector.VectorEnv if _gym else object
 
 
-def _overrides(env_config):
-    """Keyword env options -> the registry's "env.KEY=VALUE" strings (validated in C++, with "did you mean")."""
-    out = []
-    for key, value in env_config.items():
-        if isinstance(value, bool):
-            value = "true" if value else "false"
-        out.append(f"env.{key}={value}")
-    return out
 
 
 class VectorEnv(_Base):
@@ -39,7 +32,8 @@ class VectorEnv(_Base):
     metadata = {"render_modes": ["rgb_array"], "autoreset_mode": "next_step"}
 
     def __init__(self, num_envs, *, seed=0, threads=0, copy=True, **env_config):
-        self._env = _gridppo._VectorEnv(int(num_envs), int(seed), int(threads), _overrides(env_config))
+        self._env = _gridppo._VectorEnv(int(num_envs), int(seed), int(threads),
+                                        override_strings(env_config, "env."))
         self.num_envs = int(num_envs)
         self.copy = bool(copy)
         self.render_mode = "rgb_array"
