@@ -104,25 +104,21 @@ static std::span<std::byte> Bytes(std::vector<T>& v) {
 }
 
 std::vector<StateColumn> GridBatch::Columns() {
+  // The task's own grid columns first, then the ones every task has; the order is the checkpoint's tensor order.
+  std::vector<StateColumn> cols;
   if (config.IsCellTask()) {
-    return {{"cells", Bytes(cells)},
-            {"carrying", Bytes(carrying)},
-            {"agent_x", Bytes(agent_x)},
-            {"agent_y", Bytes(agent_y)},
-            {"agent_dir", Bytes(agent_dir)},
-            {"step_count", Bytes(step_count)},
-            {"episode_return", Bytes(episode_return)},
-            {"episode_length", Bytes(episode_length)},
-            {"episode_index", Bytes(episode_index)}};
+    cols = {{"cells", Bytes(cells)}, {"carrying", Bytes(carrying)}};
+  } else {
+    cols = {{"walls", Bytes(walls)}};
   }
-  return {{"walls", Bytes(walls)},
-          {"agent_x", Bytes(agent_x)},
-          {"agent_y", Bytes(agent_y)},
-          {"agent_dir", Bytes(agent_dir)},
-          {"step_count", Bytes(step_count)},
-          {"episode_return", Bytes(episode_return)},
-          {"episode_length", Bytes(episode_length)},
-          {"episode_index", Bytes(episode_index)}};
+  cols.insert(cols.end(), {{"agent_x", Bytes(agent_x)},
+                           {"agent_y", Bytes(agent_y)},
+                           {"agent_dir", Bytes(agent_dir)},
+                           {"step_count", Bytes(step_count)},
+                           {"episode_return", Bytes(episode_return)},
+                           {"episode_length", Bytes(episode_length)},
+                           {"episode_index", Bytes(episode_index)}});
+  return cols;
 }
 
 size_t GridBatch::StateBytes() const {
