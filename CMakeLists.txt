@@ -92,6 +92,9 @@ if(GRIDPPO_SANITIZE STREQUAL "address")
 elseif(GRIDPPO_SANITIZE STREQUAL "thread")
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)
+  # Debian's libtbb is not TSan-instrumented: the parallel loops run on std::thread instead (engine/parallel_for.h),
+  # so TSan checks the same loop bodies through synchronization it can see.
+  add_compile_definitions(GRIDPPO_STD_THREAD_PARALLEL)
 elseif(NOT GRIDPPO_SANITIZE STREQUAL "")
   message(FATAL_ERROR "GRIDPPO_SANITIZE must be '', 'address' or 'thread' (got '${GRIDPPO_SANITIZE}')")
 endif()

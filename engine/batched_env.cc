@@ -2,14 +2,12 @@
 #include "engine/batched_env.h"
 
 #include <fmt/format.h>
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/partitioner.h>
 
 #include <algorithm>
 #include <cassert>
 
 #include "engine/obs_encoder.h"
+#include "engine/parallel_for.h"
 #include "engine/shortest_path.h"
 
 namespace gridppo::engine {
@@ -49,14 +47,9 @@ void BatchedEnv::Reset() {
   std::fill(batch_.episode_index.begin(), batch_.episode_index.end(), 0);
   const int n = num_envs();
   const int blocks = (n + block_size_ - 1) / block_size_;
-  tbb::parallel_for(
-      tbb::blocked_range<int>(0, blocks, 1),
-      [&](const tbb::blocked_range<int>& r) {
-        for (int blk = r.begin(); blk < r.end(); ++blk) {
-          ResetRange(batch_, blk * block_size_, std::min(n, (blk + 1) * block_size_), obs_.data());
-        }
-      },
-      tbb::simple_partitioner());
+  ParallelFor(blocks, [&](int blk) {
+    ResetRange(batch_, blk * block_size_, std::min(n, (blk + 1) * block_size_), obs_.data());
+  });
   std::fill(reward_.begin(), reward_.end(), 0.0);
   std::fill(terminated_.begin(), terminated_.end(), 0);
   std::fill(truncated_.begin(), truncated_.end(), 0);
@@ -110,18 +103,9 @@ void BatchedEnv::Step(std::span<const uint8_t> actions) {
   }
   const StepOutputs out = outputs();
   const int blocks = (n + block_size_ - 1) / block_size_;
-  if (blocks == 1) {  // skip the scheduler for small batches
-    StepRange(batch_, 0, n, actions.data(), out);
-    return;
-  }
-  tbb::parallel_for(
-      tbb::blocked_range<int>(0, blocks, 1),
-      [&](const tbb::blocked_range<int>& r) {
-        for (int blk = r.begin(); blk < r.end(); ++blk) {
-          StepRange(batch_, blk * block_size_, std::min(n, (blk + 1) * block_size_), actions.data(), out);
-        }
-      },
-      tbb::simple_partitioner());
+  ParallelFor(blocks, [&](int blk) {
+    StepRange(batch_, blk * block_size_, std::min(n, (blk + 1) * block_size_), actions.data(), out);
+  });
 }
 
 void BatchedEnv::StepBlock(int begin, int end, const uint8_t* actions, const StepOutputs& out) {

@@ -2,8 +2,6 @@
 #include "ppo/actor_pool.h"
 #include "engine/check.h"
 
-#include <tbb/global_control.h>
-
 #include <algorithm>
 
 namespace gridppo::ppo {
@@ -33,10 +31,8 @@ void ActorPool::Start(uint32_t first_update, const Policy& policy) {
   rollout_.BeginPoolRun();
   gate_.store(static_cast<uint64_t>(first_update) << 1, std::memory_order_relaxed);
   store_.Publish(policy, first_update);
-  const int allowed =
-      static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
-  arena_ = std::make_unique<tbb::task_arena>(std::max(1, allowed - 1));
-  driver_ = std::thread([this] { arena_->execute([this] { DriverLoop(); }); });
+  arena_ = std::make_unique<engine::WorkerArena>(engine::AllowedParallelism() - 1);
+  driver_ = std::thread([this] { arena_->Execute([this] { DriverLoop(); }); });
 }
 
 bool ActorPool::Publish(const Policy& policy, uint32_t version) {

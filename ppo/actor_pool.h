@@ -30,8 +30,9 @@
 // mode shares one Lambda across all envs); in the episode scope each env has its own Lambda, reset at its episode
 // start (as in sync mode).
 //
-// Cores: the learner trains on its own thread, so the actors run in a TBB arena of (allowed parallelism - 1) slots
-// (at least 1): actors and learner together use the cores without oversubscribing them.
+// Cores: the learner trains on its own thread, so the actors run in a worker arena (engine/parallel_for.h) of
+// (allowed parallelism - 1) slots (at least 1): actors and learner together use the cores without oversubscribing
+// them.
 //
 // Threading: construct, Start, Publish, Acquire and Release from the one learner (owner) thread; RequestStop from any
 // thread at any moment; Stop (RequestStop + join, within 1 s from any state) and the destructor from the owner.
@@ -43,8 +44,7 @@
 #include <memory>
 #include <thread>
 
-#include <tbb/task_arena.h>
-
+#include "engine/parallel_for.h"
 #include "engine/slot_ring.h"
 #include "ppo/config.h"
 #include "ppo/policy.h"
@@ -102,7 +102,7 @@ class ActorPool {
   int64_t first_update_ = 0;
   // (updates whose policy the driver has taken << 1) | stopped: one word so that Stop wakes Publish.
   std::atomic<uint64_t> gate_{0};
-  std::unique_ptr<tbb::task_arena> arena_;
+  std::unique_ptr<engine::WorkerArena> arena_;
   std::thread driver_;
 };
 

@@ -6,7 +6,6 @@
 // neither the loop nor the bookkeeping asks which protocol it runs.
 #include "ppo/evaluate.h"
 
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <chrono>
@@ -19,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/batched_env.h"
+#include "engine/parallel_for.h"
 #include "engine/shortest_path.h"
 #include "ppo/policy_step.h"
 
@@ -155,7 +155,7 @@ class ChunkedPolicy {
     const int n = static_cast<int>(acting.size());
     for (int k = 0; k < n; ++k) std::copy_n(normed.data() + static_cast<size_t>(acting[k]) * D_, D_, X_.col(k).data());
     const int chunks = (n + kChunk - 1) / kChunk;
-    tbb::parallel_for(0, chunks, [&](int c) {
+    engine::ParallelFor(chunks, [&](int c) {
       const int b = c * kChunk, len = std::min(kChunk, n - b);
       const auto env_of = [&](int k) { return acting[b + k]; };
       actors_[c].Act(net_, policy_, X_.middleCols(b, len), draw, env_of);

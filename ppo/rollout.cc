@@ -1,11 +1,11 @@
 // Rollout: the block step, and the two ways of driving it (inline with VecNormalize, pool with a snapshot).
 #include "ppo/rollout.h"
 
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <cassert>
 #include <cstring>
+
+#include "engine/parallel_for.h"
 
 namespace gridppo::ppo {
 
@@ -59,11 +59,7 @@ Rollout::Rollout(const Config& cfg, const nn::ActorCritic& net, VecNormalize& ve
 
 template <typename F>
 void Rollout::ForEachBlock(F&& f) {
-  if (blocks_.size() == 1) {
-    f(blocks_[0]);
-  } else {
-    tbb::parallel_for(size_t{0}, blocks_.size(), [&](size_t b) { f(blocks_[b]); });
-  }
+  engine::ParallelFor(static_cast<int>(blocks_.size()), [&](int b) { f(blocks_[b]); });
 }
 
 void Rollout::Reset() {

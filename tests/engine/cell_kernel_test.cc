@@ -3,7 +3,6 @@
 #include "engine/cell_kernel.h"
 
 #include <gtest/gtest.h>
-#include <tbb/task_arena.h>
 
 #include <Random123/philox.h>
 
@@ -12,6 +11,7 @@
 
 #include "engine/actions.h"
 #include "engine/batched_env.h"
+#include "engine/parallel_for.h"
 #include "engine/cell.h"
 
 namespace gridppo::engine {
@@ -112,13 +112,13 @@ TEST(CellKernel, DropOnlyOntoEmptyCellsAndLavaEndsWithoutReward) {
 }
 
 uint64_t RunHash(const EnvConfig& c, int n, int block, int threads, int steps) {
-  tbb::task_arena arena(threads);
+  WorkerArena arena(threads);  // the seam the engine loops on, so TSan builds honour the thread count
   uint64_t h = 1469598103934665603ull;
   auto mix = [&h](const void* p, size_t bytes) {
     const auto* b = static_cast<const uint8_t*>(p);
     for (size_t i = 0; i < bytes; ++i) h = (h ^ b[i]) * 1099511628211ull;
   };
-  arena.execute([&] {
+  arena.Execute([&] {
     BatchedEnv env(c, n, 99, block);
     mix(env.obs().data(), env.obs().size());
     for (int t = 0; t < steps; ++t) {
