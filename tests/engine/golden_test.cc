@@ -25,7 +25,7 @@ void ExpectStepsMatch(const Trace& t, const std::vector<TraceStep>& got) {
     EXPECT_EQ(got[k].x, want.x);
     EXPECT_EQ(got[k].y, want.y);
     EXPECT_EQ(got[k].dir, want.dir);
-    EXPECT_NEAR(got[k].reward, want.reward, 1e-9);
+    EXPECT_EQ(got[k].reward, want.reward);  // bit-exact: Minigrid's double expression, unfused
     EXPECT_EQ(got[k].terminated, want.terminated);
     EXPECT_EQ(got[k].truncated, want.truncated);
   }
@@ -74,7 +74,7 @@ TEST(Golden, BatchedEnvMatchesTracesWithAutoReset) {
         const bool done = want.terminated || want.truncated;
         ASSERT_EQ(env.terminated()[0], want.terminated) << k;
         ASSERT_EQ(env.truncated()[0], want.truncated) << k;
-        ASSERT_NEAR(env.reward()[0], want.reward, 1e-9) << k;
+        ASSERT_EQ(env.reward()[0], want.reward) << k;
         if (!done) {
           ASSERT_EQ(std::vector<uint8_t>(env.obs().begin(), env.obs().end()), want.obs) << k;
           ASSERT_EQ(env.agent_x(0), want.x);
@@ -83,7 +83,7 @@ TEST(Golden, BatchedEnvMatchesTracesWithAutoReset) {
         } else {
           ASSERT_EQ(k + 1, t.actions.size());  // goldens end at the first done
           ASSERT_EQ(std::vector<uint8_t>(env.terminal_obs().begin(), env.terminal_obs().end()), want.obs);
-          EXPECT_NEAR(env.episode_return()[0], want.reward, 1e-9);
+          EXPECT_EQ(env.episode_return()[0], want.reward);
           EXPECT_EQ(env.episode_length()[0], static_cast<int>(k + 1));
           EXPECT_EQ(env.episode_index(0), 1u);
           EXPECT_EQ(env.agent_x(0), 1);

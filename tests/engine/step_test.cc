@@ -5,6 +5,7 @@
 #include <Random123/philox.h>
 
 #include <cstring>
+#include <iomanip>
 #include <vector>
 
 #include "engine/actions.h"
@@ -57,6 +58,37 @@ TEST(Step, TurnsMoveAndNoOpActionsFollowMinigrid) {
     EXPECT_EQ(env.reward()[0], 0.0);
   }
   EXPECT_EQ(env.step_count(0), 9);  // no-ops still count
+}
+
+// Minigrid's 1 - 0.9 * (step_count / max_steps), rounded after every operation as Python does: the volatile keeps
+// the compiler from fusing the product into the subtraction here, so this is the reference the kernel must match.
+double MinigridReward(int step, int max_steps) {
+  volatile double scaled = 0.9 * (static_cast<double>(step) / static_cast<double>(max_steps));
+  return 1.0 - scaled;
+}
+
+TEST(Step, GoalRewardIsMinigridsDoubleBitForBitAtEveryStepCount) {
+  const EnvConfig c;  // RobotToExit 10x10
+  const int max_steps = c.MaxSteps();
+  ASSERT_EQ(max_steps, 400);
+  BatchedEnv env(c, 1, 5);
+  int mismatches = 0, episodes = 0;
+  for (int t = 15; t <= max_steps; ++t, ++episodes) {
+    env.SetLayout(0, EmptyLayout(10));
+    for (int k = 0; k < t - 15; ++k) StepOne(env, kDone);  // spend steps in place
+    for (int k = 0; k < 7; ++k) StepOne(env, kForward);
+    StepOne(env, kRight);
+    for (int k = 0; k < 7; ++k) StepOne(env, kForward);
+    ASSERT_EQ(env.terminated()[0], 1) << "t=" << t;
+    const double want = MinigridReward(t, max_steps);
+    if (env.reward()[0] != want) {
+      ++mismatches;
+      ADD_FAILURE() << std::setprecision(17) << "goal at step " << t << ": " << env.reward()[0]
+                    << ", Minigrid gives " << want;
+    }
+  }
+  EXPECT_EQ(episodes, 386);
+  EXPECT_EQ(mismatches, 0);
 }
 
 TEST(Step, GoalGivesRewardTerminalObsAndAutoReset) {
