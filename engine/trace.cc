@@ -6,7 +6,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "engine/actions.h"
@@ -283,12 +282,6 @@ std::vector<Trace> ParseTraces(std::istream& in, const EnvConfig& config) {
     traces.push_back(ParseTraceLine(text, line, config));
   }
   return traces;
-}
-
-std::vector<Trace> ReadTraceFile(const std::string& path, const EnvConfig& config) {
-  std::ifstream in(path);
-  if (!in) throw TraceError(fmt::format("cannot open trace file '{}'", path));
-  return ParseTraces(in, config);
 }
 
 std::vector<TraceStep> RunTrace(const Trace& trace) {

@@ -58,10 +58,9 @@ EnvConfig TraceConfig(const Trace& trace);
 
 // One line; throws TraceError("line <line_number>: ..."). A line with "env_id" is a task trace (config unused).
 Trace ParseTraceLine(std::string_view line, int line_number, const EnvConfig& config = EnvConfig{});
-// Every non-blank line of the stream.
+// Every non-blank line of the stream. A user's trace file is read by the caller, through nn::ReadUserFile (a
+// regular file within nn::kMaxTraceBytes): engine/ parses text and opens no file.
 std::vector<Trace> ParseTraces(std::istream& in, const EnvConfig& config = EnvConfig{});
-// Throws TraceError naming the path when it cannot be opened.
-std::vector<Trace> ReadTraceFile(const std::string& path, const EnvConfig& config = EnvConfig{});
 
 // Replays walls + actions on the engine (no auto-reset; stepping past the end of an episode behaves like a bare
 // Minigrid env) and returns the states after reset and after every action.

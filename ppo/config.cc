@@ -14,6 +14,7 @@
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "nn/user_file.h"
 #include "ppo/config_keys.h"
 #include "ppo/preset_registry.h"
 
@@ -175,16 +176,13 @@ void ApplyToml(Config& cfg, std::string_view toml_text, std::string_view source)
 }
 
 void ApplyTomlFile(Config& cfg, const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    throw ConfigFileError("cannot read config file '" + path + "' (it is a directory)");
+  std::string text;
+  try {
+    text = nn::ReadUserFile(path, nn::kMaxConfigBytes, "config file");
+  } catch (const nn::FileReadError& e) {
+    throw ConfigFileError(e.what());
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigFileError("cannot read config file '" + path + "' (" + std::strerror(errno) + ")");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw ConfigFileError("cannot read config file '" + path + "' (read error)");
-  ApplyToml(cfg, text.str(), path);
+  ApplyToml(cfg, text, path);
 }
 
 std::vector<std::string> PresetNames() {

@@ -7,6 +7,7 @@
 #include "engine/trace.h"
 #include "nn/atomic_file.h"
 #include "nn/safetensors.h"
+#include "nn/user_file.h"
 #include "ppo/config.h"
 #include "ppo/trainer.h"
 
@@ -22,7 +23,9 @@ bool Is(const std::exception& e) {
 ErrorKind ClassifyError(const std::exception& e) {
   if (Is<NonFiniteError>(e)) return ErrorKind::kNonFinite;
   if (Is<nn::FileWriteError>(e) || Is<CheckpointWriteError>(e)) return ErrorKind::kWrite;
-  if (Is<ConfigFileError>(e) || Is<nn::CheckpointError>(e) || Is<engine::TraceError>(e)) return ErrorKind::kFile;
+  if (Is<ConfigFileError>(e) || Is<nn::CheckpointError>(e) || Is<engine::TraceError>(e) || Is<nn::FileReadError>(e)) {
+    return ErrorKind::kFile;
+  }
   if (Is<std::invalid_argument>(e)) return ErrorKind::kInput;  // ConfigError and EnvConfigError among them
   if (Is<std::runtime_error>(e)) return ErrorKind::kRuntime;
   return ErrorKind::kInternal;

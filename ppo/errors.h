@@ -3,7 +3,8 @@
 //
 //   kind       classes (and the floor that throws them)                          CLI       Python
 //   kInput     ppo::ConfigError, engine::EnvConfigError, std::invalid_argument    exit 2    ValueError
-//   kFile      ppo::ConfigFileError, nn::CheckpointError, engine::TraceError      exit 2    gridppo.FileError
+//   kFile      ppo::ConfigFileError, nn::CheckpointError, engine::TraceError,     exit 2    gridppo.FileError
+//              nn::FileReadError
 //   kWrite     nn::FileWriteError, ppo::CheckpointWriteError                      exit 2    gridppo.WriteError
 //   kNonFinite ppo::NonFiniteError                                                exit 2    gridppo.NonFiniteError
 //   kRuntime   any other std::runtime_error (a PNG or GIF that cannot be written)  exit 2    gridppo.Error

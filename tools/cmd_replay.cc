@@ -1,10 +1,12 @@
-// `gridppo replay`: trace file -> ReadTraceFile (all lines checked first) -> RunTrace per line -> FormatTrace ->
+// `gridppo replay`: trace file -> nn::ReadUserFile -> ParseTraces (all lines checked first) -> RunTrace per line -> FormatTrace ->
 // stdout, one line per trace, so the output can be diffed field by field against the input.
 #include <cstdio>
 #include <memory>
+#include <sstream>
 #include <string>
 
 #include "engine/trace.h"
+#include "nn/user_file.h"
 #include "tools/commands.h"
 
 namespace gridppo::tools {
@@ -24,7 +26,9 @@ void RegisterReplay(CLI::App& app) {
       "../shared/golden/public.jsonl\n"
       "  gridppo replay ../shared/golden_more/MiniGrid-DoorKey-8x8-v0_public.jsonl");
   cmd->callback([path] {
-    std::vector<engine::Trace> traces = engine::ReadTraceFile(*path);
+    std::istringstream text(nn::ReadUserFile(*path, nn::kMaxTraceBytes, "trace file"));
+    std::vector<engine::Trace> traces = engine::ParseTraces(text);
+    if (traces.empty()) throw engine::TraceError("trace file '" + *path + "' holds no trace (every line is blank)");
     for (engine::Trace& t : traces) {
       t.steps = engine::RunTrace(t);
       const std::string line = engine::FormatTrace(t);

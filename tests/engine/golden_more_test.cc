@@ -8,6 +8,7 @@
 #include "engine/batched_env.h"
 #include "engine/cell.h"
 #include "engine/trace.h"
+#include "golden_traces.h"
 
 namespace gridppo::engine {
 namespace {
@@ -46,7 +47,7 @@ void ExpectStepsMatch(const Trace& t, const std::vector<TraceStep>& got) {
 TEST(GoldenMore, EveryTaskTraceMatchesEveryField) {
   size_t states = 0, carried = 0, lava_ends = 0;
   for (const TaskFile& f : kFiles) {
-    const auto traces = ReadTraceFile(PathOf(f.env_id));
+    const auto traces = ReadGoldenTraces(PathOf(f.env_id));
     ASSERT_EQ(traces.size(), f.traces) << f.env_id;
     for (const Trace& t : traces) {
       ASSERT_TRUE(t.task.has_value());
@@ -66,7 +67,7 @@ TEST(GoldenMore, EveryTaskTraceMatchesEveryField) {
 // The facade (Step with auto-reset) gives the same states, then the terminal obs and a fresh generated episode.
 TEST(GoldenMore, BatchedEnvMatchesTracesWithAutoReset) {
   for (const TaskFile& f : kFiles) {
-    for (const Trace& t : ReadTraceFile(PathOf(f.env_id))) {
+    for (const Trace& t : ReadGoldenTraces(PathOf(f.env_id))) {
       BatchedEnv env(TraceConfig(t), 1, 7);
       env.SetTaskLayout(0, t.initial);
       SCOPED_TRACE(t.id + " " + f.env_id);

@@ -8,12 +8,13 @@
 
 #include "engine/batched_env.h"
 #include "engine/trace.h"
+#include "golden_traces.h"
 
 namespace gridppo::engine {
 namespace {
 
 std::vector<Trace> Load(const std::string& name) {
-  return ReadTraceFile(std::string(GRIDPPO_SHARED_DIR) + "/golden/" + name);
+  return ReadGoldenTraces(std::string(GRIDPPO_SHARED_DIR) + "/golden/" + name);
 }
 
 void ExpectStepsMatch(const Trace& t, const std::vector<TraceStep>& got) {

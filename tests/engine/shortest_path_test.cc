@@ -11,6 +11,7 @@
 #include "engine/batched_env.h"
 #include "engine/cell.h"
 #include "engine/trace.h"
+#include "golden_traces.h"
 
 namespace gridppo::engine {
 namespace {
@@ -91,7 +92,7 @@ TEST(TaskShortestPath, MatchesThePlansRecordedFromMinigrid) {
   int checked = 0;
   for (const char* id : {"MiniGrid-Empty-8x8-v0", "MiniGrid-FourRooms-v0", "MiniGrid-SimpleCrossingS9N1-v0",
                          "MiniGrid-LavaGapS7-v0", "MiniGrid-DoorKey-8x8-v0"}) {
-    for (const Trace& t : ReadTraceFile(std::string(GRIDPPO_SHARED_DIR) + "/golden_more/" + id + "_public.jsonl")) {
+    for (const Trace& t : ReadGoldenTraces(std::string(GRIDPPO_SHARED_DIR) + "/golden_more/" + id + "_public.jsonl")) {
       const int plan = PlanLength(t.seeds_json);
       if (plan < 0 || t.kind == std::optional<std::string>("lava")) continue;  // lava traces plan into the lava
       BatchedEnv env(TraceConfig(t), 1, 0);

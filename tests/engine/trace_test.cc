@@ -59,14 +59,5 @@ TEST(Trace, MalformedJsonNamesTheLine) {
   EXPECT_NE(msg.find("parse error"), std::string::npos) << msg;
 }
 
-TEST(Trace, MissingFileNamesThePath) {
-  try {
-    ReadTraceFile("no/such/traces.jsonl");
-    FAIL();
-  } catch (const TraceError& e) {
-    EXPECT_STREQ(e.what(), "cannot open trace file 'no/such/traces.jsonl'");
-  }
-}
-
 }  // namespace
 }  // namespace gridppo::engine

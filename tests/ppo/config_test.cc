@@ -145,7 +145,7 @@ TEST(ConfigFileTest, MissingFileNamesThePath) {
   const std::string path = ::testing::TempDir() + "does_not_exist.toml";
   EXPECT_EQ(LoadError("", path, {}), "file: cannot read config file '" + path + "' (No such file or directory)");
   EXPECT_EQ(LoadError("", ::testing::TempDir(), {}),
-            "file: cannot read config file '" + ::testing::TempDir() + "' (it is a directory)");
+            "file: cannot read config file '" + ::testing::TempDir() + "' (it is a directory, not a regular file)");
 }
 
 TEST(ConfigLayersTest, PresetThenFileThenOverridesInOrder) {

@@ -97,7 +97,7 @@ TEST(ReplayCli, BadInputExitsTwoWithLineAndField) {
   EXPECT_EQ(malformed.err.rfind("gridppo: error: line 2: malformed JSON: ", 0), 0u) << malformed.err;
   const Result missing = RunCli("replay no/such/file.jsonl");
   EXPECT_EQ(missing.code, 2);
-  EXPECT_EQ(missing.err, "gridppo: error: cannot open trace file 'no/such/file.jsonl'\n");
+  EXPECT_EQ(missing.err, "gridppo: error: cannot read trace file 'no/such/file.jsonl' (No such file or directory)\n");
 }
 
 TEST(Cli, UsageErrorsExitTwo) {

@@ -1,0 +1,33 @@
+// Reading a file the user named: path -> open (non-blocking, so a FIFO cannot hang the open) -> fstat of what was
+// opened (so a symlink is judged by its target) -> refused unless a regular file no larger than the caller's limit
+// -> its bytes. Directories, /dev/zero, FIFOs and sockets get a message instead of an endless read or a hang, and no
+// file is read past its limit (a file that grows while it is read is cut at the limit and refused).
+//
+// Every loader of a user file goes through here: checkpoints, --config TOML files, replay traces. It sits in nn/
+// beside the atomic writer, the lowest floor that safetensors and ppo/ can see; engine/ parses trace text and leaves
+// the reading to its callers.
+// Threading: stateless; any thread.
+#pragma once
+
+#include <cstddef>
+#include <stdexcept>
+#include <string>
+
+namespace gridppo::nn {
+
+// The limits, stated in the README's Reliability section.
+inline constexpr std::size_t kMaxCheckpointBytes = std::size_t{4} << 30;  // 4 GiB
+inline constexpr std::size_t kMaxConfigBytes = std::size_t{1} << 20;      // 1 MiB
+inline constexpr std::size_t kMaxTraceBytes = std::size_t{256} << 20;     // 256 MiB
+
+// A user file that cannot be read whole: "cannot read <what> '<path>' (<why>)".
+class FileReadError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// The whole file. `what` names it in messages ("checkpoint", "config file", "trace file"). Throws FileReadError:
+// missing or unreadable, not a regular file (naming what it is), or larger than max_bytes.
+std::string ReadUserFile(const std::string& path, std::size_t max_bytes, const std::string& what);
+
+}  // namespace gridppo::nn
