@@ -9,12 +9,12 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 
 #include "nn/atomic_file.h"
+#include "nn/user_file.h"
 
 namespace gridppo::nn {
 namespace {
@@ -23,15 +23,30 @@ static_assert(std::endian::native == std::endian::little, "safetensors payloads 
 
 constexpr std::uint64_t kMaxHeaderBytes = 100'000'000;  // the safetensors package's own limit
 
-std::uint32_t Crc32(const unsigned char* data, std::size_t n) {
-  uLong crc = crc32(0L, Z_NULL, 0);
-  while (n > 0) {  // zlib takes uInt lengths
+std::uint32_t Crc32(std::uint32_t crc, const unsigned char* data, std::size_t n) {
+  while (n > 0) {
     const uInt chunk = static_cast<uInt>(std::min<std::size_t>(n, 1u << 30));
-    crc = crc32(crc, data, chunk);
+    crc = static_cast<std::uint32_t>(crc32(crc, data, chunk));
     data += chunk;
     n -= chunk;
   }
-  return static_cast<std::uint32_t>(crc);
+  return crc;
+}
+std::uint32_t Crc32(const unsigned char* data, std::size_t n) { return Crc32(0, data, n); }
+
+// The CRC field as the writer prints it: the one place in the header where these bytes can occur unescaped (inside
+// a JSON string a quote is always escaped), so the signed bytes are found without re-serializing the JSON.
+constexpr std::string_view kCrcField = "\"crc32\":\"";
+constexpr std::string_view kCrcPlaceholder = "00000000";
+
+// CRC32 of the whole file with the 8 hex digits of the CRC field read as '0's: the length word, the header (every
+// tensor's dtype, shape and data_offsets, all metadata) and the payload, signed as one.
+std::uint32_t FileCrc(const unsigned char* file, std::size_t header_end, std::size_t digits_at,
+                      const unsigned char* payload, std::size_t payload_size) {
+  std::uint32_t crc = Crc32(0, file, digits_at);
+  crc = Crc32(crc, reinterpret_cast<const unsigned char*>(kCrcPlaceholder.data()), kCrcPlaceholder.size());
+  crc = Crc32(crc, file + digits_at + 8, header_end - digits_at - 8);
+  return Crc32(crc, payload, payload_size);
 }
 
 std::string Hex8(std::uint32_t v) {
@@ -117,14 +132,25 @@ void WriteSafetensors(const std::string& path, const std::vector<TensorToWrite>&
     offset += sizes[i];
   }
   nlohmann::json meta(metadata);
-  meta["crc32"] = Hex8(Crc32(payload.data(), payload.size()));
+  meta["crc32"] = std::string(kCrcPlaceholder);
   meta["format"] = "pt";
   header["__metadata__"] = meta;
   std::string header_text = header.dump();
   header_text.append((8 - header_text.size() % 8) % 8, ' ');
+  if (header_text.size() > kMaxHeaderBytes) {  // the reader would refuse it: fail the write, not the next read
+    throw CheckpointError(path + ": header of " + std::to_string(header_text.size()) + " bytes exceeds the " +
+                          std::to_string(kMaxHeaderBytes) + "-byte limit of the reader");
+  }
   unsigned char len_bytes[8];
   std::uint64_t len = header_text.size();
   std::memcpy(len_bytes, &len, 8);
+  // Sign length, header and payload as one, then write the digits over the placeholder.
+  const std::size_t field = header_text.find(kCrcField);
+  const std::size_t digits = field + kCrcField.size();
+  std::vector<unsigned char> head(len_bytes, len_bytes + 8);
+  head.insert(head.end(), header_text.begin(), header_text.end());
+  const std::uint32_t crc = FileCrc(head.data(), head.size(), 8 + digits, payload.data(), payload.size());
+  header_text.replace(digits, 8, Hex8(crc));
 
   const std::span<const char> len_piece(reinterpret_cast<const char*>(len_bytes), 8);
   const std::span<const char> payload_piece(reinterpret_cast<const char*>(payload.data()), payload.size());
@@ -135,19 +161,28 @@ void WriteSafetensors(const std::string& path, const std::vector<TensorToWrite>&
   }
 }
 
-SafetensorsFile SafetensorsFile::Read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) Fail(path, "cannot open for reading");
-  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) Fail(path, "read error");
-  return Parse(std::move(bytes), path);
+bool HasSafetensorsHeader(std::span<const unsigned char> bytes) { return bytes.size() < 9 || bytes[8] == '{'; }
+
+std::vector<unsigned char> SafetensorsFile::ReadBytes(const std::string& path) {
+  try {
+    const std::string text = ReadUserFile(path, kMaxCheckpointBytes, "checkpoint");
+    return std::vector<unsigned char>(text.begin(), text.end());
+  } catch (const FileReadError& e) {
+    throw CheckpointError(e.what());
+  }
 }
+
+SafetensorsFile SafetensorsFile::Read(const std::string& path) { return Parse(ReadBytes(path), path); }
 
 SafetensorsFile SafetensorsFile::Parse(std::vector<unsigned char> bytes, const std::string& path) {
   SafetensorsFile f;
   f.path_ = path;
   if (bytes.size() < 8) {
     Fail(path, "truncated: " + std::to_string(bytes.size()) + " bytes, less than the 8-byte header length");
+  }
+  if (!HasSafetensorsHeader(bytes)) {
+    Fail(path, "not a safetensors file (its JSON header would start at byte 8, which is " +
+                   std::to_string(bytes[8]) + ", not '{')");
   }
   std::uint64_t header_len = 0;
   std::memcpy(&header_len, bytes.data(), 8);
@@ -237,10 +272,25 @@ SafetensorsFile SafetensorsFile::Parse(std::vector<unsigned char> bytes, const s
   f.payload_.assign(bytes.begin() + 8 + static_cast<std::ptrdiff_t>(header_len), bytes.end());
   const auto crc = f.metadata_.find("crc32");
   if (crc == f.metadata_.end()) Fail(path, "__metadata__.crc32 is missing");
-  const std::string actual = Hex8(Crc32(f.payload_.data(), f.payload_.size()));
+  // The CRC field exactly once, as the writer prints it; then the digits are the ones the JSON gave.
+  const std::string_view header_text(reinterpret_cast<const char*>(bytes.data()) + 8, header_len);
+  const std::size_t field = header_text.find(kCrcField);
+  if (field == std::string_view::npos || header_text.find(kCrcField, field + 1) != std::string_view::npos ||
+      crc->second.size() != 8 || header_text.substr(field + kCrcField.size(), 9) != crc->second + "\"") {
+    Fail(path, "__metadata__.crc32 must appear once, as 8 hex digits");
+  }
+  const std::string actual = Hex8(FileCrc(bytes.data(), 8 + header_len, 8 + field + kCrcField.size(),
+                                          f.payload_.data(), f.payload_.size()));
 #ifndef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION  // fuzzers cannot forge a CRC; let them reach the checks behind it
   if (crc->second != actual) {
-    Fail(path, "payload CRC32 is " + actual + " but the header says " + crc->second + " (corrupted file)");
+    if (crc->second == Hex8(Crc32(f.payload_.data(), f.payload_.size()))) {
+      Fail(path, "its CRC32 covers only the payload, as in checkpoints of format gridppo-checkpoint-1 and "
+                 "parameter files written before the header was signed; this version refuses them because their "
+                 "header (config, shapes, offsets) is unprotected: train again, or read it with the gridppo that "
+                 "wrote it");
+    }
+    Fail(path, "CRC32 of header and payload is " + actual + " but the header says " + crc->second +
+                   " (the file was corrupted or edited)");
   }
 #endif
   return f;

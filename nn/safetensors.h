@@ -3,8 +3,13 @@
 // Layout (https://github.com/huggingface/safetensors): 8-byte little-endian u64 N, then N bytes of JSON header,
 // then the payload. The header maps each tensor name to {"dtype", "shape", "data_offsets": [begin, end)} with
 // offsets relative to the payload; tensors are stored back to back, little-endian, row-major (PyTorch order).
-// "__metadata__" is a string->string map; gridppo always writes "crc32" (8 lowercase hex digits, zlib CRC32 of
-// the payload) and "format": "pt", plus whatever the caller adds (e.g. "config": the network's JSON config).
+// "__metadata__" is a string->string map; gridppo always writes "crc32" and "format": "pt", plus whatever the caller
+// adds (e.g. "config": the network's JSON config). "crc32" is 8 lowercase hex digits: the zlib CRC32 of the whole
+// file (length word, header, payload) with those 8 digits read as "00000000". The field is printed exactly as
+// `"crc32":"<digits>"`, once, so a reader finds the digits without re-serializing the JSON (in Python:
+// h = b[8:8+n]; i = h.index(b'"crc32":"') + 9; zlib.crc32(b[:8+i] + b'00000000' + b[8+i+8:])). Header and payload
+// are signed as one: an edited config, shape or data_offsets fails the check like a flipped payload bit. Files
+// whose CRC covers only the payload (written before the header was signed) are refused with a message saying so.
 // The header is space-padded to a multiple of 8 bytes so numpy can view every tensor in place. Such a file is
 // read by the safetensors package and by plain numpy (np.frombuffer at 8 + N + begin).
 //
@@ -53,7 +58,7 @@ struct TensorToWrite {
   }
 };
 
-// Throws CheckpointError on I/O failure, std::invalid_argument on duplicate names or a "__metadata__" tensor name,
+// Throws CheckpointError on I/O failure or a header larger than the reader's 100 MB limit, std::invalid_argument on duplicate names or a "__metadata__" tensor name,
 // or metadata keys "crc32"/"format" (reserved).
 void WriteSafetensors(const std::string& path, const std::vector<TensorToWrite>& tensors,
                       const std::map<std::string, std::string>& metadata);
@@ -67,11 +72,14 @@ class SafetensorsFile {
     std::size_t begin = 0, end = 0;  // payload byte range
   };
 
-  // Throws CheckpointError ("<path>: ...") for: a missing/unreadable file; fewer than 8 bytes; a header length
+  // Throws CheckpointError ("<path>: ...") for: a missing/unreadable file, or one that is not a regular file or is
+  // larger than nn::kMaxCheckpointBytes (nn/user_file.h); fewer than 8 bytes; no '{' at byte 8; a header length
   // larger than the rest of the file or than 100 MB; invalid JSON; a malformed entry; unknown dtype; shape x dtype
   // size disagreeing with the offsets (or overflowing); offsets out of range, overlapping or leaving holes;
-  // missing or mismatching __metadata__.crc32.
+  // a missing, repeated or mismatching __metadata__.crc32 (over header and payload).
   static SafetensorsFile Read(const std::string& path);
+  // Read's first half: the file's bytes (nn::ReadUserFile's checks, as CheckpointError), unparsed.
+  static std::vector<unsigned char> ReadBytes(const std::string& path);
   // The same checks on bytes already in memory; `name` stands for the path in messages.
   static SafetensorsFile Parse(std::vector<unsigned char> bytes, const std::string& name);
 
@@ -104,6 +112,10 @@ class SafetensorsFile {
   std::map<std::string, Entry> entries_;
   std::vector<unsigned char> payload_;
 };
+
+// False when the bytes cannot be a safetensors file: 9 bytes or more and no '{' where the JSON header begins (a
+// PNG, a ZIP, a text file). Shorter inputs are left to Parse's "truncated" message.
+bool HasSafetensorsHeader(std::span<const unsigned char> bytes);
 
 std::string ShapeString(const std::vector<std::int64_t>& shape);  // "[7, 64]"
 

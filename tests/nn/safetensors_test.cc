@@ -12,6 +12,8 @@
 #include <fstream>
 #include <limits>
 
+#include <zlib.h>
+
 #include "nn/actor_critic.h"
 #include "nn/parameter_io.h"
 #include "test_util.h"
@@ -34,6 +36,21 @@ void WriteRaw(const std::string& path, const std::string& header, const std::vec
   std::memcpy(bytes.data(), &n, 8);
   bytes.insert(bytes.end(), header.begin(), header.end());
   bytes.insert(bytes.end(), payload.begin(), payload.end());
+  WriteBytes(path, bytes);
+}
+// The same with the CRC field signed as the writer signs it: zlib CRC32 of the file with its 8 digits read as '0's.
+void WriteSigned(const std::string& path, std::string header, const std::vector<unsigned char>& payload) {
+  const std::size_t at = header.find("\"crc32\":\"00000000\"");
+  ASSERT_NE(at, std::string::npos);
+  std::vector<unsigned char> bytes(8);
+  const std::uint64_t n = header.size();
+  std::memcpy(bytes.data(), &n, 8);
+  bytes.insert(bytes.end(), header.begin(), header.end());
+  bytes.insert(bytes.end(), payload.begin(), payload.end());
+  const uLong crc = crc32(crc32(0L, Z_NULL, 0), bytes.data(), static_cast<uInt>(bytes.size()));
+  char digits[9];
+  std::snprintf(digits, sizeof digits, "%08lx", crc);
+  std::memcpy(bytes.data() + 8 + at + 9, digits, 8);
   WriteBytes(path, bytes);
 }
 std::string ErrorOf(const std::string& path) {
@@ -145,9 +162,83 @@ TEST(SafetensorsTest, FlippedPayloadByteFailsTheCrc) {
   bytes[bytes.size() - 100] ^= 0x10;
   WriteBytes(path, bytes);
   const std::string msg = ErrorOf(path);
-  const std::string prefix = path + ": payload CRC32 is ";
+  const std::string prefix = path + ": CRC32 of header and payload is ";
   ASSERT_EQ(msg.substr(0, prefix.size()), prefix) << msg;
-  EXPECT_EQ(msg.substr(prefix.size() + 8), " but the header says " + crc + " (corrupted file)");
+  EXPECT_EQ(msg.substr(prefix.size() + 8), " but the header says " + crc + " (the file was corrupted or edited)");
+}
+
+// The header is signed with the payload: an edited metadata value or swapped data_offsets fail like a flipped bit.
+TEST(SafetensorsTest, EditedHeaderFailsTheCrc) {
+  const std::string path = (testing::TempDir() / "edit.safetensors").string();
+  const std::vector<float> a{1.0f}, b{3.0f};
+  WriteSafetensors(path, {TensorToWrite::Of<float>("a", {1}, a), TensorToWrite::Of<float>("b", {1}, b)},
+                   {{"config", "max_steps = 100"}});
+  ASSERT_EQ(SafetensorsFile::Read(path).Get<float>("a"), a);
+  const std::vector<unsigned char> good = ReadBytes(path);
+  const std::string text(good.begin(), good.end());
+  const std::string prefix = path + ": CRC32 of header and payload is ";
+  // Metadata edited in place (same length, so the file is otherwise well-formed).
+  std::string t = text;
+  t.replace(t.find("max_steps = 100"), 15, "max_steps = 999");
+  WriteBytes(path, std::vector<unsigned char>(t.begin(), t.end()));
+  EXPECT_EQ(ErrorOf(path).substr(0, prefix.size()), prefix) << ErrorOf(path);
+  // Swapped data_offsets: a reads b's bytes and b reads a's, and the tensors still tile the payload.
+  t = text;
+  const std::size_t oa = t.find("\"data_offsets\":[0,4]"), ob = t.find("\"data_offsets\":[4,8]");
+  ASSERT_NE(oa, std::string::npos);
+  ASSERT_NE(ob, std::string::npos);
+  t.replace(oa, 20, "\"data_offsets\":[4,8]");
+  t.replace(ob, 20, "\"data_offsets\":[0,4]");
+  WriteBytes(path, std::vector<unsigned char>(t.begin(), t.end()));
+  EXPECT_EQ(ErrorOf(path).substr(0, prefix.size()), prefix) << ErrorOf(path);
+}
+
+// A file signed the old way (CRC32 of the payload only) is refused, saying why.
+TEST(SafetensorsTest, PayloadOnlyCrcOfOlderFilesIsRefused) {
+  const std::string path = (testing::TempDir() / "old.safetensors").string();
+  // CRC32 of 4 zero bytes is 2144df1c.
+  WriteRaw(path, "{\"a\":{\"dtype\":\"U8\",\"shape\":[4],\"data_offsets\":[0,4]},\"__metadata__\":{\"crc32\":\"2144df1c\"}}",
+           std::vector<unsigned char>(4, 0));
+  EXPECT_EQ(ErrorOf(path), path + ": its CRC32 covers only the payload, as in checkpoints of format "
+                                  "gridppo-checkpoint-1 and parameter files written before the header was signed; "
+                                  "this version refuses them because their header (config, shapes, offsets) is "
+                                  "unprotected: train again, or read it with the gridppo that wrote it");
+}
+
+TEST(SafetensorsTest, CrcFieldMustAppearOnceInTheWritersForm) {
+  const std::string path = (testing::TempDir() / "crc.safetensors").string();
+  const std::vector<unsigned char> four(4, 0);
+  const std::string a = "{\"a\":{\"dtype\":\"U8\",\"shape\":[4],\"data_offsets\":[0,4]},";
+  // Spaced out, so the digits cannot be found where the writer puts them.
+  WriteRaw(path, a + "\"__metadata__\":{\"crc32\": \"2144df1c\"}}", four);
+  EXPECT_EQ(ErrorOf(path), path + ": __metadata__.crc32 must appear once, as 8 hex digits");
+  // Twice (JSON keeps the last duplicate): which digits were signed would be ambiguous.
+  WriteRaw(path, a + "\"__metadata__\":{\"crc32\":\"00000000\",\"crc32\":\"2144df1c\"}}", four);
+  EXPECT_EQ(ErrorOf(path), path + ": __metadata__.crc32 must appear once, as 8 hex digits");
+}
+
+TEST(SafetensorsTest, NonSafetensorsBytesAreNamedAsSuch) {
+  const std::string path = (testing::TempDir() / "pic.png").string();
+  const std::vector<unsigned char> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 0, 0, 0, 13, 'I', 'H', 'D', 'R'};
+  EXPECT_FALSE(HasSafetensorsHeader(png));
+  WriteBytes(path, png);
+  EXPECT_EQ(ErrorOf(path), path + ": not a safetensors file (its JSON header would start at byte 8, which is 0, "
+                                  "not '{')");
+  EXPECT_TRUE(HasSafetensorsHeader(std::vector<unsigned char>(5, 0)));  // too short to tell: "truncated"
+}
+
+TEST(SafetensorsTest, WriterRefusesAHeaderTheReaderWouldRefuse) {
+  const std::string path = (testing::TempDir() / "big.safetensors").string();
+  const std::vector<float> f{1.0f};
+  try {
+    WriteSafetensors(path, {TensorToWrite::Of<float>("a", {1}, f)}, {{"config", std::string(100'000'001, 'x')}});
+    FAIL();
+  } catch (const CheckpointError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.rfind(path + ": header of ", 0), 0u) << m;
+    EXPECT_NE(m.find(" bytes exceeds the 100000000-byte limit of the reader"), std::string::npos) << m;
+  }
+  EXPECT_FALSE(std::filesystem::exists(path));
 }
 
 TEST(SafetensorsTest, TruncatedFilesAreRejected) {
@@ -173,7 +264,7 @@ TEST(SafetensorsTest, TruncatedFilesAreRejected) {
 
 TEST(SafetensorsTest, MissingFileIsRejected) {
   const std::string path = (testing::TempDir() / "nope.safetensors").string();
-  EXPECT_EQ(ErrorOf(path), path + ": cannot open for reading");
+  EXPECT_EQ(ErrorOf(path), "cannot read checkpoint '" + path + "' (No such file or directory)");
 }
 
 TEST(SafetensorsTest, BadHeadersAreRejectedWithTheirReason) {
@@ -216,8 +307,9 @@ TEST(SafetensorsTest, BadHeadersAreRejectedWithTheirReason) {
     WriteRaw(path, c.header, c.payload);
     EXPECT_EQ(ErrorOf(path), path + ": " + c.message) << c.header;
   }
-  // The well-formed variant of the same file is accepted (so the cases above fail for their stated reason).
-  WriteRaw(path, "{\"a\":{\"dtype\":\"U8\",\"shape\":[4],\"data_offsets\":[0,4]}," + meta + "}", four);
+  // The well-formed variant of the same file, signed, is accepted (so the cases above fail for their stated reason).
+  WriteSigned(path, "{\"a\":{\"dtype\":\"U8\",\"shape\":[4],\"data_offsets\":[0,4]},\"__metadata__\":{\"crc32\":\"00000000\"}}",
+              four);
   EXPECT_EQ(SafetensorsFile::Read(path).Get<std::uint8_t>("a"), std::vector<std::uint8_t>(4, 0));
 }
 
@@ -260,7 +352,7 @@ TEST(SafetensorsTest, NumpyAloneCanReadTheFile) {
   const float expect = net.params()[t.offset + 64 * 2 + 3];  // row 2, column 3 of [7, 64]
   double expect_sum = 0;
   for (const float p : net.params()) expect_sum += p;
-  // The script checks what a reader without our code can check: the header, the CRC over the payload, that the
+  // The script checks what a reader without our code can check: the header, the CRC over the file, that the
   // tensors tile the payload, and one element read back through numpy's own reshape.
   const std::string script = dir + "/read.py";
   std::ofstream(script) << "import json, struct, sys, zlib, numpy as np\n"
@@ -271,7 +363,8 @@ TEST(SafetensorsTest, NumpyAloneCanReadTheFile) {
                            // What the safetensors package enforces on top: string-to-string metadata, known dtypes.
                            "assert all(isinstance(k, str) and isinstance(v, str) for k, v in meta.items())\n"
                            "payload = b[8 + n:]\n"
-                           "assert int(meta['crc32'], 16) == zlib.crc32(payload), 'crc32'\n"
+                           "i = 8 + b[8:8 + n].index(b'\"crc32\":\"') + 9\n"
+                           "assert int(meta['crc32'], 16) == zlib.crc32(b[:i] + b'00000000' + b[i + 8:]), 'crc32'\n"
                            "spans = sorted(e['data_offsets'] for e in h.values())\n"
                            "assert spans[0][0] == 0 and spans[-1][1] == len(payload), 'coverage'\n"
                            "assert all(a[1] == b[0] for a, b in zip(spans, spans[1:])), 'gaps'\n"
