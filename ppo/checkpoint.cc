@@ -3,8 +3,10 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <memory>
 
+#include "engine/state_check.h"
 #include "nn/parameter_io.h"
 #include "nn/safetensors.h"
 #include "ppo/state_registry.h"
@@ -16,6 +18,21 @@ using nn::TensorToWrite;
 using Shape = std::vector<std::int64_t>;
 
 std::int64_t I(size_t n) { return static_cast<std::int64_t>(n); }
+
+constexpr std::int64_t kNoMax = std::numeric_limits<std::int64_t>::max();
+
+// A counter's or flag's domain: "" or "[3] = -1 is outside 0..1" (the registry puts the tensor's name in front).
+template <typename T>
+std::string AllIn(const std::vector<T>& v, std::int64_t lo, std::int64_t hi) {
+  for (size_t i = 0; i < v.size(); ++i) {
+    const auto x = static_cast<std::int64_t>(v[i]);
+    if (x < lo || x > hi) {
+      return "[" + std::to_string(i) + "] = " + std::to_string(x) +
+             (hi == kNoMax ? " is negative" : " is outside " + std::to_string(lo) + ".." + std::to_string(hi));
+    }
+  }
+  return "";
+}
 
 // The per-layer tensors of a flat parameter layout (the weights, Adam's moments), under SB3's names + prefix.
 void AddLayout(StateRegistry& reg, const nn::ActorCritic& net, std::span<float> flat, const std::string& prefix) {
@@ -64,24 +81,51 @@ StateRegistry LearnerState(Learner& learner) {
   AddLayout(reg, net, *v, "adam.exp_avg_sq.");
   reg.AddValues<std::int64_t>(
       "adam.step", {1}, [&adam] { return std::vector<std::int64_t>{adam.step()}; },
-      [&adam, m, v](const std::vector<std::int64_t>& s) { adam.SetState(s[0], *m, *v); });
+      [&adam, m, v](const std::vector<std::int64_t>& s) { adam.SetState(s[0], *m, *v); },
+      [](const std::vector<std::int64_t>& s) { return AllIn<std::int64_t>(s, 0, kNoMax); });
 
   // The rollout: the engine's own state columns (walls, agents, step counts, episode RNG, obs), mid-episode, and
   // the pending obs. Live in sync mode; in async mode the resume point the last trained update ended on.
+  // A read env column is also staged into a scratch env of the same shape, and the whole state is checked there
+  // (engine::FindStateError) before anything is restored: a CRC-valid file with an agent off the grid is refused,
+  // never stepped.
   const RolloutState ro = learner.rollout().CheckpointState();
-  for (const engine::StateColumn& c : ro.env) {
+  const engine::BatchedEnv& live = learner.rollout().env();
+  struct Scratch {
+    std::unique_ptr<engine::BatchedEnv> env;
+    std::vector<engine::StateColumn> columns;
+  };
+  auto scratch = std::make_shared<Scratch>();
+  for (size_t i = 0; i < ro.env.size(); ++i) {
+    const engine::StateColumn& c = ro.env[i];
     const std::span<std::uint8_t> bytes(reinterpret_cast<std::uint8_t*>(c.bytes.data()), c.bytes.size());
-    reg.AddSpan<std::uint8_t>("env." + std::string(c.name), {I(c.bytes.size())}, bytes);
+    reg.AddSpan<std::uint8_t>("env." + std::string(c.name), {I(c.bytes.size())}, bytes,
+                              [&live, scratch, i](const std::vector<std::uint8_t>& v) {
+                                if (!scratch->env) {
+                                  scratch->env = std::make_unique<engine::BatchedEnv>(
+                                      live.config(), live.num_envs(), live.seed(), live.block_size());
+                                  scratch->columns = scratch->env->StateColumns();
+                                }
+                                std::memcpy(scratch->columns[i].bytes.data(), v.data(), v.size());
+                                return std::string();
+                              });
   }
+  reg.AddCheck([scratch] {
+    const std::string why = scratch->env ? engine::FindStateError(*scratch->env) : std::string();
+    return why.empty() ? why : "env." + why;
+  });
   reg.AddSpan<float>("rollout.obs", {n_envs, obs}, ro.obs);
-  reg.AddSpan<std::uint8_t>("rollout.episode_starts", {n_envs}, ro.episode_starts);
-  reg.AddSpan<std::int64_t>("rollout.vector_steps", {1}, std::span<std::int64_t>(ro.vector_steps, 1));
+  reg.AddSpan<std::uint8_t>("rollout.episode_starts", {n_envs}, ro.episode_starts,
+                            [](const std::vector<std::uint8_t>& v) { return AllIn<std::uint8_t>(v, 0, 1); });
+  reg.AddSpan<std::int64_t>("rollout.vector_steps", {1}, std::span<std::int64_t>(ro.vector_steps, 1),
+                            [](const std::vector<std::int64_t>& v) { return AllIn<std::int64_t>(v, 0, kNoMax); });
   reg.AddValues<std::int64_t>(
       "learner.counters", {3},
       [&learner] {
         return std::vector<std::int64_t>{learner.update(), learner.num_timesteps(), learner.n_gradient_epochs()};
       },
-      [&learner](const std::vector<std::int64_t>& c) { learner.RestoreCounters(c[0], c[1], c[2]); });
+      [&learner](const std::vector<std::int64_t>& c) { learner.RestoreCounters(c[0], c[1], c[2]); },
+      [](const std::vector<std::int64_t>& c) { return AllIn<std::int64_t>(c, 0, kNoMax); });
 
   // The last-100-episodes window, oldest first. The lengths are staged first so that the returns' check can hold
   // the two to the same length; both land when the returns are set.
@@ -146,7 +190,12 @@ void SaveCheckpoint(const std::string& path, Learner& learner) {
 
 namespace {
 nn::SafetensorsFile ReadCheckpointFile(const std::string& path) {
-  nn::SafetensorsFile f = nn::SafetensorsFile::Read(path);
+  std::vector<unsigned char> bytes = nn::SafetensorsFile::ReadBytes(path);
+  if (!nn::HasSafetensorsHeader(bytes)) {
+    throw nn::CheckpointError(path + ": not a gridppo checkpoint (not even a safetensors file: no JSON header after "
+                              "the 8-byte length)");
+  }
+  nn::SafetensorsFile f = nn::SafetensorsFile::Parse(std::move(bytes), path);
   auto it = f.metadata().find("gridppo");
   if (it == f.metadata().end() || it->second != kCheckpointFormat) {
     throw nn::CheckpointError(path + ": not a gridppo learner checkpoint (metadata 'gridppo' is " +

@@ -15,6 +15,15 @@
 // __metadata__: "config" = the effective config as TOML, "policy" = the network config as JSON, "gridppo" = format.
 //
 // Every random stream is counter-based (keyed by seed, update, vector step), so the counters above are the RNG state.
+// Async mode (run.mode = "async", lag L): the env columns are the resume point the last trained update's final slab
+// carried, not where the actors had run to. Not saved: the slabs in flight and the policies of versions r-L .. r-1
+// that collected them. A resume from update r therefore replays updates r .. r+L-1 on slabs collected with version r
+// (lag 0) and later updates u with u - L: deterministic (the same checkpoint resumes to the same bytes), not the
+// uninterrupted run (tests/ppo/actor_pool_test.cc pins this). Sync resume is bit-exact.
+//
+// Loading checks every tensor's dtype and shape, every value's domain (the engine state through
+// engine::FindStateError, counters non-negative, flags 0/1) and, before any of that, the CRC over header and payload;
+// anything wrong is refused naming the tensor, the env index and the value, before anything is restored.
 // The list lives in one place, LearnerState (ppo/state_registry.h): saving and loading are one loop over it.
 // Threading: call from the learner thread while the learner is idle.
 #pragma once
@@ -27,7 +36,7 @@
 
 namespace gridppo::ppo {
 
-inline constexpr const char* kCheckpointFormat = "gridppo-checkpoint-1";
+inline constexpr const char* kCheckpointFormat = "gridppo-checkpoint-2";
 
 // The one list of a learner's state tensors (the names above) over its live components: SaveCheckpoint writes it,
 // LoadCheckpoint reads it back. Build it right before use: value entries snapshot their state when written.

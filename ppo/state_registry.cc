@@ -20,6 +20,9 @@ void StateRegistry::Write(const std::string& path, const std::map<std::string, s
 void StateRegistry::Read(const nn::SafetensorsFile& file) const {
   std::vector<std::function<void()>> commits;
   for (const Entry& e : entries_) commits.push_back(e.stage(file));
+  for (const auto& check : checks_) {
+    if (std::string why = check(); !why.empty()) throw nn::CheckpointError(file.path() + ": " + why);
+  }
   for (const auto& commit : commits) commit();
 }
 

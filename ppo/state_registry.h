@@ -8,7 +8,7 @@
 //
 // Read is two-phase: every entry is read from the file and checked (dtype, shape, the entry's own rule) into a
 // staging copy first, and only when all of them passed are the components written, so a bad file never leaves a
-// half-restored run. A shape dimension of kAnyLength accepts any length (the episode window).
+// half-restored run. Whole-state rules (AddCheck) run between the two phases. A shape dimension of kAnyLength accepts any length (the episode window).
 //
 // Threading: build, write and read from the thread that owns the components (the learner thread, while idle).
 #pragma once
@@ -30,10 +30,11 @@ class StateRegistry {
 
   // Contiguous live storage of exactly product(shape) elements.
   template <typename T>
-  void AddSpan(std::string name, std::vector<std::int64_t> shape, std::span<T> live) {
+  void AddSpan(std::string name, std::vector<std::int64_t> shape, std::span<T> live,
+               std::function<std::string(const std::vector<T>&)> check = {}) {
     AddValues<T>(
         std::move(name), std::move(shape), [live] { return std::vector<T>(live.begin(), live.end()); },
-        [live](const std::vector<T>& v) { std::copy(v.begin(), v.end(), live.begin()); });
+        [live](const std::vector<T>& v) { std::copy(v.begin(), v.end(), live.begin()); }, std::move(check));
   }
   // State behind accessors. `set` runs only after every entry was read; `check` (optional) rejects a read value
   // with a message before anything is written.
@@ -55,12 +56,17 @@ class StateRegistry {
       const bool any = !shape.empty() && shape[0] == kAnyLength;
       std::vector<T> v = any ? f.Get<T>(name) : f.Get<T>(name, &shape);
       if (check) {
-        if (std::string why = check(v); !why.empty()) throw nn::CheckpointError(f.path() + ": " + name + " " + why);
+        if (std::string why = check(v); !why.empty()) {
+          throw nn::CheckpointError(f.path() + ": " + name + (why[0] == '[' ? "" : " ") + why);
+        }
       }
       return [set, v = std::move(v)] { set(v); };
     };
     entries_.push_back(std::move(e));
   }
+  // A rule over several entries (the env's columns as one state): runs after every entry was read and checked, before
+  // anything is restored; a non-empty answer is the error message ("<path>: <answer>").
+  void AddCheck(std::function<std::string()> check) { checks_.push_back(std::move(check)); }
 
   // The registered names, in registration order (the order tensors are written in).
   std::vector<std::string> Names() const;
@@ -76,6 +82,7 @@ class StateRegistry {
     std::function<std::function<void()>(const nn::SafetensorsFile&)> stage;
   };
   std::vector<Entry> entries_;
+  std::vector<std::function<std::string()>> checks_;
 };
 
 }  // namespace gridppo::ppo

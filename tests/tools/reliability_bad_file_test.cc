@@ -1,5 +1,12 @@
 // Reliability: the trace, config and checkpoint parsers fed malformed input (and the fuzzers' regressions)
 // give typed errors with clear messages, never a crash.
+#include <sys/stat.h>
+#include <zlib.h>
+
+#include <functional>
+#include <map>
+
+#include "../fuzz/env_state_input.h"
 #include "reliability_support.h"
 
 namespace gridppo::reliability_test {
@@ -74,6 +81,9 @@ TEST(ReliabilityBadFileTest, ConfigParserRejectsMalformedText) {
   EXPECT_EQ(ConfigError(std::string("[env]\nsize = 10\0\n", 14)).find("(no error)"), std::string::npos);
 }
 
+const std::string kNotACheckpoint =
+    "not a gridppo checkpoint (not even a safetensors file: no JSON header after the 8-byte length)";
+
 class CheckpointFiles : public testing::Test {
  protected:
   void SetUp() override {
@@ -99,8 +109,11 @@ class CheckpointFiles : public testing::Test {
     }
     return "(loaded)";
   }
-  // The file rewritten with one tensor replaced (CRC and offsets recomputed).
-  std::string Rewritten(const std::string& name, gridppo::nn::DType dtype, std::vector<int64_t> shape) {
+  // The file rewritten (signed again, offsets recomputed) with one tensor replaced: another dtype or shape (zero
+  // bytes), or (with `values`) the same dtype and shape holding these bytes; `edit_meta` may change the metadata.
+  std::string Rewritten(const std::string& name, gridppo::nn::DType dtype, std::vector<int64_t> shape,
+                        const std::string* values = nullptr,
+                        const std::function<void(std::map<std::string, std::string>&)>& edit_meta = {}) {
     const auto f = gridppo::nn::SafetensorsFile::Parse(std::vector<unsigned char>(bytes_.begin(), bytes_.end()), "x");
     std::vector<std::vector<unsigned char>> keep;
     std::vector<gridppo::nn::TensorToWrite> t;
@@ -123,15 +136,32 @@ class CheckpointFiles : public testing::Test {
       if (n != name && e.end > e.begin) {
         std::memcpy(keep[i].data(), bytes_.data() + 8 + HeaderLen() + e.begin, e.end - e.begin);
       }
+      if (n == name && values != nullptr) {
+        EXPECT_EQ(values->size(), keep[i].size()) << name;
+        std::memcpy(keep[i].data(), values->data(), std::min(values->size(), keep[i].size()));
+      }
       t[i].data = keep[i].data();
       ++i;
     }
     std::map<std::string, std::string> meta = f.metadata();
     meta.erase("crc32");
     meta.erase("format");
+    if (edit_meta) edit_meta(meta);
     const std::string path = (tmp_ / "rewritten.safetensors").string();
     gridppo::nn::WriteSafetensors(path, t, meta);
     return Slurp(path);
+  }
+  // The good file with one tensor's bytes replaced (same dtype and shape), signed again.
+  std::string WithValues(const std::string& name, const std::string& values) {
+    const auto f = gridppo::nn::SafetensorsFile::Parse(std::vector<unsigned char>(bytes_.begin(), bytes_.end()), "x");
+    const auto& e = f.entries().at(name);
+    return Rewritten(name, e.dtype, e.shape, &values);
+  }
+  // The good tensor's bytes.
+  std::string Values(const std::string& name) {
+    const auto f = gridppo::nn::SafetensorsFile::Parse(std::vector<unsigned char>(bytes_.begin(), bytes_.end()), "x");
+    const auto& e = f.entries().at(name);
+    return bytes_.substr(8 + HeaderLen() + e.begin, e.end - e.begin);
   }
   uint64_t HeaderLen() const {
     uint64_t n = 0;
@@ -174,9 +204,10 @@ TEST_F(CheckpointFiles, WrongMagicAndHugeDeclaredSizesAreRejected) {
   const uint64_t huge = ~uint64_t{0};
   std::memcpy(b.data(), &huge, 8);
   EXPECT_EQ(Load(b), "header length 18446744073709551615 exceeds the 100000000-byte limit");
-  EXPECT_EQ(Load("PK\x03\x04garbage-zip-file"), "header length 7093839458138803024 exceeds the 100000000-byte limit");
-  EXPECT_EQ(Load(WithHeader("not json")), "header is not valid JSON");
-  EXPECT_EQ(Load(WithHeader("[1,2]")), "header is not a JSON object");
+  EXPECT_EQ(Load("PK\x03\x04garbage-zip-file"), kNotACheckpoint);
+  EXPECT_EQ(Load(WithHeader("not json")), kNotACheckpoint);
+  EXPECT_EQ(Load(WithHeader("[1,2]")), kNotACheckpoint);
+  EXPECT_EQ(Load(WithHeader("{not json")), "header is not valid JSON");
   EXPECT_EQ(Load(WithHeader(R"({"a":{"dtype":"F32","shape":[4611686018427387904,8],"data_offsets":[0,0]}})")),
             "tensor 'a' declares a size that overflows 64 bits");
   EXPECT_EQ(Load(WithHeader(R"({"a":{"dtype":"F32","shape":[1],"data_offsets":[0,18446744073709551615]}})")),
@@ -184,14 +215,14 @@ TEST_F(CheckpointFiles, WrongMagicAndHugeDeclaredSizesAreRejected) {
   EXPECT_EQ(Load(WithHeader(R"({"a":{"dtype":"F32","shape":[-1],"data_offsets":[0,4]}})", "abcd")),
             "tensor 'a' has a shape entry that is not a non-negative integer");
   // Not a gridppo checkpoint: the format marker is the magic number.
-  EXPECT_EQ(Load(WithHeader(R"({"__metadata__":{"crc32":"00000000"}})")),
-            "not a gridppo learner checkpoint (metadata 'gridppo' is missing, expected 'gridppo-checkpoint-1')");
-  std::string other = bytes_;
-  const size_t at = other.find("gridppo-checkpoint-1");
-  ASSERT_NE(at, std::string::npos);
-  other[at + 19] = '9';
+  const std::string empty = (tmp_ / "empty.safetensors").string();
+  gridppo::nn::WriteSafetensors(empty, {}, {});
+  EXPECT_EQ(Load(Slurp(empty)),
+            "not a gridppo learner checkpoint (metadata 'gridppo' is missing, expected 'gridppo-checkpoint-2')");
+  const std::string other = Rewritten("adam.step", gridppo::nn::DType::kI64, {1}, nullptr,
+                                      [](auto& meta) { meta["gridppo"] = "gridppo-checkpoint-9"; });
   EXPECT_EQ(Load(other), "not a gridppo learner checkpoint (metadata 'gridppo' is 'gridppo-checkpoint-9', expected "
-                         "'gridppo-checkpoint-1')");
+                         "'gridppo-checkpoint-2')");
 }
 
 TEST_F(CheckpointFiles, WrongShapesAndDtypesAreRejected) {
@@ -222,14 +253,16 @@ TEST_F(CheckpointFiles, WrongCrcIsRejected) {
 #ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
   GTEST_SKIP() << "CRC checks are off in fuzzing builds";
 #endif
-  EXPECT_EQ(m.rfind("payload CRC32 is ", 0), 0u) << m;
-  EXPECT_NE(m.find(" (corrupted file)"), std::string::npos) << m;
+  EXPECT_EQ(m.rfind("CRC32 of header and payload is ", 0), 0u) << m;
+  EXPECT_NE(m.find(" (the file was corrupted or edited)"), std::string::npos) << m;
 }
 
 TEST_F(CheckpointFiles, NonUtf8AndDeeplyNestedHeadersAreRejected) {
   EXPECT_EQ(Load(WithHeader("{\"\xff\xfe\":1}")), "header is not valid JSON");
-  EXPECT_EQ(Load(WithHeader(std::string(100000, '['))), "header is not valid JSON");
-  EXPECT_EQ(Load(WithHeader(std::string(100000, '[') + std::string(100000, ']'))), "header is not a JSON object");
+  EXPECT_EQ(Load(WithHeader(std::string(100000, '['))), kNotACheckpoint);
+  EXPECT_EQ(Load(WithHeader(std::string(100000, '[') + std::string(100000, ']'))), kNotACheckpoint);
+  EXPECT_EQ(Load(WithHeader("{" + std::string(100000, '[') + std::string(100000, ']') + "}")),
+            "header is not valid JSON");
   EXPECT_EQ(Load(WithHeader(R"({"__metadata__":{"x":)" + std::string(100000, '[') + std::string(100000, ']') + "}}")),
             "__metadata__.x is not a string");
   EXPECT_EQ(Load(WithHeader(R"({"a":)" + std::string(100000, '[') + std::string(100000, ']') + "}")),
@@ -237,16 +270,164 @@ TEST_F(CheckpointFiles, NonUtf8AndDeeplyNestedHeadersAreRejected) {
 }
 
 TEST_F(CheckpointFiles, BadConfigInsideTheCheckpointIsRejected) {
-  std::string b = bytes_;
-  const std::string key = "total_timesteps = 16";
-  const size_t at = b.find(key);
-  ASSERT_NE(at, std::string::npos);
-  b[at + key.size() - 1] = 'x';  // "total_timesteps = 1x": same length, so the header stays the same size
+  // Signed again, so that the config itself is what fails.
+  const std::string b = Rewritten("adam.step", gridppo::nn::DType::kI64, {1}, nullptr, [](auto& meta) {
+    const std::string key = "total_timesteps = 16";
+    const size_t at = meta["config"].find(key);
+    ASSERT_NE(at, std::string::npos);
+    meta["config"][at + key.size() - 1] = 'x';
+  });
   const std::string path = (tmp_ / "badcfg.safetensors").string();
   WriteFile(path, b);
   const std::string m = ErrorOf<gridppo::ppo::ConfigFileError>([&] { (void)gridppo::ppo::CheckpointConfig(path); });
   EXPECT_EQ(m.rfind(path + " (metadata 'config')", 0), 0u) << m;
   EXPECT_NE(m.find("TOML syntax error"), std::string::npos) << m;
+}
+
+// The header is signed with the payload: the stored config and the tensor table cannot be edited unnoticed.
+TEST_F(CheckpointFiles, EditedHeadersAreRefused) {
+  const auto edited = [&](const std::string& from, const std::string& to) {
+    std::string b = bytes_;
+    const size_t at = b.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    EXPECT_EQ(from.size(), to.size());
+    if (at != std::string::npos) b.replace(at, from.size(), to);
+    return Load(b);
+  };
+  const std::string crc = "CRC32 of header and payload is ";
+#ifndef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+  EXPECT_EQ(edited("max_steps = 400", "max_steps = 900").rfind(crc, 0), 0u);
+  EXPECT_EQ(edited("wall_prob = 0.025", "wall_prob = 0.925").rfind(crc, 0), 0u);
+  // Two tensors of one size trade data_offsets: still a valid tiling, but each would read the other's values.
+  const auto f = gridppo::nn::SafetensorsFile::Parse(std::vector<unsigned char>(bytes_.begin(), bytes_.end()), "x");
+  const auto offsets = [&](const std::string& name) {
+    const auto& e = f.entries().at(name);
+    return "\"data_offsets\":[" + std::to_string(e.begin) + "," + std::to_string(e.end) + "]";
+  };
+  const std::string a = offsets("adam.exp_avg.action_net.bias"), b = offsets("adam.exp_avg_sq.action_net.bias");
+  ASSERT_EQ(a.size(), b.size());
+  std::string swapped = bytes_;
+  const size_t pa = swapped.find(a), pb = swapped.find(b);
+  ASSERT_NE(pa, std::string::npos);
+  ASSERT_NE(pb, std::string::npos);
+  swapped.replace(pa, a.size(), b);
+  swapped.replace(pb, b.size(), a);
+  EXPECT_EQ(Load(swapped).rfind(crc, 0), 0u) << Load(swapped);
+  // A file signed the old way (payload only, gridppo-checkpoint-1) is refused by name, not as corruption.
+  std::string old = bytes_;
+  const size_t digits = old.find("\"crc32\":\"") + 9;
+  char hex[9];
+  const auto* payload = reinterpret_cast<const Bytef*>(old.data() + 8 + HeaderLen());
+  std::snprintf(hex, sizeof hex, "%08lx", crc32(crc32(0L, Z_NULL, 0), payload, static_cast<uInt>(old.size() - 8 - HeaderLen())));
+  old.replace(digits, 8, hex);
+  EXPECT_EQ(Load(old).rfind("its CRC32 covers only the payload, as in checkpoints of format gridppo-checkpoint-1", 0),
+            0u)
+      << Load(old);
+#endif
+}
+
+// A CRC-valid checkpoint whose engine state is out of its domain is refused before anything is restored.
+TEST_F(CheckpointFiles, OutOfDomainEngineStateIsRefused) {
+  const auto bytes_of = [](std::initializer_list<int32_t> v) {
+    return std::string(reinterpret_cast<const char*>(std::data(v)), v.size() * sizeof(int32_t));
+  };
+  std::string dir = Values("env.agent_dir");
+  ASSERT_EQ(dir.size(), 2u);
+  dir[1] = static_cast<char>(255);
+  EXPECT_EQ(Load(WithValues("env.agent_dir", dir)), "env.agent_dir[1] = 255 is outside 0..3");
+  std::string x = Values("env.agent_x");
+  x[0] = 10;
+  EXPECT_EQ(Load(WithValues("env.agent_x", x)), "env.agent_x[0] = 10 is outside 1..8");
+  EXPECT_EQ(Load(WithValues("env.step_count", bytes_of({0, -7}))), "env.step_count[1] = -7 is outside 0..400 (max_steps)");
+  std::string walls = Values("env.walls");
+  walls.assign(walls.size(), '\0');  // no wall anywhere, not even on the border
+  EXPECT_EQ(Load(WithValues("env.walls", walls)), "env.walls[0] has no wall at border cell (-2, -1)");
+  EXPECT_EQ(Load(WithValues("rollout.episode_starts", std::string("\x01\x02", 2))),
+            "rollout.episode_starts[1] = 2 is outside 0..1");
+  const int64_t counters[3] = {1, -5, 10};
+  EXPECT_EQ(Load(WithValues("learner.counters", std::string(reinterpret_cast<const char*>(counters), 24))),
+            "learner.counters[1] = -5 is negative");
+  // Nothing was restored: a learner that refused a bad file is still the fresh one.
+  const std::string path = (tmp_ / "bad-dir.safetensors").string();
+  WriteFile(path, WithValues("env.agent_dir", dir));
+  gridppo::ppo::Learner learner(cfg_);
+  const std::vector<float> before(learner.net().params().begin(), learner.net().params().end());
+  EXPECT_THROW(gridppo::ppo::LoadCheckpoint(path, learner), gridppo::nn::CheckpointError);
+  EXPECT_TRUE(std::equal(before.begin(), before.end(), learner.net().params().begin()));
+  EXPECT_EQ(learner.rollout().env().agent_dir(1), gridppo::ppo::Learner(cfg_).rollout().env().agent_dir(1));
+  // The unchanged bytes pass (so each case above fails for its stated reason).
+  EXPECT_EQ(Load(WithValues("env.agent_dir", Values("env.agent_dir"))), "(loaded)");
+}
+
+// Where a checkpoint should be: a PNG, a directory, /dev/zero behind a symlink, a FIFO.
+TEST_F(CheckpointFiles, NonCheckpointFilesGetAClearMessage) {
+  const std::string png("\x89PNG\r\n\x1a\n\0\0\0\rIHDR\0\0\0\x10", 20);
+  EXPECT_EQ(Load(png), kNotACheckpoint);
+  const auto error = [](const std::string& path) {
+    try {
+      (void)gridppo::ppo::CheckpointConfig(path);
+    } catch (const gridppo::nn::CheckpointError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  const fs::path dir = tmp_ / "latest.safetensors";
+  fs::create_directories(dir);
+  EXPECT_EQ(error(dir.string()), "cannot read checkpoint '" + dir.string() + "' (it is a directory, not a regular file)");
+  const fs::path zero = tmp_ / "zero.safetensors";
+  fs::create_symlink("/dev/zero", zero);
+  EXPECT_EQ(error(zero.string()),
+            "cannot read checkpoint '" + zero.string() + "' (it is a character device, not a regular file)");
+  const fs::path fifo = tmp_ / "fifo.safetensors";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_EQ(error(fifo.string()), "cannot read checkpoint '" + fifo.string() + "' (it is a FIFO, not a regular file)");
+}
+
+// The same through the CLI: every loader of a user file (eval, train --resume, --config, replay) refuses a
+// directory, /dev/zero or a non-checkpoint with exit 2 and a message, without reading it or hanging.
+TEST(ReliabilityBadFileTest, CliLoadersRefuseNonRegularAndForeignFiles) {
+  TempDir tmp;
+  const fs::path run = tmp / "run";
+  fs::create_directories(run / "checkpoints" / "latest.safetensors");  // a directory where the checkpoint should be
+  WriteFile(run / "config.toml", "[env]\nn_envs = 2\n");
+  const fs::path png = tmp / "picture.png";
+  WriteFile(png, std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR\0\0\0\x10\0\0\0\x10", 24));
+  const fs::path zero = tmp / "zero.toml";
+  fs::create_symlink("/dev/zero", zero);
+  const fs::path fifo = tmp / "fifo.jsonl";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string latest = (run / "checkpoints" / "latest.safetensors").string();
+  struct Case {
+    std::vector<std::string> args;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {{"eval", run.string(), "--episodes", "1"},
+       "gridppo: error: cannot read checkpoint '" + latest + "' (it is a directory, not a regular file)\n"},
+      {{"eval", png.string(), "--episodes", "1"},
+       "gridppo: error: " + png.string() + ": " + kNotACheckpoint + "\n"},
+      {{"train", "--resume", run.string(), "--quiet"},
+       "gridppo: error: cannot read checkpoint '" + latest + "' (it is a directory, not a regular file)\n"},
+      {{"train", "--config", zero.string(), "--print-config"},
+       "gridppo: error: cannot read config file '" + zero.string() + "' (it is a character device, not a regular file)\n"},
+      {{"replay", tmp.path().string()},
+       "gridppo: error: cannot read trace file '" + tmp.path().string() + "' (it is a directory, not a regular file)\n"},
+      {{"replay", "/dev/zero"},
+       "gridppo: error: cannot read trace file '/dev/zero' (it is a character device, not a regular file)\n"},
+      {{"replay", fifo.string()},
+       "gridppo: error: cannot read trace file '" + fifo.string() + "' (it is a FIFO, not a regular file)\n"},
+  };
+  int i = 0;
+  for (const Case& c : cases) {
+    std::string err;
+    EXPECT_EQ(RunCli(c.args, tmp / ("case" + std::to_string(i++)), &err), 2) << c.args[0] << " " << c.args[1];
+    EXPECT_EQ(err, c.message);
+  }
+  const fs::path blank = tmp / "blank.jsonl";
+  WriteFile(blank, "\n  \n");
+  std::string err;
+  EXPECT_EQ(RunCli({"replay", blank.string()}, tmp / "blank", &err), 2);
+  EXPECT_EQ(err, "gridppo: error: trace file '" + blank.string() + "' holds no trace (every line is blank)\n");
 }
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -274,6 +455,13 @@ TEST(ReliabilityFuzzRegressionTest, TraceInputs) {
 
 TEST(ReliabilityFuzzRegressionTest, ConfigInputs) {
   for (const fs::path& p : RegressionInputs("config")) (void)ConfigError(Slurp(p));
+}
+
+TEST(ReliabilityFuzzRegressionTest, EnvStateInputs) {
+  for (const fs::path& p : RegressionInputs("env_state")) {
+    const std::string bytes = Slurp(p);
+    EXPECT_TRUE(gridppo::fuzz::RunEnvStateInput(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size())) << p;
+  }
 }
 
 TEST_F(CheckpointFiles, FuzzRegressionInputs) {
