@@ -243,6 +243,17 @@ void ApplyOverride(Config& cfg, std::string_view key_equals_value) {
 }
 
 void Validate(const Config& cfg) {
+  for (const KeySpec& spec : ConfigKeys()) {
+    const KeyValue v = spec.get(cfg);
+    if (const auto* s = std::get_if<std::string>(&v); s && s->size() > kMaxStringValueBytes) {
+      throw ConfigError(std::string(spec.key) + " must be at most " + std::to_string(kMaxStringValueBytes) +
+                        " bytes long (got " + std::to_string(s->size()) + " bytes)");
+    }
+    if (const auto* l = std::get_if<std::vector<std::int64_t>>(&v); l && l->size() > kMaxListValueLength) {
+      throw ConfigError(std::string(spec.key) + " must have at most " + std::to_string(kMaxListValueLength) +
+                        " entries (got " + std::to_string(l->size()) + ")");
+    }
+  }
   try {
     static_cast<const engine::EnvConfig&>(cfg.env).Validate();
   } catch (const engine::EnvConfigError& e) {

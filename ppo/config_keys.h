@@ -42,6 +42,13 @@ struct KeySpec {
   std::string_view Name() const { return key.substr(key.find('.') + 1); }
 };
 
+// The longest string value and list value a key may hold (Validate checks every key): the effective config goes
+// into every checkpoint's header, so bounding each value bounds the header well below the 100 MB the reader accepts,
+// and a run can never write a checkpoint its own reader refuses. A run.name also names a directory (NAME_MAX 255,
+// with the timestamp suffix).
+inline constexpr std::size_t kMaxStringValueBytes = 200;
+inline constexpr std::size_t kMaxListValueLength = 64;
+
 // Every key, in section order (env, ppo, norm, policy, oppo, run), each section in declaration order.
 std::span<const KeySpec> ConfigKeys();
 // nullptr when the key is not registered.

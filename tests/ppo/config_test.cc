@@ -141,6 +141,27 @@ TEST(ConfigFileTest, SyntaxErrorNamesFileLineAndColumn) {
   EXPECT_EQ(message.rfind("file: " + path + ":2:6: TOML syntax error: ", 0), 0u) << message;
 }
 
+// Every value goes into each checkpoint's header: strings and lists are bounded when the config is validated, so
+// no run can write a checkpoint its reader refuses (the header limit is 100 MB).
+TEST(ConfigErrorTest, StringsAndListsThatGoIntoCheckpointsAreBounded) {
+  EXPECT_EQ(LoadError("phase1", std::nullopt, {"run.name=" + std::string(200, 'a')}), "(no error)");
+  EXPECT_EQ(LoadError("phase1", std::nullopt, {"run.name=" + std::string(201, 'a')}),
+            "run.name must be at most 200 bytes long (got 201 bytes)");
+  std::string layers = "[";
+  for (int i = 0; i < 65; ++i) layers += (i ? ",4" : "4");
+  EXPECT_EQ(LoadError("phase1", std::nullopt, {"policy.pi=" + layers + "]"}),
+            "policy.pi must have at most 64 entries (got 65)");
+  // Validate holds a config built in code (the Python binding, a checkpoint's stored config) to the same bounds.
+  Config cfg = LoadConfig("phase1", std::nullopt, {});
+  cfg.run.name = std::string(100'000'000, 'a');
+  try {
+    Validate(cfg);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "run.name must be at most 200 bytes long (got 100000000 bytes)");
+  }
+}
+
 TEST(ConfigFileTest, MissingFileNamesThePath) {
   const std::string path = ::testing::TempDir() + "does_not_exist.toml";
   EXPECT_EQ(LoadError("", path, {}), "file: cannot read config file '" + path + "' (No such file or directory)");
