@@ -258,6 +258,12 @@ EvalResult RunEpisodes(const nn::ActorCritic& net, std::span<const float> params
   protocol.Start(envs);
   Accumulator acc;
   for (uint64_t step = 0; !envs.active.empty(); ++step) {
+    if (opt.stop_requested && opt.stop_requested()) {
+      EvalResult stopped;
+      stopped.episodes = acc.episodes;
+      stopped.stopped = true;
+      return stopped;
+    }
     const ActionDraw draw{.greedy = protocol.deterministic(), .seed = opt.seed, .step = step};
     policy.Act(protocol.Acting(envs), envs.normed, draw, envs.actions);
     envs.env.Step(envs.actions);

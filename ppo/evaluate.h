@@ -8,10 +8,12 @@
 // depend on (policy, seed, episodes, M) only, never on the thread count. A failed episode counts max_steps steps, as
 // the study counts. Each layout's BFS shortest path gives the optimality ratio and the solvable share.
 //
+// A stop request is polled every vector step, so even a long evaluation ends within one step of a signal.
 // Threading: call from one thread; it fans out to TBB workers. The network and params must not change meanwhile.
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string>
 
@@ -27,6 +29,9 @@ struct EvalOptions {
   bool study_protocol = false;  // stochastic, statistics updating, normalized-reward sums (forces deterministic off)
   uint64_t seed = 0;          // layout and sampling stream; training uses a disjoint one (see EvalSeed)
   int max_parallel = 8192;    // envs stepped together (M); the study protocol uses fewer, see evaluate.cc
+  // Polled before every vector step (SIGINT/SIGTERM): true ends the evaluation there; the result then has only
+  // `stopped` and the number of episodes finished so far. May be empty.
+  std::function<bool()> stop_requested;
 };
 
 struct EvalResult {
@@ -42,6 +47,7 @@ struct EvalResult {
   double solvable_fraction = 0;   // share of layouts whose goal is reachable
   double study_avg_reward = 0;    // study protocol: mean episode sum of normalized rewards; NaN otherwise
   double seconds = 0;
+  bool stopped = false;           // ended early by EvalOptions::stop_requested: incomplete, not to be reported
 };
 
 EvalResult Evaluate(const nn::ActorCritic& net, std::span<const float> params, const VecNormalize& trained_norm,

@@ -156,15 +156,18 @@ std::string SummaryMarkdown(const Config& cfg, const SessionResult& r) {
 
 }  // namespace
 
-void EvaluateBoth(const nn::ActorCritic& net, const VecNormalize& vecnorm, const Config& cfg, int episodes,
-                  bool deterministic, EvalResult& clean, EvalResult& study) {
+bool EvaluateBoth(const nn::ActorCritic& net, const VecNormalize& vecnorm, const Config& cfg, int episodes,
+                  bool deterministic, EvalResult& clean, EvalResult& study, const std::function<bool()>& stop) {
   EvalOptions o;
   o.episodes = episodes;
   o.deterministic = deterministic;
   o.seed = static_cast<uint64_t>(EvalSeed(cfg));
+  o.stop_requested = stop;
   clean = Evaluate(net, net.params(), vecnorm, cfg.env, o);
+  if (clean.stopped) return false;
   o.study_protocol = true;
   study = Evaluate(net, net.params(), vecnorm, cfg.env, o);
+  return !study.stopped;
 }
 
 void WriteRunFile(const std::string& path, const std::string& text) {
@@ -191,6 +194,10 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
   const fs::path best_score_file = dir / "checkpoints" / "best_score.txt";
   const fs::path progress_csv = dir / "progress.csv";
   const fs::path rollback_log = dir / "rollbacks.log";
+
+  // The update whose quick evaluation a stop interrupted (written before that update's latest checkpoint): a
+  // resume from that checkpoint runs the evaluation first, so the best pick is the uninterrupted run's.
+  const fs::path best_pending = dir / "checkpoints" / "best_pending.txt";
 
   // A rollback changes the learning rate, so the session works on its own copy of the config.
   Config cfg = config;
@@ -225,10 +232,36 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
     }
   };
 
+  // A quick deterministic check picks the best checkpoint; the final evaluation is the full one. False when a stop
+  // request interrupted it (nothing picked).
+  const auto pick_best = [&]() -> bool {
+    EvalOptions quick;
+    quick.episodes = std::min(500, cfg.run.eval_episodes);
+    quick.seed = static_cast<uint64_t>(EvalSeed(cfg)) + 1;
+    quick.stop_requested = opt.stop_requested;
+    const EvalResult q = Evaluate(learner->net(), learner->net().params(), learner->vecnorm(), cfg.env, quick);
+    if (q.stopped) return false;
+    if (Better(q) > best_score) {
+      best_score = Better(q);
+      save(best);
+      WriteTextAtomically(best_score_file, fmt::format("{:.17g}\n", best_score));
+    }
+    return true;
+  };
+
   SessionResult result;
   result.out_dir = dir.string();
   const auto t0 = std::chrono::steady_clock::now();
-  while (!learner->Done()) {
+  if (opt.resume && fs::exists(best_pending)) {
+    std::ifstream in(best_pending);
+    int64_t pending = -1;
+    in >> pending;
+    in.close();
+    if (pending == learner->update() && opt.evaluate && !pick_best()) result.stopped = true;
+    std::error_code ec;
+    if (!result.stopped) fs::remove(best_pending, ec);
+  }
+  while (!result.stopped && !learner->Done()) {
     // Recorded before the update so that it lands in the update's row: the RSS after the previous update.
     logger->Record("time/rss_mib", RssMib());
     learner->RunUpdate();
@@ -272,18 +305,10 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
     bool stop = opt.stop_requested && opt.stop_requested();
     // best, then update_N, then latest: latest is replaced last, so a kill anywhere before it makes a resume redo
     // this update (identically) and a kill after it leaves nothing to redo.
-    if ((periodic || learner->Done()) && opt.evaluate) {
-      // A quick deterministic check picks the best checkpoint; the final evaluation below is the full one.
-      EvalOptions quick;
-      quick.episodes = std::min(500, cfg.run.eval_episodes);
-      quick.seed = static_cast<uint64_t>(EvalSeed(cfg)) + 1;
-      const EvalResult q =
-          Evaluate(learner->net(), learner->net().params(), learner->vecnorm(), cfg.env, quick);
-      if (Better(q) > best_score) {
-        best_score = Better(q);
-        save(best);
-        WriteTextAtomically(best_score_file, fmt::format("{:.17g}\n", best_score));
-      }
+    if ((periodic || learner->Done()) && opt.evaluate && !pick_best()) {
+      // Stopped mid-evaluation: the checkpoints still come first; the resume finishes the pick.
+      stop = true;
+      WriteTextAtomically(best_pending, fmt::format("{}\n", learner->update()));
     }
     if (periodic) save(dir / "checkpoints" / fmt::format("update_{:06d}.safetensors", learner->update()));
     if (periodic || learner->Done() || stop) save(latest);
@@ -302,9 +327,14 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
   result.timesteps = learner->num_timesteps();
   result.split = learner->time_split();
   if (!result.stopped && opt.evaluate) {
-    EvaluateBoth(learner->net(), learner->vecnorm(), cfg, cfg.run.eval_episodes, true, result.clean,
-                 result.study);
-    WriteTextAtomically(dir / "eval.json", EvalJson(result.clean, result.study) + "\n");
+    // Every checkpoint is on disk already, so a stop here loses only the evaluation; a resume redoes it.
+    if (EvaluateBoth(learner->net(), learner->vecnorm(), cfg, cfg.run.eval_episodes, true, result.clean,
+                     result.study, opt.stop_requested)) {
+      WriteTextAtomically(dir / "eval.json", EvalJson(result.clean, result.study) + "\n");
+    } else {
+      result.stopped = true;
+      result.clean = result.study = EvalResult{};
+    }
   }
   WriteTextAtomically(dir / "summary.md", SummaryMarkdown(cfg, result));
   return result;

@@ -7,7 +7,9 @@
 //   checkpoints/latest.safetensors, checkpoints/best.safetensors, checkpoints/update_NNNNNN.safetensors
 //   eval.json, summary.md
 //   rollbacks.log               one line per --on-nonfinite=rollback recovery (only when one happened)
-// A stop request (SIGINT/SIGTERM) ends the run after the current update with a checkpoint; --resume continues it
+// A stop request (SIGINT/SIGTERM) ends the run after the current update with a checkpoint (also one that arrives
+// during the quick evaluation before a checkpoint, or the final evaluation: both poll it every step, and the
+// checkpoints are written before the process ends); --resume continues it
 // from checkpoints/latest.safetensors and cuts progress.csv back to that checkpoint's update, so the rows of updates
 // it redoes are not duplicated.
 //
@@ -91,9 +93,10 @@ void WriteRunFile(const std::string& path, const std::string& text);
 
 std::string EvalJson(const EvalResult& clean, const EvalResult& study);
 
-// Evaluates a learner's current policy: clean (deterministic unless told otherwise) and study protocols.
-void EvaluateBoth(const nn::ActorCritic& net, const VecNormalize& vecnorm, const Config& cfg, int episodes,
-                  bool deterministic,
-                  EvalResult& clean, EvalResult& study);
+// Evaluates a learner's current policy: clean (deterministic unless told otherwise) and study protocols. False when
+// `stop` (polled every vector step; may be empty) ended it early: the results are then incomplete.
+bool EvaluateBoth(const nn::ActorCritic& net, const VecNormalize& vecnorm, const Config& cfg, int episodes,
+                  bool deterministic, EvalResult& clean, EvalResult& study,
+                  const std::function<bool()>& stop = {});
 
 }  // namespace gridppo::ppo

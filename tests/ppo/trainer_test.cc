@@ -138,5 +138,65 @@ TEST(TrainerTest, StopRequestEndsTheRunAfterTheUpdateWithACheckpoint) {
   EXPECT_EQ(LoadedUpdate(t.latest(), &finite), 2);
 }
 
+// A stop inside the quick evaluation before a checkpoint: that update's checkpoints are written, the pick is left
+// to the resume (best_pending.txt), and the resumed run ends with the uninterrupted run's best and latest files.
+TEST(TrainerTest, StopDuringTheQuickEvaluationIsFinishedByTheResumeBitExactly) {
+  const Config cfg = LoadConfig("phase1", std::nullopt,
+                                {"ppo.n_steps=256", "run.total_timesteps=2048", "run.checkpoint_every=1",
+                                 "run.eval_episodes=50"});
+  TempRun whole, cut;
+  SessionOptions o;
+  o.out_dir = whole.run().string();
+  o.evaluate = true;
+  RunTrainingSession(cfg, o);
+
+  o.out_dir = cut.run().string();
+  int updates = 0, polls = 0;
+  o.on_update = [&](const Learner&) { ++updates; };
+  // After update 4: the first poll is the one before its checkpoints, the next ones are the quick evaluation's steps.
+  o.stop_requested = [&] { return updates == 3 && ++polls > 5; };
+  const SessionResult r = RunTrainingSession(cfg, o);
+  EXPECT_TRUE(r.stopped);
+  bool finite = false;
+  EXPECT_EQ(LoadedUpdate(cut.latest(), &finite), 4);
+  EXPECT_EQ(Slurp(cut.run() / "checkpoints" / "best_pending.txt"), "4\n");
+  EXPECT_FALSE(fs::exists(cut.run() / "eval.json"));
+
+  o.resume = true;
+  o.on_update = nullptr;
+  o.stop_requested = nullptr;
+  EXPECT_FALSE(RunTrainingSession(cfg, o).stopped);
+  EXPECT_FALSE(fs::exists(cut.run() / "checkpoints" / "best_pending.txt"));
+  for (const char* f : {"best.safetensors", "latest.safetensors", "best_score.txt"}) {
+    EXPECT_EQ(Slurp(cut.run() / "checkpoints" / f), Slurp(whole.run() / "checkpoints" / f)) << f;
+  }
+  EXPECT_TRUE(fs::exists(cut.run() / "eval.json"));
+}
+
+// A stop inside the final evaluation keeps the final checkpoint and writes no eval.json; a resume evaluates.
+TEST(TrainerTest, StopDuringTheFinalEvaluationWritesNoEvalJson) {
+  const Config cfg = LoadConfig("phase1", std::nullopt,
+                                {"ppo.n_steps=256", "run.total_timesteps=512", "run.eval_episodes=200"});
+  TempRun t;
+  SessionOptions o;
+  o.out_dir = t.run().string();
+  int updates = 0, polls = 0;
+  o.on_update = [&](const Learner&) { ++updates; };
+  o.stop_requested = [&] { return updates == 2 && ++polls > 3; };  // the poll after on_update, then eval steps
+  const SessionResult r = RunTrainingSession(cfg, o);
+  EXPECT_TRUE(r.stopped);
+  EXPECT_EQ(r.clean.episodes, 0);
+  bool finite = false;
+  EXPECT_EQ(LoadedUpdate(t.latest(), &finite), 2);
+  EXPECT_FALSE(fs::exists(t.run() / "eval.json"));
+  o.resume = true;
+  o.on_update = nullptr;
+  o.stop_requested = nullptr;
+  const SessionResult again = RunTrainingSession(cfg, o);
+  EXPECT_FALSE(again.stopped);
+  EXPECT_EQ(again.clean.episodes, 200);
+  EXPECT_TRUE(fs::exists(t.run() / "eval.json"));
+}
+
 }  // namespace
 }  // namespace gridppo::ppo

@@ -71,6 +71,50 @@ TEST(ReliabilitySignalTest, SecondSigintExitsAtOnceAndKeepsTheCheckpoint) {
   (void)before;
 }
 
+bool ExitsWithin(Child& c, std::chrono::seconds limit) {
+  const auto until = std::chrono::steady_clock::now() + limit;
+  while (!c.Exited() && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(20ms);
+  return c.Exited();
+}
+
+// A signal during the final evaluation (2M episodes would take hours) ends it within a step: every checkpoint is
+// already on disk, eval.json is not written, and the exit code is the signal's.
+TEST(ReliabilitySignalTest, SigintDuringTheFinalEvaluationStopsItAfterTheCheckpoints) {
+  TempDir tmp;
+  const fs::path run = tmp / "run";
+  std::vector<std::string> args = SmallRun(run, 512);  // 2 updates
+  args.insert(args.end(), {"--set", "run.eval_episodes=2000000"});
+  Child c(args, tmp / "child");
+  ASSERT_TRUE(WaitForRows(run, 2, c)) << c.err();
+  // The final checkpoint is written before the final evaluation starts.
+  while (LoadedUpdateOr(Latest(run), -1) != 2 && !c.Exited()) std::this_thread::sleep_for(20ms);
+  std::this_thread::sleep_for(300ms);
+  c.Signal(SIGINT);
+  ASSERT_TRUE(ExitsWithin(c, 30s)) << "still running 30 s after the signal";
+  EXPECT_EQ(c.Wait(), 130) << c.err();
+  EXPECT_NE(c.err().find("Resume with: gridppo train --resume " + run.string()), std::string::npos) << c.err();
+  EXPECT_EQ(LoadedUpdate(Latest(run)), 2);
+  EXPECT_FALSE(fs::exists(run / "eval.json"));
+}
+
+// A signal during the quick evaluation that picks the best checkpoint (500 episodes of up to 10M steps each): the
+// update's checkpoints are written first, the interrupted pick is left for the resume, and the exit is the signal's.
+TEST(ReliabilitySignalTest, SigtermDuringTheQuickEvaluationWritesTheCheckpointFirst) {
+  TempDir tmp;
+  const fs::path run = tmp / "run";
+  std::vector<std::string> args = SmallRun(run, 1'000'000);
+  args.insert(args.end(), {"--set", "env.max_steps=10000000"});
+  Child c(args, tmp / "child");
+  ASSERT_TRUE(WaitForRows(run, 1, c)) << c.err();
+  c.Signal(SIGTERM);
+  ASSERT_TRUE(ExitsWithin(c, 30s)) << "still running 30 s after the signal";
+  EXPECT_EQ(c.Wait(), 143) << c.err();
+  EXPECT_EQ(LoadedUpdate(Latest(run)), 1);
+  EXPECT_EQ(Slurp(run / "checkpoints" / "best_pending.txt"), "1\n");
+  EXPECT_FALSE(fs::exists(run / "checkpoints" / "best.safetensors"));
+  EXPECT_EQ(ProgressIterations(run), OneTo(1));
+}
+
 
 }  // namespace
 }  // namespace gridppo::reliability_test

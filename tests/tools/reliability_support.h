@@ -177,6 +177,15 @@ inline int64_t LoadedUpdate(const fs::path& checkpoint, bool* params_finite = nu
   return learner.update();
 }
 
+// The same, or `missing` while the file is absent or not yet a whole checkpoint (a run that is still writing it).
+inline int64_t LoadedUpdateOr(const fs::path& checkpoint, int64_t missing) {
+  try {
+    return LoadedUpdate(checkpoint);
+  } catch (const std::exception&) {
+    return missing;
+  }
+}
+
 // `gridppo eval DIR --episodes 10 --json` succeeds on the run's latest checkpoint.
 inline void ExpectEvalLoads(const fs::path& run, const fs::path& logs) {
   std::string err;
