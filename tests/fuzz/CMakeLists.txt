@@ -1,8 +1,13 @@
-# libFuzzer harnesses for the three parsers that read user files: traces (engine), configs and checkpoints (ppo).
+# libFuzzer harnesses for the parsers that read user files: traces (engine), configs and checkpoints (ppo), and the
+# engine-state check a checkpoint's env columns pass through (env_state).
 # Built only with -DGRIDPPO_BUILD_FUZZERS=ON and clang; the top-level file then compiles every gridppo library with
 # -fsanitize=fuzzer-no-link,address,undefined. Run them with tools/fuzz TARGET SECONDS.
-foreach(name trace config checkpoint)
+foreach(name trace config checkpoint env_state)
   add_executable(${name}_fuzzer ${name}_fuzzer.cc)
-  target_link_libraries(${name}_fuzzer PRIVATE gridppo::ppo gridppo_flags)
+  target_link_libraries(${name}_fuzzer PRIVATE gridppo_flags)
   target_link_options(${name}_fuzzer PRIVATE -fsanitize=fuzzer)
 endforeach()
+foreach(name trace config checkpoint)
+  target_link_libraries(${name}_fuzzer PRIVATE gridppo::ppo)
+endforeach()
+target_link_libraries(env_state_fuzzer PRIVATE gridppo::engine)  # the engine alone: a short build
