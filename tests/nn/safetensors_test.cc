@@ -279,7 +279,9 @@ TEST(SafetensorsTest, BadHeadersAreRejectedWithTheirReason) {
   };
   const std::vector<Case> cases = {
       {"{not json", four, "header is not valid JSON"},
-      {"[1, 2]", four, "header is not a JSON object"},
+      {"[1, 2]", four, "not a safetensors file (its JSON header would start at byte 8, which is 91, not '{')"},
+      {"{\"a\":[1, 2]}", four,
+       "tensor 'a' needs \"dtype\" (string), \"shape\" (array) and \"data_offsets\" ([begin, end])"},
       {"{\"a\":{\"dtype\":\"F32\",\"shape\":[1]}," + meta + "}", four,
        "tensor 'a' needs \"dtype\" (string), \"shape\" (array) and \"data_offsets\" ([begin, end])"},
       {"{\"a\":{\"dtype\":\"BF16\",\"shape\":[2],\"data_offsets\":[0,4]}," + meta + "}", four,
@@ -315,7 +317,7 @@ TEST(SafetensorsTest, BadHeadersAreRejectedWithTheirReason) {
 
 TEST(SafetensorsTest, HugeDeclaredHeaderIsRejectedWithoutAllocating) {
   const std::string path = (testing::TempDir() / "huge.safetensors").string();
-  std::vector<unsigned char> bytes(16, ' ');
+  std::vector<unsigned char> bytes(16, '{');
   const std::uint64_t n = 1ull << 62;
   std::memcpy(bytes.data(), &n, 8);
   WriteBytes(path, bytes);

@@ -153,12 +153,12 @@ TEST(ConfigErrorTest, StringsAndListsThatGoIntoCheckpointsAreBounded) {
             "policy.pi must have at most 64 entries (got 65)");
   // Validate holds a config built in code (the Python binding, a checkpoint's stored config) to the same bounds.
   Config cfg = LoadConfig("phase1", std::nullopt, {});
-  cfg.run.name = std::string(100'000'000, 'a');
+  cfg.run.name = std::string(10'000'000, 'a');
   try {
     Validate(cfg);
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_STREQ(e.what(), "run.name must be at most 200 bytes long (got 100000000 bytes)");
+    EXPECT_STREQ(e.what(), "run.name must be at most 200 bytes long (got 10000000 bytes)");
   }
 }
 

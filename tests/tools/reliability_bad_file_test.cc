@@ -338,7 +338,12 @@ TEST_F(CheckpointFiles, OutOfDomainEngineStateIsRefused) {
   std::string x = Values("env.agent_x");
   x[0] = 10;
   EXPECT_EQ(Load(WithValues("env.agent_x", x)), "env.agent_x[0] = 10 is outside 1..8");
-  EXPECT_EQ(Load(WithValues("env.step_count", bytes_of({0, -7}))), "env.step_count[1] = -7 is outside 0..400 (max_steps)");
+  std::string steps = Values("env.step_count");
+  const int32_t minus_seven = -7;
+  std::memcpy(steps.data() + 4, &minus_seven, 4);  // env 1
+  EXPECT_EQ(Load(WithValues("env.step_count", steps)), "env.step_count[1] = -7 is outside 0..400 (max_steps)");
+  EXPECT_EQ(Load(WithValues("env.episode_length", bytes_of({3, 0}))).rfind("env.episode_length[0] = 3 differs from", 0),
+            0u);
   std::string walls = Values("env.walls");
   walls.assign(walls.size(), '\0');  // no wall anywhere, not even on the border
   EXPECT_EQ(Load(WithValues("env.walls", walls)), "env.walls[0] has no wall at border cell (-2, -1)");
