@@ -93,6 +93,51 @@ TEST(AsyncLearnerTest, CheckpointHoldsTheEnvWhereTheLastTrainedUpdateEnded) {
   EXPECT_EQ(b.update(), 4);
 }
 
+// What an async resume replays (README "Async mode", ppo/checkpoint.h): the env from the checkpoint's resume point,
+// the learner's state, and a fresh actor pool whose first L updates are collected with the checkpoint's own policy
+// (version r, lag 0), then r + 1, ...: max(r, u - L). So a resume is deterministic (two resumes of one checkpoint
+// end bit-identical) but not the uninterrupted run, whose updates r..r+L-1 trained on versions r-L..r-1.
+TEST(AsyncLearnerTest, ResumeReplaysTheDocumentedScheduleDeterministically) {
+  const Config cfg = AsyncConfig({"run.max_policy_lag=2", "run.total_timesteps=19200"});  // 8 updates of 2400 steps
+  const std::string dir = std::filesystem::temp_directory_path().string();
+  const std::string at3 = dir + "/gridppo_actor_pool_test_async_at3";
+  Learner a(cfg);
+  for (int u = 0; u < 3; ++u) a.RunUpdate();
+  SaveCheckpoint(at3, a);
+  std::vector<uint32_t> uninterrupted;
+  while (!a.Done()) {
+    a.RunUpdate();
+    uninterrupted.push_back(a.policy_version_min());
+  }
+  const std::string end_a = dir + "/gridppo_actor_pool_test_async_end_a";
+  SaveCheckpoint(end_a, a);
+  const auto resume = [&](const std::string& name, std::vector<uint32_t>* versions) {
+    Learner b(cfg);
+    LoadCheckpoint(at3, b);
+    while (!b.Done()) {
+      b.RunUpdate();
+      EXPECT_EQ(b.policy_version_min(), b.policy_version_max());
+      versions->push_back(b.policy_version_min());
+    }
+    const std::string path = dir + "/gridppo_actor_pool_test_async_" + name;
+    SaveCheckpoint(path, b);
+    std::string bytes = ReadBytes(path);
+    std::filesystem::remove(path);
+    return bytes;
+  };
+  std::vector<uint32_t> v1, v2;
+  const std::string b1 = resume("b1", &v1), b2 = resume("b2", &v2);
+  EXPECT_TRUE(b1 == b2) << "two resumes of one async checkpoint differ";
+  EXPECT_EQ(v1, (std::vector<uint32_t>{3, 3, 3, 4, 5}));
+  EXPECT_EQ(v2, v1);
+  EXPECT_EQ(uninterrupted, (std::vector<uint32_t>{1, 2, 3, 4, 5}));
+  // The documented deviation: the resumed run is not the uninterrupted one (if this starts to hold, async resume
+  // became bit-exact: update the README and this test).
+  EXPECT_FALSE(b1 == ReadBytes(end_a));
+  std::filesystem::remove(at3);
+  std::filesystem::remove(end_a);
+}
+
 // Every transition of update u was collected with version max(0, u - L); the lag shows up in the diagnostics.
 void ExpectFixedLag(int lag, int multi_batch) {
   const Config cfg = AsyncConfig({"run.max_policy_lag=" + std::to_string(lag),
