@@ -106,6 +106,13 @@ void WriteSafetensors(const std::string& path, const std::vector<TensorToWrite>&
       throw std::invalid_argument(std::string("safetensors metadata key '") + reserved + "' is reserved");
     }
   }
+  // The metadata alone may already exceed what the reader accepts: refuse before printing it.
+  std::size_t metadata_bytes = 0;
+  for (const auto& [key, value] : metadata) metadata_bytes += key.size() + value.size();
+  if (metadata_bytes > kMaxHeaderBytes) {
+    throw CheckpointError(path + ": header of more than " + std::to_string(metadata_bytes) + " bytes exceeds the " +
+                          std::to_string(kMaxHeaderBytes) + "-byte limit of the reader");
+  }
   std::set<std::string> names;
   std::size_t payload_bytes = 0;
   std::vector<std::size_t> sizes;

@@ -235,7 +235,7 @@ TEST(SafetensorsTest, WriterRefusesAHeaderTheReaderWouldRefuse) {
     FAIL();
   } catch (const CheckpointError& e) {
     const std::string m = e.what();
-    EXPECT_EQ(m.rfind(path + ": header of ", 0), 0u) << m;
+    EXPECT_EQ(m.rfind(path + ": header of more than 100000007 bytes", 0), 0u) << m;
     EXPECT_NE(m.find(" bytes exceeds the 100000000-byte limit of the reader"), std::string::npos) << m;
   }
   EXPECT_FALSE(std::filesystem::exists(path));
