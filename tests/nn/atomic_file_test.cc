@@ -1,9 +1,10 @@
-// WriteFileAtomically: the pieces land whole, replace the old file, leave no temp file; a failed write names the
-// path and leaves the target untouched.
+// WriteFileAtomically and AtomicFileWriter: the pieces land whole, replace the old file, leave no temp file; a failed
+// or abandoned write names the path and leaves the target untouched.
 #include "nn/atomic_file.h"
 
 #include <gtest/gtest.h>
 #include <stdlib.h>
+#include <sys/stat.h>
 
 #include <filesystem>
 #include <fstream>
@@ -49,6 +50,41 @@ TEST(AtomicFileTest, AFailedWriteNamesThePathAndKeepsTheTarget) {
   } catch (const FileWriteError& e) {
     EXPECT_EQ(std::string(e.what()), missing.string() + ": cannot create a temporary file: No such file or directory");
   }
+  fs::remove_all(dir);
+}
+
+TEST(AtomicFileTest, AnAbandonedStreamLeavesTheOldFileAndNoTempFile) {
+  const fs::path dir = MakeTempDir();
+  const fs::path f = dir / "episode.gif";
+  WriteFileAtomically(f.string(), "old");
+  {
+    AtomicFileWriter out(f.string());
+    out.Write(std::string_view("half of a new"));
+    size_t entries = 0;
+    for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++entries;
+    EXPECT_EQ(entries, 2u);  // the temp file grows beside the target
+    EXPECT_EQ(Slurp(f), "old");
+  }  // destroyed without Commit(): an error or an interrupt on the way
+  EXPECT_EQ(Slurp(f), "old");
+  size_t entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++entries;
+  EXPECT_EQ(entries, 1u);
+  AtomicFileWriter out(f.string());
+  out.Write(std::string_view("new, "));
+  out.Write(std::string_view("whole"));
+  out.Commit();
+  EXPECT_EQ(Slurp(f), "new, whole");
+  fs::remove_all(dir);
+}
+
+TEST(AtomicFileTest, TheFileGetsTheUmasksPermissionsNotMkstemps) {
+  const fs::path dir = MakeTempDir();
+  const mode_t old = ::umask(022);
+  WriteFileAtomically((dir / "a.png").string(), "x");
+  ::umask(old);
+  struct stat st {};
+  ASSERT_EQ(::stat((dir / "a.png").c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0644u);
   fs::remove_all(dir);
 }
 
