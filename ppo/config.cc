@@ -14,6 +14,7 @@
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "ppo/checked_int.h"
 #include "ppo/config_keys.h"
 #include "ppo/preset_registry.h"
 
@@ -156,6 +157,10 @@ std::string Trim(std::string_view s) {
   return std::string(s.substr(b, e - b + 1));
 }
 
+[[noreturn]] void FailOverflow(const std::string& formula, const std::string& values) {
+  throw ConfigError(formula + " overflows a 64-bit integer (got " + values + ")");
+}
+
 std::string ListText(const std::vector<int>& list) {
   std::string out = "[";
   for (size_t i = 0; i < list.size(); ++i) out += (i ? ", " : "") + std::to_string(list[i]);
@@ -231,6 +236,15 @@ void ApplyOverride(Config& cfg, std::string_view key_equals_value) {
       } catch (const toml::parse_error&) {
       }
     }
+    // A whole number TOML cannot hold (beyond 64 bits) is reported as typed, not as the double strtod makes of it.
+    const size_t sign = !text.empty() && (text[0] == '+' || text[0] == '-') ? 1 : 0;
+    const bool whole = text.size() > sign && text.find_first_not_of("0123456789", sign) == std::string::npos;
+    if (!parsed && spec->type == KeyType::kInt && whole) {
+      const bool negative = text[0] == '-';
+      if (negative ? spec->lo.has_value() : spec->hi.has_value()) Fail(*spec, "must be " + RangeText(*spec), text);
+      Fail(*spec, negative ? "must be >= " + std::to_string(spec->type_min) : "must be <= " + std::to_string(spec->type_max),
+           text);
+    }
     if (!parsed) {
       char* end = nullptr;
       const double d = std::strtod(text.c_str(), &end);
@@ -250,19 +264,46 @@ void Validate(const Config& cfg) {
   } catch (const engine::EnvConfigError& e) {
     throw ConfigError(e.what());
   }
+  // Every derived size, checked before any other rule computes with it (signed overflow is undefined behaviour).
+  const std::optional<std::int64_t> rollout_checked = CheckedMul(cfg.ppo.n_steps, cfg.env.n_envs);
+  if (!rollout_checked) {
+    FailOverflow("ppo.n_steps * env.n_envs", std::to_string(cfg.ppo.n_steps) + " and " + std::to_string(cfg.env.n_envs));
+  }
+  const std::optional<std::int64_t> update_checked = CheckedMul(*rollout_checked, cfg.oppo.multi_batch);
+  if (!update_checked) {
+    FailOverflow("ppo.n_steps * env.n_envs * oppo.multi_batch",
+                  std::to_string(*rollout_checked) + " and " + std::to_string(cfg.oppo.multi_batch));
+  }
+  if (*update_checked > std::numeric_limits<int>::max()) {
+    throw ConfigError("n_steps * n_envs * multi_batch must be <= " + std::to_string(std::numeric_limits<int>::max()) +
+                      " (got " + std::to_string(*update_checked) + ")");
+  }
+  // The budget rounded up to whole updates (what NumUpdates and TrainedTimesteps compute) must be a step count.
+  if (!CheckedMul(CeilDiv(cfg.run.total_timesteps, *update_checked), *update_checked)) {
+    throw ConfigError("run.total_timesteps rounded up to whole updates of n_steps * n_envs * multi_batch overflows a "
+                      "64-bit integer (got " + std::to_string(cfg.run.total_timesteps) + " and " +
+                      std::to_string(*update_checked) + ")");
+  }
+  if (!CheckedMul(*update_checked, cfg.run.study_rounds)) {
+    FailOverflow("ppo.n_steps * env.n_envs * oppo.multi_batch * run.study_rounds",
+                  std::to_string(*update_checked) + " and " + std::to_string(cfg.run.study_rounds));
+  }
+  // The async ring holds (max_policy_lag + 1) * multi_batch slabs, an int.
+  const std::optional<std::int64_t> ring = CheckedMul(std::int64_t{cfg.run.max_policy_lag} + 1, cfg.oppo.multi_batch);
+  if (!ring || *ring > std::numeric_limits<int>::max()) {
+    throw ConfigError("(run.max_policy_lag + 1) * oppo.multi_batch must be <= " +
+                      std::to_string(std::numeric_limits<int>::max()) + " (got " +
+                      std::to_string(cfg.run.max_policy_lag) + " and " + std::to_string(cfg.oppo.multi_batch) + ")");
+  }
   const std::int64_t rollout = RolloutSize(cfg);
   if (rollout % cfg.ppo.batch_size != 0) {
     throw ConfigError("n_steps * n_envs must be divisible by batch_size (got " + std::to_string(rollout) + " and " +
                       std::to_string(cfg.ppo.batch_size) + ")");
   }
-  if (cfg.run.seed > std::numeric_limits<std::int64_t>::max() - cfg.run.eval_seed_offset) {
+  if (!CheckedAdd(cfg.run.seed, cfg.run.eval_seed_offset)) {
     throw ConfigError("run.seed + run.eval_seed_offset must be <= " +
                       std::to_string(std::numeric_limits<std::int64_t>::max()) + " (got " +
                       std::to_string(cfg.run.seed) + " and " + std::to_string(cfg.run.eval_seed_offset) + ")");
-  }
-  if (UpdateSize(cfg) > std::numeric_limits<int>::max()) {
-    throw ConfigError("n_steps * n_envs * multi_batch must be <= " + std::to_string(std::numeric_limits<int>::max()) +
-                      " (got " + std::to_string(UpdateSize(cfg)) + ")");
   }
   // SB3 asserts the same: the unbiased std of one advantage is undefined.
   if (cfg.ppo.normalize_advantage && cfg.ppo.batch_size < 2) {
@@ -356,7 +397,7 @@ std::int64_t NumUpdates(const Config& cfg) {
   if (cfg.run.loop == RunLoop::kStudy) {
     return cfg.run.total_timesteps / (per_update * cfg.run.study_rounds) * cfg.run.study_rounds;
   }
-  return (cfg.run.total_timesteps + per_update - 1) / per_update;
+  return CeilDiv(cfg.run.total_timesteps, per_update);  // Validate() checked that the product fits
 }
 
 std::int64_t TrainedTimesteps(const Config& cfg) { return NumUpdates(cfg) * UpdateSize(cfg); }

@@ -108,6 +108,10 @@ struct OppoSection {
   bool truncate = false;
 };
 
+// The bound of every thread count: run.threads, --threads of every subcommand, --jobs, the Python VectorEnv's
+// threads. 0 means all cores where a count of workers is asked for.
+inline constexpr int kMaxThreads = 1024;
+
 struct RunSection {
   std::int64_t total_timesteps = 100000;
   std::int64_t seed = 0;

@@ -190,7 +190,7 @@ std::vector<KeySpec> BuildRegistry() {
       Key<&C::run, &R::total_timesteps>("run.total_timesteps",
                                         "env steps to train; rounded up to whole updates as SB3 does", Ge(1)),
       Key<&C::run, &R::seed>("run.seed", "master seed of layouts, actions, weights and minibatch order", Ge(0)),
-      Key<&C::run, &R::threads>("run.threads", "worker threads; 0 = all cores", Ge(0), Le(1024)),
+      Key<&C::run, &R::threads>("run.threads", "worker threads; 0 = all cores", Ge(0), Le(kMaxThreads)),
       Key<&C::run, &R::mode>("run.mode", "sync: actors wait for each update; async: actors run ahead",
                              std::nullopt, std::nullopt, {"sync", "async"}),
       Key<&C::run, &R::max_policy_lag>("run.max_policy_lag", "async only: update u trains on data from policy version max(0, u - L), exactly",

@@ -14,6 +14,7 @@
 #include "engine/rng_domains.h"
 #include "nn/clip_grad_norm.h"
 #include "ppo/gae.h"
+#include "ppo/memory_budget.h"
 #include "ppo/random_stream.h"
 #include "ppo/reward_shaping.h"
 #include "ppo/schedule.h"
@@ -75,13 +76,21 @@ double ExplainedVariance(const std::vector<float>& y_pred, const std::vector<flo
   return vy == 0 ? std::nan("") : 1.0 - vd / vy;
 }
 
+// The config, validated and its rollout storage checked against the free memory before any member allocates
+// (a message naming n_envs and n_steps instead of std::bad_alloc).
+const Config& Checked(const Config& cfg) {
+  Validate(cfg);
+  CheckRolloutMemory(cfg);
+  return cfg;
+}
+
 double Mean(const std::vector<float>& v) {
   return v.empty() ? std::nan("") : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
 }
 }  // namespace
 
 Learner::Learner(const Config& cfg)
-    : cfg_(cfg),
+    : cfg_(Checked(cfg)),
       num_updates_(NumUpdates(cfg)),
       samples_(static_cast<size_t>(UpdateSize(cfg))),
       net_(PolicyConfig(cfg), static_cast<uint64_t>(cfg.run.seed)),
