@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "engine/actions.h"
@@ -197,18 +198,30 @@ Trace ParseTaskTrace(Json& j, int line, Trace t) {
   return t;
 }
 
-Json StepJson(const TraceStep& s) {
-  Json js;
-  Json obs = Json::array();
-  for (uint8_t v : s.obs) obs.push_back(static_cast<int>(v));
-  js["obs"] = obs;
-  js["agent_pos"] = {s.x, s.y};
-  js["agent_dir"] = s.dir;
-  js["reward"] = s.reward;
-  js["terminated"] = s.terminated;
-  js["truncated"] = s.truncated;
-  return js;
+// Appends the compact form of one step, as nlohmann's dump() writes the object {obs, agent_pos, agent_dir, reward,
+// terminated, truncated[, carrying]}; only the reward goes through nlohmann, for its exact float format.
+void AppendStep(std::string& out, const TraceStep& s, bool with_carrying) {
+  auto it = std::back_inserter(out);
+  out += "{\"obs\":[";
+  for (size_t i = 0; i < s.obs.size(); ++i) {
+    if (i) out += ',';
+    fmt::format_to(it, "{}", static_cast<int>(s.obs[i]));
+  }
+  fmt::format_to(it, "],\"agent_pos\":[{},{}],\"agent_dir\":{},\"reward\":", s.x, s.y, s.dir);
+  out += Json(s.reward).dump();
+  out += s.terminated ? ",\"terminated\":true" : ",\"terminated\":false";
+  out += s.truncated ? ",\"truncated\":true" : ",\"truncated\":false";
+  if (with_carrying) {
+    if (s.carrying) {
+      fmt::format_to(it, ",\"carrying\":[{},{},{}]", (*s.carrying)[0], (*s.carrying)[1], (*s.carrying)[2]);
+    } else {
+      out += ",\"carrying\":null";
+    }
+  }
+  out += '}';
 }
+
+constexpr size_t kSinkChunk = size_t{1} << 16;
 
 }  // namespace
 
@@ -291,7 +304,7 @@ std::vector<Trace> ReadTraceFile(const std::string& path, const EnvConfig& confi
   return ParseTraces(in, config);
 }
 
-std::vector<TraceStep> RunTrace(const Trace& trace) {
+void ReplaySteps(const Trace& trace, const std::function<void(const TraceStep&)>& on_step) {
   const EnvConfig config = TraceConfig(trace);
   GridBatch batch(config, 1, 0);
   if (trace.task) {
@@ -301,9 +314,9 @@ std::vector<TraceStep> RunTrace(const Trace& trace) {
     for (auto [x, y] : trace.walls) layout.SetWall(x, y, true);
     batch.SetEnvLayout(0, layout);
   }
-  auto snap = [&](double reward, bool terminated, bool truncated) {
-    TraceStep s;
-    s.obs.resize(config.ObsSize());
+  TraceStep s;  // one state at a time, refilled in place
+  s.obs.resize(config.ObsSize());
+  auto snap = [&](double reward, bool terminated, bool truncated) -> const TraceStep& {
     EncodeObs(batch, 0, s.obs.data());
     s.x = batch.agent_x[0];
     s.y = batch.agent_y[0];
@@ -311,46 +324,97 @@ std::vector<TraceStep> RunTrace(const Trace& trace) {
     s.reward = reward;
     s.terminated = terminated;
     s.truncated = truncated;
+    s.carrying.reset();
     if (trace.task && batch.carrying[0] != kCellEmpty) s.carrying = kCellTable[batch.carrying[0]].triple;
     return s;
   };
-  std::vector<TraceStep> steps;
-  steps.reserve(trace.actions.size() + 1);
-  steps.push_back(snap(0.0, false, false));
+  on_step(snap(0.0, false, false));
   for (uint8_t a : trace.actions) {
     const Transition t = StepEnv(batch, 0, a);
-    steps.push_back(snap(t.reward, t.terminated, t.truncated));
+    on_step(snap(t.reward, t.terminated, t.truncated));
   }
+}
+
+std::vector<TraceStep> RunTrace(const Trace& trace) {
+  std::vector<TraceStep> steps;
+  steps.reserve(trace.actions.size() + 1);
+  ReplaySteps(trace, [&](const TraceStep& s) { steps.push_back(s); });
   return steps;
 }
 
-std::string FormatTrace(const Trace& trace) {
-  if (trace.task) {
-    Json j = Json::parse(trace.header_json);
-    Json steps = Json::array();
-    for (const TraceStep& s : trace.steps) {
-      Json js = StepJson(s);
-      js["carrying"] = s.carrying ? Json{(*s.carrying)[0], (*s.carrying)[1], (*s.carrying)[2]} : Json(nullptr);
-      steps.push_back(js);
+TraceWriter::TraceWriter(const Trace& trace, Sink sink) : sink_(std::move(sink)), task_(trace.task.has_value()) {
+  std::string& out = buffer_;
+  if (task_) {
+    // The header's fields in input order, "steps" (null in header_json) in its place: what j.dump() writes.
+    const Json j = Json::parse(trace.header_json);
+    std::string* part = &out;
+    bool first = true;
+    out += '{';
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if (!first) *part += ',';
+      first = false;
+      *part += Json(it.key()).dump();
+      *part += ':';
+      if (it.key() == "steps") {
+        *part += '[';
+        part = &tail_;
+        *part += ']';
+      } else {
+        *part += it.value().dump();
+      }
     }
-    j["steps"] = steps;
-    return j.dump();
+    *part += '}';
+    if (part == &out) {  // no "steps" key (header_json always has one): append it, as j["steps"] = ... would
+      out.pop_back();
+      out += first ? "\"steps\":[" : ",\"steps\":[";
+      tail_ = "]}";
+    }
+    return;
   }
-  Json j;
-  j["id"] = trace.id;
-  if (trace.kind) j["kind"] = *trace.kind;
-  if (trace.see_through_walls) j["see_through_walls"] = *trace.see_through_walls;
-  Json walls = Json::array();
-  for (auto [x, y] : trace.walls) walls.push_back({x, y});
-  j["walls"] = walls;
-  Json actions = Json::array();
-  for (uint8_t a : trace.actions) actions.push_back(static_cast<int>(a));
-  j["actions"] = actions;
-  Json steps = Json::array();
-  for (const TraceStep& s : trace.steps) steps.push_back(StepJson(s));
-  j["steps"] = steps;
-  if (!trace.seeds_json.empty()) j["seeds"] = Json::parse(trace.seeds_json);
-  return j.dump();
+  out += "{\"id\":" + Json(trace.id).dump();
+  if (trace.kind) out += ",\"kind\":" + Json(*trace.kind).dump();
+  if (trace.see_through_walls) out += *trace.see_through_walls ? ",\"see_through_walls\":true" : ",\"see_through_walls\":false";
+  auto it = std::back_inserter(out);
+  out += ",\"walls\":[";
+  for (size_t k = 0; k < trace.walls.size(); ++k) {
+    if (k) out += ',';
+    fmt::format_to(it, "[{},{}]", trace.walls[k].first, trace.walls[k].second);
+  }
+  out += "],\"actions\":[";
+  for (size_t k = 0; k < trace.actions.size(); ++k) {
+    if (k) out += ',';
+    fmt::format_to(it, "{}", static_cast<int>(trace.actions[k]));
+    if (out.size() >= kSinkChunk) Flush();
+  }
+  out += "],\"steps\":[";
+  tail_ = "]";
+  if (!trace.seeds_json.empty()) tail_ += ",\"seeds\":" + Json::parse(trace.seeds_json).dump();
+  tail_ += '}';
+}
+
+void TraceWriter::Step(const TraceStep& step) {
+  if (!first_step_) buffer_ += ',';
+  first_step_ = false;
+  AppendStep(buffer_, step, task_);
+  if (buffer_.size() >= kSinkChunk) Flush();
+}
+
+void TraceWriter::End() {
+  buffer_ += tail_;
+  Flush();
+}
+
+void TraceWriter::Flush() {
+  sink_(buffer_);
+  buffer_.clear();
+}
+
+std::string FormatTrace(const Trace& trace) {
+  std::string line;
+  TraceWriter w(trace, [&](std::string_view piece) { line += piece; });
+  for (const TraceStep& s : trace.steps) w.Step(s);
+  w.End();
+  return line;
 }
 
 }  // namespace gridppo::engine

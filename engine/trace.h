@@ -1,9 +1,11 @@
 // Golden trace formats: JSONL text -> ParseTraces -> Trace (initial state, actions, recorded steps) -> RunTrace (the
-// engine's own steps) -> FormatTrace -> one JSONL line in the same format. Two initial states exist: RobotToExit's
+// engine's own steps) -> FormatTrace -> one JSONL line in the same format. Replay streams instead: ReplaySteps hands
+// over one state at a time and TraceWriter writes it out at once, so memory does not grow with a trace's length. Two initial states exist: RobotToExit's
 // "walls" list (FORMAT.md in the golden data) and a Minigrid task's full "grid" with its env_id and agent start
 // (FORMAT_MORE.md in golden_more), whose steps also carry "carrying".
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <istream>
 #include <optional>
 #include <stdexcept>
@@ -64,8 +66,31 @@ std::vector<Trace> ParseTraces(std::istream& in, const EnvConfig& config = EnvCo
 std::vector<Trace> ReadTraceFile(const std::string& path, const EnvConfig& config = EnvConfig{});
 
 // Replays walls + actions on the engine (no auto-reset; stepping past the end of an episode behaves like a bare
-// Minigrid env) and returns the states after reset and after every action.
+// Minigrid env) and passes the state after reset, then after every action, to on_step, one at a time (the same
+// TraceStep object, refilled: copy what must outlive the call).
+void ReplaySteps(const Trace& trace, const std::function<void(const TraceStep&)>& on_step);
+// ReplaySteps collected: the states after reset and after every action.
 std::vector<TraceStep> RunTrace(const Trace& trace);
+
+// One compact JSONL line (no newline), written piece by piece: the constructor writes the trace's fields up to its
+// steps, Step() one step, End() the rest. Text goes to sink in chunks of about 64 KiB, so a trace of any length takes
+// one step's memory. The bytes are exactly FormatTrace's (FormatTrace is this writer over trace.steps).
+class TraceWriter {
+ public:
+  using Sink = std::function<void(std::string_view)>;
+  TraceWriter(const Trace& trace, Sink sink);
+  void Step(const TraceStep& step);
+  void End();
+
+ private:
+  void Flush();
+
+  Sink sink_;
+  bool task_;
+  bool first_step_ = true;
+  std::string tail_;    // what follows the steps array
+  std::string buffer_;  // not yet handed to sink_
+};
 
 // One compact JSONL line (no newline): id, kind, see_through_walls (when present), walls, actions, steps, seeds.
 std::string FormatTrace(const Trace& trace);
