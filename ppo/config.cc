@@ -242,7 +242,8 @@ void ApplyOverride(Config& cfg, std::string_view key_equals_value) {
     if (!parsed && spec->type == KeyType::kInt && whole) {
       const bool negative = text[0] == '-';
       if (negative ? spec->lo.has_value() : spec->hi.has_value()) Fail(*spec, "must be " + RangeText(*spec), text);
-      Fail(*spec, negative ? "must be >= " + std::to_string(spec->type_min) : "must be <= " + std::to_string(spec->type_max),
+      Fail(*spec,
+           negative ? "must be >= " + std::to_string(spec->type_min) : "must be <= " + std::to_string(spec->type_max),
            text);
     }
     if (!parsed) {
@@ -267,7 +268,8 @@ void Validate(const Config& cfg) {
   // Every derived size, checked before any other rule computes with it (signed overflow is undefined behaviour).
   const std::optional<std::int64_t> rollout_checked = CheckedMul(cfg.ppo.n_steps, cfg.env.n_envs);
   if (!rollout_checked) {
-    FailOverflow("ppo.n_steps * env.n_envs", std::to_string(cfg.ppo.n_steps) + " and " + std::to_string(cfg.env.n_envs));
+    FailOverflow("ppo.n_steps * env.n_envs",
+                 std::to_string(cfg.ppo.n_steps) + " and " + std::to_string(cfg.env.n_envs));
   }
   const std::optional<std::int64_t> update_checked = CheckedMul(*rollout_checked, cfg.oppo.multi_batch);
   if (!update_checked) {

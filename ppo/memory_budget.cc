@@ -17,8 +17,8 @@ std::uint64_t RolloutBufferBytes(const Config& cfg) {
   const std::uint64_t transitions = static_cast<std::uint64_t>(cfg.ppo.n_steps) * cfg.env.n_envs;
   const std::uint64_t per_env_end = obs * (sizeof(float) + 1) + 4 + 1;  // last_obs, last_raw_obs, value, start
   const std::uint64_t slab = transitions * per_transition + static_cast<std::uint64_t>(cfg.env.n_envs) * per_env_end;
-  const std::uint64_t slabs = static_cast<std::uint64_t>(cfg.oppo.multi_batch) *
-                              (cfg.run.mode == RunMode::kAsync ? static_cast<std::uint64_t>(cfg.run.max_policy_lag) + 1 : 1);
+  const std::uint64_t ring = cfg.run.mode == RunMode::kAsync ? static_cast<std::uint64_t>(cfg.run.max_policy_lag) + 1 : 1;
+  const std::uint64_t slabs = static_cast<std::uint64_t>(cfg.oppo.multi_batch) * ring;
   // The learner's rewards, advantages, returns (float) and permutation (int32) over the whole update.
   const std::uint64_t per_sample = 3 * sizeof(float) + sizeof(std::int32_t);
   return slabs * slab + transitions * cfg.oppo.multi_batch * per_sample;

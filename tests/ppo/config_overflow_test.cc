@@ -61,7 +61,8 @@ TEST(ConfigOverflow, EvalSeedAndTypedOutOfRangeIntegers) {
             "run.seed must be <= 9223372036854775807 (got 99999999999999999999)");
   EXPECT_EQ(LoadError({"run.total_timesteps=-99999999999999999999"}),
             "run.total_timesteps must be >= 1 (got -99999999999999999999)");
-  EXPECT_EQ(LoadError({"run.threads=99999999999999999999"}), "run.threads must be in [0, 1024] (got 99999999999999999999)");
+  EXPECT_EQ(LoadError({"run.threads=99999999999999999999"}),
+            "run.threads must be in [0, 1024] (got 99999999999999999999)");
   EXPECT_EQ(LoadError({"run.threads=1025"}), "run.threads must be in [0, 1024] (got 1025)");
 }
 
