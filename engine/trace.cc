@@ -373,7 +373,9 @@ TraceWriter::TraceWriter(const Trace& trace, Sink sink) : sink_(std::move(sink))
   }
   out += "{\"id\":" + Json(trace.id).dump();
   if (trace.kind) out += ",\"kind\":" + Json(*trace.kind).dump();
-  if (trace.see_through_walls) out += *trace.see_through_walls ? ",\"see_through_walls\":true" : ",\"see_through_walls\":false";
+  if (trace.see_through_walls) {
+    out += *trace.see_through_walls ? ",\"see_through_walls\":true" : ",\"see_through_walls\":false";
+  }
   auto it = std::back_inserter(out);
   out += ",\"walls\":[";
   for (size_t k = 0; k < trace.walls.size(); ++k) {
