@@ -1,6 +1,6 @@
 // RenderFrame / RenderTaskFrame draw each tile from its cell (Minigrid's object shapes and colours) and the agent's
 // visibility mask (taken from the obs encoder, so
-// the highlight is exactly what the agent observes); WritePng hands the buffer to libpng's simplified API.
+// the highlight is exactly what the agent observes); EncodePng hands the buffer to libpng's simplified API, in memory.
 #include "engine/render.h"
 
 #include <fmt/format.h>
@@ -229,17 +229,26 @@ Image RenderTaskFrame(const TaskLayout& layout, uint8_t carrying, const EnvConfi
   });
 }
 
-void WritePng(const std::string& path, const Image& image) {
+std::string EncodePng(const Image& image) {
   png_image png{};
   png.version = PNG_IMAGE_VERSION;
   png.width = static_cast<png_uint_32>(image.width);
   png.height = static_cast<png_uint_32>(image.height);
   png.format = PNG_FORMAT_RGB;
-  if (!png_image_write_to_file(&png, path.c_str(), 0, image.rgb.data(), image.width * 3, nullptr)) {
-    const std::string why = png.message[0] ? png.message : "unknown error";
-    png_image_free(&png);
-    throw std::runtime_error(fmt::format("cannot write PNG '{}': {}", path, why));
+  // Two calls, as libpng's manual has it: the first (no buffer) measures, the second fills.
+  png_alloc_size_t size = 0;
+  std::string bytes;
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pass == 1) bytes.resize(size);
+    if (!png_image_write_to_memory(&png, pass == 1 ? bytes.data() : nullptr, &size, 0, image.rgb.data(),
+                                   image.width * 3, nullptr)) {
+      const std::string why = png.message[0] ? png.message : "unknown error";
+      png_image_free(&png);
+      throw std::runtime_error(fmt::format("cannot encode PNG: {}", why));
+    }
   }
+  bytes.resize(size);
+  return bytes;
 }
 
 }  // namespace gridppo::engine

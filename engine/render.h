@@ -1,4 +1,6 @@
-// Rendering: (Layout or TaskLayout, agent pose, EnvConfig) -> RenderFrame / RenderTaskFrame -> RGB8 Image in Minigrid's look -> WritePng (libpng).
+// Rendering: (Layout or TaskLayout, agent pose, EnvConfig) -> RenderFrame / RenderTaskFrame -> RGB8 Image in
+// Minigrid's look -> EncodePng (libpng) -> the PNG file's bytes, which the caller writes whole (tools/ through the
+// atomic writer).
 // The frame renderer is reusable per step (a GIF writer can draw whole episodes with it).
 #pragma once
 #include <cstdint>
@@ -29,7 +31,8 @@ Image RenderFrame(const Layout& layout, int agent_x, int agent_y, int agent_dir,
 // kCellEmpty for none) as a half-size copy in the agent tile's top-left quarter.
 Image RenderTaskFrame(const TaskLayout& layout, uint8_t carrying, const EnvConfig& config, int tile_px = 32);
 
-// Writes an 8-bit RGB PNG; throws std::runtime_error naming the path on failure.
-void WritePng(const std::string& path, const Image& image);
+// The bytes of an 8-bit RGB PNG of image; throws std::runtime_error with libpng's reason on failure. The engine
+// writes no files: the caller puts these bytes on disk whole (nn::WriteFileAtomically, which engine/ cannot see).
+std::string EncodePng(const Image& image);
 
 }  // namespace gridppo::engine

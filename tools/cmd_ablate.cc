@@ -4,10 +4,12 @@
 #include <fmt/format.h>
 
 #include <filesystem>
-#include <fstream>
 #include <iostream>
+#include <limits>
 
+#include "ppo/trainer.h"
 #include "tools/commands.h"
+#include "tools/numeric_flags.h"
 #include "tools/interval_estimates.h"
 #include "tools/session_pool.h"
 #include "tools/stop_signal.h"
@@ -130,7 +132,6 @@ std::string Slug(const std::string& name) {
 }
 
 void RunAblate(const AblateOptions& o) {
-  if (o.seeds < 1) throw std::invalid_argument(fmt::format("--seeds must be >= 1 (got {})", o.seeds));
   for (const std::string& g : o.groups) {
     if (std::find(GroupNames().begin(), GroupNames().end(), g) == GroupNames().end()) {
       throw std::invalid_argument(fmt::format(
@@ -158,8 +159,8 @@ void RunAblate(const AblateOptions& o) {
   const std::vector<SessionResult> results = RunSessions(specs, o.jobs, "ablate", o.quiet);
 
   fs::create_directories(o.out);
-  std::ofstream csv(fs::path(o.out) / "ablation.csv");
-  csv << "group,variant,seeds,success_iqm,success_low,success_high,steps_iqm,steps_low,steps_high,"
+  std::string csv =
+      "group,variant,seeds,success_iqm,success_low,success_high,steps_iqm,steps_low,steps_high,"
          "optimality_iqm,optimality_low,optimality_high,study_steps_iqm,study_steps_low,study_steps_high,"
          "train_seconds_mean\n";
   std::string md = fmt::format(
@@ -180,7 +181,7 @@ void RunAblate(const AblateOptions& o) {
     }
     const IntervalEstimate a = BootstrapIqm(succ), b = BootstrapIqm(steps), c = BootstrapIqm(opt),
                            d = BootstrapIqm(study_steps);
-    csv << fmt::format(
+    csv += fmt::format(
         "{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.4f},{:.4f},{:.4f},{:.3f},{:.3f},{:.3f},{:.3f}\n",
         variants[v].group, variants[v].name, o.seeds, a.iqm, a.low, a.high, b.iqm, b.low, b.high, c.iqm, c.low,
         c.high, d.iqm, d.low, d.high, secs);
@@ -190,7 +191,9 @@ void RunAblate(const AblateOptions& o) {
         variants[v].name, a.iqm, a.low, a.high, b.iqm, b.low, b.high, c.iqm, c.low, c.high, d.iqm, d.low, d.high,
         secs);
   }
-  std::ofstream(fs::path(o.out) / "ablation.md") << md;
+  // Each file whole or not at all (the atomic writer); a failed write exits 2 naming it.
+  ppo::WriteRunFile((fs::path(o.out) / "ablation.csv").string(), csv);
+  ppo::WriteRunFile((fs::path(o.out) / "ablation.md").string(), md);
   std::cout << md;
 }
 
@@ -203,9 +206,12 @@ void RegisterAblate(CLI::App& app) {
                   "Variant families: theory-off, theory-on, literal-off, vanilla-on, literal-on")
       ->delimiter(',')
       ->capture_default_str();
-  cmd->add_option("--seeds", opts->seeds, "Seeds per variant")->capture_default_str();
-  cmd->add_option("--episodes", opts->episodes, "Deterministic eval episodes per run")->capture_default_str();
-  cmd->add_option("--jobs", opts->jobs, "Runs trained concurrently")->capture_default_str();
+  cmd->add_option("--seeds", opts->seeds, "Seeds per variant")->capture_default_str()
+      ->check(IntegerIn(1, 1000));
+  cmd->add_option("--episodes", opts->episodes, "Deterministic eval episodes per run")->capture_default_str()
+      ->check(IntegerIn(1, std::numeric_limits<int>::max()));
+  cmd->add_option("--jobs", opts->jobs, "Runs trained concurrently")->capture_default_str()
+      ->check(IntegerIn(1, ppo::kMaxThreads));
   cmd->add_option("--out", opts->out, "Output directory")->capture_default_str();
   cmd->add_option("--set", opts->sets, "KEY=VALUE override for every run (repeatable)");
   cmd->add_flag("--quiet", opts->quiet, "No progress output");

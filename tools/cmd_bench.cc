@@ -6,6 +6,7 @@
 #include <time.h>
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
+#include <tbb/info.h>
 #include <tbb/parallel_for.h>
 #include <tbb/partitioner.h>
 #include <tbb/task_arena.h>
@@ -21,7 +22,9 @@
 #include "engine/actions.h"
 #include "engine/batched_env.h"
 #include "engine/rng_domains.h"
+#include "ppo/config.h"
 #include "tools/commands.h"
+#include "tools/numeric_flags.h"
 
 namespace gridppo::tools {
 namespace {
@@ -66,17 +69,16 @@ long PeakRssKiB() {
 }
 
 void RunBenchEnv(const BenchEnvOptions& o) {
-  if (o.threads < 1) throw std::invalid_argument(fmt::format("--threads must be >= 1 (got {})", o.threads));
-  if (!(o.seconds > 0)) throw std::invalid_argument(fmt::format("--seconds must be > 0 (got {})", o.seconds));
-  if (o.repeats < 1) throw std::invalid_argument(fmt::format("--repeats must be >= 1 (got {})", o.repeats));
   engine::EnvConfig c = o.env;
   c.see_through_walls = !o.occluded;
   const auto task = engine::TaskFromName(o.task);
   if (!task) throw std::invalid_argument(fmt::format("--task: unknown task id '{}'", o.task));
   c.task = *task;
   c = c.Resolved();  // a Minigrid task's own occlusion, so the JSON line reports the mode that ran
-  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(o.threads));
-  tbb::task_arena arena(o.threads);
+  // --threads is bounded by its flag check; 0 takes every core, as run.threads does.
+  const int threads = o.threads > 0 ? o.threads : tbb::info::default_concurrency();
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
+  tbb::task_arena arena(threads);
   std::vector<double> rates, cpu_rates, utilization;
   size_t memory = 0;
   long episodes = 0;
@@ -135,14 +137,14 @@ void RunBenchEnv(const BenchEnvOptions& o) {
   const double median = median_of(rates);
   const double ns = 1e9 / median;
   fmt::print("steps/s (median of {}): {:.0f}  ({:.2f} M)   ns/step: {:.3f}   envs {}  threads {}\n", o.repeats, median,
-             median / 1e6, ns, o.envs, o.threads);
+             median / 1e6, ns, o.envs, threads);
   fmt::print("state + outputs: {:.2f} MiB   peak RSS: {:.2f} MiB   episodes finished: {}\n",
              memory / 1048576.0, PeakRssKiB() / 1024.0, episodes);
   nlohmann::ordered_json j;
   j["steps_per_s"] = median;
   j["ns_per_step"] = ns;
   j["envs"] = o.envs;
-  j["threads"] = o.threads;
+  j["threads"] = threads;
   j["block_size"] = o.block_size;
   j["repeats"] = rates;
   j["see_through_walls"] = c.see_through_walls;
@@ -157,18 +159,30 @@ void RunBenchEnv(const BenchEnvOptions& o) {
 }  // namespace
 
 void RegisterBench(CLI::App& app) {
-  CLI::App* bench = app.add_subcommand("bench", "Benchmarks (env; more to come)");
+  CLI::App* bench =
+      app.add_subcommand("bench", "Benchmarks: env steps/s (bench env), training throughput (bench train)");
   bench->require_subcommand(1);
   bench->footer("Example:\n  gridppo bench env --envs 4096 --threads 2 --seconds 1");
   auto o = std::make_shared<BenchEnvOptions>();
   CLI::App* env = bench->add_subcommand("env", "Env steps/s with random actions, obs written and auto-reset");
-  env->add_option("--envs", o->envs, "Number of envs")->capture_default_str();
-  env->add_option("--threads", o->threads, "TBB worker threads")->capture_default_str();
-  env->add_option("--seconds", o->seconds, "Duration of each repeat in seconds")->capture_default_str();
-  env->add_option("--repeats", o->repeats, "Timed repeats; the median is reported")->capture_default_str();
-  env->add_option("--block-size", o->block_size, "Envs per TBB task")->capture_default_str();
-  env->add_option("--seed", o->seed, "Layout and action seed")->capture_default_str();
-  env->add_option("--wall-prob", o->env.wall_prob, "Wall probability of an inner cell")->capture_default_str();
+  constexpr int kMaxEnvs = engine::BatchedEnv::kMaxEnvs;
+  env->add_option("--envs", o->envs, "Number of envs")->capture_default_str()->check(IntegerIn(1, kMaxEnvs));
+  env->add_option("--threads", o->threads, "TBB worker threads (0 = all cores)")
+      ->capture_default_str()
+      ->check(IntegerIn(0, ppo::kMaxThreads));
+  env->add_option("--seconds", o->seconds, "Duration of each repeat in seconds")
+      ->capture_default_str()
+      ->check(FiniteAbove(0, 3600));
+  env->add_option("--repeats", o->repeats, "Timed repeats; the median is reported")
+      ->capture_default_str()
+      ->check(IntegerIn(1, 1000));
+  env->add_option("--block-size", o->block_size, "Envs per TBB task")
+      ->capture_default_str()
+      ->check(IntegerIn(1, kMaxEnvs));
+  env->add_option("--seed", o->seed, "Layout and action seed")->capture_default_str()->check(UnsignedUpTo());
+  env->add_option("--wall-prob", o->env.wall_prob, "Wall probability of an inner cell")
+      ->capture_default_str()
+      ->check(FiniteIn(0, 1));
   env->add_flag("--occluded", o->occluded, "see_through_walls=false (Minigrid's process_vis occlusion)");
   env->add_option("--task", o->task, "Task id (env.task): RobotToExit or a Minigrid id such as MiniGrid-FourRooms-v0")
       ->capture_default_str();

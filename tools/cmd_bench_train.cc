@@ -7,12 +7,14 @@
 #include <algorithm>
 #include <chrono>
 #include <iostream>
+#include <limits>
 
 #include <nlohmann/json.hpp>
 
 #include "ppo/learner.h"
 #include "tools/commands.h"
 #include "tools/config_options.h"
+#include "tools/numeric_flags.h"
 #include "tools/progress_bar.h"
 
 namespace gridppo::tools {
@@ -96,8 +98,11 @@ void RegisterBenchTrain(CLI::App& app) {
   auto opts = std::make_shared<BenchTrainOptions>();
   CLI::App* cmd = bench->add_subcommand("train", "End-to-end training throughput of a preset");
   opts->config.AddTo(*cmd);
-  cmd->add_option("--repeats", opts->repeats, "Whole runs to time; the median is reported")->capture_default_str();
-  cmd->add_option("--updates", opts->max_updates, "Stop after this many updates (default: the whole budget)");
+  cmd->add_option("--repeats", opts->repeats, "Whole runs to time; the median is reported")
+      ->capture_default_str()
+      ->check(IntegerIn(1, 1000));
+  cmd->add_option("--updates", opts->max_updates, "Stop after this many updates (default: the whole budget)")
+      ->check(IntegerIn(1, std::numeric_limits<int64_t>::max()));
   cmd->add_flag("--quiet", opts->quiet, "No progress output");
   cmd->footer(
       "Examples:\n"

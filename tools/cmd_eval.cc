@@ -1,10 +1,11 @@
-// `gridppo eval RUN_OR_CHECKPOINT`: checkpoint -> LoadPolicy -> clean + study evaluations -> report / JSON,
-// and eval.json in the run directory.
+// `gridppo eval RUN_OR_CHECKPOINT`: checkpoint -> LoadPolicy -> clean + study evaluations -> report / JSON on
+// stdout, then (for a run directory) RUN/eval.json replaced atomically; a failed write exits 2 naming the file.
 #include <fmt/format.h>
 
 #include <filesystem>
-#include <fstream>
 #include <iostream>
+#include <limits>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -12,6 +13,7 @@
 #include "tools/checkpoint_target.h"
 #include "tools/commands.h"
 #include "tools/config_options.h"
+#include "tools/numeric_flags.h"
 #include "tools/train_session.h"
 
 namespace gridppo::tools {
@@ -20,7 +22,7 @@ namespace {
 
 struct EvalCmdOptions {
   std::string target;
-  int episodes = 0;  // 0: the run's run.eval_episodes
+  std::optional<int> episodes;  // default: the run's run.eval_episodes
   bool stochastic = false;
   bool json = false;
   std::optional<int64_t> seed;
@@ -33,18 +35,20 @@ void RunEval(const EvalCmdOptions& o) {
   const fs::path run_dir(target.run_dir);
   ppo::LoadedPolicy policy = ppo::LoadPolicy(target.checkpoint);
   ppo::Config& cfg = policy.config;
-  if (o.seed) cfg.run.seed = *o.seed;
+  if (o.seed) {
+    cfg.run.seed = *o.seed;
+    ppo::Validate(cfg);  // the eval seed is seed + run.eval_seed_offset: the config's own overflow rule
+  }
   ThreadLimit threads(cfg.run.threads);
-  const int episodes = o.episodes > 0 ? o.episodes : cfg.run.eval_episodes;
+  const int episodes = o.episodes.value_or(cfg.run.eval_episodes);
   ppo::EvalResult clean, study;
   EvaluateBoth(policy.net, policy.vecnorm, cfg, episodes, !o.stochastic, clean, study);
   const std::string json = EvalJson(clean, study);
-  if (!run_dir.empty()) ppo::WriteRunFile((run_dir / "eval.json").string(), json + "\n");
+  // The result reaches stdout first, so a failed eval.json write (exit 2) does not lose it.
   if (o.json) {
     std::cout << nlohmann::json::parse(json).dump() << "\n";
-    return;
-  }
-  std::cout << fmt::format(
+  } else {
+    std::cout << fmt::format(
       "{} ({} episodes, {})\n"
       "  success rate        {:.2f}%\n"
       "  mean steps          {:.2f}   (failures count {} steps)\n"
@@ -57,6 +61,9 @@ void RunEval(const EvalCmdOptions& o) {
       ckpt.string(), clean.episodes, clean.deterministic ? "deterministic" : "stochastic", 100 * clean.success_rate,
       clean.mean_steps, cfg.env.MaxSteps(), clean.mean_steps_success, clean.mean_return, clean.optimality_ratio,
       100 * clean.solvable_fraction, 100 * study.success_rate, study.mean_steps, study.study_avg_reward);
+  }
+  std::cout.flush();
+  if (!run_dir.empty()) ppo::WriteRunFile((run_dir / "eval.json").string(), json + "\n");
 }
 
 }  // namespace
@@ -65,12 +72,16 @@ void RegisterEval(CLI::App& app) {
   auto opts = std::make_shared<EvalCmdOptions>();
   CLI::App* cmd = app.add_subcommand("eval", "Evaluate a run's latest checkpoint (or a checkpoint file)");
   cmd->add_option("target", opts->target, "Run directory or .safetensors checkpoint")->required();
-  cmd->add_option("--episodes", opts->episodes, "Episodes per protocol (default: the run's run.eval_episodes, 5000)");
+  cmd->add_option("--episodes", opts->episodes, "Episodes per protocol (default: the run's run.eval_episodes, 5000)")
+      ->check(IntegerIn(1, std::numeric_limits<int>::max()));
   cmd->add_flag("--stochastic", opts->stochastic, "Sample actions in the clean protocol instead of argmax");
   cmd->add_flag("--json", opts->json, "Print one JSON object");
-  cmd->add_option("--seed", opts->seed, "Training seed to derive the eval seed from (default: the run's)");
+  cmd->add_option("--seed", opts->seed, "Training seed to derive the eval seed from (default: the run's)")
+      ->check(IntegerIn(0, std::numeric_limits<int64_t>::max()));
   cmd->add_flag("--quiet", opts->quiet, "No progress output");
   cmd->footer(
+      "Given a run directory, the result also replaces RUN/eval.json (atomically: the old file or the new one, never\n"
+      "half of one; a failed write exits 2). Given a checkpoint file, nothing is written.\n\n"
       "Examples:\n"
       "  gridppo eval runs/p1\n"
       "  gridppo eval runs/p1/checkpoints/best.safetensors --episodes 1000 --json");

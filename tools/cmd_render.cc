@@ -1,8 +1,10 @@
 // `gridppo render`, two modes:
 //   layout:  (env options or --task, seed, env index, episode) -> GenerateLayout / GenerateTaskLayout ->
-//            RenderFrame / RenderTaskFrame at the start -> PNG.
+//            RenderFrame / RenderTaskFrame at the start -> EncodePng -> --out (.png) through the atomic writer.
 //   episode: checkpoint -> LoadPolicy (network + frozen VecNormalize) -> one env on the eval seed's layouts, stepped
-//            without auto-reset -> per state: RenderFrame + view-cone outline + caption (cairo) -> GifWriter.
+//            without auto-reset -> per state: RenderFrame + view-cone outline + caption (cairo) -> GifWriter (atomic).
+// Either way --out is replaced whole or not at all: a full disk, an error or SIGINT/SIGTERM (polled between frames;
+// exit 130/143) leaves the file that was there.
 //
 // Frames: each episode gives 1 + its length frames (the start, then the state after every action); the last frame
 // of an episode is held for --hold-cs instead of being repeated, so the frame count is exactly
@@ -12,6 +14,7 @@
 #include <fmt/ranges.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -25,10 +28,13 @@
 #include "engine/step.h"
 #include "ppo/checkpoint.h"
 #include "ppo/policy_step.h"
+#include "ppo/trainer.h"
 #include "tools/checkpoint_target.h"
 #include "tools/commands.h"
 #include "tools/config_options.h"
 #include "tools/gif_writer.h"
+#include "tools/numeric_flags.h"
+#include "tools/stop_signal.h"
 
 namespace gridppo::tools {
 namespace fs = std::filesystem;
@@ -152,31 +158,26 @@ void RenderLayout(const RenderOptions& o) {
   c.task = *task;
   c.Validate();
   const std::string out = o.out.empty() ? "layout.png" : o.out;
+  if (fs::path(out).extension() != ".png") {
+    throw std::invalid_argument(fmt::format("--out must name a .png file without --checkpoint (got '{}')", out));
+  }
   if (c.IsCellTask()) {
     const engine::TaskLayout l = engine::GenerateTaskLayout(c.task, *o.seed, o.env_index, o.episode);
-    engine::WritePng(out, engine::RenderTaskFrame(l, engine::kCellEmpty, c, o.tile_px));
+    ppo::WriteRunFile(out, engine::EncodePng(engine::RenderTaskFrame(l, engine::kCellEmpty, c, o.tile_px)));
     const auto path = engine::ShortestPath(l);
     fmt::print("wrote {} ({}x{} px, {}, shortest path {})\n", out, l.size * o.tile_px, l.size * o.tile_px, o.task,
                path ? std::to_string(*path) : "none: unreachable");
     return;
   }
   const engine::Layout layout = engine::GenerateLayout(c, *o.seed, o.env_index, o.episode);
-  engine::WritePng(out, engine::RenderFrame(layout, 1, 1, 0, c, o.tile_px));
+  ppo::WriteRunFile(out, engine::EncodePng(engine::RenderFrame(layout, 1, 1, 0, c, o.tile_px)));
   const auto path = engine::ShortestPath(layout);
   fmt::print("wrote {} ({}x{} px, {} inner walls, shortest path {})\n", out, c.size * o.tile_px, c.size * o.tile_px,
              layout.CountInnerWalls(), path ? std::to_string(*path) : "none: unreachable");
 }
 
-void RenderEpisodes(const RenderOptions& o) {
-  if (o.episodes < 1 || o.episodes > 100) {
-    throw std::invalid_argument(fmt::format("--episodes must be in [1, 100] (got {})", o.episodes));
-  }
-  if (o.delay_cs < 1 || o.delay_cs > 1000) {
-    throw std::invalid_argument(fmt::format("--delay-cs must be in [1, 1000] (got {})", o.delay_cs));
-  }
-  if (o.hold_cs < 1 || o.hold_cs > 1000) {
-    throw std::invalid_argument(fmt::format("--hold-cs must be in [1, 1000] (got {})", o.hold_cs));
-  }
+// Returns the signal that stopped it (the GIF then was not written), or 0.
+int RenderEpisodes(const RenderOptions& o) {
   const std::string out = o.out.empty() ? "episode.gif" : o.out;
   if (fs::path(out).extension() != ".gif") {
     throw std::invalid_argument(fmt::format("--out must name a .gif file with --checkpoint (got '{}')", out));
@@ -185,7 +186,6 @@ void RenderEpisodes(const RenderOptions& o) {
   const ppo::Config& cfg = policy_file.config;
   ThreadLimit threads(cfg.run.threads);
   const engine::EnvConfig env = cfg.env.Resolved();  // a Minigrid task's own size and occlusion
-  if (o.tile_px < 4 || o.tile_px > 256) throw std::invalid_argument(fmt::format("--tile-px must be in [4, 256] (got {})", o.tile_px));
 
   const uint64_t seed = o.seed ? *o.seed : static_cast<uint64_t>(ppo::EvalSeed(cfg));
   const nn::ActorCritic& net = policy_file.net;
@@ -205,6 +205,7 @@ void RenderEpisodes(const RenderOptions& o) {
   const int max_steps = env.MaxSteps();
   std::vector<int> lengths;
   int successes = 0;
+  InstallStopSignalHandlers();
   for (int ep = 0; ep < o.episodes; ++ep) {
     batch.episode_index[0] = static_cast<uint64_t>(ep);
     engine::ResetRange(batch, 0, 1, obs.data());
@@ -220,6 +221,7 @@ void RenderEpisodes(const RenderOptions& o) {
                                   fmt::format("{}  step 0/{}", head, max_steps), "start"),
                  o.delay_cs);
     for (int step = 1;; ++step) {
+      if (const int sig = StopRequested()) return sig;  // ~GifWriter discards the unfinished file
       for (int i = 0; i < D; ++i) raw[i] = static_cast<float>(obs[i]);
       policy_file.vecnorm.NormalizeObs(raw.data(), normed.data(), 1);
       std::copy(normed.begin(), normed.end(), X.col(0).data());
@@ -247,31 +249,50 @@ void RenderEpisodes(const RenderOptions& o) {
   gif.Close();
   fmt::print("wrote {} ({}x{} px, {} frames, {} episodes, {} reached the exit; episode lengths {})\n", out, grid_px,
              grid_px + kCaptionPx, gif.frames(), o.episodes, successes, fmt::join(lengths, " "));
+  return 0;
 }
 
 }  // namespace
 
-void RegisterRender(CLI::App& app) {
+void RegisterRender(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<RenderOptions>();
   CLI::App* cmd = app.add_subcommand(
       "render", "Draw a generated layout as a PNG, or animate a trained policy's episodes as a GIF");
-  cmd->add_option("--seed", o->seed, "Layout seed (with --checkpoint: the layout stream, default the run's eval seed)");
-  cmd->add_option("--out", o->out, "Output file (default layout.png, or episode.gif with --checkpoint)");
-  cmd->add_option("--tile-px", o->tile_px, "Pixels per tile, 4..256")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Layout seed (with --checkpoint: the layout stream, default the run's eval seed)")
+      ->check(UnsignedUpTo());
+  cmd->add_option("--out", o->out,
+                  "Output file, replaced whole or not at all: a .png (default layout.png), or with --checkpoint a "
+                  ".gif (default episode.gif)");
+  cmd->add_option("--tile-px", o->tile_px, "Pixels per tile")->capture_default_str()->check(IntegerIn(4, 256));
   CLI::Option* ckpt = cmd->add_option("--checkpoint", o->checkpoint, "Run directory or .safetensors: animate its policy");
-  cmd->add_option("--episodes", o->episodes, "Episodes to animate, 1..100 (with --checkpoint)")->capture_default_str();
+  cmd->add_option("--episodes", o->episodes, "Episodes to animate (with --checkpoint)")
+      ->capture_default_str()
+      ->check(IntegerIn(1, 100));
   cmd->add_flag("--stochastic", o->stochastic, "Sample actions instead of argmax (with --checkpoint)");
-  cmd->add_option("--delay-cs", o->delay_cs, "Frame delay in 1/100 s (with --checkpoint)")->capture_default_str();
+  cmd->add_option("--delay-cs", o->delay_cs, "Frame delay in 1/100 s (with --checkpoint)")
+      ->capture_default_str()
+      ->check(IntegerIn(1, 1000));
   cmd->add_option("--hold-cs", o->hold_cs, "Delay of each episode's last frame (with --checkpoint)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(IntegerIn(1, 1000));
   // Layout mode only: with --checkpoint the env is the one the policy was trained on.
   const std::vector<CLI::Option*> layout_only = {
-      cmd->add_option("--env-index", o->env_index, "Env index within the batch")->capture_default_str(),
-      cmd->add_option("--episode", o->episode, "Episode index of that env")->capture_default_str(),
+      cmd->add_option("--env-index", o->env_index, "Env index within the batch")
+          ->capture_default_str()
+          ->check(UnsignedUpTo()),
+      cmd->add_option("--episode", o->episode, "Episode index of that env")
+          ->capture_default_str()
+          ->check(UnsignedUpTo()),
       cmd->add_option("--task", o->task, "Task id (env.task): RobotToExit or a Minigrid id")->capture_default_str(),
-      cmd->add_option("--size", o->env.size, "Grid side including the border")->capture_default_str(),
-      cmd->add_option("--wall-prob", o->env.wall_prob, "Wall probability of an inner cell")->capture_default_str(),
-      cmd->add_option("--view-size", o->env.view_size, "Agent view side (odd)")->capture_default_str(),
+      cmd->add_option("--size", o->env.size, "Grid side including the border")
+          ->capture_default_str()
+          ->check(IntegerIn(engine::EnvConfig::kMinSize, engine::EnvConfig::kMaxSize)),
+      cmd->add_option("--wall-prob", o->env.wall_prob, "Wall probability of an inner cell")
+          ->capture_default_str()
+          ->check(FiniteIn(0, 1)),
+      cmd->add_option("--view-size", o->env.view_size, "Agent view side (odd)")
+          ->capture_default_str()
+          ->check(IntegerIn(engine::EnvConfig::kMinViewSize, engine::EnvConfig::kMaxViewSize)),
       cmd->add_flag("--occluded", o->occluded, "Highlight only what the agent sees with see_through_walls=false"),
       cmd->add_flag("--ensure-solvable", o->env.ensure_solvable, "Redraw layouts with no path to the goal"),
   };
@@ -282,11 +303,13 @@ void RegisterRender(CLI::App& app) {
       "  gridppo render --seed 1 --task MiniGrid-DoorKey-8x8-v0 --out doorkey.png\n"
       "  gridppo render --checkpoint runs/p4 --episodes 3 --out episode.gif\n"
       "  gridppo render --checkpoint runs/p4/checkpoints/best.safetensors --stochastic --seed 7");
-  cmd->callback([o] {
+  cmd->callback([o, &exit_code] {
     if (o->checkpoint.empty()) {
       RenderLayout(*o);
-    } else {
-      RenderEpisodes(*o);
+    } else if (const int sig = RenderEpisodes(*o)) {
+      std::fprintf(stderr, "gridppo: render stopped by signal %d; %s was not written (a file there is unchanged)\n",
+                   sig, (o->out.empty() ? std::string("episode.gif") : o->out).c_str());
+      exit_code = ExitCodeForSignal(sig);
     }
   });
 }

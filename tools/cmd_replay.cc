@@ -1,8 +1,16 @@
-// `gridppo replay`: trace file -> ReadTraceFile (all lines checked first) -> RunTrace per line -> FormatTrace ->
-// stdout, one line per trace, so the output can be diffed field by field against the input.
+// `gridppo replay`: trace file -> ReadTraceFile (all lines checked first) -> per line ReplaySteps -> TraceWriter ->
+// stdout in 64 KiB chunks, one line per trace, so the output can be diffed field by field against the input. The
+// output is streamed step by step: its memory is one step's and a chunk, whatever the trace's length (a trace's
+// input, its actions, is held as one byte per action).
+#include <fmt/format.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <memory>
+#include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include "engine/trace.h"
 #include "tools/commands.h"
@@ -25,13 +33,18 @@ void RegisterReplay(CLI::App& app) {
       "  gridppo replay ../shared/golden_more/MiniGrid-DoorKey-8x8-v0_public.jsonl");
   cmd->callback([path] {
     std::vector<engine::Trace> traces = engine::ReadTraceFile(*path);
+    const auto out = [](std::string_view piece) {
+      if (std::fwrite(piece.data(), 1, piece.size(), stdout) != piece.size()) {
+        throw std::runtime_error(fmt::format("cannot write to standard output ({})", std::strerror(errno)));
+      }
+    };
     for (engine::Trace& t : traces) {
-      t.steps = engine::RunTrace(t);
-      const std::string line = engine::FormatTrace(t);
-      std::fwrite(line.data(), 1, line.size(), stdout);
-      std::fputc('\n', stdout);
+      engine::TraceWriter line(t, out);
+      engine::ReplaySteps(t, [&](const engine::TraceStep& s) { line.Step(s); });
+      line.End();
+      out("\n");
+      t = engine::Trace{};  // each trace's memory goes as soon as it is written
     }
-    std::fflush(stdout);
   });
 }
 

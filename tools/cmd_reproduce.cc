@@ -10,14 +10,15 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <limits>
 #include <map>
 
 #include <nlohmann/json.hpp>
 
+#include "ppo/trainer.h"
 #include "tools/commands.h"
+#include "tools/numeric_flags.h"
 #include "tools/config_options.h"
 #include "tools/learning_curve.h"
 #include "tools/plot.h"
@@ -145,7 +146,6 @@ void WriteReproduceFigure(const std::vector<std::string>& phases, int seeds, con
 }
 
 void RunReproduce(const ReproduceOptions& o) {
-  if (o.seeds < 1) throw std::invalid_argument(fmt::format("--seeds must be >= 1 (got {})", o.seeds));
   const std::vector<std::string>& known = Readings();
   if (o.reading != "all" && std::find(known.begin(), known.end(), o.reading) == known.end()) {
     throw std::invalid_argument(
@@ -187,12 +187,12 @@ void RunReproduce(const ReproduceOptions& o) {
   // Per-run CSV/JSON, then the per-phase table.
   fs::create_directories(o.out);
   nlohmann::json all = nlohmann::json::array();
-  std::ofstream csv(fs::path(o.out) / "results.csv");
-  csv << "phase,seed,train_seconds,timesteps,study_avg_reward,study_mean_steps,study_success_rate,"
+  std::string csv =
+      "phase,seed,train_seconds,timesteps,study_avg_reward,study_mean_steps,study_success_rate,"
          "clean_success_rate,clean_mean_steps,clean_mean_steps_success,optimality_ratio\n";
   for (const RunRow& row : rows) {
     const SessionResult& r = row.r;
-    csv << fmt::format("{},{},{:.3f},{},{:.4f},{:.3f},{:.4f},{:.4f},{:.3f},{:.3f},{:.4f}\n", row.phase, row.seed,
+    csv += fmt::format("{},{},{:.3f},{},{:.4f},{:.3f},{:.4f},{:.4f},{:.3f},{:.3f},{:.4f}\n", row.phase, row.seed,
                        r.train_seconds, r.timesteps, r.study.study_avg_reward, r.study.mean_steps,
                        r.study.success_rate, r.clean.success_rate, r.clean.mean_steps, r.clean.mean_steps_success,
                        r.clean.optimality_ratio);
@@ -203,8 +203,10 @@ void RunReproduce(const ReproduceOptions& o) {
                    {"clean", nlohmann::json::parse(ppo::ToJson(r.clean))},
                    {"study", nlohmann::json::parse(ppo::ToJson(r.study))}});
   }
-  std::ofstream(fs::path(o.out) / "results.json") << nlohmann::json({{"runs", all}, {"wall_seconds", wall}}).dump(2)
-                                                  << "\n";
+  // Each file whole or not at all (the atomic writer); a failed write exits 2 naming it.
+  ppo::WriteRunFile((fs::path(o.out) / "results.csv").string(), csv);
+  ppo::WriteRunFile((fs::path(o.out) / "results.json").string(),
+                    nlohmann::json({{"runs", all}, {"wall_seconds", wall}}).dump(2) + "\n");
 
   std::string table = fmt::format(
       "gridppo reproduce: {} runs ({} seeds per phase, {} eval episodes), wall time {:.1f} s\n\n"
@@ -233,7 +235,7 @@ void RunReproduce(const ReproduceOptions& o) {
                              : fmt::format("{:.3f} s / {:.3f} / {:.3f}", pub->second.seconds, pub->second.reward,
                                            pub->second.steps));
   }
-  std::ofstream(fs::path(o.out) / "results.md") << table;
+  ppo::WriteRunFile((fs::path(o.out) / "results.md").string(), table);
   WriteReproduceFigure(phases, o.seeds, o.out);
   std::cout << table;
 }
@@ -249,9 +251,12 @@ void RegisterReproduce(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--long,!--no-long", opts->long_run,
                 "With the theory reading, also train phase4-long (1.2M steps); on unless --no-long");
-  cmd->add_option("--seeds", opts->seeds, "Seeds per phase (1..N)")->capture_default_str();
-  cmd->add_option("--episodes", opts->episodes, "Evaluation episodes per run and protocol")->capture_default_str();
-  cmd->add_option("--jobs", opts->jobs, "Runs trained concurrently")->capture_default_str();
+  cmd->add_option("--seeds", opts->seeds, "Seeds per phase (1..N)")->capture_default_str()
+      ->check(IntegerIn(1, 1000));
+  cmd->add_option("--episodes", opts->episodes, "Evaluation episodes per run and protocol")->capture_default_str()
+      ->check(IntegerIn(1, std::numeric_limits<int>::max()));
+  cmd->add_option("--jobs", opts->jobs, "Runs trained concurrently")->capture_default_str()
+      ->check(IntegerIn(1, ppo::kMaxThreads));
   cmd->add_option("--out", opts->out, "Output directory")->capture_default_str();
   cmd->add_option("--set", opts->sets, "KEY=VALUE override for every run (repeatable)");
   cmd->add_flag("--quiet", opts->quiet, "No progress output");

@@ -10,6 +10,7 @@
 #include "ppo/checkpoint.h"
 #include "tools/commands.h"
 #include "tools/config_options.h"
+#include "tools/numeric_flags.h"
 #include "tools/stop_signal.h"
 #include "tools/train_session.h"
 
@@ -74,14 +75,14 @@ void RegisterTrain(CLI::App& app, int& exit_code) {
   cmd->add_option("--resume", opts->resume, "Continue the run in this directory from its latest checkpoint");
   cmd->add_flag("--print-config", opts->print_config, "Print the effective config as TOML and exit");
   cmd->add_flag("--quiet", opts->quiet, "No progress output");
-  cmd->add_option("--verbose", opts->verbose, "1: print SB3's logger table after every update");
+  cmd->add_option("--verbose", opts->verbose, "1: print SB3's logger table after every update")->check(IntegerIn(0, 1));
   cmd->add_option("--on-nonfinite", opts->on_nonfinite,
                   "stop: a non-finite loss/gradient/parameter ends the run with an error (default); rollback: "
                   "reload the last checkpoint, halve ppo.lr and continue")
       ->check(CLI::IsMember({"stop", "rollback"}));
   cmd->add_option("--max-rollbacks", opts->max_rollbacks,
                   "With --on-nonfinite=rollback: rollbacks allowed per run directory before stopping (default 3)")
-      ->check(CLI::Range(0, 1000));
+      ->check(IntegerIn(0, 1000));
   cmd->footer(
       "Examples:\n"
       "  gridppo train --preset phase1 --seed 1 --out runs/p1\n"

@@ -7,8 +7,9 @@ namespace gridppo::tools {
 
 // `gridppo replay TRACES.jsonl`: the engine's own trace of every line, to stdout.
 void RegisterReplay(CLI::App& app);
-// `gridppo render --seed S [--env-index I] [--out FILE.png]`: a generated layout with the agent at the start.
-void RegisterRender(CLI::App& app);
+// `gridppo render --seed S [--env-index I] [--out FILE.png]`: a generated layout with the agent at the start; or
+// `--checkpoint RUN --out FILE.gif`: its policy's episodes. Sets exit_code (130/143 when stopped by a signal).
+void RegisterRender(CLI::App& app, int& exit_code);
 // `gridppo bench env ...`. Creates the `bench` parent; other bench children attach to app.get_subcommand("bench").
 void RegisterBench(CLI::App& app);
 

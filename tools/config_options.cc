@@ -5,6 +5,9 @@
 #include <tbb/global_control.h>
 
 #include <ctime>
+#include <limits>
+
+#include "tools/numeric_flags.h"
 
 namespace gridppo::tools {
 
@@ -15,8 +18,10 @@ void ConfigOptions::AddTo(CLI::App& cmd, const std::string& default_preset) {
       ->capture_default_str();
   cmd.add_option("--config", config_file, "TOML file applied on top of the preset");
   cmd.add_option("--set", sets, "KEY=VALUE override applied last, e.g. --set ppo.lr=3e-4 (repeatable)");
-  cmd.add_option("--seed", seed, "Shorthand for --set run.seed=S");
-  cmd.add_option("--threads", threads, "Shorthand for --set run.threads=N (0 = all cores)");
+  cmd.add_option("--seed", seed, "Shorthand for --set run.seed=S")
+      ->check(IntegerIn(0, std::numeric_limits<std::int64_t>::max()));
+  cmd.add_option("--threads", threads, "Shorthand for --set run.threads=N (0 = all cores)")
+      ->check(IntegerIn(0, ppo::kMaxThreads));
 }
 
 ppo::Config ConfigOptions::Load() const {

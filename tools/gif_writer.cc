@@ -1,16 +1,12 @@
 // GifWriter: palette built once; per frame every pixel -> palette index (a hash lookup; the scene has a few hundred
-// distinct colours) -> graphics control extension (delay) -> image descriptor -> rows.
+// distinct colours) -> graphics control extension (delay) -> image descriptor -> rows -> Output -> the atomic file.
 #include "tools/gif_writer.h"
 
-#include <fcntl.h>
 #include <fmt/format.h>
 #include <gif_lib.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <array>
-#include <cerrno>
-#include <cstring>
 #include <limits>
 
 namespace gridppo::tools {
@@ -61,6 +57,7 @@ const std::vector<uint8_t>& GifWriter::Palette() {
 }
 
 void GifWriter::Fail(const char* what, int error) {
+  if (!write_error_.empty()) throw GifError("cannot write " + write_error_);
   const char* why = GifErrorString(error);
   throw GifError(fmt::format("cannot {} GIF '{}': {}", what, path_, why ? why : "unknown error"));
 }
@@ -69,15 +66,14 @@ GifWriter::GifWriter(const std::string& path, int width, int height) : path_(pat
   if (width < 1 || height < 1 || width > 65535 || height > 65535) {
     throw std::invalid_argument(fmt::format("GIF size must be in [1, 65535] (got {}x{})", width, height));
   }
-  // Opened here rather than by EGifOpenFileName, which creates files readable by their owner only (0600).
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-  if (fd < 0) throw GifError(fmt::format("cannot create GIF '{}': {}", path, std::strerror(errno)));
-  int error = 0;
-  gif_ = EGifOpenFileHandle(fd, &error);
-  if (!gif_) {
-    ::close(fd);
-    Fail("create", error);
+  try {
+    out_ = std::make_unique<nn::AtomicFileWriter>(path);
+  } catch (const nn::FileWriteError& e) {
+    throw GifError(std::string("cannot write ") + e.what());
   }
+  int error = 0;
+  gif_ = EGifOpen(this, &GifWriter::Output, &error);
+  if (!gif_) Fail("create", error);
   EGifSetGifVersion(gif_, true);
   std::array<GifColorType, kPaletteSize> colors;
   const std::vector<uint8_t>& p = Palette();
@@ -101,6 +97,27 @@ GifWriter::~GifWriter() {
     int error = 0;
     EGifCloseFile(gif_, &error);
   }
+  // out_ goes without Commit(): its temp file is removed and the target keeps what it had.
+}
+
+int GifWriter::Output(GifFileType* gif, const uint8_t* bytes, int length) {
+  auto* self = static_cast<GifWriter*>(gif->UserData);
+  if (!self->write_error_.empty()) return 0;
+  self->buffer_.append(reinterpret_cast<const char*>(bytes), static_cast<size_t>(length));
+  if (self->buffer_.size() >= (size_t{1} << 16)) {
+    try {
+      self->Flush();
+    } catch (const nn::FileWriteError& e) {  // giflib is C: nothing may be thrown through it
+      self->write_error_ = e.what();
+      return 0;
+    }
+  }
+  return length;
+}
+
+void GifWriter::Flush() {
+  out_->Write(std::string_view(buffer_));
+  buffer_.clear();
 }
 
 uint8_t GifWriter::Nearest(uint32_t rgb) {
@@ -155,6 +172,12 @@ void GifWriter::Close() {
   GifFileType* gif = gif_;
   gif_ = nullptr;
   if (EGifCloseFile(gif, &error) == GIF_ERROR) Fail("write", error);
+  try {
+    Flush();
+    out_->Commit();
+  } catch (const nn::FileWriteError& e) {
+    throw GifError(std::string("cannot write ") + e.what());
+  }
 }
 
 }  // namespace gridppo::tools

@@ -1,10 +1,16 @@
-// gridppo: one entry point; argv -> subcommand check -> CLI11 subcommand -> the subcommand's callback -> exit code
-// (0 ok, 2 for any user error: bad arguments, bad files, bad values).
+// gridppo: one entry point; argv -> subcommand check -> CLI11 subcommand -> the subcommand's callback -> stdout
+// flushed and checked -> exit code (0 ok, 2 for any user error: bad arguments, bad files, bad values, and output that
+// could not be written, stdout included).
 #include <CLI/CLI.hpp>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <exception>
+#include <iostream>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -34,10 +40,29 @@ std::string SubcommandError(CLI::App& app, int argc, char** argv) {
   return message;
 }
 
+// Every command's stdout (help, --print-config, tables, JSON lines) passes here on the way out: a write error
+// anywhere in it (a full disk, /dev/full) makes the exit non-zero instead of leaving a short file. stdout is buffered
+// whole up to 1 MiB when it is not a terminal, so the failing write is this flush and errno says why; replay, whose
+// output is larger, checks each of its writes itself. An error already reported keeps its own message and code.
+int CheckedStdout(int code) {
+  errno = 0;
+  std::cout.flush();
+  const bool flushed = std::fflush(stdout) == 0;
+  const int err = errno;
+  if (flushed && !std::ferror(stdout) && !std::cout.fail()) return code;
+  if (code != 0) return code;
+  std::fprintf(stderr, "gridppo: error: cannot write to standard output (%s)\n",
+               err != 0 ? std::strerror(err) : "write error");
+  return 2;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"gridppo: batched Minigrid RobotToExit engine and PPO/OPPO+ trainer"};
+  // Named, so the usage line reads "gridppo ..." rather than the path the program was started by.
+  CLI::App app{"gridppo: batched Minigrid RobotToExit engine and PPO/OPPO+ trainer", "gridppo"};
+  static char stdout_buffer[std::size_t{1} << 20];  // glibc ignores the size unless it is given the buffer
+  if (!::isatty(STDOUT_FILENO)) std::setvbuf(stdout, stdout_buffer, _IOFBF, sizeof stdout_buffer);
   app.set_version_flag("--version", std::string("gridppo ") + GRIDPPO_VERSION + " (" + GRIDPPO_BUILD_TYPE + ")");
   app.require_subcommand(1);
   app.footer(
@@ -53,7 +78,7 @@ int main(int argc, char** argv) {
   gridppo::tools::RegisterReproduce(app);
   gridppo::tools::RegisterAblate(app);
   gridppo::tools::RegisterReplay(app);
-  gridppo::tools::RegisterRender(app);
+  gridppo::tools::RegisterRender(app, exit_code);
   gridppo::tools::RegisterBench(app);
   gridppo::tools::RegisterBenchTrain(app);
   if (const std::string error = SubcommandError(app, argc, argv); !error.empty()) {
@@ -64,13 +89,19 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     // --help and --version end parsing with a "success" error; every real parse error gets the one error format.
-    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) {
+      // Through a string: CLI11 ends the text with std::endl, whose flush would fail before CheckedStdout sees why.
+      std::ostringstream text;
+      const int code = app.exit(e, text, std::cerr);
+      std::fputs(text.str().c_str(), stdout);
+      return CheckedStdout(code);
+    }
     std::fprintf(stderr, "gridppo: error: %s\n", e.what());
-    return 2;
+    return CheckedStdout(2);
   } catch (const std::exception& e) {
     const gridppo::ppo::ErrorKind kind = gridppo::ppo::ClassifyError(e);
     std::fprintf(stderr, "gridppo: %s: %s\n", gridppo::ppo::ErrorLabel(kind), e.what());
-    return gridppo::ppo::ExitCodeFor(kind);
+    return CheckedStdout(gridppo::ppo::ExitCodeFor(kind));
   }
-  return exit_code;
+  return CheckedStdout(exit_code);
 }

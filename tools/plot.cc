@@ -1,5 +1,5 @@
 // Figure -> per panel: data limits -> nice ticks -> grid and ticks, frame, labels -> bands, then lines (clipped)
-// -> legend in the emptiest corner -> cairo_surface_write_to_png.
+// -> legend in the emptiest corner -> cairo_surface_write_to_png_stream -> nn::WriteFileAtomically.
 #include "tools/plot.h"
 
 #include <cairo.h>
@@ -15,6 +15,9 @@
 #include <functional>
 #include <memory>
 #include <numbers>
+#include <string>
+
+#include "nn/atomic_file.h"
 
 namespace gridppo::tools {
 
@@ -326,16 +329,21 @@ void WriteFigurePng(const Figure& fig, const std::string& png_path) {
   if (const cairo_status_t st = cairo_status(cr.get()); st != CAIRO_STATUS_SUCCESS) {
     throw PlotError(fmt::format("cannot draw plot '{}': {}", png_path, cairo_status_to_string(st)));
   }
-  // Through a temporary file and a rename, so a reader never sees a half-written PNG.
-  const std::string tmp = png_path + ".tmp";
-  if (const cairo_status_t st = cairo_surface_write_to_png(surface.get(), tmp.c_str()); st != CAIRO_STATUS_SUCCESS) {
-    std::remove(tmp.c_str());
-    throw PlotError(fmt::format("cannot write plot '{}': {}", png_path, cairo_status_to_string(st)));
+  // Encoded in memory, then written whole by the atomic writer: a reader never sees a half-written PNG, and a full
+  // disk leaves the previous plot.
+  std::string png;
+  const auto append = [](void* closure, const unsigned char* data, unsigned int length) {
+    static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+    return CAIRO_STATUS_SUCCESS;
+  };
+  if (const cairo_status_t st = cairo_surface_write_to_png_stream(surface.get(), append, &png);
+      st != CAIRO_STATUS_SUCCESS) {
+    throw PlotError(fmt::format("cannot encode plot '{}': {}", png_path, cairo_status_to_string(st)));
   }
-  if (std::rename(tmp.c_str(), png_path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(tmp.c_str());
-    throw PlotError(fmt::format("cannot write plot '{}': {}", png_path, why));
+  try {
+    nn::WriteFileAtomically(png_path, png);
+  } catch (const nn::FileWriteError& e) {
+    throw PlotError(std::string("cannot write ") + e.what());
   }
 }
 

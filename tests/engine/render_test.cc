@@ -1,4 +1,4 @@
-// RenderFrame: tile colours, the agent triangle's orientation and the view highlight; WritePng errors.
+// RenderFrame: tile colours, the agent triangle's orientation and the view highlight; EncodePng's bytes.
 #include "engine/render.h"
 
 #include "engine/cell.h"
@@ -53,21 +53,12 @@ TEST(Render, OcclusionLimitsTheHighlight) {
   EXPECT_EQ(At(img, 16, 2, 1, 0.5, 0.5), (std::array<int, 3>{146, 146, 146}));
 }
 
-TEST(Render, WritesAPngAndNamesTheBadPath) {
+TEST(Render, EncodesAPngAndRejectsBadFrames) {
   const Image img = RenderFrame(EmptyLayout(10), 1, 1, 0, EnvConfig{}, 8);
-  const std::string path = testing::TempDir() + "render_test.png";
-  WritePng(path, img);
-  std::ifstream in(path, std::ios::binary);
-  char sig[8];
-  in.read(sig, 8);
-  EXPECT_EQ(std::string(sig + 1, 3), "PNG");
-  std::remove(path.c_str());
-  try {
-    WritePng("no/such/dir/x.png", img);
-    FAIL();
-  } catch (const std::runtime_error& e) {
-    EXPECT_EQ(std::string(e.what()).rfind("cannot write PNG 'no/such/dir/x.png': ", 0), 0u) << e.what();
-  }
+  const std::string png = EncodePng(img);
+  ASSERT_GT(png.size(), 8u);
+  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  EXPECT_EQ(png.substr(png.size() - 8, 4), "IEND");  // the whole file, up to its last chunk's CRC
   EXPECT_THROW(RenderFrame(EmptyLayout(10), 1, 1, 0, EnvConfig{}, 2), std::invalid_argument);
   EXPECT_THROW(RenderFrame(EmptyLayout(10), 1, 1, 4, EnvConfig{}, 8), std::invalid_argument);
   EXPECT_THROW(RenderFrame(EmptyLayout(10), 0, 1, 0, EnvConfig{}, 8), std::invalid_argument);

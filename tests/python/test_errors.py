@@ -45,3 +45,10 @@ def test_an_exception_in_the_callback_stops_the_run_and_propagates(tmp_path):
         gridppo.train(overrides={"ppo.n_steps": 256, "run.total_timesteps": 2048, "run.eval_episodes": 10},
                       out=tmp_path / "run", callback=boom)
     assert (tmp_path / "run" / "checkpoints" / "latest.safetensors").exists()
+
+
+def test_thread_counts_have_the_clis_bound():
+    with pytest.raises(ValueError, match=r"threads must be in \[0, 1024\] \(got 1025\)"):
+        gridppo.VectorEnv(4, threads=1025)
+    with pytest.raises(ValueError, match=r"threads must be in \[0, 1024\] \(got -1\)"):
+        gridppo.VectorEnv(4, threads=-1)

@@ -64,9 +64,9 @@ TEST(CliErrors, BadTypeAndOutOfRangeNameTheKey) {
        "unknown preset 'phase9' (valid: crossing-ppo, doorkey8-ppo, empty8-ppo, fourrooms-ppo, lavagap-ppo, "
        "phase1, phase1-vanilla, phase2, phase3, phase3-literal, phase3-published, phase4, phase4-literal, "
        "phase4-long, phase4-published)"},
-      {"render --seed 1 --tile-px 2", "tile_px must be in [4, 256] (got 2)"},
-      {"render --checkpoint x --episodes 0", "--episodes must be in [1, 100] (got 0)"},
-      {"reproduce --seeds 0", "--seeds must be >= 1 (got 0)"},
+      {"render --seed 1 --tile-px 2", "--tile-px: must be an integer in [4, 256] (got 2)"},
+      {"render --checkpoint x --episodes 0", "--episodes: must be an integer in [1, 100] (got 0)"},
+      {"reproduce --seeds 0", "--seeds: must be an integer in [1, 1000] (got 0)"},
       {"reproduce --reading lteral", "--reading must be one of theory, literal, published, all (got \"lteral\")"},
       {"ablate --groups phase4-off",
        "--groups must be a list of theory-off, theory-on, literal-off, vanilla-on, literal-on (got \"phase4-off\")"},
@@ -91,7 +91,7 @@ TEST(CliErrors, UnwritableOutputDirectory) {
       {"train --set env.size=5 --set run.total_timesteps=64 --set ppo.n_steps=64 --quiet --out '" + file + "/run'",
        "cannot create output directory " + file + "/run: Not a directory"},
       {"render --seed 1 --out '" + file + "/layout.png'",
-       "cannot write PNG '" + file + "/layout.png': Not a directory"},
+       "cannot write " + file + "/layout.png: cannot create a temporary file: Not a directory"},
   });
   std::remove(file.c_str());
 }

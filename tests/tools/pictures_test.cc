@@ -201,7 +201,7 @@ TEST(LearningCurve, UnwritableOutputNamesTheFile) {
     gridppo::tools::WriteLearningCurve(csv, png);
     ADD_FAILURE() << "no throw";
   } catch (const gridppo::tools::PlotError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind("cannot write plot '" + png + "': ", 0), 0u) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("cannot write " + png + ": ", 0), 0u) << e.what();
   }
   std::remove(csv.c_str());
 }
@@ -237,7 +237,8 @@ TEST(GifWriter, SceneColoursRoundTripExactly) {
     gridppo::tools::GifWriter bad(Temp("no_such_dir") + "/x.gif", 4, 4);
     ADD_FAILURE() << "no throw";
   } catch (const gridppo::tools::GifError& e) {
-    EXPECT_EQ(std::string(e.what()), "cannot create GIF '" + Temp("no_such_dir") + "/x.gif': No such file or directory");
+    EXPECT_EQ(std::string(e.what()), "cannot write " + Temp("no_such_dir") +
+                                         "/x.gif: cannot create a temporary file: No such file or directory");
   }
 }
 

@@ -104,9 +104,10 @@ TEST(Cli, UsageErrorsExitTwo) {
   EXPECT_EQ(RunCli("").code, 2);
   EXPECT_EQ(RunCli("replay").code, 2);
   EXPECT_EQ(RunCli("bench").code, 2);
-  EXPECT_EQ(RunCli("bench env --threads 0 --seconds 0.01").err, "gridppo: error: --threads must be >= 1 (got 0)\n");
+  EXPECT_EQ(RunCli("bench env --threads 100000 --seconds 0.01").err,
+            "gridppo: error: --threads: must be an integer in [0, 1024] (got 100000)\n");
   EXPECT_EQ(RunCli("render --seed 1 --wall-prob 1.5 --out x.png").err,
-            "gridppo: error: env.wall_prob must be in [0, 1] (got 1.5)\n");
+            "gridppo: error: --wall-prob: must be a finite number in [0, 1] (got 1.5)\n");
   const Result help = RunCli("replay --help");
   EXPECT_EQ(help.code, 0);
   EXPECT_NE(help.out.find("Example:"), std::string::npos);

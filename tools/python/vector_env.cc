@@ -44,7 +44,9 @@ class NativeVectorEnv {
  public:
   NativeVectorEnv(int num_envs, uint64_t seed, int threads, const std::vector<std::string>& overrides)
       : config_(EnvConfigFrom(overrides)), threads_(threads) {
-    if (threads < 0) throw std::invalid_argument(fmt::format("threads must be >= 0 (got {})", threads));
+    if (threads < 0 || threads > ppo::kMaxThreads) {
+      throw std::invalid_argument(fmt::format("threads must be in [0, {}] (got {})", ppo::kMaxThreads, threads));
+    }
     if (threads > 0) arena_ = std::make_unique<tbb::task_arena>(threads);
     Build(num_envs, seed);
   }

@@ -1,0 +1,127 @@
+// Numeric flags at and beyond their bounds: the built `gridppo` (GRIDPPO_CLI) refuses non-finite, out-of-range,
+// negative-for-unsigned and beyond-64-bit values with the flag and the value as typed (exit 2); thread counts share
+// one bound ([0, 1024]) everywhere; the help names the program, not its path.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_runner.h"
+
+namespace {
+using gridppo::testing_cli::Result;
+using gridppo::testing_cli::RunCli;
+
+struct Case {
+  std::string args;
+  std::string message;  // without "gridppo: error: " and the newline
+};
+
+void ExpectErrors(const std::vector<Case>& cases) {
+  for (const Case& c : cases) {
+    const Result r = RunCli(c.args);
+    EXPECT_EQ(r.code, 2) << c.args;
+    EXPECT_EQ(r.err, "gridppo: error: " + c.message + "\n") << c.args;
+    EXPECT_EQ(r.out, "") << c.args;
+  }
+}
+
+constexpr const char* kInt64 = "9223372036854775807";
+
+TEST(CliBounds, ThreadCountsShareOneBound) {
+  ExpectErrors({
+      {"bench env --threads 100000", "--threads: must be an integer in [0, 1024] (got 100000)"},
+      {"bench env --threads -1", "--threads: must be an integer in [0, 1024] (got -1)"},
+      {"train --threads 1025 --print-config", "--threads: must be an integer in [0, 1024] (got 1025)"},
+      {"bench train --threads 5000", "--threads: must be an integer in [0, 1024] (got 5000)"},
+      {"train --set run.threads=1025 --print-config", "run.threads must be in [0, 1024] (got 1025)"},
+      {"reproduce --jobs 5000", "--jobs: must be an integer in [1, 1024] (got 5000)"},
+      {"ablate --jobs 0", "--jobs: must be an integer in [1, 1024] (got 0)"},
+  });
+  // 0 is every core, as for run.threads.
+  const Result r = RunCli("bench env --threads 0 --envs 64 --seconds 0.01 --repeats 1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.rfind('{')));
+  EXPECT_GE(j["threads"].get<int>(), 1);
+}
+
+TEST(CliBounds, NonFiniteAndOutOfRangeNumbersAreRefused) {
+  ExpectErrors({
+      {"bench env --seconds inf", "--seconds: must be a finite number in (0, 3600] (got inf)"},
+      {"bench env --seconds nan", "--seconds: must be a finite number in (0, 3600] (got nan)"},
+      {"bench env --seconds -1", "--seconds: must be a finite number in (0, 3600] (got -1)"},
+      {"bench env --seconds 0", "--seconds: must be a finite number in (0, 3600] (got 0)"},
+      {"bench env --repeats 0", "--repeats: must be an integer in [1, 1000] (got 0)"},
+      {"bench env --envs 0", "--envs: must be an integer in [1, 16777216] (got 0)"},
+      {"bench env --wall-prob nan", "--wall-prob: must be a finite number in [0, 1] (got nan)"},
+      {"bench env --seed -1", "--seed: must be an integer in [0, 18446744073709551615] (got -1)"},
+      {"bench train --updates 0", std::string("--updates: must be an integer in [1, ") + kInt64 + "] (got 0)"},
+      {"bench train --updates -1", std::string("--updates: must be an integer in [1, ") + kInt64 + "] (got -1)"},
+      {"bench train --repeats 0", "--repeats: must be an integer in [1, 1000] (got 0)"},
+      {"eval x --episodes 0", "--episodes: must be an integer in [1, 2147483647] (got 0)"},
+      {"eval x --episodes -1", "--episodes: must be an integer in [1, 2147483647] (got -1)"},
+      {"eval x --seed -5", std::string("--seed: must be an integer in [0, ") + kInt64 + "] (got -5)"},
+      {"render --seed -1", "--seed: must be an integer in [0, 18446744073709551615] (got -1)"},
+      {"render --seed 1 --env-index -3", "--env-index: must be an integer in [0, 18446744073709551615] (got -3)"},
+      {"render --seed 1 --wall-prob inf", "--wall-prob: must be a finite number in [0, 1] (got inf)"},
+      {"render --seed 1 --size 99", "--size: must be an integer in [5, 16] (got 99)"},
+      {"render --checkpoint x --delay-cs 0", "--delay-cs: must be an integer in [1, 1000] (got 0)"},
+      {"train --verbose 2 --print-config", "--verbose: must be an integer in [0, 1] (got 2)"},
+      {"train --max-rollbacks -1 --print-config", "--max-rollbacks: must be an integer in [0, 1000] (got -1)"},
+      {"reproduce --episodes 0", "--episodes: must be an integer in [1, 2147483647] (got 0)"},
+      {"ablate --seeds 0", "--seeds: must be an integer in [1, 1000] (got 0)"},
+  });
+}
+
+TEST(CliBounds, IntegersBeyond64BitsAreReportedAsTyped) {
+  ExpectErrors({
+      {"train --seed 99999999999999999999 --print-config",
+       std::string("--seed: must be an integer in [0, ") + kInt64 + "] (got 99999999999999999999)"},
+      {"train --set run.seed=99999999999999999999 --print-config",
+       std::string("run.seed must be <= ") + kInt64 + " (got 99999999999999999999)"},
+      {"render --seed 99999999999999999999",
+       "--seed: must be an integer in [0, 18446744073709551615] (got 99999999999999999999)"},
+      {"bench train --updates 99999999999999999999",
+       std::string("--updates: must be an integer in [1, ") + kInt64 + "] (got 99999999999999999999)"},
+  });
+}
+
+TEST(CliBounds, EvalSeedOverflowIsTheConfigsRule) {
+  // --seed S must leave room for S + run.eval_seed_offset: the same message as --set run.seed.
+  ExpectErrors({{std::string("train --seed ") + kInt64 + " --print-config",
+                 std::string("run.seed + run.eval_seed_offset must be <= ") + kInt64 + " (got " + kInt64 +
+                     " and 4294967296)"}});
+}
+
+TEST(CliBounds, LayoutRenderWritesOnlyPng) {
+  ExpectErrors({{"render --seed 1 --out x.gif", "--out must name a .png file without --checkpoint (got 'x.gif')"}});
+}
+
+TEST(CliBounds, TooMuchRolloutMemoryNamesTheKeysAndTheBytes) {
+  const Result r = RunCli(
+      "bench train --preset phase1 --set env.n_envs=65536 --set ppo.n_steps=16384 --set ppo.batch_size=65536 --quiet");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err.rfind("gridppo: error: env.n_envs * ppo.n_steps = 65536 * 16384 transitions per rollout, times "
+                        "oppo.multi_batch = 1 rollouts, need ",
+                        0),
+            0u)
+      << r.err;
+  EXPECT_NE(r.err.find("available (MemAvailable)\n"), std::string::npos) << r.err;
+}
+
+TEST(CliHelp, NamesTheProgramAndEveryBenchmark) {
+  const Result h = RunCli("--help");
+  ASSERT_EQ(h.code, 0);
+  EXPECT_NE(h.out.find("Usage: gridppo [OPTIONS] SUBCOMMAND"), std::string::npos) << h.out;
+  EXPECT_EQ(h.out.find(GRIDPPO_CLI), std::string::npos) << "the usage line shows the build path";
+  EXPECT_EQ(h.out.find("more to come"), std::string::npos);
+  EXPECT_NE(h.out.find("bench train"), std::string::npos) << h.out;
+  const Result e = RunCli("eval --help");
+  ASSERT_EQ(e.code, 0);
+  EXPECT_NE(e.out.find("Usage: gridppo eval [OPTIONS] target"), std::string::npos) << e.out;
+  EXPECT_NE(e.out.find("replaces RUN/eval.json"), std::string::npos) << e.out;
+}
+
+}  // namespace
