@@ -88,13 +88,6 @@ TEST(CliBounds, IntegersBeyond64BitsAreReportedAsTyped) {
   });
 }
 
-TEST(CliBounds, EvalSeedOverflowIsTheConfigsRule) {
-  // --seed S must leave room for S + run.eval_seed_offset: the same message as --set run.seed.
-  ExpectErrors({{std::string("train --seed ") + kInt64 + " --print-config",
-                 std::string("run.seed + run.eval_seed_offset must be <= ") + kInt64 + " (got " + kInt64 +
-                     " and 4294967296)"}});
-}
-
 TEST(CliBounds, LayoutRenderWritesOnlyPng) {
   ExpectErrors({{"render --seed 1 --out x.gif", "--out must name a .png file without --checkpoint (got 'x.gif')"}});
 }

@@ -139,6 +139,16 @@ TEST_F(TinyRunOutputs, EvalJsonIsReplacedWholeAndAFailedWriteExitsTwo) {
   EXPECT_EQ(nlohmann::json::parse(Slurp(eval_json))["episodes"], 10);
 }
 
+TEST_F(TinyRunOutputs, EvalSeedMustLeaveRoomForTheEvalSeedOffset) {
+  // eval --seed S evaluates on S + run.eval_seed_offset: the config's own rule, not a signed overflow.
+  std::string err;
+  EXPECT_EQ(RunCli({"eval", run_->string(), "--seed", "9223372036854775807", "--episodes", "10", "--quiet"},
+                   tmp_->path() / "eval_seed", &err),
+            2);
+  EXPECT_EQ(err, "gridppo: error: run.seed + run.eval_seed_offset must be <= 9223372036854775807 (got "
+                 "9223372036854775807 and 4294967296)\n");
+}
+
 // A read-only directory: root writes through permission bits, so it takes a read-only bind mount (root only).
 TEST_F(TinyRunOutputs, EvalIntoAReadOnlyRunDirectoryExitsTwo) {
   if (::geteuid() != 0) GTEST_SKIP() << "a read-only bind mount needs root";
