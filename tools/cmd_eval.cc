@@ -49,18 +49,18 @@ void RunEval(const EvalCmdOptions& o) {
     std::cout << nlohmann::json::parse(json).dump() << "\n";
   } else {
     std::cout << fmt::format(
-      "{} ({} episodes, {})\n"
-      "  success rate        {:.2f}%\n"
-      "  mean steps          {:.2f}   (failures count {} steps)\n"
-      "  steps on success    {:.2f}\n"
-      "  mean raw return     {:.4f}\n"
-      "  optimality ratio    {:.3f}   (steps / BFS shortest path, solvable layouts)\n"
-      "  solvable layouts    {:.2f}%\n"
-      "study protocol (stochastic, normalization updating): success {:.2f}%, mean steps {:.2f}, "
-      "Avg. Reward Value {:.3f}\n",
-      ckpt.string(), clean.episodes, clean.deterministic ? "deterministic" : "stochastic", 100 * clean.success_rate,
-      clean.mean_steps, cfg.env.MaxSteps(), clean.mean_steps_success, clean.mean_return, clean.optimality_ratio,
-      100 * clean.solvable_fraction, 100 * study.success_rate, study.mean_steps, study.study_avg_reward);
+        "{} ({} episodes, {})\n"
+        "  success rate        {:.2f}%\n"
+        "  mean steps          {:.2f}   (failures count {} steps)\n"
+        "  steps on success    {:.2f}\n"
+        "  mean raw return     {:.4f}\n"
+        "  optimality ratio    {:.3f}   (steps / BFS shortest path, solvable layouts)\n"
+        "  solvable layouts    {:.2f}%\n"
+        "study protocol (stochastic, normalization updating): success {:.2f}%, mean steps {:.2f}, "
+        "Avg. Reward Value {:.3f}\n",
+        ckpt.string(), clean.episodes, clean.deterministic ? "deterministic" : "stochastic", 100 * clean.success_rate,
+        clean.mean_steps, cfg.env.MaxSteps(), clean.mean_steps_success, clean.mean_return, clean.optimality_ratio,
+        100 * clean.solvable_fraction, 100 * study.success_rate, study.mean_steps, study.study_avg_reward);
   }
   std::cout.flush();
   if (!run_dir.empty()) ppo::WriteRunFile((run_dir / "eval.json").string(), json + "\n");
