@@ -1,6 +1,8 @@
 // Learner <-> safetensors: every state tensor written by SaveCheckpoint is read back by LoadCheckpoint.
 #include "ppo/checkpoint.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cstring>
 #include <memory>
@@ -108,6 +110,27 @@ StateRegistry LearnerState(Learner& learner) {
                    : std::string();
       });
 
+  // Whose state this is: checked against the learner's own config before anything is restored, so a checkpoint of
+  // another run is refused whole.
+  const RunIdentity own = IdentityOf(cfg);
+  reg.AddValues<std::int64_t>(
+      "run.identity", {2},
+      [own] { return std::vector<std::int64_t>{static_cast<std::int64_t>(own.config_hash), own.seed}; },
+      [](const std::vector<std::int64_t>&) {},
+      [own](const std::vector<std::int64_t>& id) {
+        const RunIdentity theirs{static_cast<std::uint64_t>(id[0]), id[1]};
+        return theirs == own ? std::string()
+                             : fmt::format("is {}, but the run's config has {}: the checkpoint is another run's",
+                                           Describe(theirs), Describe(own));
+      });
+  reg.AddValues<double>(
+      "learner.seconds", {4},
+      [&learner] {
+        const TimeSplit& t = learner.time_split();
+        return std::vector<double>{learner.train_seconds(), t.rollout, t.gae, t.update};
+      },
+      [&learner](const std::vector<double>& t) { learner.RestoreTimes(t[0], TimeSplit{t[1], t[2], t[3]}); });
+
   // OPPO+ state: the reward scaler's statistics, q_reward, the elliptical bonus's inverses.
   RewardScaler& scaler = learner.reward_scaler_;
   reg.AddValues<double>(
@@ -137,6 +160,19 @@ StateRegistry LearnerState(Learner& learner) {
   }
   return reg;
 }
+
+RunIdentity IdentityOf(const Config& cfg) {
+  Config c = cfg;
+  const Config defaults;
+  c.run.threads = defaults.run.threads;
+  c.ppo.lr = defaults.ppo.lr;
+  c.ppo.lr_floor = defaults.ppo.lr_floor;
+  std::uint64_t h = 14695981039346656037ull;  // FNV-1a 64
+  for (const unsigned char ch : ToToml(c)) h = (h ^ ch) * 1099511628211ull;
+  return {h, cfg.run.seed};
+}
+
+std::string Describe(const RunIdentity& id) { return fmt::format("config hash {:016x}, seed {}", id.config_hash, id.seed); }
 
 void SaveCheckpoint(const std::string& path, Learner& learner) {
   LearnerState(learner).Write(path, {{"config", ToToml(learner.config())},
@@ -178,6 +214,47 @@ LoadedPolicy LoadPolicy(const std::string& path) {
   reg.Read(f);
   p.vecnorm.set_training(false);
   return p;
+}
+
+CheckpointProgress ReadCheckpointProgress(const std::string& path) {
+  const nn::SafetensorsFile f = ReadCheckpointFile(path);
+  if (!f.Has("run.identity")) {
+    throw nn::CheckpointError(path + ": run.identity is missing (a checkpoint from an older gridppo cannot be resumed)");
+  }
+  const Shape two{2}, three{3}, four{4};
+  const std::vector<std::int64_t> id = f.Get<std::int64_t>("run.identity", &two);
+  const std::vector<std::int64_t> counters = f.Get<std::int64_t>("learner.counters", &three);
+  const std::vector<double> seconds = f.Get<double>("learner.seconds", &four);
+  return {{static_cast<std::uint64_t>(id[0]), id[1]}, counters[0], counters[1], seconds[0]};
+}
+
+namespace {
+template <typename T>
+void AppendValues(const nn::SafetensorsFile& f, const std::string& name, std::string& out) {
+  const std::vector<T> v = f.Get<T>(name);
+  out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+}
+}  // namespace
+
+std::string RunStateBytes(const std::string& path) {
+  const nn::SafetensorsFile f = nn::SafetensorsFile::Read(path);
+  std::string out;
+  for (const auto& [key, value] : f.metadata()) {
+    if (key != "crc32") out += key + '\0' + value + '\0';
+  }
+  for (const auto& [name, e] : f.entries()) {
+    out += name + '\0' + std::to_string(static_cast<int>(e.dtype)) + nn::ShapeString(e.shape) + '\0';
+    if (name == "learner.seconds") continue;
+    switch (e.dtype) {
+      case nn::DType::kF32: AppendValues<float>(f, name, out); break;
+      case nn::DType::kF64: AppendValues<double>(f, name, out); break;
+      case nn::DType::kI32: AppendValues<std::int32_t>(f, name, out); break;
+      case nn::DType::kI64: AppendValues<std::int64_t>(f, name, out); break;
+      case nn::DType::kU8: AppendValues<std::uint8_t>(f, name, out); break;
+      case nn::DType::kU64: AppendValues<std::uint64_t>(f, name, out); break;
+    }
+  }
+  return out;
 }
 
 void LoadCheckpoint(const std::string& path, Learner& learner) {

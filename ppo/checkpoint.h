@@ -12,6 +12,8 @@
 //   episodes.returns F64 [k], episodes.lengths I32 [k]   the last-100-episodes window
 //   oppo.reward_rms F64 [3] (mean, var, count of the OPPO+ reward scaler), oppo.q_reward F32 [n_envs],
 //   oppo.bonus_inverse F64 [slots, d, d] (only with the elliptical bonus, in sync mode; async actors own theirs)
+//   run.identity I64 [2] = config hash, seed: which run the state belongs to (RunIdentity below)
+//   learner.seconds F64 [4] = wall-clock training time, rollout, GAE, update, cumulative over resumes
 // __metadata__: "config" = the effective config as TOML, "policy" = the network config as JSON, "gridppo" = format.
 //
 // Every random stream is counter-based (keyed by seed, update, vector step), so the counters above are the RNG state.
@@ -19,6 +21,7 @@
 // Threading: call from the learner thread while the learner is idle.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include "ppo/config.h"
@@ -32,6 +35,34 @@ inline constexpr const char* kCheckpointFormat = "gridppo-checkpoint-1";
 // The one list of a learner's state tensors (the names above) over its live components: SaveCheckpoint writes it,
 // LoadCheckpoint reads it back. Build it right before use: value entries snapshot their state when written.
 StateRegistry LearnerState(Learner& learner);
+
+// Which run a checkpoint belongs to: a hash of its config (FNV-1a 64 of the TOML of every key but the three a
+// resumed run may differ in without being another run: run.threads, which does not change results, and ppo.lr and
+// ppo.lr_floor, which --on-nonfinite=rollback halves) and its seed. Resume refuses a checkpoint whose identity is
+// not its run directory's config.toml's.
+struct RunIdentity {
+  std::uint64_t config_hash = 0;
+  std::int64_t seed = 0;
+  bool operator==(const RunIdentity&) const = default;
+};
+RunIdentity IdentityOf(const Config& cfg);
+// "config hash 0123456789abcdef, seed 1"
+std::string Describe(const RunIdentity& id);
+
+// What a run's checks need from a checkpoint without building a learner: whose it is and how far it got.
+struct CheckpointProgress {
+  RunIdentity identity;
+  std::int64_t update = 0;
+  std::int64_t timesteps = 0;
+  double train_seconds = 0;  // cumulative wall-clock training time
+};
+// Throws nn::CheckpointError for a bad or foreign file (and for one without run.identity, from an older gridppo).
+CheckpointProgress ReadCheckpointProgress(const std::string& path);
+
+// A checkpoint's run state as bytes: every metadata entry and tensor, except the wall-clock times (learner.seconds'
+// values) and the CRC that covers them. Two runs are bit-identical when these are equal: what the determinism and
+// "a resume is bit-exact" tests compare. Throws nn::CheckpointError for a bad file.
+std::string RunStateBytes(const std::string& path);
 
 // Atomic (temp file, fsync, rename): a crash leaves the previous file intact.
 void SaveCheckpoint(const std::string& path, Learner& learner);

@@ -92,6 +92,9 @@ class Learner {
   int64_t num_timesteps() const { return num_timesteps_; }
   int64_t n_gradient_epochs() const { return n_epochs_done_; }
   const TimeSplit& time_split() const { return time_; }
+  // Wall-clock training time of the run so far, over every session (the run loop sets it; checkpoints keep it).
+  double train_seconds() const { return train_seconds_; }
+  void set_train_seconds(double s) { train_seconds_ = s; }
   // max |ratio - 1| over the first minibatch of the last update: 0 exactly when the rollout's and the update's
   // forward passes agree bit for bit (they must: the policy has not changed yet).
   double first_minibatch_ratio_deviation() const { return first_ratio_dev_; }
@@ -116,6 +119,10 @@ class Learner {
   friend StateRegistry LearnerState(Learner& learner);
   // Checkpoint restore of the counters.
   void RestoreCounters(int64_t update, int64_t num_timesteps, int64_t n_epochs_done);
+  void RestoreTimes(double train_seconds, const TimeSplit& split) {
+    train_seconds_ = train_seconds;
+    time_ = split;
+  }
 
   // Fills cur_ with K slabs and rewards_ with the VecNormalize-scaled rewards; false if stopped (async).
   void CollectSync();
@@ -167,6 +174,7 @@ class Learner {
   int64_t num_timesteps_ = 0;
   int64_t n_epochs_done_ = 0;  // SB3's train/n_updates
   TimeSplit time_;
+  double train_seconds_ = 0;
   std::chrono::steady_clock::time_point start_time_;
   int64_t start_timesteps_ = 0;
 

@@ -31,20 +31,13 @@ Config AsyncConfig(std::vector<std::string> extra) {
   return LoadConfig("phase1", std::nullopt, o);
 }
 
-std::string ReadBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 std::string TrainAndCheckpoint(const Config& cfg, int threads, const std::string& name) {
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
   Learner learner(cfg);
   while (!learner.Done()) learner.RunUpdate();
   const std::string path = (std::filesystem::temp_directory_path() / ("gridppo_actor_pool_test_" + name)).string();
   SaveCheckpoint(path, learner);
-  std::string bytes = ReadBytes(path);
+  std::string bytes = RunStateBytes(path);  // every byte of the run's state but its wall-clock times
   std::filesystem::remove(path);
   return bytes;
 }

@@ -16,13 +16,6 @@
 namespace gridppo::ppo {
 namespace {
 
-std::string ReadBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 std::string TempPath(const std::string& name) {
   return (std::filesystem::temp_directory_path() / ("gridppo_learner_test_" + name)).string();
 }
@@ -72,7 +65,7 @@ std::string TrainAndCheckpoint(const Config& cfg, int threads, const std::string
   while (!learner.Done()) learner.RunUpdate();
   const std::string path = TempPath(name);
   SaveCheckpoint(path, learner);
-  std::string bytes = ReadBytes(path);
+  std::string bytes = RunStateBytes(path);  // every byte of the run's state but its wall-clock times
   std::filesystem::remove(path);
   return bytes;
 }
@@ -130,7 +123,7 @@ void ExpectResumeIsBitExact(const Config& cfg, int stop_after, const std::string
   while (!resumed.Done()) resumed.RunUpdate();
   const std::string b = TempPath(name + "_b");
   SaveCheckpoint(b, resumed);
-  EXPECT_TRUE(ReadBytes(a) == ReadBytes(b)) << name << ": resumed run differs from the uninterrupted one";
+  EXPECT_TRUE(RunStateBytes(a) == RunStateBytes(b)) << name << ": resumed run differs from the uninterrupted one";
   for (const auto& p : {a, b, mid}) std::filesystem::remove(p);
 }
 

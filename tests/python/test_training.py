@@ -38,6 +38,14 @@ def test_python_train_gives_the_clis_run_directory(trained_run, tmp_path):
     assert without_seconds(r.eval) == without_seconds(cli_eval)
 
 
+def run_state(run):
+    """The latest checkpoint's tensors as bytes, but for its wall-clock times (learner.seconds), and its metadata but
+    for the CRC that covers them: what a bit-exact resume reproduces."""
+    tensors, metadata = gridppo.load_checkpoint(run)
+    return ({k: v.tobytes() for k, v in tensors.items() if k != "learner.seconds"},
+            {k: v for k, v in metadata.items() if k != "crc32"})
+
+
 def test_callback_sees_every_update_and_can_stop_then_resume_is_bit_exact(trained_run, tmp_path):
     seen = []
 
@@ -51,8 +59,7 @@ def test_callback_sees_every_update_and_can_stop_then_resume_is_bit_exact(traine
     assert r.stopped and r.timesteps == 5 * 256 and seen == [1, 2, 3, 4, 5]
     r2 = gridppo.train(resume=run)
     assert not r2.stopped and r2.timesteps == 4096
-    latest = "checkpoints/latest.safetensors"
-    assert (run / latest).read_bytes() == (trained_run / latest).read_bytes()
+    assert run_state(run) == run_state(trained_run)
     assert progress_rows(run) == progress_rows(trained_run)
 
 
