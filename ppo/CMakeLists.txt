@@ -2,7 +2,8 @@
 # Explicit sources: adding a file is a reviewed change to this list, not a side effect of a glob.
 add_library(gridppo_ppo
   actor_pool.cc checkpoint.cc config.cc config_keys.cc elliptical_bonus.cc errors.cc evaluate.cc gae.cc learner.cc
-  loss.cc obs_normalization.cc policy.cc policy_step.cc policy_store.cc preset_registry.cc progress_logger.cc
+  loss.cc obs_normalization.cc policy.cc policy_step.cc policy_store.cc preset_registry.cc progress_csv.cc
+  progress_logger.cc
   random_stream.cc reward_scaling.cc reward_shaping.cc rollout.cc running_mean_std.cc schedule.cc state_registry.cc
   trainer.cc trajectory_slab.cc truncation.cc vec_normalize.cc)
 add_library(gridppo::ppo ALIAS gridppo_ppo)

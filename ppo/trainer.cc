@@ -24,6 +24,7 @@
 #include "nn/safetensors.h"
 #include "ppo/checkpoint.h"
 #include "ppo/config_keys.h"
+#include "ppo/progress_csv.h"
 #include "ppo/progress_logger.h"
 
 namespace gridppo::ppo {
@@ -79,31 +80,32 @@ std::string NonFiniteQuantity(const Learner& learner, double* value) {
   return scan(learner.net().params(), "policy parameter");
 }
 
-// progress.csv cut back to its header and the rows of updates 1..update (by the time/iterations column). Rows past
-// the checkpoint belong to updates a resume redoes; a row cut short by a kill has fewer cells and goes too.
-void TruncateProgress(const fs::path& csv, int64_t update) {
+// progress.csv checked and cut back to its header and the rows of updates 1..update (ppo/progress_csv.h): rows past
+// the checkpoint belong to updates a resume redoes, and a row cut short by a kill goes with them.
+void TruncateProgress(const fs::path& csv, const std::vector<std::string>& columns, int64_t update) {
   std::ifstream in(csv, std::ios::binary);
   if (!in) return;
-  std::string header;
-  if (!std::getline(in, header) || in.eof()) return;  // no complete header: the logger writes a new one
-  std::vector<std::string> cols;
-  {
-    std::stringstream hs(header);
-    for (std::string c; std::getline(hs, c, ',');) cols.push_back(c);
-  }
-  const auto col = std::find(cols.begin(), cols.end(), "time/iterations") - cols.begin();
-  std::string kept = header + "\n";
-  for (std::string row; std::getline(in, row);) {
-    if (in.eof()) break;  // no newline: cut short
-    std::vector<std::string> cells;
-    std::stringstream rs(row);
-    for (std::string c; std::getline(rs, c, ',');) cells.push_back(c);
-    if (!row.empty() && row.back() == ',') cells.emplace_back();
-    if (cells.size() != cols.size() || col >= static_cast<std::ptrdiff_t>(cells.size())) continue;
-    if (std::strtoll(cells[col].c_str(), nullptr, 10) <= update) kept += row + "\n";
-  }
+  std::stringstream text;
+  text << in.rdbuf();
   in.close();
-  WriteTextAtomically(csv, kept);
+  WriteTextAtomically(csv, ProgressToKeep(text.str(), columns, update, csv.string()));
+}
+
+// Before a resume touches anything: the checkpoint must be this run's (its identity is config.toml's) and within
+// the run's budget.
+void CheckResumable(const fs::path& latest, const fs::path& config_toml, const Config& cfg) {
+  const CheckpointProgress p = ReadCheckpointProgress(latest.string());
+  const RunIdentity own = IdentityOf(cfg);
+  if (p.identity != own) {
+    throw nn::CheckpointError(fmt::format("cannot resume: {} is another run's checkpoint ({}) than {} ({})",
+                                          latest.string(), Describe(p.identity), config_toml.string(),
+                                          Describe(own)));
+  }
+  if (p.timesteps > TrainedTimesteps(cfg)) {
+    throw nn::CheckpointError(fmt::format(
+        "cannot resume: {} is at {} timesteps, past the run's budget of {} (run.total_timesteps in {})",
+        latest.string(), p.timesteps, TrainedTimesteps(cfg), config_toml.string()));
+  }
 }
 
 // Temp files of atomic writes a kill interrupted; nothing else names files this way.
@@ -194,28 +196,37 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
 
   // A rollback changes the learning rate, so the session works on its own copy of the config.
   Config cfg = config;
+  std::vector<std::string> log_keys = LearnerLogKeys();
+  log_keys.push_back("time/rss_mib");
   auto learner = std::make_unique<Learner>(cfg);
   double best_score = -1e300;
   if (opt.resume) {
     if (!fs::exists(latest)) {
       throw std::runtime_error(fmt::format("cannot resume: {} does not exist", latest.string()));
     }
+    CheckResumable(latest, dir / "config.toml", cfg);
     RemoveStaleTempFiles(dir / "checkpoints");
     LoadCheckpoint(latest.string(), *learner);
-    TruncateProgress(progress_csv, learner->update());
+    TruncateProgress(progress_csv, log_keys, learner->update());
     // The best score so far, so that a resumed run picks the same best checkpoint as an uninterrupted one.
     std::ifstream in(best_score_file);
     if (double s; in >> s) best_score = s;
   } else {
     WriteTextAtomically(dir / "config.toml", ToToml(cfg));
   }
-  std::vector<std::string> log_keys = LearnerLogKeys();
-  log_keys.push_back("time/rss_mib");
   auto logger = std::make_unique<ProgressLogger>(log_keys, progress_csv.string(), opt.resume, opt.verbose);
   learner->set_logger(logger.get());
 
   // Every write goes through here: a failure names the file and says the previous checkpoint is still there.
+  // The wall-clock training time is cumulative over sessions: what the checkpoint held plus this session's so far.
+  const double seconds_before = learner->train_seconds();
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto stamp_time = [&] {
+    learner->set_train_seconds(seconds_before +
+                               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  };
   const auto save = [&](const fs::path& path) {
+    stamp_time();
     try {
       SaveCheckpoint(path.string(), *learner);
     } catch (const nn::CheckpointError& e) {
@@ -227,7 +238,6 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
 
   SessionResult result;
   result.out_dir = dir.string();
-  const auto t0 = std::chrono::steady_clock::now();
   while (!learner->Done()) {
     // Recorded before the update so that it lands in the update's row: the RSS after the previous update.
     logger->Record("time/rss_mib", RssMib());
@@ -248,7 +258,7 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
         logger.reset();
         learner = std::make_unique<Learner>(cfg);
         LoadCheckpoint(latest.string(), *learner);
-        TruncateProgress(progress_csv, learner->update());
+        TruncateProgress(progress_csv, log_keys, learner->update());
         logger = std::make_unique<ProgressLogger>(log_keys, progress_csv.string(), true, opt.verbose);
         learner->set_logger(logger.get());
         WriteTextAtomically(dir / "config.toml", ToToml(cfg));
@@ -298,7 +308,9 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
       break;
     }
   }
-  result.train_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // The time the last checkpoint holds (every run that trained ends with one), so that what a later resume or sweep
+  // reads back from it is exactly what this session reports; a resume of a finished run reports the checkpoint's.
+  result.train_seconds = learner->train_seconds();
   result.timesteps = learner->num_timesteps();
   result.split = learner->time_split();
   if (!result.stopped && opt.evaluate) {

@@ -9,7 +9,10 @@
 //   rollbacks.log               one line per --on-nonfinite=rollback recovery (only when one happened)
 // A stop request (SIGINT/SIGTERM) ends the run after the current update with a checkpoint; --resume continues it
 // from checkpoints/latest.safetensors and cuts progress.csv back to that checkpoint's update, so the rows of updates
-// it redoes are not duplicated.
+// it redoes are not duplicated. A resume first checks that the checkpoint is this run's (its run identity is
+// config.toml's, ppo/checkpoint.h) and that progress.csv holds this run's rows in order up to it
+// (ppo/progress_csv.h); it refuses anything else, changing nothing. The training time (summary.md, SessionResult)
+// is cumulative over every session of the run: the checkpoint carries it.
 //
 // Failure handling: every checkpoint is written before latest.safetensors is replaced, so a kill, a full disk or a
 // non-finite update never costs more than the work since the last checkpoint. A write error throws
@@ -77,7 +80,7 @@ struct SessionResult {
   std::string out_dir;
   bool stopped = false;     // ended early by a stop request
   int64_t timesteps = 0;
-  double train_seconds = 0;
+  double train_seconds = 0;  // wall-clock, over every session of the run (a resume continues the checkpoint's)
   TimeSplit split;
   EvalResult clean, study;
 };
