@@ -1,4 +1,5 @@
-# libFuzzer harnesses for the three parsers that read user files: traces (engine), configs and checkpoints (ppo).
+# libFuzzer harnesses for the parsers that read user files: traces (engine), configs and checkpoints (ppo), and
+# progress.csv as a resume checks it (ppo/progress_csv.h).
 # Built only with -DGRIDPPO_BUILD_FUZZERS=ON and clang; the top-level file then compiles every gridppo library with
 # -fsanitize=fuzzer-no-link,address,undefined. Run them with tools/fuzz TARGET SECONDS.
 foreach(name trace config checkpoint)
@@ -6,3 +7,8 @@ foreach(name trace config checkpoint)
   target_link_libraries(${name}_fuzzer PRIVATE gridppo::ppo gridppo_flags)
   target_link_options(${name}_fuzzer PRIVATE -fsanitize=fuzzer)
 endforeach()
+# The progress.csv check is one self-contained file: the harness compiles it alone, not the whole ppo library.
+add_executable(progress_fuzzer progress_fuzzer.cc ${PROJECT_SOURCE_DIR}/ppo/progress_csv.cc)
+target_include_directories(progress_fuzzer PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(progress_fuzzer PRIVATE fmt::fmt gridppo_flags)
+target_link_options(progress_fuzzer PRIVATE -fsanitize=fuzzer)
