@@ -1,6 +1,7 @@
 // `gridppo ablate`: "Implementation Matters"-style ablation. Variants (phase 4 with one element off, phase 1 /
 // phase1-vanilla with one element on) x seeds -> concurrent sessions -> IQM with 95% bootstrap CIs of success rate,
-// mean steps and optimality ratio, plus training time -> ablation.md, ablation.csv.
+// mean steps and optimality ratio, plus training time -> ablation.md, ablation.csv. Interrupted, it exits 130/143
+// with no results written; the same command again skips the complete runs and resumes the others.
 #include <fmt/format.h>
 
 #include <filesystem>
@@ -129,7 +130,7 @@ std::string Slug(const std::string& name) {
   return s;
 }
 
-void RunAblate(const AblateOptions& o) {
+int RunAblate(const AblateOptions& o) {
   if (o.seeds < 1) throw std::invalid_argument(fmt::format("--seeds must be >= 1 (got {})", o.seeds));
   for (const std::string& g : o.groups) {
     if (std::find(GroupNames().begin(), GroupNames().end(), g) == GroupNames().end()) {
@@ -155,7 +156,9 @@ void RunAblate(const AblateOptions& o) {
     }
   }
   InstallStopSignalHandlers();
-  const std::vector<SessionResult> results = RunSessions(specs, o.jobs, "ablate", o.quiet);
+  const SweepResult sweep = RunSessions(specs, o.jobs, "ablate", o.quiet);
+  if (sweep.stopped) return ReportStoppedSweep(sweep, specs.size(), "ablate", o.out);
+  const std::vector<SessionResult>& results = sweep.results;
 
   fs::create_directories(o.out);
   std::ofstream csv(fs::path(o.out) / "ablation.csv");
@@ -192,11 +195,12 @@ void RunAblate(const AblateOptions& o) {
   }
   std::ofstream(fs::path(o.out) / "ablation.md") << md;
   std::cout << md;
+  return 0;
 }
 
 }  // namespace
 
-void RegisterAblate(CLI::App& app) {
+void RegisterAblate(CLI::App& app, int& exit_code) {
   auto opts = std::make_shared<AblateOptions>();
   CLI::App* cmd = app.add_subcommand("ablate", "Switch code-level optimizations and OPPO+ elements off/on one at a time");
   cmd->add_option("--groups", opts->groups,
@@ -206,14 +210,17 @@ void RegisterAblate(CLI::App& app) {
   cmd->add_option("--seeds", opts->seeds, "Seeds per variant")->capture_default_str();
   cmd->add_option("--episodes", opts->episodes, "Deterministic eval episodes per run")->capture_default_str();
   cmd->add_option("--jobs", opts->jobs, "Runs trained concurrently")->capture_default_str();
-  cmd->add_option("--out", opts->out, "Output directory")->capture_default_str();
+  cmd->add_option("--out", opts->out,
+                  "Output directory; run again after an interruption to continue: complete runs (eval.json and final "
+                  "checkpoint) are skipped, interrupted ones resumed")
+      ->capture_default_str();
   cmd->add_option("--set", opts->sets, "KEY=VALUE override for every run (repeatable)");
   cmd->add_flag("--quiet", opts->quiet, "No progress output");
   cmd->footer(
       "Examples:\n"
       "  gridppo ablate\n"
       "  gridppo ablate --groups literal-off,vanilla-on,literal-on --seeds 5 --out runs/abl-literal");
-  cmd->callback([opts] { RunAblate(*opts); });
+  cmd->callback([opts, &exit_code] { exit_code = RunAblate(*opts); });
 }
 
 }  // namespace gridppo::tools

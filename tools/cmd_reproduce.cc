@@ -1,5 +1,7 @@
 // `gridppo reproduce`: phases x readings x seeds -> concurrent training sessions (both cores busy) -> evaluations ->
 // the study's Figure 2 table with our figures beside the published ones -> results.md, results.json, results.csv.
+// Interrupted (SIGINT/SIGTERM) it exits 130/143 with no results written; the same command again skips the complete
+// runs and resumes the interrupted ones (tools/session_pool.h).
 //
 // Phases 3 and 4 come in three readings of the study's OPPO+ (README, "Three readings"): theory (the presets
 // phase3/phase4), literal (phase3-literal/phase4-literal) and published (phase3-published/phase4-published). The
@@ -144,12 +146,17 @@ void WriteReproduceFigure(const std::vector<std::string>& phases, int seeds, con
   WriteFigurePng(fig, (out / "reproduce.png").string());
 }
 
-void RunReproduce(const ReproduceOptions& o) {
+int RunReproduce(const ReproduceOptions& o) {
   if (o.seeds < 1) throw std::invalid_argument(fmt::format("--seeds must be >= 1 (got {})", o.seeds));
   const std::vector<std::string>& known = Readings();
   if (o.reading != "all" && std::find(known.begin(), known.end(), o.reading) == known.end()) {
     throw std::invalid_argument(
         fmt::format("--reading must be one of theory, literal, published, all (got \"{}\")", o.reading));
+  }
+  for (size_t i = 0; i < o.phases.size(); ++i) {
+    if (std::find(o.phases.begin(), o.phases.begin() + i, o.phases[i]) != o.phases.begin() + i) {
+      throw std::invalid_argument(fmt::format("--phases lists {} twice (each phase is trained once per seed)", o.phases[i]));
+    }
   }
   const std::vector<std::string> readings = o.reading == "all" ? known : std::vector<std::string>{o.reading};
   // Phases 3 and 4 expand into one preset per reading; any other preset runs as it is.
@@ -180,9 +187,10 @@ void RunReproduce(const ReproduceOptions& o) {
   }
   InstallStopSignalHandlers();
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<SessionResult> results = RunSessions(specs, o.jobs, "reproduce", o.quiet);
+  const SweepResult sweep = RunSessions(specs, o.jobs, "reproduce", o.quiet);
+  if (sweep.stopped) return ReportStoppedSweep(sweep, specs.size(), "reproduce", o.out);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  for (size_t i = 0; i < rows.size(); ++i) rows[i].r = results[i];
+  for (size_t i = 0; i < rows.size(); ++i) rows[i].r = sweep.results[i];
 
   // Per-run CSV/JSON, then the per-phase table.
   fs::create_directories(o.out);
@@ -207,12 +215,16 @@ void RunReproduce(const ReproduceOptions& o) {
                                                   << "\n";
 
   std::string table = fmt::format(
-      "gridppo reproduce: {} runs ({} seeds per phase, {} eval episodes), wall time {:.1f} s\n\n"
+      "gridppo reproduce: {} runs ({} seeds per phase, {} eval episodes), wall time {:.1f} s{}\n\n"
       "| phase | train time (s) | Avg. Reward Value (study protocol) | avg steps to completion (study protocol) "
       "| steps: median [min, max] | success (study) | success (clean, argmax) | clean success: median [min, max] "
       "| optimality ratio (clean) | published: time / reward / steps |\n"
       "|---|---|---|---|---|---|---|---|---|---|\n",
-      rows.size(), o.seeds, o.episodes, wall);
+      rows.size(), o.seeds, o.episodes, wall,
+      sweep.skipped + sweep.resumed > 0
+          ? fmt::format(" ({} runs complete from an earlier reproduce, {} resumed; train times are each run's total)",
+                        sweep.skipped, sweep.resumed)
+          : std::string());
   for (const std::string& phase : phases) {
     std::vector<double> t, rew, steps, succ_s, succ_c, opt;
     for (const RunRow& row : rows) {
@@ -236,11 +248,12 @@ void RunReproduce(const ReproduceOptions& o) {
   std::ofstream(fs::path(o.out) / "results.md") << table;
   WriteReproduceFigure(phases, o.seeds, o.out);
   std::cout << table;
+  return 0;
 }
 
 }  // namespace
 
-void RegisterReproduce(CLI::App& app) {
+void RegisterReproduce(CLI::App& app, int& exit_code) {
   auto opts = std::make_shared<ReproduceOptions>();
   CLI::App* cmd = app.add_subcommand("reproduce", "Train every phase for several seeds and print the study's table");
   cmd->add_option("--phases", opts->phases, "Phase presets to run")->delimiter(',')->capture_default_str();
@@ -252,7 +265,10 @@ void RegisterReproduce(CLI::App& app) {
   cmd->add_option("--seeds", opts->seeds, "Seeds per phase (1..N)")->capture_default_str();
   cmd->add_option("--episodes", opts->episodes, "Evaluation episodes per run and protocol")->capture_default_str();
   cmd->add_option("--jobs", opts->jobs, "Runs trained concurrently")->capture_default_str();
-  cmd->add_option("--out", opts->out, "Output directory")->capture_default_str();
+  cmd->add_option("--out", opts->out,
+                  "Output directory; run again after an interruption to continue: complete runs (eval.json and final "
+                  "checkpoint) are skipped, interrupted ones resumed")
+      ->capture_default_str();
   cmd->add_option("--set", opts->sets, "KEY=VALUE override for every run (repeatable)");
   cmd->add_flag("--quiet", opts->quiet, "No progress output");
   cmd->footer(
@@ -261,7 +277,7 @@ void RegisterReproduce(CLI::App& app) {
       "  gridppo reproduce --phases phase1,phase2 --seeds 5 --out runs/p12\n"
       "  gridppo reproduce --reading all --seeds 5\n"
       "  gridppo reproduce --phases phase3,phase4 --reading published --seeds 6 --no-long");
-  cmd->callback([opts] { RunReproduce(*opts); });
+  cmd->callback([opts, &exit_code] { exit_code = RunReproduce(*opts); });
 }
 
 }  // namespace gridppo::tools

@@ -1,6 +1,7 @@
 // `gridppo train`: flags -> Config (preset, file, --set) -> run directory -> RunTrainingSession -> exit code
 // (0 done, 130/143 stopped by SIGINT/SIGTERM after a checkpoint, 2 bad input or a failed run: a non-finite update,
-// a checkpoint that could not be written; the message says which and that the previous checkpoint was kept).
+// a checkpoint that could not be written, a run directory that is not empty or is in use by another writer; the
+// message says which and that the previous checkpoint was kept).
 #include <fmt/format.h>
 
 #include <cstdio>
@@ -25,16 +26,25 @@ struct TrainOptions {
   int verbose = 0;
   std::string on_nonfinite = "stop";
   int max_rollbacks = 3;
+  bool force = false;
+  CLI::Option* out_option = nullptr;
+  CLI::Option* resume_option = nullptr;
 };
 
 int RunTrain(const TrainOptions& o) {
-  const TrainTarget target = ResolveTrainTarget(o.config, o.out, o.resume);
+  // An empty path would silently mean "no flag": a new default run, or runs/<name>-<timestamp>.
+  if (o.resume_option->count() > 0 && o.resume.empty()) {
+    throw std::invalid_argument("--resume needs the run directory to continue (got '')");
+  }
+  if (o.out_option->count() > 0 && o.out.empty()) throw std::invalid_argument("--out needs a directory (got '')");
+  const TrainTarget target = ResolveTrainTarget(o.config, o.out, o.resume, o.force);
   const ppo::Config& cfg = target.config;
   const std::string& dir = target.dir;
   if (o.print_config) {
     std::cout << ppo::ToToml(cfg);
     return 0;
   }
+  const RunDirLock lock = ClaimRunDir(target);
   ThreadLimit threads(cfg.run.threads);
   InstallStopSignalHandlers();
   SessionOptions so;
@@ -43,7 +53,7 @@ int RunTrain(const TrainOptions& o) {
   so.verbose = o.verbose;
   so.on_nonfinite = o.on_nonfinite == "rollback" ? NonFinitePolicy::kRollback : NonFinitePolicy::kStop;
   so.max_rollbacks = o.max_rollbacks;
-  const SessionResult r = RunTrainingSession(cfg, so, cfg.run.name, o.quiet);
+  const SessionResult r = RunTrainingSession(cfg, so, cfg.run.name, o.quiet, lock);
   if (r.stopped) {
     const int sig = StopRequested();
     std::fprintf(stderr,
@@ -70,8 +80,14 @@ void RegisterTrain(CLI::App& app, int& exit_code) {
   auto opts = std::make_shared<TrainOptions>();
   CLI::App* cmd = app.add_subcommand("train", "Train one PPO/OPPO+ run into a run directory");
   opts->config.AddTo(*cmd);
-  cmd->add_option("--out", opts->out, "Run directory (default runs/<name>-<timestamp>)");
-  cmd->add_option("--resume", opts->resume, "Continue the run in this directory from its latest checkpoint");
+  opts->out_option = cmd->add_option(
+      "--out", opts->out, "Run directory (default runs/<name>-<timestamp>); must be empty or new unless --force");
+  opts->resume_option = cmd->add_option(
+      "--resume", opts->resume,
+      "Continue the run in this directory from its latest checkpoint, with the config in its config.toml: "
+      "--preset, --config, --set, --seed, --out and --force are refused with it (--threads applies)");
+  cmd->add_flag("--force", opts->force,
+                "Replace a non-empty --out directory whole (the old run is removed once the new one is created)");
   cmd->add_flag("--print-config", opts->print_config, "Print the effective config as TOML and exit");
   cmd->add_flag("--quiet", opts->quiet, "No progress output");
   cmd->add_option("--verbose", opts->verbose, "1: print SB3's logger table after every update");
@@ -88,6 +104,7 @@ void RegisterTrain(CLI::App& app, int& exit_code) {
       "  gridppo train --preset phase4 --set ppo.lr=3e-4 --set env.n_envs=16 --config my.toml\n"
       "  gridppo train --preset phase2 --print-config\n"
       "  gridppo train --resume runs/p1\n"
+      "  gridppo train --preset phase1 --seed 2 --out runs/p1 --force     # replace the run in runs/p1\n"
       "  gridppo train --preset phase4 --on-nonfinite=rollback --out runs/p4");
   cmd->callback([opts, &exit_code] { exit_code = RunTrain(*opts); });
 }

@@ -16,10 +16,12 @@ void RegisterBench(CLI::App& app);
 void RegisterTrain(CLI::App& app, int& exit_code);
 // `gridppo eval RUN_OR_CHECKPOINT ...`.
 void RegisterEval(CLI::App& app);
-// `gridppo reproduce ...`: every phase x seeds, the study's table.
-void RegisterReproduce(CLI::App& app);
-// `gridppo ablate ...`: one element off (from phase 4) or on (from phase 1 / phase1-vanilla) at a time.
-void RegisterAblate(CLI::App& app);
+// `gridppo reproduce ...`: every phase x seeds, the study's table; sets exit_code (130/143 when stopped by a signal,
+// the interrupted runs checkpointed; the same command again continues).
+void RegisterReproduce(CLI::App& app, int& exit_code);
+// `gridppo ablate ...`: one element off (from phase 4) or on (from phase 1 / phase1-vanilla) at a time; exit_code
+// as reproduce's.
+void RegisterAblate(CLI::App& app, int& exit_code);
 // `gridppo bench train ...`; call after RegisterBench.
 void RegisterBenchTrain(CLI::App& app);
 

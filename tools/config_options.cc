@@ -10,7 +10,7 @@ namespace gridppo::tools {
 
 void ConfigOptions::AddTo(CLI::App& cmd, const std::string& default_preset) {
   preset = default_preset;
-  cmd.add_option("--preset", preset, "Preset to start from (" + fmt::format("{}", fmt::join(ppo::PresetNames(), ", ")) +
+  preset_option_ = cmd.add_option("--preset", preset, "Preset to start from (" + fmt::format("{}", fmt::join(ppo::PresetNames(), ", ")) +
                                          ")")
       ->capture_default_str();
   cmd.add_option("--config", config_file, "TOML file applied on top of the preset");
@@ -20,6 +20,10 @@ void ConfigOptions::AddTo(CLI::App& cmd, const std::string& default_preset) {
 }
 
 ppo::Config ConfigOptions::Load() const {
+  if (preset.empty()) {
+    throw std::invalid_argument(
+        fmt::format("--preset must name a preset: one of {} (got '')", fmt::join(ppo::PresetNames(), ", ")));
+  }
   std::vector<std::string> all = sets;
   if (seed) all.push_back(fmt::format("run.seed={}", *seed));
   if (threads) all.push_back(fmt::format("run.threads={}", *threads));

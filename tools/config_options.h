@@ -22,7 +22,13 @@ struct ConfigOptions {
   std::optional<int> threads;
 
   void AddTo(CLI::App& cmd, const std::string& default_preset = "phase1");
+  // Throws std::invalid_argument for an empty --preset.
   ppo::Config Load() const;
+  // True when --preset was on the command line (not only its default).
+  bool PresetGiven() const { return preset_option_ != nullptr && preset_option_->count() > 0; }
+
+ private:
+  CLI::Option* preset_option_ = nullptr;
 };
 
 // Caps TBB at cfg.run.threads (0 = every core) for the life of the returned object.

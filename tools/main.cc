@@ -50,8 +50,8 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   gridppo::tools::RegisterTrain(app, exit_code);
   gridppo::tools::RegisterEval(app);
-  gridppo::tools::RegisterReproduce(app);
-  gridppo::tools::RegisterAblate(app);
+  gridppo::tools::RegisterReproduce(app, exit_code);
+  gridppo::tools::RegisterAblate(app, exit_code);
   gridppo::tools::RegisterReplay(app);
   gridppo::tools::RegisterRender(app);
   gridppo::tools::RegisterBench(app);

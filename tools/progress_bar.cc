@@ -3,15 +3,18 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
 namespace gridppo::tools {
 
-ProgressBar::ProgressBar(std::string label, int64_t total, std::string unit, bool quiet)
+ProgressBar::ProgressBar(std::string label, int64_t total, std::string unit, bool quiet, int64_t start)
     : label_(std::move(label)),
       unit_(std::move(unit)),
       total_(total > 0 ? total : 1),
+      start_done_(start),
+      done_(start),
       quiet_(quiet),
       tty_(isatty(STDERR_FILENO) != 0),
       start_(std::chrono::steady_clock::now()),
@@ -47,14 +50,18 @@ std::string ProgressBar::FormatRate(double r) {
 
 void ProgressBar::Update(int64_t done, const std::string& note) {
   std::lock_guard<std::mutex> lock(mu_);
+  done_ = done;
   Print(done, note, false);
 }
 
 void ProgressBar::Finish(const std::string& note) {
   std::lock_guard<std::mutex> lock(mu_);
   if (finished_) return;
-  Print(total_, note, true);
   finished_ = true;
+  // Without a terminal, the 100% line an Update already printed is not printed again (a stopped run's last line is:
+  // it says where the run stopped).
+  if (!tty_ && printed_done_ == done_ && done_ >= total_ && note.empty()) return;
+  Print(done_, note, true);
 }
 
 void ProgressBar::Print(int64_t done, const std::string& note, bool final) {
@@ -63,14 +70,16 @@ void ProgressBar::Print(int64_t done, const std::string& note, bool final) {
   const double elapsed = std::chrono::duration<double>(now - start_).count();
   const double frac = std::min(1.0, static_cast<double>(done) / static_cast<double>(total_));
   const int percent = static_cast<int>(frac * 100);
-  const double rate = elapsed > 0 ? static_cast<double>(done) / elapsed : 0;
+  const double rate = elapsed > 0 ? static_cast<double>(std::max<int64_t>(done - start_done_, 0)) / elapsed : 0;
   const double eta = rate > 0 ? static_cast<double>(total_ - done) / rate : NAN;
+  const bool complete = done >= total_;
+  const std::string eta_text = final ? (complete ? "00:00" : "stopped") : FormatDuration(eta);
   if (!tty_) {
     // Plain lines: every 10% or 10 s, and at the end.
     const bool step = percent / 10 != last_percent_ / 10;
     if (!final && !step && now - last_print_ < std::chrono::seconds(10)) return;
     std::fprintf(stderr, "%s: %3d%% %s %s/s elapsed %s ETA %s%s%s\n", label_.c_str(), percent, FormatRate(rate).c_str(),
-                 unit_.c_str(), FormatDuration(elapsed).c_str(), final ? "00:00" : FormatDuration(eta).c_str(),
+                 unit_.c_str(), FormatDuration(elapsed).c_str(), eta_text.c_str(),
                  note.empty() ? "" : " ", note.c_str());
   } else {
     if (!final && now - last_print_ < std::chrono::milliseconds(100) && percent == last_percent_) return;
@@ -79,12 +88,13 @@ void ProgressBar::Print(int64_t done, const std::string& note, bool final) {
     std::string bar(filled, '#');
     bar += std::string(kWidth - filled, '.');
     std::fprintf(stderr, "\r%s [%s] %3d%% %s %s/s ETA %s%s%s\033[K%s", label_.c_str(), bar.c_str(), percent,
-                 FormatRate(rate).c_str(), unit_.c_str(), final ? "00:00" : FormatDuration(eta).c_str(),
+                 FormatRate(rate).c_str(), unit_.c_str(), eta_text.c_str(),
                  note.empty() ? "" : " ", note.c_str(), final ? "\n" : "");
   }
   std::fflush(stderr);
   last_percent_ = percent;
   last_print_ = now;
+  printed_done_ = done;
 }
 
 }  // namespace gridppo::tools

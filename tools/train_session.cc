@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <stdexcept>
 
 #include "tools/learning_curve.h"
 #include "tools/progress_bar.h"
@@ -12,23 +13,65 @@
 
 namespace gridppo::tools {
 
-TrainTarget ResolveTrainTarget(const ConfigOptions& config, const std::string& out, const std::string& resume) {
+TrainTarget ResolveTrainTarget(const ConfigOptions& config, const std::string& out, const std::string& resume,
+                               bool force) {
   if (!resume.empty()) {
-    // A resumed run keeps its own config: the one it was started with, stored beside its checkpoints.
+    // A resumed run keeps its own config, the one it was started with, stored beside its checkpoints: a flag that
+    // would change it is refused rather than ignored.
+    const auto refuse = [&resume](const std::string& flag, const std::string& why) {
+      return std::invalid_argument(fmt::format("--resume {}: {} cannot be used with --resume ({})", resume, flag, why));
+    };
+    const std::string fixed = "a resumed run keeps the config in its config.toml; start a new run to change it";
+    if (config.PresetGiven()) throw refuse("--preset " + config.preset, fixed);
+    if (!config.config_file.empty()) throw refuse("--config " + config.config_file, fixed);
+    if (!config.sets.empty()) throw refuse("--set " + config.sets.front(), fixed);
+    if (config.seed) throw refuse(fmt::format("--seed {}", *config.seed), fixed);
+    if (!out.empty()) throw refuse("--out " + out, "the run continues in its own directory");
+    if (force) throw refuse("--force", "it replaces a run; --resume continues one");
     const std::string config_path = (std::filesystem::path(resume) / "config.toml").string();
     if (!std::filesystem::exists(config_path)) {
       throw std::runtime_error(fmt::format("cannot resume: {} does not exist", config_path));
     }
-    return {ppo::LoadConfig("", config_path, {}), resume, true};
+    std::vector<std::string> threads;
+    if (config.threads) threads.push_back(fmt::format("run.threads={}", *config.threads));
+    return {ppo::LoadConfig("", config_path, threads), resume, true, false};
   }
   ppo::Config cfg = config.Load();
   std::string dir = out.empty() ? DefaultRunDir(cfg.run.name) : out;
-  return {std::move(cfg), std::move(dir), false};
+  return {std::move(cfg), std::move(dir), false, force};
+}
+
+RunDirLock ClaimRunDir(const TrainTarget& target) {
+  RunDirLock lock(target.dir);
+  if (target.resume || IsEmptyRunDir(target.dir)) return lock;
+  if (target.force) {
+    // Only a run is replaced: --force on a directory of other files (a typo'd --out) would delete them.
+    if (!std::filesystem::exists(std::filesystem::path(target.dir) / "config.toml")) {
+      throw std::runtime_error(fmt::format(
+          "run directory {} is not empty and holds no gridppo run (no config.toml): --force replaces only a run",
+          target.dir));
+    }
+    return ReplaceRunDir(target.dir, std::move(lock));
+  }
+  throw std::runtime_error(fmt::format(
+      "run directory {} is not empty: continue that run with `gridppo train --resume {}`, or replace it with --force",
+      target.dir, target.dir));
 }
 
 ppo::SessionResult RunTrainingSession(const ppo::Config& cfg, ppo::SessionOptions options, const std::string& label,
-                                      bool quiet) {
-  ProgressBar bar(label, ppo::TrainedTimesteps(cfg), "steps", quiet);
+                                      bool quiet, const RunDirLock& /*lock*/) {
+  // A resumed bar starts at the checkpoint, so its rate counts this session's steps only.
+  int64_t start = 0;
+  if (options.resume) {
+    try {
+      start = ppo::ReadCheckpointProgress(
+                  (std::filesystem::path(options.out_dir) / "checkpoints" / "latest.safetensors").string())
+                  .timesteps;
+    } catch (const std::exception&) {
+      // The session reports what is wrong with the checkpoint.
+    }
+  }
+  ProgressBar bar(label, ppo::TrainedTimesteps(cfg), "steps", quiet, start);
   options.stop_requested = [caller = std::move(options.stop_requested)] {
     return StopRequested() != 0 || (caller && caller());
   };

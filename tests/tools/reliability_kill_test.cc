@@ -7,7 +7,8 @@ namespace gridppo::reliability_test {
 namespace {
 
 // ---------------------------------------------------------------------------------------------------------------
-// SIGKILL at pseudo-random moments, then resume: the final checkpoint equals an uninterrupted run's byte for byte.
+// SIGKILL at pseudo-random moments, then resume: the final checkpoint equals an uninterrupted run's byte for byte
+// (but for its wall-clock times).
 
 // The Release stage lands 20 kills. Under ASan+UBSan every run is several times slower, so that stage lands 6: the
 // same code paths checked for memory errors, without the one test taking four minutes of the suite.
@@ -24,8 +25,9 @@ TEST(ReliabilityKillTest, SigkillAtRandomMomentsThenResumeIsBitExact) {
   std::string err;
   ASSERT_EQ(RunCli(SmallRun(ref), tmp / "ref", &err), 0) << err;
   const double ref_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const std::string ref_latest = Slurp(Latest(ref));
-  const std::string ref_best = Slurp(ref / "checkpoints" / "best.safetensors");
+  // Every byte of the run's state but its wall-clock training times (ppo::RunStateBytes).
+  const std::string ref_latest = ppo::RunStateBytes(Latest(ref).string());
+  const std::string ref_best = ppo::RunStateBytes((ref / "checkpoints" / "best.safetensors").string());
   ASSERT_FALSE(ref_latest.empty());
 
   std::mt19937_64 rng(20240613);  // fixed: the kill schedule never comes from the clock
@@ -38,6 +40,8 @@ TEST(ReliabilityKillTest, SigkillAtRandomMomentsThenResumeIsBitExact) {
       const bool resume = fs::exists(Latest(run));
       std::vector<std::string> args = resume ? std::vector<std::string>{"train", "--resume", run.string(), "--quiet"}
                                              : SmallRun(run);
+      // Killed before its first checkpoint, the run has nothing to resume: it starts again, replacing what is there.
+      if (!resume) args.push_back("--force");
       Child c(args, tmp / "child");
       if (kills_in_chain < 3) {
         // A moment within the uninterrupted run's length; a resumed run is shorter, so some kills come too late.
@@ -65,8 +69,8 @@ TEST(ReliabilityKillTest, SigkillAtRandomMomentsThenResumeIsBitExact) {
       ASSERT_EQ(c.Wait(), 0) << c.err();
       done = true;
     }
-    EXPECT_TRUE(Slurp(Latest(run)) == ref_latest) << run << ": final checkpoint differs from the uninterrupted run";
-    EXPECT_TRUE(Slurp(run / "checkpoints" / "best.safetensors") == ref_best) << run << ": best checkpoint differs";
+    EXPECT_TRUE(ppo::RunStateBytes(Latest(run).string()) == ref_latest) << run << ": final checkpoint differs from the uninterrupted run";
+    EXPECT_TRUE(ppo::RunStateBytes((run / "checkpoints" / "best.safetensors").string()) == ref_best) << run << ": best checkpoint differs";
     // Resume cut progress.csv back to each checkpoint, so every update has exactly one row.
     EXPECT_EQ(ProgressIterations(run), OneTo(32)) << run;
     for (const auto& e : fs::directory_iterator(run / "checkpoints")) {

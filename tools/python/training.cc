@@ -54,6 +54,7 @@ py::dict Train(const std::string& preset, std::optional<int64_t> seed, const std
   request.sets = overrides;
   request.seed = seed;
   const tools::TrainTarget target = tools::ResolveTrainTarget(request, out, resume);
+  const tools::RunDirLock lock = tools::ClaimRunDir(target);
   tools::ThreadLimit threads(target.config.run.threads);
 
   bool stop = false;
@@ -84,7 +85,7 @@ py::dict Train(const std::string& preset, std::optional<int64_t> seed, const std
   ppo::SessionResult r;
   {
     py::gil_scoped_release release;
-    r = tools::RunTrainingSession(target.config, so, target.config.run.name, quiet);
+    r = tools::RunTrainingSession(target.config, so, target.config.run.name, quiet, lock);
   }
   if (pending) {
     pending->restore();
