@@ -165,6 +165,7 @@ RunIdentity IdentityOf(const Config& cfg) {
   Config c = cfg;
   const Config defaults;
   c.run.threads = defaults.run.threads;
+  c.run.total_timesteps = defaults.run.total_timesteps;
   c.ppo.lr = defaults.ppo.lr;
   c.ppo.lr_floor = defaults.ppo.lr_floor;
   std::uint64_t h = 14695981039346656037ull;  // FNV-1a 64

@@ -36,10 +36,11 @@ inline constexpr const char* kCheckpointFormat = "gridppo-checkpoint-1";
 // LoadCheckpoint reads it back. Build it right before use: value entries snapshot their state when written.
 StateRegistry LearnerState(Learner& learner);
 
-// Which run a checkpoint belongs to: a hash of its config (FNV-1a 64 of the TOML of every key but the three a
-// resumed run may differ in without being another run: run.threads, which does not change results, and ppo.lr and
-// ppo.lr_floor, which --on-nonfinite=rollback halves) and its seed. Resume refuses a checkpoint whose identity is
-// not its run directory's config.toml's.
+// Which run a checkpoint belongs to: a hash of its config (FNV-1a 64 of the TOML of every key but the four a
+// resumed run may differ in without being another run: run.threads, which does not change results,
+// run.total_timesteps, which a resume may raise to train on, and ppo.lr and ppo.lr_floor, which
+// --on-nonfinite=rollback halves) and its seed. Resume refuses a checkpoint whose identity is not its run
+// directory's config.toml's, or which is past the config's budget.
 struct RunIdentity {
   std::uint64_t config_hash = 0;
   std::int64_t seed = 0;

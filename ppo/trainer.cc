@@ -103,8 +103,8 @@ void CheckResumable(const fs::path& latest, const fs::path& config_toml, const C
   }
   if (p.timesteps > TrainedTimesteps(cfg)) {
     throw nn::CheckpointError(fmt::format(
-        "cannot resume: {} is at {} timesteps, past the run's budget of {} (run.total_timesteps in {})",
-        latest.string(), p.timesteps, TrainedTimesteps(cfg), config_toml.string()));
+        "cannot resume: {} is at {} timesteps, past the run's budget of {} (run.total_timesteps = {})",
+        latest.string(), p.timesteps, TrainedTimesteps(cfg), cfg.run.total_timesteps));
   }
 }
 
@@ -208,6 +208,9 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
     RemoveStaleTempFiles(dir / "checkpoints");
     LoadCheckpoint(latest.string(), *learner);
     TruncateProgress(progress_csv, log_keys, learner->update());
+    // The config may differ from config.toml in the keys a resume may change (a raised run.total_timesteps,
+    // run.threads): config.toml keeps what the run now trains with.
+    WriteTextAtomically(dir / "config.toml", ToToml(cfg));
     // The best score so far, so that a resumed run picks the same best checkpoint as an uninterrupted one.
     std::ifstream in(best_score_file);
     if (double s; in >> s) best_score = s;

@@ -85,7 +85,8 @@ void RegisterTrain(CLI::App& app, int& exit_code) {
   opts->resume_option = cmd->add_option(
       "--resume", opts->resume,
       "Continue the run in this directory from its latest checkpoint, with the config in its config.toml: "
-      "--preset, --config, --set, --seed, --out and --force are refused with it (--threads applies)");
+      "--preset, --config, --set, --seed, --out and --force are refused with it, but --set "
+      "run.total_timesteps=N (train on to a new budget) and --threads");
   cmd->add_flag("--force", opts->force,
                 "Replace a non-empty --out directory whole (the old run is removed once the new one is created)");
   cmd->add_flag("--print-config", opts->print_config, "Print the effective config as TOML and exit");
@@ -104,6 +105,7 @@ void RegisterTrain(CLI::App& app, int& exit_code) {
       "  gridppo train --preset phase4 --set ppo.lr=3e-4 --set env.n_envs=16 --config my.toml\n"
       "  gridppo train --preset phase2 --print-config\n"
       "  gridppo train --resume runs/p1\n"
+      "  gridppo train --resume runs/p1 --set run.total_timesteps=200000   # train on to a larger budget\n"
       "  gridppo train --preset phase1 --seed 2 --out runs/p1 --force     # replace the run in runs/p1\n"
       "  gridppo train --preset phase4 --on-nonfinite=rollback --out runs/p4");
   cmd->callback([opts, &exit_code] { exit_code = RunTrain(*opts); });

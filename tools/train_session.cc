@@ -21,10 +21,16 @@ TrainTarget ResolveTrainTarget(const ConfigOptions& config, const std::string& o
     const auto refuse = [&resume](const std::string& flag, const std::string& why) {
       return std::invalid_argument(fmt::format("--resume {}: {} cannot be used with --resume ({})", resume, flag, why));
     };
-    const std::string fixed = "a resumed run keeps the config in its config.toml; start a new run to change it";
+    const std::string fixed =
+        "a resumed run keeps the config in its config.toml but for run.total_timesteps; start a new run to change it";
     if (config.PresetGiven()) throw refuse("--preset " + config.preset, fixed);
     if (!config.config_file.empty()) throw refuse("--config " + config.config_file, fixed);
-    if (!config.sets.empty()) throw refuse("--set " + config.sets.front(), fixed);
+    // A larger budget continues the run (the learning-rate schedules follow the new total from here on).
+    std::vector<std::string> sets;
+    for (const std::string& set : config.sets) {
+      if (set.rfind("run.total_timesteps=", 0) != 0) throw refuse("--set " + set, fixed);
+      sets.push_back(set);
+    }
     if (config.seed) throw refuse(fmt::format("--seed {}", *config.seed), fixed);
     if (!out.empty()) throw refuse("--out " + out, "the run continues in its own directory");
     if (force) throw refuse("--force", "it replaces a run; --resume continues one");
@@ -32,9 +38,8 @@ TrainTarget ResolveTrainTarget(const ConfigOptions& config, const std::string& o
     if (!std::filesystem::exists(config_path)) {
       throw std::runtime_error(fmt::format("cannot resume: {} does not exist", config_path));
     }
-    std::vector<std::string> threads;
-    if (config.threads) threads.push_back(fmt::format("run.threads={}", *config.threads));
-    return {ppo::LoadConfig("", config_path, threads), resume, true, false};
+    if (config.threads) sets.push_back(fmt::format("run.threads={}", *config.threads));
+    return {ppo::LoadConfig("", config_path, sets), resume, true, false};
   }
   ppo::Config cfg = config.Load();
   std::string dir = out.empty() ? DefaultRunDir(cfg.run.name) : out;

@@ -29,8 +29,9 @@ struct TrainTarget {
   bool force = false;  // a new run may replace a non-empty directory (whole)
 };
 // resume non-empty: that run directory with the config it was started with (its config.toml); a resumed run's
-// config is fixed, so --preset, --config, --set, --seed and --out are refused with it (only --threads, which does not
-// change results, applies). Else the config the options give, into `out` (default runs/<name>-<timestamp>). Throws
+// config is fixed, so --preset, --config, --set, --seed and --out are refused with it, but --set
+// run.total_timesteps=N (a new budget, at least the checkpoint's steps) and --threads (which does not change
+// results). Else the config the options give, into `out` (default runs/<name>-<timestamp>). Throws
 // std::invalid_argument for a refused combination or an empty path, std::runtime_error when there is nothing to
 // resume.
 TrainTarget ResolveTrainTarget(const ConfigOptions& config, const std::string& out, const std::string& resume,

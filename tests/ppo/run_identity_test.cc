@@ -15,13 +15,13 @@ Config Small(std::vector<std::string> extra = {}) {
   return LoadConfig("phase1", std::nullopt, sets);
 }
 
-TEST(RunIdentityTest, EveryKeyButThreadsAndTheRollbackRatesMakesAnotherRun) {
+TEST(RunIdentityTest, EveryKeyButThreadsTheBudgetAndTheRollbackRatesMakesAnotherRun) {
   const RunIdentity base = IdentityOf(Small());
-  EXPECT_EQ(base.seed, 1);
+  EXPECT_EQ(base.seed, 0);  // phase1's seed
   EXPECT_EQ(IdentityOf(Small({"run.threads=1"})), base);
   EXPECT_EQ(IdentityOf(Small({"ppo.lr=5e-5", "ppo.lr_floor=1e-6"})), base);
   EXPECT_NE(IdentityOf(Small({"run.seed=2"})), base);
-  EXPECT_NE(IdentityOf(Small({"run.total_timesteps=256"})).config_hash, base.config_hash);
+  EXPECT_EQ(IdentityOf(Small({"run.total_timesteps=256"})), base);  // a resume may train on to a new budget
   EXPECT_NE(IdentityOf(Small({"env.wall_prob=0.2"})).config_hash, base.config_hash);
   // config.toml round trip: the identity of the file a run writes is the run's.
   Config back;

@@ -113,15 +113,17 @@ TEST(ReliabilityRunDirTest, ResumeRefusesAnotherRunsCheckpointOrConfigNamingBoth
   fs::copy_file(b / "config.toml", a / "config.toml", fs::copy_options::overwrite_existing);
   EXPECT_EQ(RunCli({"train", "--resume", a.string(), "--quiet"}, tmp / "config", &err), 2);
   EXPECT_TRUE(Has(err, ppo::Describe(id_a)) && Has(err, ppo::Describe(id_b))) << err;
-  // A smaller budget in config.toml (the checkpoint is past it): another run, too.
+  // A smaller budget in config.toml, which the checkpoint is past.
   std::string smaller = a_config;
   const size_t at = smaller.find("total_timesteps = 1024");
   ASSERT_NE(at, std::string::npos) << smaller;
   smaller.replace(at, 22, "total_timesteps = 512");
   WriteFile(a / "config.toml", smaller);
   EXPECT_EQ(RunCli({"train", "--resume", a.string(), "--quiet"}, tmp / "budget", &err), 2);
-  EXPECT_TRUE(Has(err, "is another run's checkpoint (" + ppo::Describe(id_a) + ")")) << err;
+  EXPECT_TRUE(Has(err, "cannot resume: " + Latest(a).string() + " is at 1024 timesteps, past the run's budget of 512 "
+                       "(run.total_timesteps = 512)")) << err;
   EXPECT_TRUE(Slurp(Latest(a)) == a_latest);
+  EXPECT_EQ(Slurp(a / "config.toml"), smaller) << "a refused resume rewrote config.toml";
 }
 
 TEST(ReliabilityRunDirTest, ResumeChecksProgressCsvBeforeAppending) {
@@ -202,11 +204,12 @@ TEST(ReliabilityRunDirTest, ResumeRefusesFlagsThatWouldChangeTheRunAndEmptyPaths
   ASSERT_EQ(RunCli(SmallRun(run, 512), tmp / "first", &err), 0) << err;
   const std::string latest = Slurp(Latest(run));
   const std::string r = "--resume " + run.string() + ": ";
-  const std::string fixed = " cannot be used with --resume (a resumed run keeps the config in its config.toml; "
-                            "start a new run to change it)";
+  const std::string fixed = " cannot be used with --resume (a resumed run keeps the config in its config.toml but "
+                            "for run.total_timesteps; start a new run to change it)";
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{"--seed", "3"}, r + "--seed 3" + fixed},
-      {{"--set", "run.total_timesteps=1024"}, r + "--set run.total_timesteps=1024" + fixed},
+      {{"--set", "ppo.lr=0.001"}, r + "--set ppo.lr=0.001" + fixed},
+      {{"--set", "run.total_timesteps=1024", "--set", "run.seed=4"}, r + "--set run.seed=4" + fixed},
       {{"--preset", "phase2"}, r + "--preset phase2" + fixed},
       {{"--config", (run / "config.toml").string()}, r + "--config " + (run / "config.toml").string() + fixed},
       {{"--out", (tmp / "elsewhere").string()},
@@ -223,6 +226,14 @@ TEST(ReliabilityRunDirTest, ResumeRefusesFlagsThatWouldChangeTheRunAndEmptyPaths
   EXPECT_TRUE(Slurp(Latest(run)) == latest);
   // --threads does not change results: it applies.
   EXPECT_EQ(RunCli({"train", "--resume", run.string(), "--quiet", "--threads", "1"}, tmp / "threads", &err), 0) << err;
+  // A larger budget trains on from the checkpoint, and config.toml keeps it.
+  EXPECT_EQ(RunCli({"train", "--resume", run.string(), "--quiet", "--set", "run.total_timesteps=1024"}, tmp / "more",
+                   &err),
+            0)
+      << err;
+  EXPECT_EQ(ProgressIterations(run), OneTo(4));
+  EXPECT_EQ(LoadedUpdate(Latest(run)), 4);
+  EXPECT_TRUE(Has(Slurp(run / "config.toml"), "total_timesteps = 1024\n"));
 
   EXPECT_EQ(RunCli({"train", "--resume", "", "--print-config"}, tmp / "empty", &err), 2);
   EXPECT_TRUE(Has(err, "--resume needs the run directory to continue (got '')")) << err;
