@@ -26,24 +26,27 @@ def without_seconds(d):
     return {k: (without_seconds(v) if isinstance(v, dict) else v) for k, v in d.items() if k != "seconds"}
 
 
+def run_state(path):
+    """A checkpoint's (for a run directory, its latest one's) tensors as bytes but for the wall-clock times
+    (learner.seconds), and its metadata but for the CRC that covers them: what a bit-exact run reproduces."""
+    tensors, metadata = gridppo.load_checkpoint(path)
+    return ({k: v.tobytes() for k, v in tensors.items() if k != "learner.seconds"},
+            {k: v for k, v in metadata.items() if k != "crc32"})
+
+
 def test_python_train_gives_the_clis_run_directory(trained_run, tmp_path):
     py = tmp_path / "run"  # the same directory name as the CLI's: the learning curve's title shows it
     r = gridppo.train("phase1", seed=3, overrides=SMALL_RUN, out=py)
     assert r.out_dir == str(py) and not r.stopped and r.timesteps == 4096
     for name in ["config.toml", "learning_curve.png"] + [f"checkpoints/{f}" for f in os.listdir(trained_run / "checkpoints")]:
-        assert (py / name).read_bytes() == (trained_run / name).read_bytes(), name
+        if name.endswith(".safetensors"):
+            assert run_state(py / name) == run_state(trained_run / name), name
+        else:
+            assert (py / name).read_bytes() == (trained_run / name).read_bytes(), name
     assert progress_rows(py) == progress_rows(trained_run)
     cli_eval = json.loads((trained_run / "eval.json").read_text())
     assert without_seconds(json.loads((py / "eval.json").read_text())) == without_seconds(cli_eval)
     assert without_seconds(r.eval) == without_seconds(cli_eval)
-
-
-def run_state(run):
-    """The latest checkpoint's tensors as bytes, but for its wall-clock times (learner.seconds), and its metadata but
-    for the CRC that covers them: what a bit-exact resume reproduces."""
-    tensors, metadata = gridppo.load_checkpoint(run)
-    return ({k: v.tobytes() for k, v in tensors.items() if k != "learner.seconds"},
-            {k: v for k, v in metadata.items() if k != "crc32"})
 
 
 def test_callback_sees_every_update_and_can_stop_then_resume_is_bit_exact(trained_run, tmp_path):
