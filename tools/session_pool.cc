@@ -86,7 +86,7 @@ int ReportStoppedSweep(const SweepResult& sweep, size_t runs, const std::string&
                "results written.\nResume with the same command: gridppo %s ... --out %s (complete runs are skipped, "
                "interrupted ones resumed)\n",
                command.c_str(), sig, sweep.complete, runs, command.c_str(), out.c_str());
-  return sig != 0 ? ExitCodeForSignal(sig) : ExitCodeForSignal(2);
+  return sig != 0 ? ExitCodeForSignal(sig) : 2;
 }
 
 }  // namespace gridppo::tools
