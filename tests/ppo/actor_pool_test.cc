@@ -114,7 +114,7 @@ TEST(AsyncLearnerTest, ResumeReplaysTheDocumentedScheduleDeterministically) {
     }
     const std::string path = dir + "/gridppo_actor_pool_test_async_" + name;
     SaveCheckpoint(path, b);
-    std::string bytes = ReadBytes(path);
+    std::string bytes = RunStateBytes(path);
     std::filesystem::remove(path);
     return bytes;
   };
@@ -126,7 +126,7 @@ TEST(AsyncLearnerTest, ResumeReplaysTheDocumentedScheduleDeterministically) {
   EXPECT_EQ(uninterrupted, (std::vector<uint32_t>{1, 2, 3, 4, 5}));
   // The documented deviation: the resumed run is not the uninterrupted one (if this starts to hold, async resume
   // became bit-exact: update the README and this test).
-  EXPECT_FALSE(b1 == ReadBytes(end_a));
+  EXPECT_FALSE(b1 == RunStateBytes(end_a));
   std::filesystem::remove(at3);
   std::filesystem::remove(end_a);
 }

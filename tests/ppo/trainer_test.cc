@@ -167,9 +167,12 @@ TEST(TrainerTest, StopDuringTheQuickEvaluationIsFinishedByTheResumeBitExactly) {
   o.stop_requested = nullptr;
   EXPECT_FALSE(RunTrainingSession(cfg, o).stopped);
   EXPECT_FALSE(fs::exists(cut.run() / "checkpoints" / "best_pending.txt"));
-  for (const char* f : {"best.safetensors", "latest.safetensors", "best_score.txt"}) {
-    EXPECT_EQ(Slurp(cut.run() / "checkpoints" / f), Slurp(whole.run() / "checkpoints" / f)) << f;
+  for (const char* f : {"best.safetensors", "latest.safetensors"}) {  // the run state: all but the wall-clock times
+    EXPECT_TRUE(RunStateBytes((cut.run() / "checkpoints" / f).string()) ==
+                RunStateBytes((whole.run() / "checkpoints" / f).string()))
+        << f;
   }
+  EXPECT_EQ(Slurp(cut.run() / "checkpoints" / "best_score.txt"), Slurp(whole.run() / "checkpoints" / "best_score.txt"));
   EXPECT_TRUE(fs::exists(cut.run() / "eval.json"));
 }
 
