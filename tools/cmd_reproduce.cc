@@ -15,6 +15,7 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
@@ -61,6 +62,7 @@ struct ReproduceOptions {
   int jobs = 2;
   std::string out = "runs/reproduce";
   std::vector<std::string> sets;
+  std::string task;  // empty: each preset's own (RobotToExit)
   bool quiet = false;
 };
 
@@ -175,7 +177,11 @@ int RunReproduce(const ReproduceOptions& o) {
   std::vector<RunSpec> specs;
   for (const std::string& phase : phases) {
     for (int s = 1; s <= o.seeds; ++s) {
-      std::vector<std::string> sets = o.sets;
+      // --task: the phase's hyperparameters on another task, with that task's own step limit (the phases set 400,
+      // RobotToExit's), unless a --set after it says otherwise.
+      std::vector<std::string> sets;
+      if (!o.task.empty()) sets = {"env.task=" + o.task, "env.max_steps=0"};
+      sets.insert(sets.end(), o.sets.begin(), o.sets.end());
       sets.push_back(fmt::format("run.seed={}", s));
       sets.push_back(fmt::format("run.eval_episodes={}", o.episodes));
       ppo::Config cfg = ppo::LoadConfig(phase, std::nullopt, sets);
@@ -217,12 +223,12 @@ int RunReproduce(const ReproduceOptions& o) {
                     nlohmann::json({{"runs", all}, {"wall_seconds", wall}}).dump(2) + "\n");
 
   std::string table = fmt::format(
-      "gridppo reproduce: {} runs ({} seeds per phase, {} eval episodes), wall time {:.1f} s{}\n\n"
+      "gridppo reproduce{}: {} runs ({} seeds per phase, {} eval episodes), wall time {:.1f} s{}\n\n"
       "| phase | train time (s) | Avg. Reward Value (study protocol) | avg steps to completion (study protocol) "
       "| steps: median [min, max] | success (study) | success (clean, argmax) | clean success: median [min, max] "
       "| optimality ratio (clean) | published: time / reward / steps |\n"
       "|---|---|---|---|---|---|---|---|---|---|\n",
-      rows.size(), o.seeds, o.episodes, wall,
+      o.task.empty() ? std::string() : " on " + o.task, rows.size(), o.seeds, o.episodes, wall,
       sweep.skipped + sweep.resumed > 0
           ? fmt::format(" ({} runs complete from an earlier reproduce, {} resumed; train times are each run's total)",
                         sweep.skipped, sweep.resumed)
@@ -238,7 +244,9 @@ int RunReproduce(const ReproduceOptions& o) {
       succ_c.push_back(100 * row.r.clean.success_rate);
       opt.push_back(row.r.clean.optimality_ratio);
     }
-    auto pub = PublishedFigures().find(BasePhase(phase));
+    // The study's figures are RobotToExit's: no published column for another task.
+    auto pub = o.task.empty() || o.task == "RobotToExit" ? PublishedFigures().find(BasePhase(phase))
+                                                          : PublishedFigures().end();
     table += fmt::format("| {} | {} | {} | {} | {} | {}% | {}% | {} | {} | {} |\n", phase, Fmt(MeanSd(t), 2),
                          Fmt(MeanSd(rew), 3), Fmt(MeanSd(steps), 2), MedianRange(steps, 2), Fmt(MeanSd(succ_s), 1),
                          Fmt(MeanSd(succ_c), 1), MedianRange(succ_c, 1), Fmt(MeanSd(opt), 3),
@@ -274,15 +282,25 @@ void RegisterReproduce(CLI::App& app, int& exit_code) {
                   "Output directory; run again after an interruption to continue: complete runs (eval.json and final "
                   "checkpoint) are skipped, interrupted ones resumed")
       ->capture_default_str();
+  cmd->add_option("--task", opts->task,
+                  "Run the phases on this Minigrid task (env.task: MiniGrid-Empty-8x8-v0, MiniGrid-FourRooms-v0, "
+                  "MiniGrid-SimpleCrossingS9N1-v0, MiniGrid-LavaGapS7-v0, MiniGrid-DoorKey-8x8-v0, RobotToExit) with "
+                  "the phases' hyperparameters and budgets and the task's own grid, view and step limit; the default "
+                  "--out becomes runs/reproduce-TASK");
   cmd->add_option("--set", opts->sets, "KEY=VALUE override for every run (repeatable)");
   cmd->add_flag("--quiet", opts->quiet, "No progress output");
   cmd->footer(
       "Examples:\n"
       "  gridppo reproduce\n"
+      "  gridppo reproduce --task MiniGrid-LavaGapS7-v0 --seeds 3\n"
       "  gridppo reproduce --phases phase1,phase2 --seeds 5 --out runs/p12\n"
       "  gridppo reproduce --reading all --seeds 5\n"
       "  gridppo reproduce --phases phase3,phase4 --reading published --seeds 6 --no-long");
-  cmd->callback([opts, &exit_code] { exit_code = RunReproduce(*opts); });
+  cmd->callback([opts, cmd, &exit_code] {
+    if (cmd->count("--task") > 0 && opts->task.empty()) throw std::invalid_argument("--task must name a task (got \"\")");
+    if (!opts->task.empty() && cmd->count("--out") == 0) opts->out = "runs/reproduce-" + opts->task;
+    exit_code = RunReproduce(*opts);
+  });
 }
 
 }  // namespace gridppo::tools
