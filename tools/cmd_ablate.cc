@@ -116,14 +116,13 @@ const std::vector<std::string>& GroupNames() {
   return g;
 }
 
-struct AblateOptions {
+struct AblateOptions : SweepOptions {
+  AblateOptions() {
+    seeds = 10;
+    episodes = 1000;
+    out = "runs/ablate";
+  }
   std::vector<std::string> groups{"theory-off", "theory-on"};
-  int seeds = 10;
-  int episodes = 1000;
-  int jobs = 2;
-  std::string out = "runs/ablate";
-  std::vector<std::string> sets;
-  bool quiet = false;
 };
 
 std::string Slug(const std::string& name) {
@@ -210,18 +209,7 @@ void RegisterAblate(CLI::App& app, int& exit_code) {
                   "Variant families: theory-off, theory-on, literal-off, vanilla-on, literal-on")
       ->delimiter(',')
       ->capture_default_str();
-  cmd->add_option("--seeds", opts->seeds, "Seeds per variant")->capture_default_str()
-      ->check(IntegerIn(1, 1000));
-  cmd->add_option("--episodes", opts->episodes, "Deterministic eval episodes per run")->capture_default_str()
-      ->check(IntegerIn(1, std::numeric_limits<int>::max()));
-  cmd->add_option("--jobs", opts->jobs, "Runs trained concurrently")->capture_default_str()
-      ->check(IntegerIn(1, ppo::kMaxThreads));
-  cmd->add_option("--out", opts->out,
-                  "Output directory; run again after an interruption to continue: complete runs (eval.json and final "
-                  "checkpoint) are skipped, interrupted ones resumed")
-      ->capture_default_str();
-  cmd->add_option("--set", opts->sets, "KEY=VALUE override for every run (repeatable)");
-  cmd->add_flag("--quiet", opts->quiet, "No progress output");
+  opts->AddTo(*cmd, "Seeds per variant", "Deterministic eval episodes per run");
   cmd->footer(
       "Examples:\n"
       "  gridppo ablate\n"

@@ -53,17 +53,16 @@ const std::vector<std::string>& Readings() {
   return r;
 }
 
-struct ReproduceOptions {
+struct ReproduceOptions : SweepOptions {
+  ReproduceOptions() {
+    seeds = 3;
+    episodes = 5000;
+    out = "runs/reproduce";
+  }
   std::vector<std::string> phases{"phase1", "phase2", "phase3", "phase4"};
   std::string reading = "theory";
   bool long_run = true;
-  int seeds = 3;
-  int episodes = 5000;
-  int jobs = 2;
-  std::string out = "runs/reproduce";
-  std::vector<std::string> sets;
   std::string task;  // empty: each preset's own (RobotToExit)
-  bool quiet = false;
 };
 
 struct RunRow {
@@ -272,23 +271,12 @@ void RegisterReproduce(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   cmd->add_flag("--long,!--no-long", opts->long_run,
                 "With the theory reading, also train phase4-long (1.2M steps); on unless --no-long");
-  cmd->add_option("--seeds", opts->seeds, "Seeds per phase (1..N)")->capture_default_str()
-      ->check(IntegerIn(1, 1000));
-  cmd->add_option("--episodes", opts->episodes, "Evaluation episodes per run and protocol")->capture_default_str()
-      ->check(IntegerIn(1, std::numeric_limits<int>::max()));
-  cmd->add_option("--jobs", opts->jobs, "Runs trained concurrently")->capture_default_str()
-      ->check(IntegerIn(1, ppo::kMaxThreads));
-  cmd->add_option("--out", opts->out,
-                  "Output directory; run again after an interruption to continue: complete runs (eval.json and final "
-                  "checkpoint) are skipped, interrupted ones resumed")
-      ->capture_default_str();
+  opts->AddTo(*cmd, "Seeds per phase (1..N)", "Evaluation episodes per run and protocol");
   cmd->add_option("--task", opts->task,
                   "Run the phases on this Minigrid task (env.task: MiniGrid-Empty-8x8-v0, MiniGrid-FourRooms-v0, "
                   "MiniGrid-SimpleCrossingS9N1-v0, MiniGrid-LavaGapS7-v0, MiniGrid-DoorKey-8x8-v0, RobotToExit) with "
                   "the phases' hyperparameters and budgets and the task's own grid, view and step limit; the default "
                   "--out becomes runs/reproduce-TASK");
-  cmd->add_option("--set", opts->sets, "KEY=VALUE override for every run (repeatable)");
-  cmd->add_flag("--quiet", opts->quiet, "No progress output");
   cmd->footer(
       "Examples:\n"
       "  gridppo reproduce\n"

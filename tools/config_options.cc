@@ -11,6 +11,20 @@
 
 namespace gridppo::tools {
 
+void SweepOptions::AddTo(CLI::App& cmd, const std::string& seeds_help, const std::string& episodes_help) {
+  cmd.add_option("--seeds", seeds, seeds_help)->capture_default_str()->check(IntegerIn(1, 1000));
+  cmd.add_option("--episodes", episodes, episodes_help)->capture_default_str()
+      ->check(IntegerIn(1, std::numeric_limits<int>::max()));
+  cmd.add_option("--jobs", jobs, "Runs trained concurrently")->capture_default_str()
+      ->check(IntegerIn(1, ppo::kMaxThreads));
+  cmd.add_option("--out", out,
+                 "Output directory; run again after an interruption to continue: complete runs (eval.json and final "
+                 "checkpoint) are skipped, interrupted ones resumed")
+      ->capture_default_str();
+  cmd.add_option("--set", sets, "KEY=VALUE override for every run (repeatable)");
+  cmd.add_flag("--quiet", quiet, "No progress output");
+}
+
 void ConfigOptions::AddTo(CLI::App& cmd, const std::string& default_preset) {
   preset = default_preset;
   preset_option_ = cmd.add_option("--preset", preset, "Preset to start from (" + fmt::format("{}", fmt::join(ppo::PresetNames(), ", ")) +

@@ -14,6 +14,20 @@
 
 namespace gridppo::tools {
 
+// The flags every sweep (reproduce, ablate) shares, with one set of bounds: seeds per variant, evaluation episodes
+// per run, runs trained at once, the output directory (whose run directories are the unit of resumption), --set for
+// every run and --quiet. Each sweep sets its own defaults and words for what a seed and an episode are.
+struct SweepOptions {
+  int seeds = 3;
+  int episodes = 1000;
+  int jobs = 2;
+  std::string out;
+  std::vector<std::string> sets;
+  bool quiet = false;
+
+  void AddTo(CLI::App& cmd, const std::string& seeds_help, const std::string& episodes_help);
+};
+
 struct ConfigOptions {
   std::string preset = "phase1";
   std::string config_file;

@@ -12,21 +12,9 @@
 
 namespace {
 using gridppo::testing_cli::Result;
+using gridppo::testing_cli::Case;
+using gridppo::testing_cli::ExpectErrors;
 using gridppo::testing_cli::RunCli;
-
-struct Case {
-  std::string args;
-  std::string message;  // without "gridppo: error: " and the newline
-};
-
-void ExpectErrors(const std::vector<Case>& cases) {
-  for (const Case& c : cases) {
-    const Result r = RunCli(c.args);
-    EXPECT_EQ(r.code, 2) << c.args;
-    EXPECT_EQ(r.err, "gridppo: error: " + c.message + "\n") << c.args;
-    EXPECT_EQ(r.out, "") << c.args;
-  }
-}
 
 constexpr const char* kInt64 = "9223372036854775807";
 

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace gridppo::testing_cli {
 
@@ -39,6 +40,21 @@ inline Result RunCli(const std::string& args) {
   std::remove(out.c_str());
   std::remove(err.c_str());
   return r;
+}
+
+// One bad invocation and the exact message it must give: exit 2, the message on stderr, nothing on stdout.
+struct Case {
+  std::string args;
+  std::string message;  // without "gridppo: error: " and the newline
+};
+
+inline void ExpectErrors(const std::vector<Case>& cases) {
+  for (const Case& c : cases) {
+    const Result r = RunCli(c.args);
+    EXPECT_EQ(r.code, 2) << c.args;
+    EXPECT_EQ(r.err, "gridppo: error: " + c.message + "\n") << c.args;
+    EXPECT_EQ(r.out, "") << c.args;
+  }
 }
 
 }  // namespace gridppo::testing_cli

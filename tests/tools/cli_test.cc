@@ -16,25 +16,14 @@
 
 namespace {
 using gridppo::testing_cli::Result;
+using gridppo::testing_cli::Case;
+using gridppo::testing_cli::ExpectErrors;
 using gridppo::testing_cli::RunCli;
 using gridppo::testing_cli::Slurp;
 namespace fs = std::filesystem;
 
 std::string Temp(const std::string& name) {
   return testing::TempDir() + "gridppo_cli_test_" + std::to_string(getpid()) + "_" + name;
-}
-
-struct Case {
-  std::string args;
-  std::string message;  // without "gridppo: error: " and the newline
-};
-
-void ExpectErrors(const std::vector<Case>& cases) {
-  for (const Case& c : cases) {
-    const Result r = RunCli(c.args);
-    EXPECT_EQ(r.code, 2) << c.args;
-    EXPECT_EQ(r.err, "gridppo: error: " + c.message + "\n") << c.args;
-  }
 }
 
 constexpr const char* kValid = "(valid: train, eval, reproduce, ablate, replay, render, bench)";
