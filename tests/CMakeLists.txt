@@ -2,16 +2,19 @@
 add_library(gridppo_test_support INTERFACE)
 target_compile_definitions(gridppo_test_support INTERFACE GRIDPPO_SHARED_DIR="${GRIDPPO_SHARED_DIR}")
 target_link_libraries(gridppo_test_support INTERFACE GTest::gtest GTest::gtest_main)
-# Under ASan, every test (and every gridppo process a test starts) reads the leak suppressions.
+# Under ASan, every test (and every gridppo process a test starts) reads the leak suppressions, and does not list the
+# ones it used on stderr, which the CLI tests compare whole.
 set(sanitizer_env "")
 if(GRIDPPO_SANITIZE STREQUAL "address")
-  set(sanitizer_env ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+  set(sanitizer_env ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
 endif()
 # <module>_tests: the listed tests/<module>/*_test.cc in one GoogleTest executable linked with `lib`, labelled
 # <module>. Usage: gridppo_module_tests(module lib a_test.cc b_test.cc ...).
 function(gridppo_module_tests module lib)
   add_executable(${module}_tests ${ARGN})
   target_link_libraries(${module}_tests PRIVATE ${lib} gridppo_test_support gridppo_flags)
+  # GoogleTest's header is parsed once per test program, not once per test file (CI builds the tests three times).
+  target_precompile_headers(${module}_tests PRIVATE <gtest/gtest.h>)
   gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module} ${sanitizer_env})
 endfunction()
 
@@ -22,6 +25,7 @@ if(GRIDPPO_SANITIZE STREQUAL "thread")
   add_executable(concurrency_tests engine/slot_ring_test.cc engine/parallel_for_test.cc engine/step_test.cc
                  engine/cell_kernel_test.cc ppo/policy_store_test.cc ppo/actor_pool_test.cc ppo/learner_test.cc)
   target_link_libraries(concurrency_tests PRIVATE gridppo::ppo gridppo_test_support gridppo_flags)
+  target_precompile_headers(concurrency_tests PRIVATE <gtest/gtest.h>)
   gtest_discover_tests(concurrency_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS concurrency)
 endif()
 

@@ -10,6 +10,9 @@ target_include_directories(gridppo_tools PUBLIC ${PROJECT_SOURCE_DIR})
 # are PUBLIC because the tests decode the pictures with the same libraries.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+# CLI11 2.1 is header-only with no compiled mode: parsing it costs about 6 s per translation unit at -O3, paid by
+# every command's file in each of CI's builds. One precompiled header pays it once per build.
+target_precompile_headers(gridppo_tools PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <fmt/format.h>)
 target_link_libraries(gridppo_tools PUBLIC gridppo::ppo gridppo::engine gridppo::nn CLI11::CLI11 fmt::fmt
   nlohmann_json::nlohmann_json PNG::PNG GIF::GIF PRIVATE PkgConfig::CAIRO gridppo_flags)
 # The one definition of the version string: project(VERSION) in the top-level CMakeLists.txt, passed on to every

@@ -5,6 +5,11 @@
 #include <sys/resource.h>
 #include <sys/wait.h>
 
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
 #include <nlohmann/json.hpp>
 
 #include "reliability_support.h"
@@ -176,8 +181,19 @@ int ReplayPeakRss(const fs::path& trace, const fs::path& out, long* max_rss_kib)
   posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   std::string prog = GRIDPPO_CLI, sub = "replay", path = trace.string();
   char* argv[] = {prog.data(), sub.data(), path.data(), nullptr};
+  // ASan keeps freed blocks in a quarantine (256 MB by default), which a streaming loop fills however little it holds
+  // at once: a small one keeps the child's peak RSS its own. Without ASan the option is never read.
+  std::vector<std::string> env;
+  for (char** e = environ; *e != nullptr; ++e) {
+    if (std::strncmp(*e, "ASAN_OPTIONS=", 13) != 0) env.emplace_back(*e);
+  }
+  const char* asan = std::getenv("ASAN_OPTIONS");
+  env.push_back(std::string("ASAN_OPTIONS=") + (asan != nullptr ? std::string(asan) + ":" : "") + "quarantine_size_mb=4");
+  std::vector<char*> envp;
+  for (std::string& v : env) envp.push_back(v.data());
+  envp.push_back(nullptr);
   pid_t pid = 0;
-  if (posix_spawn(&pid, prog.c_str(), &actions, nullptr, argv, environ) != 0) return -1;
+  if (posix_spawn(&pid, prog.c_str(), &actions, nullptr, argv, envp.data()) != 0) return -1;
   posix_spawn_file_actions_destroy(&actions);
   int status = 0;
   rusage usage{};
