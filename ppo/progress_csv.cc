@@ -10,16 +10,6 @@
 namespace gridppo::ppo {
 namespace {
 
-std::vector<std::string_view> Split(std::string_view line) {
-  std::vector<std::string_view> cells;
-  for (size_t start = 0;;) {
-    const size_t comma = line.find(',', start);
-    cells.push_back(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
-    if (comma == std::string_view::npos) return cells;
-    start = comma + 1;
-  }
-}
-
 bool IsNumber(std::string_view cell) {
   if (cell.empty() || cell.size() > 64 || cell.front() == ' ') return false;
   const std::string s(cell);
@@ -37,6 +27,16 @@ std::string Shown(std::string_view s) {
 
 }  // namespace
 
+std::vector<std::string_view> SplitCsvCells(std::string_view line) {
+  std::vector<std::string_view> cells;
+  for (size_t start = 0;;) {
+    const size_t comma = line.find(',', start);
+    cells.push_back(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
+    if (comma == std::string_view::npos) return cells;
+    start = comma + 1;
+  }
+}
+
 std::string ProgressToKeep(std::string_view text, const std::vector<std::string>& columns, std::int64_t update,
                            const std::string& name) {
   const size_t header_end = text.find('\n');
@@ -47,7 +47,7 @@ std::string ProgressToKeep(std::string_view text, const std::vector<std::string>
         "to resume with a new one)",
         name, line, why));
   };
-  const std::vector<std::string_view> header = Split(text.substr(0, header_end));
+  const std::vector<std::string_view> header = SplitCsvCells(text.substr(0, header_end));
   for (size_t c = 0; c < std::max(header.size(), columns.size()); ++c) {
     const std::string_view got = c < header.size() ? header[c] : std::string_view("(none)");
     const std::string_view want = c < columns.size() ? std::string_view(columns[c]) : std::string_view("(none)");
@@ -67,7 +67,7 @@ std::string ProgressToKeep(std::string_view text, const std::vector<std::string>
                                      rows, update));
     }
     const std::string_view row = text.substr(pos, end - pos);
-    const std::vector<std::string_view> cells = Split(row);
+    const std::vector<std::string_view> cells = SplitCsvCells(row);
     if (cells.size() != columns.size()) {
       throw refuse(line, fmt::format("the row has {} cells, expected {} ('{}')", cells.size(), columns.size(),
                                      Shown(row)));

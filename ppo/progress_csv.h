@@ -23,6 +23,10 @@ class ProgressCsvError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// One progress.csv line -> its cells, split at every comma: the logger writes no quoted cells. The views point into
+// `line`. Also the learning-curve reader's splitter.
+std::vector<std::string_view> SplitCsvCells(std::string_view line);
+
 // `name` labels the messages ("RUN/progress.csv line 7: ..."). Throws ProgressCsvError.
 std::string ProgressToKeep(std::string_view text, const std::vector<std::string>& columns, std::int64_t update,
                            const std::string& name);

@@ -9,27 +9,24 @@
 #include <fstream>
 #include <limits>
 #include <stdexcept>
+#include <string_view>
 
+#include "ppo/progress_csv.h"
 #include "tools/plot.h"
 
 namespace gridppo::tools {
 namespace {
 
-std::vector<std::string> SplitCsvLine(const std::string& line) {
-  std::vector<std::string> cells;
-  size_t start = 0;
-  while (true) {
-    const size_t comma = line.find(',', start);
-    cells.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  if (!cells.empty() && !cells.back().empty() && cells.back().back() == '\r') cells.back().pop_back();
-  return cells;
+// A line without the '\r' a CRLF file leaves at its end.
+std::string_view Chomped(const std::string& line) {
+  std::string_view v(line);
+  if (!v.empty() && v.back() == '\r') v.remove_suffix(1);
+  return v;
 }
 
-double ParseCell(const std::string& cell) {
-  if (cell.empty()) return std::numeric_limits<double>::quiet_NaN();
+double ParseCell(std::string_view view) {
+  if (view.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const std::string cell(view);
   char* end = nullptr;
   const double v = std::strtod(cell.c_str(), &end);
   return end == cell.c_str() ? std::numeric_limits<double>::quiet_NaN() : v;
@@ -43,7 +40,7 @@ std::vector<std::vector<double>> ReadProgressColumns(const std::string& progress
   if (!in) throw std::runtime_error(fmt::format("cannot read progress file '{}'", progress_csv));
   std::string line;
   if (!std::getline(in, line)) throw std::runtime_error(fmt::format("progress file '{}' has no header", progress_csv));
-  const std::vector<std::string> header = SplitCsvLine(line);
+  const std::vector<std::string_view> header = ppo::SplitCsvCells(Chomped(line));
   std::vector<size_t> index;
   for (const std::string& name : columns) {
     size_t k = 0;
@@ -56,7 +53,7 @@ std::vector<std::vector<double>> ReadProgressColumns(const std::string& progress
   std::vector<std::vector<double>> out(columns.size());
   while (std::getline(in, line)) {
     if (line.empty()) continue;
-    const std::vector<std::string> cells = SplitCsvLine(line);
+    const std::vector<std::string_view> cells = ppo::SplitCsvCells(Chomped(line));
     for (size_t c = 0; c < columns.size(); ++c) {
       out[c].push_back(index[c] < cells.size() ? ParseCell(cells[index[c]]) : std::numeric_limits<double>::quiet_NaN());
     }
