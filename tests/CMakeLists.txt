@@ -1,6 +1,7 @@
 # One GoogleTest executable per module; each reads ../shared through GRIDPPO_SHARED_DIR.
 add_library(gridppo_test_support INTERFACE)
 target_compile_definitions(gridppo_test_support INTERFACE GRIDPPO_SHARED_DIR="${GRIDPPO_SHARED_DIR}")
+target_include_directories(gridppo_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})  # temp_path.h
 target_link_libraries(gridppo_test_support INTERFACE GTest::gtest GTest::gtest_main)
 # Under ASan, every test (and every gridppo process a test starts) reads the leak suppressions, and does not list the
 # ones it used on stderr, which the CLI tests compare whole.
@@ -15,6 +16,9 @@ function(gridppo_module_tests module lib)
   target_link_libraries(${module}_tests PRIVATE ${lib} gridppo_test_support gridppo_flags)
   # GoogleTest's header is parsed once per test program, not once per test file (CI builds the tests three times).
   target_precompile_headers(${module}_tests PRIVATE <gtest/gtest.h>)
+  # Test files compile in batches (one translation unit per batch): their shared headers (GoogleTest, Eigen, the
+  # project's) are parsed once per batch. So a file's helpers need names no other test file uses.
+  set_target_properties(${module}_tests PROPERTIES UNITY_BUILD ON)
   gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module} ${sanitizer_env})
 endfunction()
 
@@ -26,6 +30,7 @@ if(GRIDPPO_SANITIZE STREQUAL "thread")
                  engine/cell_kernel_test.cc ppo/policy_store_test.cc ppo/actor_pool_test.cc ppo/learner_test.cc)
   target_link_libraries(concurrency_tests PRIVATE gridppo::ppo gridppo_test_support gridppo_flags)
   target_precompile_headers(concurrency_tests PRIVATE <gtest/gtest.h>)
+  set_target_properties(concurrency_tests PROPERTIES UNITY_BUILD ON)
   gtest_discover_tests(concurrency_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS concurrency)
 endif()
 

@@ -28,21 +28,6 @@ std::string PathOf(const char* env_id) {
   return std::string(GRIDPPO_SHARED_DIR) + "/golden_more/" + env_id + "_public.jsonl";
 }
 
-void ExpectStepsMatch(const Trace& t, const std::vector<TraceStep>& got) {
-  ASSERT_EQ(got.size(), t.steps.size()) << t.id;
-  for (size_t k = 0; k < got.size(); ++k) {
-    const TraceStep& want = t.steps[k];
-    SCOPED_TRACE(t.id + " step " + std::to_string(k));
-    EXPECT_EQ(got[k].obs, want.obs);
-    EXPECT_EQ(got[k].x, want.x);
-    EXPECT_EQ(got[k].y, want.y);
-    EXPECT_EQ(got[k].dir, want.dir);
-    EXPECT_NEAR(got[k].reward, want.reward, 1e-9);
-    EXPECT_EQ(got[k].terminated, want.terminated);
-    EXPECT_EQ(got[k].truncated, want.truncated);
-    EXPECT_EQ(got[k].carrying, want.carrying);
-  }
-}
 
 TEST(GoldenMore, EveryTaskTraceMatchesEveryField) {
   size_t states = 0, carried = 0, lava_ends = 0;

@@ -17,20 +17,6 @@ std::vector<Trace> Load(const std::string& name) {
   return ReadGoldenTraces(std::string(GRIDPPO_SHARED_DIR) + "/golden/" + name);
 }
 
-void ExpectStepsMatch(const Trace& t, const std::vector<TraceStep>& got) {
-  ASSERT_EQ(got.size(), t.steps.size()) << t.id;
-  for (size_t k = 0; k < got.size(); ++k) {
-    const TraceStep& want = t.steps[k];
-    SCOPED_TRACE(t.id + " step " + std::to_string(k));
-    EXPECT_EQ(got[k].obs, want.obs);
-    EXPECT_EQ(got[k].x, want.x);
-    EXPECT_EQ(got[k].y, want.y);
-    EXPECT_EQ(got[k].dir, want.dir);
-    EXPECT_EQ(got[k].reward, want.reward);  // bit-exact: Minigrid's double expression, unfused
-    EXPECT_EQ(got[k].terminated, want.terminated);
-    EXPECT_EQ(got[k].truncated, want.truncated);
-  }
-}
 
 TEST(Golden, PublicTracesMatchEveryField) {
   const auto traces = Load("public.jsonl");

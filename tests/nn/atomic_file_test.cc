@@ -3,13 +3,14 @@
 #include "nn/atomic_file.h"
 
 #include <gtest/gtest.h>
-#include <stdlib.h>
 #include <sys/stat.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+
+#include "test_util.h"
 
 namespace gridppo::nn {
 namespace {
@@ -22,14 +23,8 @@ std::string Slurp(const fs::path& p) {
   return ss.str();
 }
 
-fs::path MakeTempDir() {
-  std::string t = testing::TempDir() + "gridppo-atomic-XXXXXX";
-  if (::mkdtemp(t.data()) == nullptr) ADD_FAILURE() << "mkdtemp failed";
-  return t;
-}
-
 TEST(AtomicFileTest, WritesThePiecesInOrderAndReplacesTheOldFile) {
-  const fs::path dir = MakeTempDir();
+  const fs::path dir = testing::TempDir();
   const fs::path f = dir / "config.toml";
   WriteFileAtomically(f.string(), "old");
   const std::string a = "first,", b = std::string("\0second", 7);
@@ -42,7 +37,7 @@ TEST(AtomicFileTest, WritesThePiecesInOrderAndReplacesTheOldFile) {
 }
 
 TEST(AtomicFileTest, AFailedWriteNamesThePathAndKeepsTheTarget) {
-  const fs::path dir = MakeTempDir();
+  const fs::path dir = testing::TempDir();
   const fs::path missing = dir / "no-such-dir" / "eval.json";
   try {
     WriteFileAtomically(missing.string(), "x");
@@ -54,7 +49,7 @@ TEST(AtomicFileTest, AFailedWriteNamesThePathAndKeepsTheTarget) {
 }
 
 TEST(AtomicFileTest, AnAbandonedStreamLeavesTheOldFileAndNoTempFile) {
-  const fs::path dir = MakeTempDir();
+  const fs::path dir = testing::TempDir();
   const fs::path f = dir / "episode.gif";
   WriteFileAtomically(f.string(), "old");
   {
@@ -78,7 +73,7 @@ TEST(AtomicFileTest, AnAbandonedStreamLeavesTheOldFileAndNoTempFile) {
 }
 
 TEST(AtomicFileTest, TheFileGetsTheUmasksPermissionsNotMkstemps) {
-  const fs::path dir = MakeTempDir();
+  const fs::path dir = testing::TempDir();
   const mode_t old = ::umask(022);
   WriteFileAtomically((dir / "a.png").string(), "x");
   ::umask(old);

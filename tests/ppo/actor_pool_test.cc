@@ -16,6 +16,7 @@
 #include "ppo/checkpoint.h"
 #include "ppo/evaluate.h"
 #include "ppo/learner.h"
+#include "trained_checkpoint.h"
 
 namespace gridppo::ppo {
 namespace {
@@ -29,17 +30,6 @@ Config AsyncConfig(std::vector<std::string> extra) {
                                 "ppo.n_epochs=2", "run.total_timesteps=12000", "run.seed=5"};
   o.insert(o.end(), extra.begin(), extra.end());
   return LoadConfig("phase1", std::nullopt, o);
-}
-
-std::string TrainAndCheckpoint(const Config& cfg, int threads, const std::string& name) {
-  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
-  Learner learner(cfg);
-  while (!learner.Done()) learner.RunUpdate();
-  const std::string path = (std::filesystem::temp_directory_path() / ("gridppo_actor_pool_test_" + name)).string();
-  SaveCheckpoint(path, learner);
-  std::string bytes = RunStateBytes(path);  // every byte of the run's state but its wall-clock times
-  std::filesystem::remove(path);
-  return bytes;
 }
 
 TEST(AsyncLearnerTest, SameSeedGivesIdenticalCheckpointBytesWithOneAndTwoThreads) {

@@ -2,6 +2,7 @@
 // thread count, multi-batch updates hold the policy fixed, and a resumed run ends bit-identical to an uninterrupted
 // one (phase 1 and phase 4 shapes on small budgets).
 #include "ppo/learner.h"
+#include "trained_checkpoint.h"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -16,9 +17,7 @@
 namespace gridppo::ppo {
 namespace {
 
-std::string TempPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("gridppo_learner_test_" + name)).string();
-}
+using test::TempPath;
 
 Config TinyEmptyGrid() {
   return LoadConfig("phase1", std::nullopt,
@@ -57,17 +56,6 @@ TEST(LearnerTest, RatioIsExactlyOneOnTheFirstMinibatchOfEveryUpdate) {
     one_env.RunUpdate();
     EXPECT_EQ(one_env.first_minibatch_ratio_deviation(), 0.0) << "update " << one_env.update();
   }
-}
-
-std::string TrainAndCheckpoint(const Config& cfg, int threads, const std::string& name) {
-  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
-  Learner learner(cfg);
-  while (!learner.Done()) learner.RunUpdate();
-  const std::string path = TempPath(name);
-  SaveCheckpoint(path, learner);
-  std::string bytes = RunStateBytes(path);  // every byte of the run's state but its wall-clock times
-  std::filesystem::remove(path);
-  return bytes;
 }
 
 TEST(LearnerTest, SameSeedGivesIdenticalCheckpointBytesWithOneAndTwoThreads) {

@@ -12,13 +12,12 @@
 #include <vector>
 
 #include "ppo/checkpoint.h"
+#include "temp_path.h"
 
 namespace gridppo::ppo {
 namespace {
 
-std::string TempPath(const std::string& name) {
-  return testing::TempDir() + "gridppo_state_registry_" + std::to_string(getpid()) + "_" + name;
-}
+using test::TempPath;
 
 TEST(StateRegistryTest, WritesAndReadsEveryEntryAndChecksAllBeforeTouchingAny) {
   std::vector<float> a = {1.5f, -2.0f, 3.25f};

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "temp_path.h"
+
 namespace gridppo::testing_cli {
 
 struct Result {

@@ -22,10 +22,6 @@ using gridppo::testing_cli::RunCli;
 using gridppo::testing_cli::Slurp;
 namespace fs = std::filesystem;
 
-std::string Temp(const std::string& name) {
-  return testing::TempDir() + "gridppo_cli_test_" + std::to_string(getpid()) + "_" + name;
-}
-
 constexpr const char* kValid = "(valid: train, eval, reproduce, ablate, replay, render, bench)";
 
 TEST(CliErrors, UnknownSubcommandListsTheValidOnes) {
@@ -63,18 +59,18 @@ TEST(CliErrors, BadTypeAndOutOfRangeNameTheKey) {
 }
 
 TEST(CliErrors, MissingFiles) {
-  const std::string missing = Temp("missing.toml");
+  const std::string missing = gridppo::test::TempPath("missing.toml");
   ExpectErrors({
       {"train --config '" + missing + "' --print-config",
        "cannot read config file '" + missing + "' (No such file or directory)"},
-      {"eval '" + Temp("no_run") + "'", "no checkpoint at " + Temp("no_run")},
-      {"render --checkpoint '" + Temp("no_run") + "'", "no checkpoint at " + Temp("no_run")},
+      {"eval '" + gridppo::test::TempPath("no_run") + "'", "no checkpoint at " + gridppo::test::TempPath("no_run")},
+      {"render --checkpoint '" + gridppo::test::TempPath("no_run") + "'", "no checkpoint at " + gridppo::test::TempPath("no_run")},
   });
 }
 
 TEST(CliErrors, UnwritableOutputDirectory) {
   // A path under a regular file cannot be created, whatever the user's permissions (tests may run as root).
-  const std::string file = Temp("plain_file");
+  const std::string file = gridppo::test::TempPath("plain_file");
   std::ofstream(file) << "x";
   ExpectErrors({
       {"train --set env.size=5 --set run.total_timesteps=64 --set ppo.n_steps=64 --quiet --out '" + file + "/run'",

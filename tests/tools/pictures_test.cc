@@ -32,8 +32,6 @@ using gridppo::testing_cli::RunCli;
 using gridppo::testing_cli::Slurp;
 namespace fs = std::filesystem;
 
-std::string Temp(const std::string& name) { return testing::TempDir() + "gridppo_pictures_" + std::to_string(getpid()) + "_" + name; }
-
 struct Rgb8 {
   int width = 0, height = 0;
   std::vector<uint8_t> rgb;
@@ -131,7 +129,7 @@ TEST(Plot, TickLabelsUseTheSpacingsPrecision) {
 }
 
 std::string WriteCsv(const std::string& name, const std::string& text) {
-  const std::string path = Temp(name);
+  const std::string path = gridppo::test::TempPath(name);
   std::ofstream(path) << text;
   return path;
 }
@@ -166,10 +164,10 @@ TEST(LearningCurve, ReadsNamedColumnsWithEmptyCellsAsNaN) {
     EXPECT_EQ(std::string(e.what()), "progress file '" + path + "' has no column 'train/loss'");
   }
   try {
-    gridppo::tools::WriteLearningCurve(Temp("nowhere.csv"), Temp("x.png"));
+    gridppo::tools::WriteLearningCurve(gridppo::test::TempPath("nowhere.csv"), gridppo::test::TempPath("x.png"));
     ADD_FAILURE() << "no throw";
   } catch (const std::runtime_error& e) {
-    EXPECT_EQ(std::string(e.what()), "cannot read progress file '" + Temp("nowhere.csv") + "'");
+    EXPECT_EQ(std::string(e.what()), "cannot read progress file '" + gridppo::test::TempPath("nowhere.csv") + "'");
   }
   std::remove(path.c_str());
 }
@@ -177,9 +175,9 @@ TEST(LearningCurve, ReadsNamedColumnsWithEmptyCellsAsNaN) {
 TEST(LearningCurve, DrawsTheThreeCurves) {
   const std::string with = WriteCsv("with.csv", SyntheticProgress(true));
   const std::string without = WriteCsv("without.csv", SyntheticProgress(false));
-  gridppo::tools::WriteLearningCurve(with, Temp("with.png"));
-  gridppo::tools::WriteLearningCurve(without, Temp("without.png"));
-  const Rgb8 a = ReadPng(Temp("with.png")), b = ReadPng(Temp("without.png"));
+  gridppo::tools::WriteLearningCurve(with, gridppo::test::TempPath("with.png"));
+  gridppo::tools::WriteLearningCurve(without, gridppo::test::TempPath("without.png"));
+  const Rgb8 a = ReadPng(gridppo::test::TempPath("with.png")), b = ReadPng(gridppo::test::TempPath("without.png"));
   EXPECT_EQ(a.width, 1000);
   EXPECT_EQ(a.height, 944);
   EXPECT_EQ(b.width, 1000);
@@ -191,12 +189,12 @@ TEST(LearningCurve, DrawsTheThreeCurves) {
                                     static_cast<int>(std::lround(c.b * 255))};
     EXPECT_GT(a.Count(rgb, 6), b.Count(rgb, 6) + 500) << "palette colour " << k;
   }
-  for (const std::string& p : {with, without, Temp("with.png"), Temp("without.png")}) std::remove(p.c_str());
+  for (const std::string& p : {with, without, gridppo::test::TempPath("with.png"), gridppo::test::TempPath("without.png")}) std::remove(p.c_str());
 }
 
 TEST(LearningCurve, UnwritableOutputNamesTheFile) {
   const std::string csv = WriteCsv("unwritable.csv", SyntheticProgress(true));
-  const std::string png = Temp("no_such_dir") + "/curve.png";
+  const std::string png = gridppo::test::TempPath("no_such_dir") + "/curve.png";
   try {
     gridppo::tools::WriteLearningCurve(csv, png);
     ADD_FAILURE() << "no throw";
@@ -218,7 +216,7 @@ TEST(GifWriter, SceneColoursRoundTripExactly) {
   for (int y = 0; y < img.height; ++y) {
     for (const auto& c : scene) img.rgb.insert(img.rgb.end(), {uint8_t(c[0]), uint8_t(c[1]), uint8_t(c[2])});
   }
-  const std::string path = Temp("roundtrip.gif");
+  const std::string path = gridppo::test::TempPath("roundtrip.gif");
   {
     gridppo::tools::GifWriter gif(path, img.width, img.height);
     gif.AddFrame(img, 7);
@@ -234,10 +232,10 @@ TEST(GifWriter, SceneColoursRoundTripExactly) {
   EXPECT_EQ(g.frames[1].rgb, img.rgb);
   std::remove(path.c_str());
   try {
-    gridppo::tools::GifWriter bad(Temp("no_such_dir") + "/x.gif", 4, 4);
+    gridppo::tools::GifWriter bad(gridppo::test::TempPath("no_such_dir") + "/x.gif", 4, 4);
     ADD_FAILURE() << "no throw";
   } catch (const gridppo::tools::GifError& e) {
-    EXPECT_EQ(std::string(e.what()), "cannot write " + Temp("no_such_dir") +
+    EXPECT_EQ(std::string(e.what()), "cannot write " + gridppo::test::TempPath("no_such_dir") +
                                          "/x.gif: cannot create a temporary file: No such file or directory");
   }
 }
@@ -247,7 +245,7 @@ TEST(GifWriter, SceneColoursRoundTripExactly) {
 class TinyRun : public testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new std::string(Temp("tiny_run"));
+    dir_ = new std::string(gridppo::test::TempPath("tiny_run"));
     fs::remove_all(*dir_);
     result_ = new Result(RunCli(
         "train --set env.size=5 --set env.wall_prob=0 --set env.max_steps=100 --set ppo.n_steps=64 "
@@ -285,7 +283,7 @@ TEST_F(TinyRun, RunDirectoryHasAllItsFiles) {
 
 TEST_F(TinyRun, EpisodeGifHasOneFramePerStateWithTheAgentAndTheGoal) {
   ASSERT_EQ(result_->code, 0) << result_->err;
-  const std::string gif_path = Temp("episode.gif");
+  const std::string gif_path = gridppo::test::TempPath("episode.gif");
   const Result r = RunCli("render --checkpoint '" + *dir_ + "' --episodes 3 --out '" + gif_path + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   std::smatch m;
@@ -319,7 +317,7 @@ TEST_F(TinyRun, EpisodeGifHasOneFramePerStateWithTheAgentAndTheGoal) {
 
 TEST_F(TinyRun, StochasticEpisodesAreReproducible) {
   ASSERT_EQ(result_->code, 0) << result_->err;
-  const std::string a = Temp("sto_a.gif"), b = Temp("sto_b.gif");
+  const std::string a = gridppo::test::TempPath("sto_a.gif"), b = gridppo::test::TempPath("sto_b.gif");
   for (const std::string& p : {a, b}) {
     const Result r = RunCli("render --checkpoint '" + *dir_ + "' --episodes 2 --stochastic --seed 11 --out '" + p + "'");
     ASSERT_EQ(r.code, 0) << r.err;
@@ -330,7 +328,7 @@ TEST_F(TinyRun, StochasticEpisodesAreReproducible) {
 }
 
 TEST(RenderLayout, PngHasTheGridSizeAndTheGoalInItsCorner) {
-  const std::string path = Temp("layout.png");
+  const std::string path = gridppo::test::TempPath("layout.png");
   const Result r = RunCli("render --seed 3 --tile-px 16 --out '" + path + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   const Rgb8 png = ReadPng(path);
@@ -342,7 +340,7 @@ TEST(RenderLayout, PngHasTheGridSizeAndTheGoalInItsCorner) {
 }
 
 TEST(Reproduce, WritesOneFigureWithThePhasesCurves) {
-  const std::string out = Temp("reproduce");
+  const std::string out = gridppo::test::TempPath("reproduce");
   fs::remove_all(out);
   const Result r = RunCli(
       "reproduce --phases phase1,phase2 --seeds 2 --episodes 10 --set env.size=5 --set env.wall_prob=0 "

@@ -15,12 +15,8 @@ using gridppo::testing_cli::Result;
 using gridppo::testing_cli::RunCli;
 using gridppo::testing_cli::Slurp;
 
-std::string Temp(const std::string& name) {
-  return testing::TempDir() + "gridppo_reproduce_task_" + std::to_string(getpid()) + "_" + name;
-}
-
 TEST(ReproduceTask, RunsThePhasesOnTheTaskWithItsOwnStepLimit) {
-  const std::string out = Temp("empty");
+  const std::string out = gridppo::test::TempPath("empty");
   fs::remove_all(out);
   const Result r = RunCli(
       "reproduce --task MiniGrid-Empty-8x8-v0 --phases phase1,phase2 --seeds 1 --episodes 10 --set ppo.n_steps=32 "
@@ -40,7 +36,7 @@ TEST(ReproduceTask, RunsThePhasesOnTheTaskWithItsOwnStepLimit) {
 }
 
 TEST(ReproduceTask, AnUnknownOrEmptyTaskIsRefusedBeforeAnythingTrains) {
-  const std::string out = Temp("bad");
+  const std::string out = gridppo::test::TempPath("bad");
   fs::remove_all(out);
   Result r = RunCli("reproduce --task MiniGrid-Empty-9x9-v0 --seeds 1 --quiet --out '" + out + "'");
   EXPECT_EQ(r.code, 2);
