@@ -43,6 +43,16 @@ if(GRIDPPO_PYTHON)
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
   add_compile_options(-fno-semantic-interposition)
 endif()
+# MPI (Debian's Open MPI: libopenmpi-dev, openmpi-bin) spreads `reproduce` and `ablate` over ranks
+# (ppo/communicator.h). On when found; without it every command runs as one process and --help says MPI is off.
+# Only the C API is used (from C++); the deprecated C++ bindings are not linked.
+set(MPI_CXX_SKIP_MPICXX ON)
+find_package(MPI COMPONENTS CXX QUIET)
+option(GRIDPPO_MPI "Run sweeps across MPI ranks (needs MPI, e.g. Debian's libopenmpi-dev)" ${MPI_CXX_FOUND})
+if(GRIDPPO_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "GRIDPPO_MPI is ON but no MPI was found (install libopenmpi-dev, or configure with "
+                      "-DGRIDPPO_MPI=OFF)")
+endif()
 set(GRIDPPO_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
     "Folder holding golden/ and reference/ (read by the tests, never copied)")
 
@@ -142,9 +152,15 @@ find_dependency(tomlplusplus)
 find_dependency(fmt)
 find_dependency(PNG)
 find_dependency(ZLIB)
+@GRIDPPO_FIND_MPI@
 include("${CMAKE_CURRENT_LIST_DIR}/gridppoTargets.cmake")
 check_required_components(gridppo)
 ]=])
+if(GRIDPPO_MPI)
+  set(GRIDPPO_FIND_MPI "find_dependency(MPI COMPONENTS CXX)")
+else()
+  set(GRIDPPO_FIND_MPI "")
+endif()
 configure_package_config_file(${CMAKE_CURRENT_BINARY_DIR}/gridppoConfig.cmake.in
                               ${CMAKE_CURRENT_BINARY_DIR}/gridppoConfig.cmake
                               INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gridppo)

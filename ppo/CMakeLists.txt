@@ -1,7 +1,7 @@
 # ppo: the PPO/OPPO+ learner and everything around it (normalization, schedules, presets, evaluation).
 # Explicit sources: adding a file is a reviewed change to this list, not a side effect of a glob.
 add_library(gridppo_ppo
-  actor_pool.cc checkpoint.cc config.cc config_keys.cc elliptical_bonus.cc errors.cc evaluate.cc gae.cc learner.cc
+  actor_pool.cc checkpoint.cc communicator.cc config.cc config_keys.cc elliptical_bonus.cc errors.cc evaluate.cc gae.cc learner.cc
   loss.cc memory_budget.cc obs_normalization.cc policy.cc policy_step.cc policy_store.cc preset_registry.cc
   progress_csv.cc progress_logger.cc
   random_stream.cc reward_scaling.cc reward_shaping.cc rollout.cc running_mean_std.cc schedule.cc state_registry.cc
@@ -29,3 +29,9 @@ set_target_properties(gridppo_ppo PROPERTIES EXPORT_NAME ppo)
 target_link_libraries(gridppo_ppo PUBLIC gridppo::engine gridppo::nn TBB::tbb
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json gridppo_flags)
 target_compile_features(gridppo_ppo PUBLIC cxx_std_20)
+# The MPI communicator is the only file that sees mpi.h; communicator.cc picks it when GRIDPPO_MPI is defined.
+if(GRIDPPO_MPI)
+  target_sources(gridppo_ppo PRIVATE mpi_communicator.cc)
+  target_compile_definitions(gridppo_ppo PRIVATE GRIDPPO_MPI)
+  target_link_libraries(gridppo_ppo PRIVATE MPI::MPI_CXX)
+endif()

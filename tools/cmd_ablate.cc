@@ -156,8 +156,10 @@ int RunAblate(const AblateOptions& o) {
     }
   }
   InstallStopSignalHandlers();
-  const SweepResult sweep = RunSessions(specs, o.jobs, "ablate", o.quiet);
-  if (sweep.stopped) return ReportStoppedSweep(sweep, specs.size(), "ablate", o.out);
+  const SweepResult sweep =
+      RunSessions(specs, o.jobs, "ablate", o.quiet, ppo::WorldCommunicator(), o.rank_timeout);
+  if (sweep.stopped) return ReportStoppedSweep(sweep, specs, "ablate", o.out);
+  if (!sweep.root) return 0;  // under MPI only rank 0 writes the outputs
   const std::vector<SessionResult>& results = sweep.results;
 
   fs::create_directories(o.out);

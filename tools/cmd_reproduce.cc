@@ -192,8 +192,10 @@ int RunReproduce(const ReproduceOptions& o) {
   }
   InstallStopSignalHandlers();
   const auto t0 = std::chrono::steady_clock::now();
-  const SweepResult sweep = RunSessions(specs, o.jobs, "reproduce", o.quiet);
-  if (sweep.stopped) return ReportStoppedSweep(sweep, specs.size(), "reproduce", o.out);
+  const SweepResult sweep =
+      RunSessions(specs, o.jobs, "reproduce", o.quiet, ppo::WorldCommunicator(), o.rank_timeout);
+  if (sweep.stopped) return ReportStoppedSweep(sweep, specs, "reproduce", o.out);
+  if (!sweep.root) return 0;  // under MPI only rank 0 writes the outputs
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (size_t i = 0; i < rows.size(); ++i) rows[i].r = sweep.results[i];
 

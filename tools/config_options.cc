@@ -23,6 +23,10 @@ void SweepOptions::AddTo(CLI::App& cmd, const std::string& seeds_help, const std
       ->capture_default_str();
   cmd.add_option("--set", sets, "KEY=VALUE override for every run (repeatable)");
   cmd.add_flag("--quiet", quiet, "No progress output");
+  cmd.add_option("--rank-timeout", rank_timeout,
+                 "Under mpirun/srun: seconds in which no unfinished run changes on disk before the ranks stop "
+                 "waiting for a dead or hung rank, list the missing runs and end the job")
+      ->capture_default_str()->check(CLI::Range(0.1, 1e9));
 }
 
 void ConfigOptions::AddTo(CLI::App& cmd, const std::string& default_preset) {

@@ -24,6 +24,7 @@ struct SweepOptions {
   std::string out;
   std::vector<std::string> sets;
   bool quiet = false;
+  double rank_timeout = 600;  // under MPI: seconds without progress on disk before a waiting rank gives up
 
   void AddTo(CLI::App& cmd, const std::string& seeds_help, const std::string& episodes_help);
 };

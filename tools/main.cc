@@ -15,6 +15,7 @@
 #include <string_view>
 #include <vector>
 
+#include "ppo/communicator.h"
 #include "ppo/config_keys.h"
 #include "ppo/errors.h"
 #include "tools/commands.h"
@@ -59,6 +60,9 @@ int CheckedStdout(int code) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Under mpirun/srun this process is one MPI rank (reproduce and ablate spread their runs over the ranks); started
+  // any other way it is a single process and MPI is never initialized. Finalized when main returns.
+  gridppo::ppo::World world(&argc, &argv);
   // Named, so the usage line reads "gridppo ..." rather than the path the program was started by.
   CLI::App app{"gridppo: batched Minigrid RobotToExit engine and PPO/OPPO+ trainer", "gridppo"};
   static char stdout_buffer[std::size_t{1} << 20];  // glibc ignores the size unless it is given the buffer
@@ -71,7 +75,11 @@ int main(int argc, char** argv) {
       "  gridppo eval runs/p4\n"
       "  gridppo render --checkpoint runs/p4 --episodes 3 --out episode.gif\n"
       "  gridppo reproduce --seeds 3 --out runs/reproduce\n"
-      "Run 'gridppo <subcommand> --help' for the subcommand's options.");
+      "Run 'gridppo <subcommand> --help' for the subcommand's options.\n" +
+      std::string(gridppo::ppo::MpiBuilt()
+                      ? "MPI: on (mpirun -np R gridppo reproduce|ablate ... spreads the runs over R ranks; this "
+                        "process: " + world.comm().Describe() + ")"
+                      : "MPI: off (built without MPI: every command runs as one process)"));
   int exit_code = 0;
   gridppo::tools::RegisterTrain(app, exit_code);
   gridppo::tools::RegisterEval(app);

@@ -7,12 +7,22 @@
 // was started but never checkpointed is started again, and a new one is trained. So running the same sweep again
 // after an interruption does only what is left.
 //
+// Across MPI ranks (ppo/communicator.h), each rank trains its share of the specs (RankShares) with its own `jobs`
+// threads, then every rank waits for the others. Rank 0 learns the other ranks' results from their run directories,
+// exactly as it reads back a run completed by an earlier sweep, so no result crosses MPI and a run's result is the
+// same bits whichever rank, thread or sweep trained it. A rank that dies or hangs must not hold the others forever:
+// the wait gives up after `rank_timeout` seconds in which no unfinished run directory changed, lists the missing runs
+// and ends the job (the same command again trains only those). Under mpirun a dead rank makes mpirun end the whole
+// job within a second (SIGTERM, then SIGKILL); then the run directories alone carry the progress, and the re-run
+// resumes each interrupted run from its latest checkpoint.
+//
 // Threading: RunSessions is called from the main thread; it starts and joins its own workers.
 #pragma once
 
 #include <string>
 #include <vector>
 
+#include "ppo/communicator.h"
 #include "ppo/config.h"
 #include "tools/train_session.h"
 
@@ -30,14 +40,24 @@ struct SweepResult {
   int resumed = 0;                     // continued from their latest checkpoint
   int complete = 0;                    // complete at the end (skipped ones included)
   bool stopped = false;                // a stop signal ended the sweep; the running sessions checkpointed
+  bool root = true;                    // this process writes the sweep's outputs (rank 0); results are only its
+  std::vector<size_t> missing;         // when stopped: the specs not complete (on rank 0, over every rank's share)
 };
+
+// Which rank trains each spec: longest first (total_timesteps), each to the rank with the least work so far, ties
+// to the lower rank. A function of the specs and the rank count alone, so every rank computes the same shares.
+std::vector<int> RankShares(const std::vector<RunSpec>& specs, int ranks);
 
 // Throws std::invalid_argument when two specs share a run directory, and the first session error (naming its
 // label) after all workers have stopped.
-SweepResult RunSessions(const std::vector<RunSpec>& specs, int jobs, const std::string& title, bool quiet);
+// Collective over `comm` (every rank passes the same specs). rank_timeout: seconds without progress on disk after
+// which a waiting rank gives up on the others (see above).
+SweepResult RunSessions(const std::vector<RunSpec>& specs, int jobs, const std::string& title, bool quiet,
+                        ppo::Communicator& comm = ppo::WorldCommunicator(), double rank_timeout = 600);
 
-// For a stopped sweep: says on stderr how far it got and how to continue it (the same command again), and returns
-// the exit code for the stop signal (130/143).
-int ReportStoppedSweep(const SweepResult& sweep, size_t runs, const std::string& command, const std::string& out);
+// For a stopped sweep: says on stderr (rank 0 only) how far it got, which runs are missing and how to continue it
+// (the same command again), and returns the exit code for the stop signal (130/143; 2 when another rank stopped).
+int ReportStoppedSweep(const SweepResult& sweep, const std::vector<RunSpec>& specs, const std::string& command,
+                       const std::string& out);
 
 }  // namespace gridppo::tools

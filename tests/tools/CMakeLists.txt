@@ -7,3 +7,18 @@ target_link_libraries(tools_tests PRIVATE ZLIB::ZLIB)  # reliability_bad_file_te
 # CLI tests run the built program; its path comes in as GRIDPPO_CLI.
 target_compile_definitions(tools_tests PRIVATE GRIDPPO_CLI="$<TARGET_FILE:gridppo>")
 add_dependencies(tools_tests gridppo)
+
+# mpi_tests: sweeps under mpirun (tests/tools/mpi_sweep_test.cc), labelled mpi. They start mpirun themselves, as
+# root in CI (the test sets the two variables without which Open MPI refuses root).
+if(GRIDPPO_MPI)
+  add_executable(mpi_tests mpi_sweep_test.cc)
+  target_link_libraries(mpi_tests PRIVATE gridppo::tools gridppo_test_support gridppo_flags)
+  target_compile_definitions(mpi_tests PRIVATE GRIDPPO_CLI="$<TARGET_FILE:gridppo>"
+                             GRIDPPO_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(mpi_tests gridppo)
+  set(mpi_env "")
+  if(GRIDPPO_SANITIZE STREQUAL "address")
+    set(mpi_env ENVIRONMENT "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/lsan.supp:print_suppressions=0")
+  endif()
+  gtest_discover_tests(mpi_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS mpi ${mpi_env})
+endif()
