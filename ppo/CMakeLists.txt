@@ -29,9 +29,13 @@ set_target_properties(gridppo_ppo PROPERTIES EXPORT_NAME ppo)
 target_link_libraries(gridppo_ppo PUBLIC gridppo::engine gridppo::nn TBB::tbb
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json gridppo_flags)
 target_compile_features(gridppo_ppo PUBLIC cxx_std_20)
-# The MPI communicator is the only file that sees mpi.h; communicator.cc picks it when GRIDPPO_MPI is defined.
+# The MPI communicator is the only file that sees mpi.h: MPI's include directories and definitions go to it alone,
+# and the library links MPI without taking on its usage requirements (LINK_ONLY), so every other file compiles as
+# it does without MPI. communicator.cc picks the MPI world when GRIDPPO_MPI is defined.
 if(GRIDPPO_MPI)
   target_sources(gridppo_ppo PRIVATE mpi_communicator.cc)
-  target_compile_definitions(gridppo_ppo PRIVATE GRIDPPO_MPI)
-  target_link_libraries(gridppo_ppo PRIVATE MPI::MPI_CXX)
+  set_source_files_properties(mpi_communicator.cc PROPERTIES INCLUDE_DIRECTORIES "${MPI_CXX_INCLUDE_DIRS}"
+                              COMPILE_DEFINITIONS "${MPI_CXX_COMPILE_DEFINITIONS}")
+  set_source_files_properties(communicator.cc PROPERTIES COMPILE_DEFINITIONS GRIDPPO_MPI)
+  target_link_libraries(gridppo_ppo PRIVATE $<LINK_ONLY:MPI::MPI_CXX>)
 endif()

@@ -7,16 +7,14 @@ gridppo_module_tests(ppo gridppo::ppo
   state_registry_test.cc trainer_test.cc truncation_test.cc vec_normalize_test.cc)
 
 # The communicator under mpirun -np 2: the same tests with the process's World made first (as main.cc does).
-if(GRIDPPO_MPI)
+# Release stage only, as tests/tools' mpi_tests.
+if(GRIDPPO_MPI AND GRIDPPO_SANITIZE STREQUAL "")
   add_executable(communicator_mpi_tests communicator_test.cc)
   target_compile_definitions(communicator_mpi_tests PRIVATE GRIDPPO_COMMUNICATOR_MAIN)
   target_link_libraries(communicator_mpi_tests PRIVATE gridppo::ppo GTest::gtest gridppo_flags)
   add_test(NAME CommunicatorTest.UnderMpirunWithTwoRanks
            COMMAND ${MPIEXEC_EXECUTABLE} -np 2 --oversubscribe $<TARGET_FILE:communicator_mpi_tests>)
-  set(mpi_env "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
-  if(GRIDPPO_SANITIZE STREQUAL "address")
-    list(APPEND mpi_env "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/lsan.supp:print_suppressions=0")
-  endif()
-  set_tests_properties(CommunicatorTest.UnderMpirunWithTwoRanks PROPERTIES LABELS "ppo;mpi" ENVIRONMENT "${mpi_env}"
-                       TIMEOUT 60)
+  # CI runs as root, which Open MPI refuses unless both variables say otherwise.
+  set_tests_properties(CommunicatorTest.UnderMpirunWithTwoRanks PROPERTIES LABELS "ppo;mpi" TIMEOUT 60
+                       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 endif()

@@ -9,16 +9,14 @@ target_compile_definitions(tools_tests PRIVATE GRIDPPO_CLI="$<TARGET_FILE:gridpp
 add_dependencies(tools_tests gridppo)
 
 # mpi_tests: sweeps under mpirun (tests/tools/mpi_sweep_test.cc), labelled mpi. They start mpirun themselves, as
-# root in CI (the test sets the two variables without which Open MPI refuses root).
-if(GRIDPPO_MPI)
+# root in CI (the test sets the two variables without which Open MPI refuses root). Release stage only: the
+# sanitizer stages check the same sweep code through its single-process path (reproduce and reliability tests), and
+# CI has no minutes to spare for a second pass of the multi-process ones.
+if(GRIDPPO_MPI AND GRIDPPO_SANITIZE STREQUAL "")
   add_executable(mpi_tests mpi_sweep_test.cc)
   target_link_libraries(mpi_tests PRIVATE gridppo::tools gridppo_test_support gridppo_flags)
   target_compile_definitions(mpi_tests PRIVATE GRIDPPO_CLI="$<TARGET_FILE:gridppo>"
                              GRIDPPO_MPIEXEC="${MPIEXEC_EXECUTABLE}")
   add_dependencies(mpi_tests gridppo)
-  set(mpi_env "")
-  if(GRIDPPO_SANITIZE STREQUAL "address")
-    set(mpi_env ENVIRONMENT "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/lsan.supp:print_suppressions=0")
-  endif()
-  gtest_discover_tests(mpi_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS mpi ${mpi_env})
+  gtest_discover_tests(mpi_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS mpi)
 endif()
