@@ -93,6 +93,15 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "gridppo: error: %s\n", error.c_str());
     return 2;
   }
+  // Only the sweeps share their work between ranks; any other command would run R times over the same files.
+  if (const std::string sub = argc > 1 ? argv[1] : ""; world.comm().size() > 1 && sub != "reproduce" &&
+                                                        sub != "ablate" && sub.rfind("-", 0) != 0) {
+    std::fprintf(stderr,
+                 "gridppo: error: only reproduce and ablate run across MPI ranks (got '%s' on %d ranks); run it "
+                 "without mpirun/srun\n",
+                 sub.c_str(), world.comm().size());
+    return 2;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

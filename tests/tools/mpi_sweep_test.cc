@@ -1,7 +1,8 @@
 // `mpirun -np 2 gridppo reproduce ...` against the same sweep in one process: the ranks split the runs, rank 0
 // writes the outputs, and every run's state is the same bits as the single process's. Then the failure paths: a
 // rank killed mid-sweep (mpirun ends the job; the missing runs are listed; the same command again finishes only
-// those) and a rank that hangs (the others give up after --rank-timeout instead of waiting forever).
+// those), a rank that hangs (the others give up after --rank-timeout instead of waiting forever), and a command
+// that is no sweep, refused on several ranks.
 //
 // Each test starts mpirun from this (non-MPI) process. CI runs as root, which Open MPI refuses unless told
 // otherwise: Mpirun() sets OMPI_ALLOW_RUN_AS_ROOT(_CONFIRM), and --oversubscribe lets 2 ranks share fewer
@@ -253,6 +254,23 @@ TEST(MpiSweepTest, AHungRankIsGivenUpOnAfterTheRankTimeoutWithTheMissingRunsList
       << err;
   EXPECT_NE(err.find("runs missing:"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(ranks / "results.md"));
+}
+
+}  // namespace
+
+namespace {
+
+// Two ranks of `train` would both write one run directory: refused before anything is written.
+TEST(MpiSweepTest, CommandsOtherThanTheSweepsAreRefusedOnSeveralRanks) {
+  TempDir tmp("train");
+  const fs::path run = tmp.path / "run";
+  const Result r = RunShell(Mpirun(2) + " train --preset phase1 --quiet --out '" + run.string() + "'", tmp.path / "log");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("gridppo: error: only reproduce and ablate run across MPI ranks (got 'train' on 2 ranks); "
+                       "run it without mpirun/srun\n"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(run));
 }
 
 }  // namespace
