@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "cli_runner.h"
+#include "ppo/communicator.h"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -106,6 +107,10 @@ TEST(Cli, VersionAndHelp) {
   const Result h = RunCli("--help");
   EXPECT_EQ(h.code, 0);
   EXPECT_NE(h.out.find("gridppo render --checkpoint"), std::string::npos);
+  // Whether this build spreads sweeps over MPI ranks; started without a launcher, the process is a single one.
+  EXPECT_NE(h.out.find(gridppo::ppo::MpiBuilt() ? "MPI: on (" : "MPI: off (built without MPI"), std::string::npos)
+      << h.out;
+  if (gridppo::ppo::MpiBuilt()) EXPECT_NE(h.out.find("this process: single process)"), std::string::npos) << h.out;
 }
 
 }  // namespace
