@@ -38,6 +38,7 @@ void Validate(const ActorCriticConfig& c) {
   }
   ValidateWidths("pi_widths", c.pi_widths);
   ValidateWidths("vf_widths", c.vf_widths);
+  CheckPrecisionSupported(c.precision);
 }
 
 std::string ToJson(const ActorCriticConfig& c) {
@@ -49,6 +50,7 @@ std::string ToJson(const ActorCriticConfig& c) {
   j["activation"] = std::string(ToString(c.activation));
   j["shared_trunk"] = c.shared_trunk;
   j["init"] = std::string(ToString(c.init));
+  j["precision"] = std::string(ToString(c.precision));
   return j.dump();
 }
 
@@ -68,6 +70,7 @@ ActorCriticConfig ActorCriticConfigFromJson(const std::string& json) {
   try {
     c.activation = ParseActivation(j.at("activation").get<std::string>());
     c.init = ParseInit(j.at("init").get<std::string>());
+    if (j.contains("precision")) c.precision = ParsePrecision(j.at("precision").get<std::string>());
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(std::string("nn config JSON is invalid: ") + e.what());
   }
@@ -78,18 +81,18 @@ ActorCriticConfig ActorCriticConfigFromJson(const std::string& json) {
 ActorCritic::ActorCritic(const ActorCriticConfig& config, std::uint64_t init_seed) : config_(config) {
   Validate(config_);
   // Layout in policy.parameters() order: trunk(s), action_net, value_net.
-  pi_ = Mlp(config_.obs_dim, config_.pi_widths, config_.activation, 0, 0);
+  pi_ = Mlp(config_.obs_dim, config_.pi_widths, config_.activation, config_.precision, 0, 0);
   std::size_t offset = pi_.param_end();
   std::size_t packed = pi_.packed_end();
   if (!config_.shared_trunk) {
-    vf_ = Mlp(config_.obs_dim, config_.vf_widths, config_.activation, offset, packed);
+    vf_ = Mlp(config_.obs_dim, config_.vf_widths, config_.activation, config_.precision, offset, packed);
     offset = vf_.param_end();
     packed = vf_.packed_end();
   }
-  auto head = [&offset, &packed](int in, int out) {
+  auto head = [this, &offset, &packed](int in, int out) {
     LinearSlot s{in, out, offset, offset + static_cast<std::size_t>(in) * static_cast<std::size_t>(out), packed};
     offset = s.b_offset + static_cast<std::size_t>(out);
-    packed += PackedDenseSize(in, out);
+    packed += PackedLinearSize(config_.precision, in, out);
     return s;
   };
   action_ = head(pi_.out_dim(), config_.n_actions);
@@ -147,7 +150,7 @@ void ActorCritic::Pack(const float* params, float* packed) const {
   pi_.Pack(params, packed);
   vf_.Pack(params, packed);
   for (const LinearSlot* s : {&action_, &value_}) {
-    PackDense(params + s->w_offset, params + s->b_offset, s->in, s->out, packed + s->packed_offset);
+    PackLinear(config_.precision, params + s->w_offset, params + s->b_offset, s->in, s->out, packed + s->packed_offset);
   }
 }
 
@@ -168,8 +171,8 @@ void ActorCritic::ForwardImpl(const float* packed, const ConstMatrixRef& obs, In
   if (!config_.shared_trunk) vf_.Forward(packed, obs, ws.vf);
   auto logits = ws.logits.leftCols(batch);
   auto values = ws.values.leftCols(batch);
-  LinearForward(packed + action_.packed_offset, pi_.Output(obs, ws.pi, static_cast<int>(batch)), logits);
-  LinearForward(packed + value_.packed_offset, vf_chain().Output(obs, vf_ws(ws), static_cast<int>(batch)), values);
+  LinearForward(config_.precision, packed + action_.packed_offset, pi_.Output(obs, ws.pi, static_cast<int>(batch)), logits);
+  LinearForward(config_.precision, packed + value_.packed_offset, vf_chain().Output(obs, vf_ws(ws), static_cast<int>(batch)), values);
 }
 
 void ActorCritic::InferImpl(const float* packed, const ConstMatrixRef& obs, InferenceWorkspace& ws,
@@ -237,13 +240,13 @@ void ActorCritic::Backward(const ConstMatrixRef& dlogits, const ConstMatrixRef& 
   auto dpi = dpi_.leftCols(batch_);
   MatrixRef dpi_ref(dpi);
   // Heads: dL/dW = dz * latent^T, dL/db = sum dz, dL/dlatent = W^T dz.
-  LinearBackward(WeightT(p, action_), pi_.Output(obs, ws_.pi, batch_), dlogits, WeightT(g, action_), Bias(g, action_),
+  LinearBackward(config_.precision, WeightT(p, action_), pi_.Output(obs, ws_.pi, batch_), dlogits, WeightT(g, action_), Bias(g, action_),
                  &dpi_ref);
   if (config_.shared_trunk) {
     // Both heads read the shared latent: dL/dh = Wa^T dlogits + Wv^T dvalues.
     auto dvf = dvf_.leftCols(batch_);
     MatrixRef dvf_ref(dvf);
-    LinearBackward(WeightT(p, value_), pi_.Output(obs, ws_.pi, batch_), dvalues, WeightT(g, value_), Bias(g, value_),
+    LinearBackward(config_.precision, WeightT(p, value_), pi_.Output(obs, ws_.pi, batch_), dvalues, WeightT(g, value_), Bias(g, value_),
                    &dvf_ref);
     dpi += dvf;
     pi_.Backward(p, obs, ws_.pi, dpi, g, nullptr);
@@ -251,7 +254,7 @@ void ActorCritic::Backward(const ConstMatrixRef& dlogits, const ConstMatrixRef& 
   }
   auto dvf = dvf_.leftCols(batch_);
   MatrixRef dvf_ref(dvf);
-  LinearBackward(WeightT(p, value_), vf_.Output(obs, ws_.vf, batch_), dvalues, WeightT(g, value_), Bias(g, value_),
+  LinearBackward(config_.precision, WeightT(p, value_), vf_.Output(obs, ws_.vf, batch_), dvalues, WeightT(g, value_), Bias(g, value_),
                  &dvf_ref);
   pi_.Backward(p, obs, ws_.pi, dpi, g, nullptr);
   vf_.Backward(p, obs, ws_.vf, dvf, g, nullptr);

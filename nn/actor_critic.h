@@ -1,4 +1,4 @@
-// SB3 ActorCriticPolicy (MlpPolicy) in float32: obs [obs_dim x B] -> pi trunk -> action_net -> logits [A x B]
+// SB3 ActorCriticPolicy (MlpPolicy) in float32 (products optionally in bf16, precision.h): obs [obs_dim x B] -> pi trunk -> action_net -> logits [A x B]
 //                                                                  -> vf trunk -> value_net  -> values [1 x B]
 //
 // All parameters sit in ONE flat float vector (grads in another of the same layout), tensor by tensor in SB3's
@@ -13,7 +13,8 @@
 // So Adam, clipping and checkpoints work on one contiguous span, and a vector is byte-for-byte torch's
 // parameters_to_vector(policy.parameters()).
 //
-// Forward products read a second, packed copy of the weights (W transposed, dense_forward.h), made by Pack() once
+// Forward products read a second, packed copy of the weights (W transposed, dense_forward.h; in bf16 dense_bf16.h's
+// pairs), made by Pack() once
 // per parameter version: Forward packs the live parameters itself; Infer takes a PackedParams made by the caller
 // (the learner packs once per published policy, so actors never repack).
 //
@@ -30,6 +31,7 @@
 #include "nn/activation.h"
 #include "nn/init.h"
 #include "nn/mlp.h"
+#include "nn/precision.h"
 #include "nn/types.h"
 
 namespace gridppo::nn {
@@ -42,11 +44,14 @@ struct ActorCriticConfig {
   Activation activation = Activation::kTanh;
   bool shared_trunk = false;         // one trunk feeding both heads
   Init init = Init::kOrthogonal;     // kOrthogonal = SB3 ortho_init (gains sqrt 2 / 0.01 / 1, zero biases)
+  Precision precision = Precision::kFloat32;  // the products' arithmetic (precision.h); the packed layout follows it
 };
 
-// Throws std::invalid_argument naming the field, e.g. `nn.obs_dim must be > 0 (got 0)`.
+// Throws std::invalid_argument naming the field, e.g. `nn.obs_dim must be > 0 (got 0)`, or the precision this CPU
+// cannot run (CheckPrecisionSupported).
 void Validate(const ActorCriticConfig& config);
 // Compact JSON (stored in checkpoints' __metadata__.config) and back; parse errors throw std::invalid_argument.
+// A JSON without "precision" (written before it existed) reads as float32.
 std::string ToJson(const ActorCriticConfig& config);
 ActorCriticConfig ActorCriticConfigFromJson(const std::string& json);
 

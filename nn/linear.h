@@ -4,7 +4,13 @@
 // column-major are W^T [in x out], so the backward takes `wt` = W^T as an [in x out] map; no copy, and the flat
 // vector stays byte-compatible with SB3's policy.parameters(). The forward reads a packed copy instead (see
 // dense_forward.h for why), made once per parameter version.
+//
+// Precision (precision.h): float32 runs the products as above; bf16 runs all three (forward, dW, dX) through
+// dense_bf16.h, whose packed layout is its own, so packing and sizing go through the two functions below.
 #pragma once
+#include <cstddef>
+
+#include "nn/network_choices.h"
 #include "nn/types.h"
 
 namespace gridppo::nn {
@@ -14,17 +20,24 @@ namespace gridppo::nn {
 // every buffer of a 147->64 layer under it, so large batches allocate nothing. (Also keeps each chunk in L2.)
 inline constexpr Eigen::Index kBatchChunk = 128;
 
+// Floats of one layer's packed copy, and the packing itself (PackDense or PackDenseBf16). w: row-major [out, in].
+std::size_t PackedLinearSize(Precision precision, int in, int out);
+void PackLinear(Precision precision, const float* w, const float* b, int in, int out, float* packed);
+
 // z = W x + b, by DenseForward (dense_forward.h) from the layer's packed copy (PackDense of W and b): every
 // column's result is bitwise the same whatever the batch it is computed in, which is what lets the rollout's
-// batch-1 inference and the update's minibatches agree exactly. in = x.rows(), out = z.rows().
-void LinearForward(const float* packed, const ConstMatrixRef& x, MatrixRef z);
+// batch-1 inference and the update's minibatches agree exactly (in bf16 too, by DenseForwardBf16). in = x.rows(),
+// out = z.rows().
+void LinearForward(Precision precision, const float* packed, const ConstMatrixRef& x, MatrixRef z);
 
 // Given dz = dL/dz [out x B] (already including any 1/B of a mean loss):
 //   dL/dW   = dz * x^T        stored transposed: dL/dW^T = x * dz^T   [in x out]   (overwrites grad_wt;
 //                             summed chunk by chunk over the batch, see kBatchChunk)
 //   dL/db   = sum_cols(dz)                                             [out]        (overwrites grad_b)
 //   dL/dx   = W^T * dz                                                 [in x B]     (only if dx != nullptr)
-void LinearBackward(const ConstMatrixMap& wt, const ConstMatrixRef& x, const ConstMatrixRef& dz, MatrixMap grad_wt,
+// In bf16 the two products are DenseGradWeightBf16 / DenseGradInputBf16 (one sum over the whole batch); dL/db
+// stays a float32 sum.
+void LinearBackward(Precision precision, const ConstMatrixMap& wt, const ConstMatrixRef& x, const ConstMatrixRef& dz, MatrixMap grad_wt,
                     VectorMap grad_b, MatrixRef* dx);
 
 }  // namespace gridppo::nn

@@ -3,7 +3,6 @@
 
 #include <cassert>
 
-#include "nn/dense_forward.h"
 #include "nn/linear.h"
 
 namespace gridppo::nn {
@@ -21,9 +20,9 @@ void MlpWorkspace::Reserve(const Mlp& mlp, int max_batch) {
   capacity_ = max_batch;
 }
 
-Mlp::Mlp(int in_dim, std::span<const int> widths, Activation activation, std::size_t param_offset,
-         std::size_t packed_offset)
-    : in_dim_(in_dim), activation_(activation) {
+Mlp::Mlp(int in_dim, std::span<const int> widths, Activation activation, Precision precision,
+         std::size_t param_offset, std::size_t packed_offset)
+    : in_dim_(in_dim), activation_(activation), precision_(precision) {
   std::size_t offset = param_offset;
   std::size_t packed = packed_offset;
   int prev = in_dim;
@@ -36,7 +35,7 @@ Mlp::Mlp(int in_dim, std::span<const int> widths, Activation activation, std::si
     s.b_offset = offset;
     offset += static_cast<std::size_t>(w);
     s.packed_offset = packed;
-    packed += PackedDenseSize(prev, w);
+    packed += PackedLinearSize(precision_, prev, w);
     layers_.push_back(s);
     prev = w;
   }
@@ -46,7 +45,7 @@ Mlp::Mlp(int in_dim, std::span<const int> widths, Activation activation, std::si
 
 void Mlp::Pack(const float* params, float* packed) const {
   for (const LinearSlot& s : layers_) {
-    PackDense(params + s.w_offset, params + s.b_offset, s.in, s.out, packed + s.packed_offset);
+    PackLinear(precision_, params + s.w_offset, params + s.b_offset, s.in, s.out, packed + s.packed_offset);
   }
 }
 
@@ -57,9 +56,9 @@ void Mlp::Forward(const float* packed, const ConstMatrixRef& x, MlpWorkspace& ws
     const LinearSlot& s = layers_[static_cast<std::size_t>(i)];
     auto out = ws.h[static_cast<std::size_t>(i)].leftCols(batch);
     if (i == 0) {
-      LinearForward(packed + s.packed_offset, x, out);
+      LinearForward(precision_, packed + s.packed_offset, x, out);
     } else {
-      LinearForward(packed + s.packed_offset, ws.h[static_cast<std::size_t>(i - 1)].leftCols(batch), out);
+      LinearForward(precision_, packed + s.packed_offset, ws.h[static_cast<std::size_t>(i - 1)].leftCols(batch), out);
     }
     ActivationForward(activation_, out);  // h = f(W h_prev + b)
   }
@@ -84,12 +83,12 @@ void Mlp::Backward(const float* params, const ConstMatrixRef& x, MlpWorkspace& w
     if (i > 0) {
       MatrixMap dprev(scratch[next], s.in, batch);
       MatrixRef dprev_ref(dprev);
-      LinearBackward(WeightT(params, s), ws.h[static_cast<std::size_t>(i - 1)].leftCols(batch), dz,
+      LinearBackward(precision_, WeightT(params, s), ws.h[static_cast<std::size_t>(i - 1)].leftCols(batch), dz,
                      WeightT(grads, s), Bias(grads, s), &dprev_ref);
       new (&dz) MatrixMap(scratch[next], s.in, batch);
       next ^= 1;
     } else {
-      LinearBackward(WeightT(params, s), x, dz, WeightT(grads, s), Bias(grads, s), dx);
+      LinearBackward(precision_, WeightT(params, s), x, dz, WeightT(grads, s), Bias(grads, s), dx);
     }
   }
 }

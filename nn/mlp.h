@@ -44,8 +44,8 @@ class Mlp {
   Mlp() = default;
   // widths: hidden widths h_1..h_k (may be empty: the chain is then the identity). param_offset: where the first
   // layer's weight starts in the flat vector; layers follow as W_1, b_1, W_2, b_2, ... packed_offset: the same in
-  // the packed vector (one PackedDenseSize block per layer).
-  Mlp(int in_dim, std::span<const int> widths, Activation activation, std::size_t param_offset,
+  // the packed vector (one PackedLinearSize block per layer, in `precision`'s layout).
+  Mlp(int in_dim, std::span<const int> widths, Activation activation, Precision precision, std::size_t param_offset,
       std::size_t packed_offset);
 
   int in_dim() const { return in_dim_; }
@@ -53,6 +53,7 @@ class Mlp {
   int num_layers() const { return static_cast<int>(layers_.size()); }
   const LinearSlot& layer(int i) const { return layers_[static_cast<std::size_t>(i)]; }
   Activation activation() const { return activation_; }
+  Precision precision() const { return precision_; }
   std::size_t param_end() const { return param_end_; }
   std::size_t packed_end() const { return packed_end_; }
 
@@ -74,6 +75,7 @@ class Mlp {
  private:
   int in_dim_ = 0;
   Activation activation_ = Activation::kTanh;
+  Precision precision_ = Precision::kFloat32;
   std::vector<LinearSlot> layers_;
   std::size_t param_end_ = 0;
   std::size_t packed_end_ = 0;

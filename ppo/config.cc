@@ -14,6 +14,7 @@
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "nn/precision.h"
 #include "nn/user_file.h"
 #include "ppo/checked_int.h"
 #include "ppo/config_keys.h"
@@ -327,6 +328,11 @@ void Validate(const Config& cfg) {
   }
   if (cfg.policy.shared_trunk && !cfg.policy.vf.empty()) {
     throw ConfigError("policy.vf must be empty when policy.shared_trunk is true (got " + ListText(cfg.policy.vf) + ")");
+  }
+  try {
+    nn::CheckPrecisionSupported(cfg.nn.precision);  // refused here, before any run directory is made
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(e.what());
   }
   if (cfg.run.loop == RunLoop::kStudy) {
     // The scripts' `if done: break` reads one env's flag, and learn(n_steps * K) trains one rollout per update.

@@ -43,6 +43,7 @@ enum class LrSchedule { kConstant, kLinear, kStudy };
 // The network's own enums: the config names nn's choices rather than mirroring them.
 using Activation = nn::Activation;
 using InitScheme = nn::Init;
+using Precision = nn::Precision;
 enum class BonusKind { kNone, kStudy, kElliptical };
 enum class BonusScope { kMultiBatch, kEpisode };
 enum class BonusFeatures { kState, kStateAction };
@@ -93,6 +94,11 @@ struct PolicySection {
   bool shared_trunk = false;
 };
 
+// How the network computes, apart from what it is: float32 is SB3's arithmetic (and the default).
+struct NnSection {
+  Precision precision = Precision::kFloat32;
+};
+
 // Defaults switch every OPPO+ element off (plain PPO) but give each parameter the paper's value.
 struct OppoSection {
   int multi_batch = 1;
@@ -131,6 +137,7 @@ struct Config {
   PpoSection ppo;
   NormConfig norm;
   PolicySection policy;
+  NnSection nn;
   OppoSection oppo;
   RunSection run;
 };

@@ -97,6 +97,7 @@ std::vector<KeySpec> BuildRegistry() {
   using P = PpoSection;
   using N = NormConfig;
   using Po = PolicySection;
+  using Nn = NnSection;
   using O = OppoSection;
   using R = RunSection;
   constexpr double kMinSize = engine::EnvConfig::kMinSize, kMaxSize = engine::EnvConfig::kMaxSize;
@@ -159,6 +160,11 @@ std::vector<KeySpec> BuildRegistry() {
                                  std::nullopt, std::nullopt, {"default", "orthogonal"}),
       Key<&C::policy, &Po::shared_trunk>("policy.shared_trunk",
                                          "actor and critic heads share the policy.pi hidden layers"),
+      // nn: the arithmetic of the network's products.
+      Key<&C::nn, &Nn::precision>("nn.precision",
+                                  "float32; or bf16: forward and backward products with bf16 inputs and float32 sums "
+                                  "(needs a CPU with AVX512_BF16); parameters and Adam stay float32",
+                                  std::nullopt, std::nullopt, {"float32", "bf16"}),
       // oppo: the OPPO+ additions.
       Key<&C::oppo, &O::multi_batch>("oppo.multi_batch", "K rollouts with a fixed policy per update (1 = plain PPO)",
                                      Ge(1), Le(1024)),

@@ -43,6 +43,7 @@ nn::ActorCriticConfig PolicyConfig(const Config& cfg) {
   nc.activation = cfg.policy.activation;
   nc.init = cfg.policy.init;
   nc.shared_trunk = cfg.policy.shared_trunk;
+  nc.precision = cfg.nn.precision;
   return nc;
 }
 

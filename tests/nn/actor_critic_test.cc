@@ -108,10 +108,22 @@ TEST(ActorCriticTest, InferMatchesForwardAndDoesNotDependOnTheBatch) {
 
 // What the learner relies on for ratio == 1 on its first minibatch: the rollout's Infer (batch 1, or env blocks of
 // any width) and the update's Forward (minibatches gathered from anywhere) give the same bits for a column.
+std::vector<Precision> PrecisionsHere() {
+  if (CpuHasBf16()) return {Precision::kFloat32, Precision::kBf16};
+  return {Precision::kFloat32};
+}
+
 TEST(ActorCriticTest, InferIsBitwiseForwardForEveryBatchSizeAndOffset) {
-  for (const bool shared : {false, true}) {
+  for (const auto& [shared, precision] : [] {
+         std::vector<std::pair<bool, Precision>> cases;
+         for (bool s : {false, true}) {
+           for (Precision p : PrecisionsHere()) cases.emplace_back(s, p);
+         }
+         return cases;
+       }()) {
     ActorCriticConfig cfg;
     cfg.shared_trunk = shared;
+    cfg.precision = precision;
     cfg.init = Init::kDefault;  // non-zero biases
     ActorCritic net(cfg, 5);
     const Matrix obs = RandomMatrix(147, 311, 6);
@@ -127,7 +139,7 @@ TEST(ActorCriticTest, InferIsBitwiseForwardForEveryBatchSizeAndOffset) {
       net.Infer(policy, obs.middleCols(offset, batch), ws, l.leftCols(batch), v.leftCols(batch));
       ASSERT_TRUE(l.leftCols(batch) == logits.middleCols(offset, batch) &&
                   v.leftCols(batch) == values.middleCols(offset, batch))
-          << "shared " << shared << " batch " << batch << " offset " << offset;
+          << "shared " << shared << " " << ToString(precision) << " batch " << batch << " offset " << offset;
     }
     // And Forward itself on minibatch-sized slices at other offsets.
     for (int batch : {1, 3, 64, 65, 257}) {
@@ -253,6 +265,78 @@ TEST(ActorCriticTest, ConfigErrorsNameTheField) {
   c.vf_widths = {64, 0};
   EXPECT_EQ(message(c), "nn.vf_widths entries must be > 0 (got [64, 0])");
   EXPECT_THROW(ActorCriticConfigFromJson("{\"obs_dim\": 3}"), std::invalid_argument);
+}
+
+// A CPU without AVX512_BF16 (forced through the seam): bf16 is refused wherever a network config enters, with the
+// key, the value and the missing feature named; float32 still runs.
+TEST(ActorCriticTest, Bf16IsRefusedWithoutTheCpuFeature) {
+  const ScopedCpuBf16Override lacks(false);
+  const std::string want =
+      "nn.precision = \"bf16\" needs the CPU feature AVX512_BF16 (vdpbf16ps), which this CPU lacks; use "
+      "nn.precision = \"float32\"";
+  ActorCriticConfig c;
+  c.precision = Precision::kBf16;
+  try {
+    Validate(c);
+    ADD_FAILURE() << "Validate accepted bf16";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), want);
+  }
+  EXPECT_THROW(ActorCritic(c, 1), std::invalid_argument);
+  std::string json = ToJson(ActorCriticConfig{});
+  json.replace(json.find("float32"), 7, "bf16");  // a bf16 checkpoint's config, read on this CPU
+  EXPECT_THROW(ActorCriticConfigFromJson(json), std::invalid_argument);
+  EXPECT_NO_THROW(ActorCritic(ActorCriticConfig{}, 1));
+}
+
+TEST(ActorCriticTest, PrecisionRoundTripsThroughTheConfigJson) {
+  const ScopedCpuBf16Override has(true);  // the JSON only; no kernel runs
+  ActorCriticConfig c;
+  c.precision = Precision::kBf16;
+  EXPECT_EQ(ActorCriticConfigFromJson(ToJson(c)).precision, Precision::kBf16);
+  EXPECT_EQ(ActorCriticConfigFromJson(ToJson(ActorCriticConfig{})).precision, Precision::kFloat32);
+  // A config written before the field existed reads as float32.
+  std::string old = ToJson(ActorCriticConfig{});
+  const std::size_t at = old.find(",\"precision\":\"float32\"");
+  ASSERT_NE(at, std::string::npos) << old;
+  old.erase(at, std::string(",\"precision\":\"float32\"").size());
+  EXPECT_EQ(ActorCriticConfigFromJson(old).precision, Precision::kFloat32);
+  try {
+    ParsePrecision("fp16");
+    ADD_FAILURE() << "fp16 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "nn.precision must be one of float32, bf16 (got 'fp16')");
+  }
+}
+
+// bf16 gradients against float32's on the same parameters and data: every tensor's relative L2 error within 5 %.
+// Each of the products between a loss gradient and a weight gradient (dX of up to two layers above, then dW) moves
+// an element by at most ~2^-7 of its sum of absolute terms (dense_bf16.h); with random signs that sum runs a few
+// times the element itself, so a few percent is bf16's own error, while a wrong layout or pairing gives O(1).
+TEST(ActorCriticTest, Bf16GradientsAreFloat32sWithinBf16Error) {
+  if (!CpuHasBf16()) GTEST_SKIP() << "this CPU lacks AVX512_BF16";
+  for (const bool shared : {false, true}) {
+    ActorCriticConfig f32;
+    f32.shared_trunk = shared;
+    if (shared) f32.vf_widths = {};
+    f32.init = Init::kDefault;
+    ActorCriticConfig b16 = f32;
+    b16.precision = Precision::kBf16;
+    ActorCritic a(f32, 3), b(b16, 3);
+    const int batch = 77;
+    const Matrix obs = RandomMatrix(147, batch, 4);
+    const Matrix dl = RandomMatrix(7, batch, 5, 1.0f / batch), dv = RandomMatrix(1, batch, 6, 1.0f / batch);
+    a.Forward(obs);
+    b.Forward(obs);
+    EXPECT_LT((a.logits() - b.logits()).norm(), 0.02 * a.logits().norm());
+    a.Backward(dl, dv);
+    b.Backward(dl, dv);
+    for (const TensorSlot& t : a.tensors()) {
+      const auto n = static_cast<Eigen::Index>(t.size);
+      const ConstVectorMap ga(a.grads().data() + t.offset, n), gb(b.grads().data() + t.offset, n);
+      EXPECT_LT((ga - gb).norm(), 0.05 * ga.norm()) << t.name << " shared " << shared;
+    }
+  }
 }
 
 }  // namespace

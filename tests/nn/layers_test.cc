@@ -32,7 +32,7 @@ TEST(LinearTest, ForwardMatchesDefinition) {
   const Matrix wt = RandomMatrix(5, 3, 1), x = RandomMatrix(5, 4, 2);
   const Vector b = RandomMatrix(3, 1, 3);
   Matrix z(3, 4);
-  LinearForward(Packed(wt, b).data(), x, z);
+  LinearForward(Precision::kFloat32, Packed(wt, b).data(), x, z);
   // W = wt^T; z_oi = sum_k W_ok x_ki + b_o.
   for (int o = 0; o < 3; ++o) {
     for (int i = 0; i < 4; ++i) {
@@ -49,13 +49,13 @@ TEST(LinearTest, GradientsMatchFiniteDifferences) {
   const Matrix g = RandomMatrix(4, 5, 13);
   auto loss = [&]() {
     Matrix z(4, 5);
-    LinearForward(Packed(wt, b).data(), x, z);
+    LinearForward(Precision::kFloat32, Packed(wt, b).data(), x, z);
     return Dot(z, g);
   };
   Matrix gwt(6, 4), dx(6, 5);
   Vector gb(4);
   MatrixRef dx_ref(dx);
-  LinearBackward(ConstMatrixMap(wt.data(), 6, 4), x, g, MatrixMap(gwt.data(), 6, 4), VectorMap(gb.data(), 4), &dx_ref);
+  LinearBackward(Precision::kFloat32, ConstMatrixMap(wt.data(), 6, 4), x, g, MatrixMap(gwt.data(), 6, 4), VectorMap(gb.data(), 4), &dx_ref);
   ExpectGradientMatches(wt.data(), wt.size(), loss, gwt.data(), 1e-2f, 2e-4, 1e-3, "dW");
   ExpectGradientMatches(b.data(), b.size(), loss, gb.data(), 1e-2f, 2e-4, 1e-3, "db");
   ExpectGradientMatches(x.data(), x.size(), loss, dx.data(), 1e-2f, 2e-4, 1e-3, "dx");
@@ -113,7 +113,7 @@ TEST(MlpTest, ChainGradientsMatchFiniteDifferences) {
   for (Activation act : {Activation::kTanh, Activation::kRelu}) {
     const int widths[] = {5, 4};
     // Offsets 3 and 16: the chain must honour its place in larger vectors.
-    const Mlp mlp(6, widths, act, 3, 16);
+    const Mlp mlp(6, widths, act, Precision::kFloat32, 3, 16);
     std::vector<float> params(mlp.param_end()), grads(mlp.param_end(), -7.0f), packed(mlp.packed_end());
     const Matrix init = RandomMatrix(static_cast<Eigen::Index>(params.size()), 1, 30, 0.7f);
     for (std::size_t i = 0; i < params.size(); ++i) params[i] = init(static_cast<Eigen::Index>(i), 0);

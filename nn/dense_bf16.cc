@@ -1,0 +1,209 @@
+// bf16 dense products; see dense_bf16.h for the order every output follows and where the conversions happen.
+// Everything below the target pragma is compiled for AVX512_BF16 and runs only where CpuHasBf16() holds; the
+// headers come first so that no inline function they define is compiled for that target.
+#include "nn/dense_bf16.h"
+
+#include <immintrin.h>
+
+#include <algorithm>
+#include <bit>
+#include <cstdint>
+#include <vector>
+
+namespace gridppo::nn {
+
+float RoundToBf16(float f) {
+  std::uint32_t bits = std::bit_cast<std::uint32_t>(f);
+  bits += 0x7FFFu + ((bits >> 16) & 1u);  // to nearest, ties to even (finite values; NaN is never fed here)
+  return std::bit_cast<float>(bits & 0xFFFF0000u);
+}
+
+namespace {
+
+// One thread's converted inputs: pair words of the product's two operands.
+struct Scratch {
+  std::vector<std::uint32_t> a, b;
+};
+Scratch& ThreadScratch() {
+  thread_local Scratch s;
+  return s;
+}
+std::uint32_t* Grow(std::vector<std::uint32_t>& v, std::size_t words) {
+  if (v.size() < words) v.resize(words);
+  return v.data();
+}
+
+}  // namespace
+
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512bw,avx512vl,avx512bf16")
+
+namespace {
+
+inline __m512bh AsBh(__m512i v) { return reinterpret_cast<__m512bh&>(v); }
+
+// Columns -> pair words: dst[p + c * ldd] = (bf16 a[2p, c], bf16 a[2p+1, c]) for p < ldd, zero past `rows`.
+// A column's floats are contiguous, so converting them in order lays the pairs out directly.
+void ConvertColumns(const float* a, std::ptrdiff_t lda, int rows, int cols, std::uint32_t* dst, std::ptrdiff_t ldd) {
+  for (int c = 0; c < cols; ++c) {
+    const float* src = a + c * lda;
+    std::uint32_t* out = dst + c * ldd;
+    for (int r = 0; r < 2 * ldd; r += 32) {
+      const int left = std::max(0, rows - r);
+      const auto lo_mask = static_cast<__mmask16>(left >= 16 ? 0xFFFFu : (1u << left) - 1u);
+      const int left_hi = std::max(0, left - 16);
+      const auto hi_mask = static_cast<__mmask16>(left_hi >= 16 ? 0xFFFFu : (1u << left_hi) - 1u);
+      const __m512 lo = _mm512_maskz_loadu_ps(lo_mask, src + r);
+      const __m512 hi = _mm512_maskz_loadu_ps(hi_mask, src + r + 16);
+      const __m512bh v = _mm512_cvtne2ps_pbh(hi, lo);  // low 16 bf16 from `lo`
+      const int words = std::min<std::ptrdiff_t>(16, ldd - r / 2);
+      const auto store_mask = static_cast<__mmask16>(words >= 16 ? 0xFFFFu : (1u << words) - 1u);
+      _mm512_mask_storeu_epi32(out + r / 2, store_mask, reinterpret_cast<const __m512i&>(v));
+    }
+  }
+}
+
+// Pairs of columns -> rows of words: dst[p * ldd + r] = (bf16 a[r, 2p], bf16 a[r, 2p+1]) for r < ldd (a multiple
+// of 16), zero past `rows`; an odd `cols` pairs its last column with zeros.
+void PairColumns(const float* a, std::ptrdiff_t lda, int rows, int cols, std::uint32_t* dst, std::ptrdiff_t ldd) {
+  // Interleaves the two converted halves: word i = (element i, element 16 + i).
+  alignas(64) static constexpr std::int16_t kInterleave[32] = {0, 16, 1, 17, 2,  18, 3,  19, 4,  20, 5,
+                                                                21, 6, 22, 7, 23, 8,  24, 9,  25, 10, 26,
+                                                                11, 27, 12, 28, 13, 29, 14, 30, 15, 31};
+  const __m512i idx = _mm512_load_si512(kInterleave);
+  for (int p = 0; 2 * p < cols; ++p) {
+    const float* c0 = a + 2 * p * lda;
+    const float* c1 = c0 + lda;
+    const bool has_c1 = 2 * p + 1 < cols;
+    for (int r = 0; r < ldd; r += 16) {
+      const int left = std::max(0, rows - r);
+      const auto mask = static_cast<__mmask16>(left >= 16 ? 0xFFFFu : (1u << left) - 1u);
+      const __m512 lo = _mm512_maskz_loadu_ps(mask, c0 + r);
+      const __m512 hi = has_c1 ? _mm512_maskz_loadu_ps(mask, c1 + r) : _mm512_setzero_ps();
+      const __m512bh v = _mm512_cvtne2ps_pbh(hi, lo);
+      _mm512_storeu_si512(dst + p * ldd + r, _mm512_permutexvar_epi16(idx, reinterpret_cast<const __m512i&>(v)));
+    }
+  }
+}
+
+// A panel: MV output vectors (16 outputs each) x N columns, as dense_forward.cc's Panel, one pair of k per step.
+// wp: pair words [npairs][ldw]; the column n's pair p is xp[p * sp + n * sc]. bias may be null (z = the sum).
+template <int MV, int N>
+inline void Panel(const std::uint32_t* wp, std::ptrdiff_t ldw, const float* bias, int npairs, const std::uint32_t* xp,
+                  std::ptrdiff_t sp, std::ptrdiff_t sc, float* z, std::ptrdiff_t ldz, __mmask16 last) {
+  __m512 acc[N][MV];
+  for (int n = 0; n < N; ++n) {
+    for (int v = 0; v < MV; ++v) acc[n][v] = _mm512_setzero_ps();
+  }
+  for (int p = 0; p < npairs; ++p) {
+    __m512bh w[MV];
+    for (int v = 0; v < MV; ++v) w[v] = AsBh(_mm512_loadu_si512(wp + p * ldw + 16 * v));
+    for (int n = 0; n < N; ++n) {
+      const __m512bh xb = AsBh(_mm512_set1_epi32(static_cast<int>(xp[p * sp + n * sc])));
+      for (int v = 0; v < MV; ++v) acc[n][v] = _mm512_dpbf16_ps(acc[n][v], w[v], xb);
+    }
+  }
+  for (int n = 0; n < N; ++n) {
+    for (int v = 0; v < MV; ++v) {
+      const __m512 r = bias != nullptr ? _mm512_add_ps(acc[n][v], _mm512_loadu_ps(bias + 16 * v)) : acc[n][v];
+      _mm512_mask_storeu_ps(z + n * ldz + 16 * v, v == MV - 1 ? last : static_cast<__mmask16>(0xFFFF), r);
+    }
+  }
+}
+
+constexpr int kPanelCols = 6;
+
+template <int MV>
+void Block(const std::uint32_t* wp, std::ptrdiff_t ldw, const float* bias, int npairs, const std::uint32_t* xp,
+           std::ptrdiff_t sp, std::ptrdiff_t sc, int cols, float* z, std::ptrdiff_t ldz, __mmask16 last) {
+  int c = 0;
+  for (; c + kPanelCols <= cols; c += kPanelCols) {
+    Panel<MV, kPanelCols>(wp, ldw, bias, npairs, xp + c * sc, sp, sc, z + c * ldz, ldz, last);
+  }
+  const std::uint32_t* xc = xp + c * sc;
+  float* zc = z + c * ldz;
+  switch (cols - c) {
+    case 5: Panel<MV, 5>(wp, ldw, bias, npairs, xc, sp, sc, zc, ldz, last); break;
+    case 4: Panel<MV, 4>(wp, ldw, bias, npairs, xc, sp, sc, zc, ldz, last); break;
+    case 3: Panel<MV, 3>(wp, ldw, bias, npairs, xc, sp, sc, zc, ldz, last); break;
+    case 2: Panel<MV, 2>(wp, ldw, bias, npairs, xc, sp, sc, zc, ldz, last); break;
+    case 1: Panel<MV, 1>(wp, ldw, bias, npairs, xc, sp, sc, zc, ldz, last); break;
+    default: break;
+  }
+}
+
+// z[o + c * ldz] = (bias[o] +) sum_p dot(wp[p][o], x pair p of column c), o < rows, c < cols.
+void Product(const std::uint32_t* wp, std::ptrdiff_t ldw, const float* bias, int npairs, int rows,
+             const std::uint32_t* xp, std::ptrdiff_t sp, std::ptrdiff_t sc, int cols, float* z, std::ptrdiff_t ldz) {
+  // Output blocks of 64 (4 vectors); the last block has 1-4 vectors, its last one masked to the real outputs.
+  for (int o = 0; o < rows; o += 64) {
+    const int width = std::min(64, rows - o);
+    const int mv = (width + 15) / 16;
+    const int tail = width - 16 * (mv - 1);
+    const auto last = static_cast<__mmask16>(tail == 16 ? 0xFFFFu : (1u << tail) - 1u);
+    const float* bo = bias != nullptr ? bias + o : nullptr;
+    switch (mv) {
+      case 4: Block<4>(wp + o, ldw, bo, npairs, xp, sp, sc, cols, z + o, ldz, last); break;
+      case 3: Block<3>(wp + o, ldw, bo, npairs, xp, sp, sc, cols, z + o, ldz, last); break;
+      case 2: Block<2>(wp + o, ldw, bo, npairs, xp, sp, sc, cols, z + o, ldz, last); break;
+      default: Block<1>(wp + o, ldw, bo, npairs, xp, sp, sc, cols, z + o, ldz, last); break;
+    }
+  }
+}
+
+}  // namespace
+
+void PackDenseBf16(const float* w, const float* b, int in, int out, float* packed) {
+  // The float32 packed layout (W^T rows of PaddedWidth(out), dense_forward.h) read as a column-major
+  // [ldw x in] matrix has W[o, k] at (o, k): pairing its columns gives the bf16 layout.
+  const int ldw = PaddedWidth(out);
+  thread_local std::vector<float> transposed;
+  if (transposed.size() < PackedDenseSize(in, out)) transposed.resize(PackedDenseSize(in, out));
+  PackDense(w, b, in, out, transposed.data());
+  const int npairs = (in + 1) / 2;
+  PairColumns(transposed.data(), ldw, ldw, in, reinterpret_cast<std::uint32_t*>(packed), ldw);
+  std::copy(transposed.data() + static_cast<std::ptrdiff_t>(in) * ldw,
+            transposed.data() + static_cast<std::ptrdiff_t>(in + 1) * ldw, packed + npairs * ldw);
+}
+
+void DenseForwardBf16(const float* packed, int in, int out, const float* x, std::ptrdiff_t ldx, int batch, float* z,
+                      std::ptrdiff_t ldz) {
+  const int ldw = PaddedWidth(out);
+  const int npairs = (in + 1) / 2;
+  std::uint32_t* xp = Grow(ThreadScratch().a, static_cast<std::size_t>(npairs) * static_cast<std::size_t>(batch));
+  ConvertColumns(x, ldx, in, batch, xp, npairs);
+  Product(reinterpret_cast<const std::uint32_t*>(packed), ldw, packed + npairs * ldw, npairs, out, xp, 1, npairs,
+          batch, z, ldz);
+}
+
+void DenseGradWeightBf16(const float* x, std::ptrdiff_t ldx, int in, const float* dz, std::ptrdiff_t lddz, int out,
+                         int batch, float* grad_wt) {
+  // dL/dW^T [in x out]: output rows k, columns o, summed over pairs of samples. x plays the packed weight
+  // (pairs of samples, k contiguous), dz the input (pairs of samples for each o, o contiguous).
+  const int ldx_pairs = PaddedWidth(in), ldz_pairs = PaddedWidth(out);
+  const int npairs = (batch + 1) / 2;
+  Scratch& s = ThreadScratch();
+  std::uint32_t* xw = Grow(s.a, static_cast<std::size_t>(npairs) * static_cast<std::size_t>(ldx_pairs));
+  std::uint32_t* zw = Grow(s.b, static_cast<std::size_t>(npairs) * static_cast<std::size_t>(ldz_pairs));
+  PairColumns(x, ldx, in, batch, xw, ldx_pairs);
+  PairColumns(dz, lddz, out, batch, zw, ldz_pairs);
+  Product(xw, ldx_pairs, nullptr, npairs, in, zw, ldz_pairs, 1, out, grad_wt, in);
+}
+
+void DenseGradInputBf16(const float* w, int in, int out, const float* dz, std::ptrdiff_t lddz, int batch, float* dx,
+                        std::ptrdiff_t lddx) {
+  // W row-major [out, in] is W^T column-major [in x out]: pairing its columns (pairs of outputs o, k contiguous)
+  // gives W^T in the packed layout, with the outputs of this product (k) side by side.
+  const int ldw = PaddedWidth(in);
+  const int npairs = (out + 1) / 2;
+  Scratch& s = ThreadScratch();
+  std::uint32_t* wp = Grow(s.a, static_cast<std::size_t>(npairs) * static_cast<std::size_t>(ldw));
+  std::uint32_t* zp = Grow(s.b, static_cast<std::size_t>(npairs) * static_cast<std::size_t>(batch));
+  PairColumns(w, in, in, out, wp, ldw);
+  ConvertColumns(dz, lddz, out, batch, zp, npairs);
+  Product(wp, ldw, nullptr, npairs, in, zp, 1, npairs, batch, dx, lddx);
+}
+
+#pragma GCC pop_options
+
+}  // namespace gridppo::nn

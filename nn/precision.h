@@ -1,0 +1,42 @@
+// The arithmetic of a network's products (nn.precision): "float32" (the default, SB3's) or "bf16", where every
+// forward and backward product rounds its two inputs to bf16 and accumulates in float32 (vdpbf16ps,
+// dense_bf16.h). Parameters, Adam, activations and losses stay float32 either way.
+//
+// bf16 needs the CPU feature AVX512_BF16. The kernels are compiled for it with a target attribute whatever the
+// build's -march, so the check is at run time: a config that asks for bf16 on a CPU without it is refused (no
+// silent fallback to float32, which would make a run's numbers depend on the machine).
+// Thread-safe: every function may be called from any thread.
+#pragma once
+#include <string>
+#include <string_view>
+
+#include "nn/network_choices.h"
+
+namespace gridppo::nn {
+
+// "float32" / "bf16".
+std::string_view ToString(Precision precision);
+// Throws std::invalid_argument: `nn.precision must be one of float32, bf16 (got 'x')`.
+Precision ParsePrecision(std::string_view name);
+
+// Whether this CPU runs the bf16 kernels (AVX512_BF16 and AVX512BW), asked of cpuid once.
+bool CpuHasBf16();
+// Throws std::invalid_argument naming the key, the value and the missing feature when `precision` cannot run here:
+// `nn.precision = "bf16" needs the CPU feature AVX512_BF16 (vdpbf16ps), which this CPU lacks; use nn.precision =
+// "float32"`.
+void CheckPrecisionSupported(Precision precision);
+
+// Test seam: while one is alive, CpuHasBf16() answers `has` instead of the CPU. For tests only; create and destroy
+// it on the test's thread while no other thread asks.
+class ScopedCpuBf16Override {
+ public:
+  explicit ScopedCpuBf16Override(bool has);
+  ~ScopedCpuBf16Override();
+  ScopedCpuBf16Override(const ScopedCpuBf16Override&) = delete;
+  ScopedCpuBf16Override& operator=(const ScopedCpuBf16Override&) = delete;
+
+ private:
+  int previous_;
+};
+
+}  // namespace gridppo::nn
