@@ -1,15 +1,18 @@
 // Measures nn/actor_critic.h: training forward+backward of the policy+value pair (GFLOP/s, counting 2*m*n*k per
 // GEMM), inference forward (samples/s; batch 1 is the rollout's per-step cost at n_envs = 1), the per-minibatch
 // optimizer work (global-norm clip and Adam step over all parameters), and Eigen's single-thread 512x512 SGEMM as
-// this machine's reference rate.
+// this machine's reference rate. The forward+backward and inference cases run in both precisions (the second
+// argument: 0 float32, 1 bf16, nn/precision.h) in the same run, so their ratio is measured under the same load.
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
 #include <random>
+#include <string>
 
 #include "nn/actor_critic.h"
 #include "nn/adam.h"
 #include "nn/clip_grad_norm.h"
+#include "nn/precision.h"
 
 namespace gridppo::nn {
 namespace {
@@ -42,6 +45,17 @@ double MnkPerSample(const ActorCriticConfig& c) {
   return fwd + fwd + dx;  // forward, dW, dX
 }
 
+// range(1) -> the network's precision; false (with the benchmark marked skipped) where this CPU cannot run it.
+bool PickPrecision(benchmark::State& state, ActorCriticConfig& cfg) {
+  cfg.precision = state.range(1) == 1 ? Precision::kBf16 : Precision::kFloat32;
+  state.SetLabel(std::string(ToString(cfg.precision)));
+  if (cfg.precision == Precision::kBf16 && !CpuHasBf16()) {
+    state.SkipWithError("this CPU lacks AVX512_BF16");
+    return false;
+  }
+  return true;
+}
+
 void BM_EigenSgemm(benchmark::State& state) {
   const auto n = static_cast<Eigen::Index>(state.range(0));
   const Matrix a = Random(n, n, 1), b = Random(n, n, 2);
@@ -58,7 +72,8 @@ BENCHMARK(BM_EigenSgemm)->Arg(512);
 
 void BM_ForwardBackward(benchmark::State& state) {
   const int batch = static_cast<int>(state.range(0));
-  const ActorCriticConfig cfg;
+  ActorCriticConfig cfg;
+  if (!PickPrecision(state, cfg)) return;
   ActorCritic net(cfg, 1);
   const Matrix obs = Random(cfg.obs_dim, batch, 3);
   const Matrix dlogits = Random(cfg.n_actions, batch, 4) * (1.0f / batch);
@@ -74,11 +89,12 @@ void BM_ForwardBackward(benchmark::State& state) {
                                                  benchmark::Counter::kIsIterationInvariantRate);
   state.counters["samples/s"] = benchmark::Counter(batch, benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_ForwardBackward)->Arg(64)->Arg(512)->Arg(2048);
+BENCHMARK(BM_ForwardBackward)->ArgsProduct({{64, 512, 2048}, {0, 1}});
 
 void BM_Infer(benchmark::State& state) {
   const int batch = static_cast<int>(state.range(0));
-  const ActorCriticConfig cfg;
+  ActorCriticConfig cfg;
+  if (!PickPrecision(state, cfg)) return;
   const ActorCritic net(cfg, 1);
   const Matrix obs = Random(cfg.obs_dim, batch, 6);
   Matrix logits(cfg.n_actions, batch), values(1, batch);
@@ -93,7 +109,7 @@ void BM_Infer(benchmark::State& state) {
   }
   state.counters["samples/s"] = benchmark::Counter(batch, benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_Infer)->Arg(1)->Arg(16)->Arg(4096);
+BENCHMARK(BM_Infer)->ArgsProduct({{1, 16, 4096}, {0, 1}});
 
 // One minibatch's optimizer work on the default network (27,528 parameters): clip to global norm, then Adam.
 void BM_ClipAndAdamStep(benchmark::State& state) {

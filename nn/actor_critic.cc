@@ -150,7 +150,8 @@ void ActorCritic::Pack(const float* params, float* packed) const {
   pi_.Pack(params, packed);
   vf_.Pack(params, packed);
   for (const LinearSlot* s : {&action_, &value_}) {
-    PackLinear(config_.precision, params + s->w_offset, params + s->b_offset, s->in, s->out, packed + s->packed_offset);
+    PackLinear(config_.precision, params + s->w_offset, params + s->b_offset, s->in, s->out,
+               packed + s->packed_offset);
   }
 }
 
@@ -171,8 +172,10 @@ void ActorCritic::ForwardImpl(const float* packed, const ConstMatrixRef& obs, In
   if (!config_.shared_trunk) vf_.Forward(packed, obs, ws.vf);
   auto logits = ws.logits.leftCols(batch);
   auto values = ws.values.leftCols(batch);
-  LinearForward(config_.precision, packed + action_.packed_offset, pi_.Output(obs, ws.pi, static_cast<int>(batch)), logits);
-  LinearForward(config_.precision, packed + value_.packed_offset, vf_chain().Output(obs, vf_ws(ws), static_cast<int>(batch)), values);
+  const Precision p = config_.precision;
+  LinearForward(p, packed + action_.packed_offset, pi_.Output(obs, ws.pi, static_cast<int>(batch)), logits);
+  LinearForward(p, packed + value_.packed_offset, vf_chain().Output(obs, vf_ws(ws), static_cast<int>(batch)),
+                values);
 }
 
 void ActorCritic::InferImpl(const float* packed, const ConstMatrixRef& obs, InferenceWorkspace& ws,
@@ -240,22 +243,22 @@ void ActorCritic::Backward(const ConstMatrixRef& dlogits, const ConstMatrixRef& 
   auto dpi = dpi_.leftCols(batch_);
   MatrixRef dpi_ref(dpi);
   // Heads: dL/dW = dz * latent^T, dL/db = sum dz, dL/dlatent = W^T dz.
-  LinearBackward(config_.precision, WeightT(p, action_), pi_.Output(obs, ws_.pi, batch_), dlogits, WeightT(g, action_), Bias(g, action_),
-                 &dpi_ref);
+  LinearBackward(config_.precision, WeightT(p, action_), pi_.Output(obs, ws_.pi, batch_), dlogits,
+                 WeightT(g, action_), Bias(g, action_), &dpi_ref);
   if (config_.shared_trunk) {
     // Both heads read the shared latent: dL/dh = Wa^T dlogits + Wv^T dvalues.
     auto dvf = dvf_.leftCols(batch_);
     MatrixRef dvf_ref(dvf);
-    LinearBackward(config_.precision, WeightT(p, value_), pi_.Output(obs, ws_.pi, batch_), dvalues, WeightT(g, value_), Bias(g, value_),
-                   &dvf_ref);
+    LinearBackward(config_.precision, WeightT(p, value_), pi_.Output(obs, ws_.pi, batch_), dvalues,
+                   WeightT(g, value_), Bias(g, value_), &dvf_ref);
     dpi += dvf;
     pi_.Backward(p, obs, ws_.pi, dpi, g, nullptr);
     return;
   }
   auto dvf = dvf_.leftCols(batch_);
   MatrixRef dvf_ref(dvf);
-  LinearBackward(config_.precision, WeightT(p, value_), vf_.Output(obs, ws_.vf, batch_), dvalues, WeightT(g, value_), Bias(g, value_),
-                 &dvf_ref);
+  LinearBackward(config_.precision, WeightT(p, value_), vf_.Output(obs, ws_.vf, batch_), dvalues,
+                 WeightT(g, value_), Bias(g, value_), &dvf_ref);
   pi_.Backward(p, obs, ws_.pi, dpi, g, nullptr);
   vf_.Backward(p, obs, ws_.vf, dvf, g, nullptr);
 }

@@ -1,4 +1,4 @@
-// SB3 ActorCriticPolicy (MlpPolicy) in float32 (products optionally in bf16, precision.h): obs [obs_dim x B] -> pi trunk -> action_net -> logits [A x B]
+// SB3 ActorCriticPolicy (MlpPolicy) in float32: obs [obs_dim x B] -> pi trunk -> action_net -> logits [A x B]
 //                                                                  -> vf trunk -> value_net  -> values [1 x B]
 //
 // All parameters sit in ONE flat float vector (grads in another of the same layout), tensor by tensor in SB3's
@@ -13,10 +13,10 @@
 // So Adam, clipping and checkpoints work on one contiguous span, and a vector is byte-for-byte torch's
 // parameters_to_vector(policy.parameters()).
 //
+// Products in float32, or with bf16 inputs and float32 sums when config.precision says so (precision.h).
 // Forward products read a second, packed copy of the weights (W transposed, dense_forward.h; in bf16 dense_bf16.h's
-// pairs), made by Pack() once
-// per parameter version: Forward packs the live parameters itself; Infer takes a PackedParams made by the caller
-// (the learner packs once per published policy, so actors never repack).
+// pairs), made by Pack() once per parameter version: Forward packs the live parameters itself; Infer takes a
+// PackedParams made by the caller (the learner packs once per published policy, so actors never repack).
 //
 // Threading: Forward/Backward and the parameter/grad accessors are for the one learner thread. Pack() and Infer()
 // are const and may be called concurrently from any number of threads, each with its own InferenceWorkspace and a

@@ -39,7 +39,9 @@ void LinearBackward(Precision precision, const ConstMatrixMap& wt, const ConstMa
     const int in = static_cast<int>(x.rows()), out = static_cast<int>(dz.rows()), b = static_cast<int>(batch);
     assert(grad_wt.rows() == in && grad_wt.cols() == out);
     DenseGradWeightBf16(x.data(), x.outerStride(), in, dz.data(), dz.outerStride(), out, b, grad_wt.data());
-    if (dx != nullptr) DenseGradInputBf16(wt.data(), in, out, dz.data(), dz.outerStride(), b, dx->data(), dx->outerStride());
+    if (dx != nullptr) {
+      DenseGradInputBf16(wt.data(), in, out, dz.data(), dz.outerStride(), b, dx->data(), dx->outerStride());
+    }
     grad_b.noalias() = dz.rowwise().sum();
     return;
   }

@@ -37,7 +37,7 @@ void LinearForward(Precision precision, const float* packed, const ConstMatrixRe
 //   dL/dx   = W^T * dz                                                 [in x B]     (only if dx != nullptr)
 // In bf16 the two products are DenseGradWeightBf16 / DenseGradInputBf16 (one sum over the whole batch); dL/db
 // stays a float32 sum.
-void LinearBackward(Precision precision, const ConstMatrixMap& wt, const ConstMatrixRef& x, const ConstMatrixRef& dz, MatrixMap grad_wt,
-                    VectorMap grad_b, MatrixRef* dx);
+void LinearBackward(Precision precision, const ConstMatrixMap& wt, const ConstMatrixRef& x, const ConstMatrixRef& dz,
+                    MatrixMap grad_wt, VectorMap grad_b, MatrixRef* dx);
 
 }  // namespace gridppo::nn

@@ -98,7 +98,9 @@ TEST(DenseBf16Test, ForwardColumnDoesNotDependOnTheBatch) {
   PackDenseBf16(w.data(), b.data(), in, out, packed.data());
   const Matrix x = RandomMatrix(in, 64, 23);
   Matrix alone(out, 64);
-  for (int c = 0; c < 64; ++c) DenseForwardBf16(packed.data(), in, out, x.col(c).data(), in, 1, alone.col(c).data(), out);
+  for (int c = 0; c < 64; ++c) {
+    DenseForwardBf16(packed.data(), in, out, x.col(c).data(), in, 1, alone.col(c).data(), out);
+  }
   // Every batch width and start: panels of 6, remainders 1-5, a column at every position in its panel.
   for (int start : {0, 1, 5}) {
     for (int batch : {2, 3, 6, 7, 11, 59}) {

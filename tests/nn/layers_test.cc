@@ -55,7 +55,8 @@ TEST(LinearTest, GradientsMatchFiniteDifferences) {
   Matrix gwt(6, 4), dx(6, 5);
   Vector gb(4);
   MatrixRef dx_ref(dx);
-  LinearBackward(Precision::kFloat32, ConstMatrixMap(wt.data(), 6, 4), x, g, MatrixMap(gwt.data(), 6, 4), VectorMap(gb.data(), 4), &dx_ref);
+  LinearBackward(Precision::kFloat32, ConstMatrixMap(wt.data(), 6, 4), x, g, MatrixMap(gwt.data(), 6, 4),
+                 VectorMap(gb.data(), 4), &dx_ref);
   ExpectGradientMatches(wt.data(), wt.size(), loss, gwt.data(), 1e-2f, 2e-4, 1e-3, "dW");
   ExpectGradientMatches(b.data(), b.size(), loss, gb.data(), 1e-2f, 2e-4, 1e-3, "db");
   ExpectGradientMatches(x.data(), x.size(), loss, dx.data(), 1e-2f, 2e-4, 1e-3, "dx");

@@ -10,7 +10,9 @@
 #include <tuple>
 #include <vector>
 
+#include "nn/precision.h"
 #include "ppo/config_keys.h"
+#include "ppo/learner.h"
 #include "ppo/preset_registry.h"
 
 namespace gridppo::ppo {
@@ -124,6 +126,28 @@ TEST(ConfigErrorTest, CrossFieldRules) {
   EXPECT_EQ(LoadError("phase2", std::nullopt, {"ppo.lr_floor=0.001"}),
             "ppo.lr_floor must be <= ppo.lr with the study schedule (got 0.001 and 0.00025)");
   EXPECT_EQ(LoadError("", std::nullopt, {"policy.shared_trunk=true", "policy.vf=[]"}), "(no error)");
+}
+
+// nn.precision reaches the network config and the printed TOML; on a CPU without AVX512_BF16 (forced through the
+// seam) bf16 is refused when the config loads, naming the key, the value and the missing feature.
+TEST(ConfigTest, PrecisionReachesTheNetworkAndIsRefusedWithoutTheCpuFeature) {
+  EXPECT_EQ(LoadConfig("phase1", std::nullopt, {}).nn.precision, Precision::kFloat32);
+  {
+    const nn::ScopedCpuBf16Override has(true);
+    const Config cfg = LoadConfig("phase1", std::nullopt, {"nn.precision=bf16"});
+    EXPECT_EQ(PolicyConfig(cfg).precision, Precision::kBf16);
+    const std::string text = ToToml(cfg);
+    EXPECT_NE(text.find("[nn]\n"), std::string::npos) << text;
+    EXPECT_NE(text.find("precision = \"bf16\"\n"), std::string::npos) << text;
+    Config back;
+    ApplyToml(back, text, "printed");
+    EXPECT_EQ(back.nn.precision, Precision::kBf16);
+  }
+  const nn::ScopedCpuBf16Override lacks(false);
+  EXPECT_EQ(LoadError("phase1", std::nullopt, {"nn.precision=bf16"}),
+            "nn.precision = \"bf16\" needs the CPU feature AVX512_BF16 (vdpbf16ps), which this CPU lacks; use "
+            "nn.precision = \"float32\"");
+  EXPECT_EQ(OverrideError("nn.precision=fp16"), "nn.precision must be one of float32, bf16 (got \"fp16\")");
 }
 
 TEST(ConfigFileTest, ErrorsInAFileNameTheFileLineAndColumn) {
