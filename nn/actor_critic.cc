@@ -203,58 +203,72 @@ void ActorCritic::Infer(PackedParams policy, const ConstMatrixRef& obs, Inferenc
   InferImpl(policy.data, obs, ws, logits_out, values_out, &latent_out);
 }
 
-void ActorCritic::Reserve(int max_batch) {
-  ReserveInference(ws_, max_batch);
-  if (dpi_.cols() < max_batch) {
-    dpi_.resize(pi_.out_dim(), max_batch);
-    dvf_.resize(vf_chain().out_dim(), max_batch);
+void ActorCritic::ReserveTraining(TrainingWorkspace& ws, int max_batch) const {
+  ReserveInference(ws.fwd, max_batch);
+  if (ws.dpi.cols() < max_batch) {
+    ws.dpi.resize(pi_.out_dim(), max_batch);
+    ws.dvf.resize(vf_chain().out_dim(), max_batch);
   }
+}
+
+void ActorCritic::Reserve(int max_batch) { ReserveTraining(ws_, max_batch); }
+
+PackedParams ActorCritic::PackParams() {
+  Pack(params_.data(), packed_.data());
+  return {packed_.data()};
+}
+
+void ActorCritic::Forward(PackedParams packed, const ConstMatrixRef& obs, TrainingWorkspace& ws) const {
+  ReserveTraining(ws, static_cast<int>(obs.cols()));
+  ForwardImpl(packed.data, obs, ws.fwd);
+  ws.obs_data = obs.data();
+  ws.obs_stride = obs.outerStride();
+  ws.batch = static_cast<int>(obs.cols());
 }
 
 void ActorCritic::Forward(const ConstMatrixRef& obs) {
-  Reserve(static_cast<int>(obs.cols()));
-  Pack(params_.data(), packed_.data());  // the parameters changed since the last Forward (an optimizer step)
-  ForwardImpl(packed_.data(), obs, ws_);
-  obs_data_ = obs.data();
-  obs_stride_ = obs.outerStride();
-  batch_ = static_cast<int>(obs.cols());
+  Forward(PackParams(), obs, ws_);  // the parameters changed since the last Forward (an optimizer step)
 }
 
 ConstMatrixRef ActorCritic::value_latent() const {
-  return vf_chain().Output(LastObs(), vf_ws(ws_), batch_);
+  return vf_chain().Output(LastObs(ws_), vf_ws(ws_.fwd), ws_.batch);
 }
 
 ConstMatrixRef ActorCritic::policy_latent() const {
-  return pi_.Output(LastObs(), ws_.pi, batch_);
+  return pi_.Output(LastObs(ws_), ws_.fwd.pi, ws_.batch);
 }
 
 void ActorCritic::Backward(const ConstMatrixRef& dlogits, const ConstMatrixRef& dvalues) {
-  assert(dlogits.cols() == batch_ && dvalues.cols() == batch_);
-  const auto obs_map = LastObs();
+  Backward(ws_, dlogits, dvalues, grads());
+}
+
+void ActorCritic::Backward(TrainingWorkspace& ws, const ConstMatrixRef& dlogits, const ConstMatrixRef& dvalues,
+                           std::span<float> grads) const {
+  const int batch = ws.batch;
+  assert(dlogits.cols() == batch && dvalues.cols() == batch && grads.size() == num_params_);
+  const auto obs_map = LastObs(ws);
   const ConstMatrixRef obs(obs_map);
   const float* p = params_.data();
-  float* g = grads_.data();
-  auto dpi = dpi_.leftCols(batch_);
+  float* g = grads.data();
+  auto dpi = ws.dpi.leftCols(batch);
   MatrixRef dpi_ref(dpi);
   // Heads: dL/dW = dz * latent^T, dL/db = sum dz, dL/dlatent = W^T dz.
-  LinearBackward(WeightT(p, action_), pi_.Output(obs, ws_.pi, batch_), dlogits, WeightT(g, action_), Bias(g, action_),
-                 &dpi_ref);
+  LinearBackward(WeightT(p, action_), pi_.Output(obs, ws.fwd.pi, batch), dlogits, WeightT(g, action_),
+                 Bias(g, action_), &dpi_ref);
+  auto dvf = ws.dvf.leftCols(batch);
+  MatrixRef dvf_ref(dvf);
   if (config_.shared_trunk) {
     // Both heads read the shared latent: dL/dh = Wa^T dlogits + Wv^T dvalues.
-    auto dvf = dvf_.leftCols(batch_);
-    MatrixRef dvf_ref(dvf);
-    LinearBackward(WeightT(p, value_), pi_.Output(obs, ws_.pi, batch_), dvalues, WeightT(g, value_), Bias(g, value_),
-                   &dvf_ref);
+    LinearBackward(WeightT(p, value_), pi_.Output(obs, ws.fwd.pi, batch), dvalues, WeightT(g, value_),
+                   Bias(g, value_), &dvf_ref);
     dpi += dvf;
-    pi_.Backward(p, obs, ws_.pi, dpi, g, nullptr);
+    pi_.Backward(p, obs, ws.fwd.pi, dpi, g, nullptr);
     return;
   }
-  auto dvf = dvf_.leftCols(batch_);
-  MatrixRef dvf_ref(dvf);
-  LinearBackward(WeightT(p, value_), vf_.Output(obs, ws_.vf, batch_), dvalues, WeightT(g, value_), Bias(g, value_),
+  LinearBackward(WeightT(p, value_), vf_.Output(obs, ws.fwd.vf, batch), dvalues, WeightT(g, value_), Bias(g, value_),
                  &dvf_ref);
-  pi_.Backward(p, obs, ws_.pi, dpi, g, nullptr);
-  vf_.Backward(p, obs, ws_.vf, dvf, g, nullptr);
+  pi_.Backward(p, obs, ws.fwd.pi, dpi, g, nullptr);
+  vf_.Backward(p, obs, ws.fwd.vf, dvf, g, nullptr);
 }
 
 }  // namespace gridppo::nn

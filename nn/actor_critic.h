@@ -17,9 +17,15 @@
 // per parameter version: Forward packs the live parameters itself; Infer takes a PackedParams made by the caller
 // (the learner packs once per published policy, so actors never repack).
 //
-// Threading: Forward/Backward and the parameter/grad accessors are for the one learner thread. Pack() and Infer()
-// are const and may be called concurrently from any number of threads, each with its own InferenceWorkspace and a
-// packed snapshot nobody writes while it runs.
+// Training can also run sharded: the learner packs once (PackParams), then any number of threads each run the const
+// Forward/Backward on their own columns with their own TrainingWorkspace and gradient buffer (ppo/loss.h sums the
+// buffers in a fixed order). A column's numbers do not depend on the shard it is in, so only that sum's order moves
+// the result.
+//
+// Threading: the member-workspace Forward/Backward, PackParams and the parameter/grad accessors are for the one
+// learner thread. Pack(), Infer() and the TrainingWorkspace Forward/Backward are const and may be called
+// concurrently from any number of threads, each with its own workspace (and gradient buffer), on parameters and a
+// packed snapshot nobody writes while they run.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -72,6 +78,18 @@ struct InferenceWorkspace {
   int capacity = 0;
 };
 
+// Buffers of one training pass (Forward, then Backward) over a block of columns: the activations Backward reads and
+// its scratch. One per thread or shard; sized by ActorCritic::ReserveTraining, no allocation after.
+struct TrainingWorkspace {
+  InferenceWorkspace fwd;
+  Matrix dpi, dvf;                   // dL/d(latent) of each trunk
+  const float* obs_data = nullptr;   // the obs of the last Forward (the caller keeps it alive until Backward)
+  Eigen::Index obs_stride = 0;       // its outer stride (a column block of a bigger matrix is allowed)
+  int batch = 0;
+  auto logits() const { return fwd.logits.leftCols(batch); }  // [n_actions x B]
+  auto values() const { return fwd.values.leftCols(batch); }  // [1 x B]
+};
+
 // Infer runs big batches in chunks of at most this many columns, which bounds its workspace. Every forward product
 // is a DenseForward (dense_forward.h), whose result for a column does not depend on the batch around it: a
 // sample's logits and value are bitwise the same whatever the batch it arrives in, in Infer or in Forward. That
@@ -106,14 +124,24 @@ class ActorCritic {
   void Reserve(int max_batch);
   // Caches activations for Backward. obs is referenced, not copied: keep it alive and unchanged until Backward.
   void Forward(const ConstMatrixRef& obs);
-  int batch() const { return batch_; }
-  auto logits() const { return ws_.logits.leftCols(batch_); }   // [n_actions x B]
-  auto values() const { return ws_.values.leftCols(batch_); }   // [1 x B]
-  ConstMatrixRef value_latent() const;                          // phi(s) [last vf width x B]
-  ConstMatrixRef policy_latent() const;                         // [last pi width x B]
+  int batch() const { return ws_.batch; }
+  auto logits() const { return ws_.logits(); }   // [n_actions x B]
+  auto values() const { return ws_.values(); }   // [1 x B]
+  ConstMatrixRef value_latent() const;           // phi(s) [last vf width x B]
+  ConstMatrixRef policy_latent() const;          // [last pi width x B]
   // dlogits [n_actions x B], dvalues [1 x B]: gradients of the (already batch-averaged) loss w.r.t. the outputs
   // of the last Forward. Overwrites grads() (zero_grad + backward). dlogits/dvalues are not modified.
   void Backward(const ConstMatrixRef& dlogits, const ConstMatrixRef& dvalues);
+
+  // --- Sharded training path ---
+  // Learner thread: packs the live parameters for the const Forward below (once per parameter version).
+  PackedParams PackParams();
+  // Any thread, own workspace: as Forward/Backward above, on `packed` (PackParams of the live parameters, which
+  // must not change until Backward) and into `grads` (num_params() floats, overwritten).
+  void ReserveTraining(TrainingWorkspace& ws, int max_batch) const;
+  void Forward(PackedParams packed, const ConstMatrixRef& obs, TrainingWorkspace& ws) const;
+  void Backward(TrainingWorkspace& ws, const ConstMatrixRef& dlogits, const ConstMatrixRef& dvalues,
+                std::span<float> grads) const;
 
   // --- Inference path (any thread) ---
   void ReserveInference(InferenceWorkspace& ws, int max_batch) const;
@@ -141,15 +169,11 @@ class ActorCritic {
   Vector params_, grads_;
   std::vector<float> packed_;  // Forward's packed copy of params_, refreshed on every Forward
 
-  // Training state.
-  InferenceWorkspace ws_;
-  const float* obs_data_ = nullptr;  // the obs of the last Forward (caller keeps it alive until Backward)
-  Eigen::Index obs_stride_ = 0;      // its outer stride (a row block of a bigger matrix is allowed)
-  Eigen::Map<const Matrix, 0, Eigen::OuterStride<>> LastObs() const {
-    return {obs_data_, config_.obs_dim, batch_, Eigen::OuterStride<>(obs_stride_)};
+  // Training state of the member-workspace path.
+  TrainingWorkspace ws_;
+  Eigen::Map<const Matrix, 0, Eigen::OuterStride<>> LastObs(const TrainingWorkspace& ws) const {
+    return {ws.obs_data, config_.obs_dim, ws.batch, Eigen::OuterStride<>(ws.obs_stride)};
   }
-  int batch_ = 0;
-  Matrix dpi_, dvf_;  // dL/d(latent) of each trunk
 };
 
 // One owned packed copy of a network's weights, refreshed in place when the parameters change (allocates on first

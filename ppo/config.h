@@ -73,6 +73,11 @@ struct PpoSection {
   double max_grad_norm = 0.5;  // 0 = off
   double target_kl = 0.0;      // 0 = off (SB3's None)
   double adam_eps = 1e-5;
+  // Not SB3's: each minibatch's forward/backward is split into this many fixed column blocks, computed on the worker
+  // threads and summed in block order (ppo/loss.h). Results depend on it (the float summation order), never on the
+  // thread count; 2 keeps both cores of the reference machine busy. A minibatch smaller than it runs one column
+  // per shard.
+  int shards = 2;
 };
 
 // Defaults are SB3 VecNormalize's constructor defaults.
@@ -111,6 +116,8 @@ struct OppoSection {
 // The bound of every thread count: run.threads, --threads of every subcommand, --jobs, the Python VectorEnv's
 // threads. 0 means all cores where a count of workers is asked for.
 inline constexpr int kMaxThreads = 1024;
+// The bound of ppo.shards: each shard holds a gradient buffer and a workspace of its own.
+inline constexpr int kMaxShards = 1024;
 
 struct RunSection {
   std::int64_t total_timesteps = 100000;

@@ -141,6 +141,10 @@ std::vector<KeySpec> BuildRegistry() {
       Key<&C::ppo, &P::target_kl>("ppo.target_kl", "stop the epochs once approx_kl > 1.5 * target_kl; 0 = off",
                                   Ge(0)),
       Key<&C::ppo, &P::adam_eps>("ppo.adam_eps", "Adam epsilon (SB3 sets 1e-5, torch's default is 1e-8)", Gt(0)),
+      Key<&C::ppo, &P::shards>("ppo.shards",
+                               "fixed column blocks of each minibatch, computed in parallel and summed in order "
+                               "(results depend on it, not on the thread count; at most one per column)",
+                               Ge(1), Le(kMaxShards)),
       // norm: SB3 VecNormalize.
       Key<&C::norm, &N::norm_obs>("norm.norm_obs", "normalize observations by their running mean/std"),
       Key<&C::norm, &N::norm_reward>("norm.norm_reward", "scale rewards by the running std of the discounted return"),

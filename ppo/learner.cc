@@ -54,6 +54,7 @@ PpoLossConfig LossConfig(const Config& cfg) {
   lc.ent_coef = static_cast<float>(cfg.ppo.ent_coef);
   lc.vf_coef = static_cast<float>(cfg.ppo.vf_coef);
   lc.normalize_advantage = cfg.ppo.normalize_advantage;
+  lc.shards = cfg.ppo.shards;
   return lc;
 }
 
@@ -123,7 +124,7 @@ Learner::Learner(const Config& cfg)
   returns_.resize(samples_);
   permutation_.resize(samples_);
   const int b = cfg.ppo.batch_size;
-  net_.Reserve(b);
+  loss_.Reserve(net_, b);
   mb_obs_.resize(cfg_.env.ObsSize(), b);
   mb_actions_.resize(b);
   mb_old_log_prob_.resize(b);

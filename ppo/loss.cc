@@ -4,16 +4,31 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
+#include "engine/parallel_for.h"
 #include "nn/categorical.h"
 
 namespace gridppo::ppo {
 
 PpoLoss::PpoLoss(const PpoLossConfig& config, int max_batch) : config_(config) {
-  if (max_batch > 0) Reserve(max_batch, 0);
+  if (config_.shards < 1) {
+    throw std::invalid_argument("ppo.shards must be >= 1 (got " + std::to_string(config_.shards) + ")");
+  }
+  shards_.resize(static_cast<std::size_t>(config_.shards));
+  sums_.resize(shards_.size());
+  if (max_batch > 0) ReserveColumns(max_batch, 0);
 }
 
-void PpoLoss::Reserve(int batch, int n_actions) {
+std::pair<int, int> PpoLoss::ShardColumns(int batch, int shards, int s) {
+  const auto edge = [batch, shards](int k) {
+    return static_cast<int>(static_cast<std::int64_t>(k) * batch / shards);
+  };
+  return {edge(s), edge(s + 1)};
+}
+
+void PpoLoss::ReserveColumns(int batch, int n_actions) {
   const auto b = static_cast<std::size_t>(batch);
   if (log_prob_.size() < b) {
     for (auto* v : {&log_prob_, &entropy_, &ratio_, &adv_, &c_logp_, &c_entropy_}) v->resize(b);
@@ -26,24 +41,25 @@ void PpoLoss::Reserve(int batch, int n_actions) {
   }
 }
 
-PpoLossStats PpoLoss::Compute(nn::ActorCritic& net, const PpoMinibatch& mb) {
-  const int b = static_cast<int>(mb.obs.cols());
-  const int n_actions = net.config().n_actions;
-  assert(mb.actions.size() == static_cast<std::size_t>(b) && mb.returns.size() == static_cast<std::size_t>(b));
-  Reserve(b, n_actions);
+void PpoLoss::Reserve(const nn::ActorCritic& net, int max_batch) {
+  ReserveColumns(max_batch, net.config().n_actions);
+  // The widest shard of any batch up to max_batch (sizes differ by at most one column).
+  const int widest = (max_batch + config_.shards - 1) / config_.shards;
+  for (Shard& shard : shards_) {
+    net.ReserveTraining(shard.ws, widest);
+    if (shard.grads.size() != static_cast<Eigen::Index>(net.num_params())) {
+      shard.grads.resize(static_cast<Eigen::Index>(net.num_params()));
+    }
+  }
+}
+
+void PpoLoss::NormalizeAdvantages(const PpoMinibatch& mb) {
+  const int b = static_cast<int>(mb.advantages.size());
+  ReserveColumns(b, 0);
   batch_ = static_cast<std::size_t>(b);
-  const float inv_b = 1.0f / static_cast<float>(b);
-
-  // l.217 evaluate_actions: logits -> Categorical log-probs, entropy; values.
-  net.Forward(mb.obs);
-  auto logp = logp_.leftCols(b);
-  nn::LogSoftmax(net.logits(), logp);
-  nn::LogProb(logp, mb.actions, {log_prob_.data(), batch_});
-  auto probs = probs_.leftCols(b);
-  nn::EntropyAndProbs(logp, {entropy_.data(), batch_}, probs);
-  const auto values = net.values();
-
-  // l.222-223: advantage normalization (unbiased std; accumulated in double, rounded to float like torch's result).
+  active_ = std::min(config_.shards, b);
+  // l.222-223: advantage normalization over the whole minibatch, whatever the shards (unbiased std; accumulated in
+  // double, rounded to float like torch's result).
   if (config_.normalize_advantage && b > 1) {
     double sum = 0;
     for (float a : mb.advantages) sum += a;
@@ -60,20 +76,43 @@ PpoLossStats PpoLoss::Compute(nn::ActorCritic& net, const PpoMinibatch& mb) {
     adv_std_ = 0;
     std::copy(mb.advantages.begin(), mb.advantages.end(), adv_.begin());
   }
+}
+
+PpoShardSums PpoLoss::ComputeShard(const nn::ActorCritic& net, nn::PackedParams packed, const PpoMinibatch& mb,
+                                   int s, std::span<float> grads) {
+  const int b = static_cast<int>(batch_);
+  assert(mb.obs.cols() == b && mb.actions.size() == batch_ && mb.returns.size() == batch_);
+  assert(logp_.rows() == net.config().n_actions && logp_.cols() >= b);
+  const auto [begin, end] = ShardColumns(b, active_, s);
+  const int n = end - begin;
+  const auto cols = static_cast<std::size_t>(begin);
+  const auto count = static_cast<std::size_t>(n);
+  // Every loss term is a mean over the whole minibatch: a shard's share of the gradient is scaled by 1/B.
+  const float inv_b = 1.0f / static_cast<float>(b);
+  nn::TrainingWorkspace& ws = shards_[static_cast<std::size_t>(s)].ws;
+
+  // l.217 evaluate_actions: logits -> Categorical log-probs, entropy; values.
+  net.Forward(packed, mb.obs.middleCols(begin, n), ws);
+  const std::span<const std::int32_t> actions = mb.actions.subspan(cols, count);
+  auto logp = logp_.middleCols(begin, n);
+  nn::LogSoftmax(ws.logits(), logp);
+  nn::LogProb(logp, actions, {log_prob_.data() + cols, count});
+  auto probs = probs_.middleCols(begin, n);
+  nn::EntropyAndProbs(logp, {entropy_.data() + cols, count}, probs);
+  const auto values = ws.values();
 
   const float c = config_.clip_range;
-  double policy_sum = 0, value_sum = 0, entropy_sum = 0, kl_sum = 0;
-  int clipped = 0;
-  auto dvalues = dvalues_.leftCols(b);
-  for (int i = 0; i < b; ++i) {
-    const auto s = static_cast<std::size_t>(i);
-    const float log_ratio = log_prob_[s] - mb.old_log_prob[s];
+  PpoShardSums sums;
+  auto dvalues = dvalues_.middleCols(begin, n);
+  for (int j = 0; j < n; ++j) {
+    const auto i = cols + static_cast<std::size_t>(j);
+    const float log_ratio = log_prob_[i] - mb.old_log_prob[i];
     const float r = std::exp(log_ratio);  // l.226
-    ratio_[s] = r;
-    const float a = adv_[s];
+    ratio_[i] = r;
+    const float a = adv_[i];
     const float r_clamped = std::clamp(r, 1.0f - c, 1.0f + c);
     const float l1 = a * r, l2 = a * r_clamped;  // l.229-230
-    policy_sum += std::min(l1, l2);
+    sums.policy += std::min(l1, l2);
     // d(-mean(min(l1, l2)))/dr: torch.min sends the gradient to the smaller side, half to each on a tie;
     // clamp passes it only inside [1-c, 1+c] (inclusive, like torch's clamp backward).
     const float dl2_dr = (r >= 1.0f - c && r <= 1.0f + c) ? a : 0.0f;
@@ -86,43 +125,70 @@ PpoLossStats PpoLoss::Compute(nn::ActorCritic& net, const PpoMinibatch& mb) {
       dmin_dr = 0.5f * a + 0.5f * dl2_dr;
     }
     // dL/dlogp = dL/dr * dr/dlogp, dr/dlogp = r.
-    c_logp_[s] = -inv_b * dmin_dr * r;
+    c_logp_[i] = -inv_b * dmin_dr * r;
     // l.256, l.260: ent_coef * -mean(H) -> dL/dH_i = -ent_coef / B.
-    c_entropy_[s] = -config_.ent_coef * inv_b;
-    entropy_sum += entropy_[s];
-    if (std::fabs(r - 1.0f) > c) ++clipped;  // l.235, strict >
-    kl_sum += (r - 1.0f) - log_ratio;       // l.268
+    c_entropy_[i] = -config_.ent_coef * inv_b;
+    sums.entropy += entropy_[i];
+    if (std::fabs(r - 1.0f) > c) ++sums.clipped;  // l.235, strict >
+    sums.kl += (r - 1.0f) - log_ratio;           // l.268
 
     // l.240-248: value loss, optionally on values clipped around the rollout's values.
-    const float v = values(0, i);
+    const float v = values(0, j);
     float v_pred = v;
     float dvpred_dv = 1.0f;
     if (config_.clip_range_vf) {
       const float cv = *config_.clip_range_vf;
-      const float diff = v - mb.old_values[s];
-      v_pred = mb.old_values[s] + std::clamp(diff, -cv, cv);
+      const float diff = v - mb.old_values[i];
+      v_pred = mb.old_values[i] + std::clamp(diff, -cv, cv);
       dvpred_dv = (diff >= -cv && diff <= cv) ? 1.0f : 0.0f;
     }
-    const float err = mb.returns[s] - v_pred;
-    value_sum += static_cast<double>(err) * err;
+    const float err = mb.returns[i] - v_pred;
+    sums.value += static_cast<double>(err) * err;
     // d(vf_coef * mean((R - V')^2))/dV = vf_coef * 2 (V' - R) / B * dV'/dV.
-    dvalues(0, i) = config_.vf_coef * 2.0f * (v_pred - mb.returns[s]) * inv_b * dvpred_dv;
+    dvalues(0, j) = config_.vf_coef * 2.0f * (v_pred - mb.returns[i]) * inv_b * dvpred_dv;
   }
 
-  PpoLossStats st;
-  st.policy_loss = static_cast<float>(-policy_sum / b);
-  st.value_loss = static_cast<float>(value_sum / b);
-  st.entropy_loss = static_cast<float>(-entropy_sum / b);
-  st.loss = st.policy_loss + config_.ent_coef * st.entropy_loss + config_.vf_coef * st.value_loss;
-  st.approx_kl = static_cast<float>(kl_sum / b);
-  st.clip_fraction = static_cast<float>(clipped) / static_cast<float>(b);
-
   // l.279 loss.backward(): through the categorical head, then the network.
-  auto dlogits = dlogits_.leftCols(b);
-  nn::CategoricalBackward(logp, probs, {entropy_.data(), batch_}, mb.actions, {c_logp_.data(), batch_},
-                          {c_entropy_.data(), batch_}, dlogits);
-  net.Backward(dlogits, dvalues);
+  auto dlogits = dlogits_.middleCols(begin, n);
+  nn::CategoricalBackward(logp, probs, {entropy_.data() + cols, count}, actions, {c_logp_.data() + cols, count},
+                          {c_entropy_.data() + cols, count}, dlogits);
+  net.Backward(ws, dlogits, dvalues, grads);
+  return sums;
+}
+
+PpoLossStats PpoLoss::Combine(std::span<const PpoShardSums> sums) const {
+  const int b = static_cast<int>(batch_);
+  PpoShardSums total;
+  for (const PpoShardSums& part : sums) {
+    total.policy += part.policy;
+    total.value += part.value;
+    total.entropy += part.entropy;
+    total.kl += part.kl;
+    total.clipped += part.clipped;
+  }
+  PpoLossStats st;
+  st.policy_loss = static_cast<float>(-total.policy / b);
+  st.value_loss = static_cast<float>(total.value / b);
+  st.entropy_loss = static_cast<float>(-total.entropy / b);
+  st.loss = st.policy_loss + config_.ent_coef * st.entropy_loss + config_.vf_coef * st.value_loss;
+  st.approx_kl = static_cast<float>(total.kl / b);
+  st.clip_fraction = static_cast<float>(total.clipped) / static_cast<float>(b);
   return st;
+}
+
+PpoLossStats PpoLoss::Compute(nn::ActorCritic& net, const PpoMinibatch& mb) {
+  const int b = static_cast<int>(mb.obs.cols());
+  Reserve(net, b);
+  NormalizeAdvantages(mb);
+  const nn::PackedParams packed = net.PackParams();
+  engine::ParallelFor(active_, [&](int s) {
+    sums_[static_cast<std::size_t>(s)] = ComputeShard(net, packed, mb, s, shard_grads(s));
+  });
+  // The minibatch's gradient: the shard gradients added in shard order, element by element.
+  nn::VectorMap total(net.grads().data(), static_cast<Eigen::Index>(net.num_params()));
+  total = shards_[0].grads;
+  for (std::size_t s = 1; s < static_cast<std::size_t>(active_); ++s) total += shards_[s].grads;
+  return Combine({sums_.data(), static_cast<std::size_t>(active_)});
 }
 
 }  // namespace gridppo::ppo

@@ -10,10 +10,21 @@
 //   loss = policy_loss + ent_coef * entropy_loss + vf_coef * value_loss
 //   approx_kl = mean((r - 1) - log r),  clip_fraction = mean(|r - 1| > c)
 //
-// Threading: a PpoLoss belongs to the learner thread (it owns scratch buffers).
+// Shards: the minibatch's B columns are split into S = min(shards, B) fixed blocks, shard s holding
+// [s*B/S, (s+1)*B/S) (integer division, so sizes differ by at most one). The advantages are normalized over the whole minibatch first;
+// then each shard runs forward, loss terms and backward on its own columns with its own network workspace and
+// gradient buffer, its terms already scaled by 1/B (the whole-minibatch mean), so the minibatch's gradient is the
+// sum of the shard gradients. Compute runs the shards on the worker threads (engine/parallel_for.h) and sums their
+// gradients, and their partial sums of the diagnostics, in shard order: the result depends on S, never on the
+// thread count. ComputeShard is the unit of work on its own, so a caller can run a subset of the shards (another
+// process's share) and sum in the same order.
+//
+// Threading: a PpoLoss belongs to the learner thread (it owns scratch buffers). Compute uses worker threads inside;
+// ComputeShard may run concurrently for different shards between one NormalizeAdvantages and the next.
 #pragma once
 #include <cstdint>
 #include <optional>
+#include <utility>
 #include <span>
 #include <vector>
 
@@ -27,6 +38,7 @@ struct PpoLossConfig {
   float ent_coef = 0.0f;                  // entropy bonus weight
   float vf_coef = 0.5f;                   // value loss weight
   bool normalize_advantage = true;        // per-minibatch advantage normalization
+  int shards = 1;                         // fixed column blocks of a minibatch, each its own forward/backward
 };
 
 // One minibatch; all spans have B entries, obs is [obs_dim x B] contiguous and must outlive Compute().
@@ -48,12 +60,41 @@ struct PpoLossStats {
   float clip_fraction = 0;
 };
 
+// One shard's partial sums over its columns, combined in shard order into PpoLossStats.
+struct PpoShardSums {
+  double policy = 0, value = 0, entropy = 0, kl = 0;
+  int clipped = 0;
+};
+
 class PpoLoss {
  public:
+  // Throws std::invalid_argument unless config.shards >= 1.
   explicit PpoLoss(const PpoLossConfig& config, int max_batch = 0);
 
-  // Forward + backward: returns the scalars and leaves dL/dtheta in net.grads() (overwritten).
+  // Forward + backward: returns the scalars and leaves dL/dtheta in net.grads() (overwritten). Every shard's
+  // buffers are sized on the first call at a batch size (or by Reserve); nothing is allocated after.
   PpoLossStats Compute(nn::ActorCritic& net, const PpoMinibatch& mb);
+  // Sizes every shard's workspace and gradient buffer for minibatches of up to max_batch columns.
+  void Reserve(const nn::ActorCritic& net, int max_batch);
+
+  // The pieces of Compute, for a caller that runs only some of the shards. Learner thread, in this order:
+  // NormalizeAdvantages(mb); then ComputeShard(s, ...) for each shard (any threads); then Combine.
+  // Shards of the minibatch given to the last NormalizeAdvantages: min(config.shards, B).
+  int active_shards() const { return active_; }
+  // Columns [begin, end) of shard s in a minibatch of `batch`.
+  static std::pair<int, int> ShardColumns(int batch, int shards, int s);
+  void NormalizeAdvantages(const PpoMinibatch& mb);
+  // Shard s's gradient (of the whole-minibatch loss, restricted to its columns) into `grads` (num_params floats,
+  // overwritten; aligned as an nn::Vector's storage, see Shard) and its partial sums. packed: net.PackParams() of the parameters being differentiated.
+  PpoShardSums ComputeShard(const nn::ActorCritic& net, nn::PackedParams packed, const PpoMinibatch& mb, int s,
+                            std::span<float> grads);
+  // Each shard's gradient buffer (num_params floats, after Reserve).
+  std::span<float> shard_grads(int s) {
+    nn::Vector& g = shards_[static_cast<std::size_t>(s)].grads;
+    return {g.data(), static_cast<std::size_t>(g.size())};
+  }
+  // The statistics from the shards' sums, added in shard order.
+  PpoLossStats Combine(std::span<const PpoShardSums> sums) const;
 
   // Per-sample values of the last Compute (for tests and diagnostics).
   std::span<const float> log_prob() const { return {log_prob_.data(), batch_}; }
@@ -64,10 +105,21 @@ class PpoLoss {
   float advantages_std() const { return adv_std_; }
 
  private:
-  void Reserve(int batch, int n_actions);
+  void ReserveColumns(int batch, int n_actions);
+
+  // One shard's own network workspace and gradient buffer. The buffer is an Eigen vector, aligned like the
+  // network's own grads: Eigen's products pick their code path, so their rounding, by the alignment of what they
+  // write, and a std::vector's address would make the bits depend on the allocator.
+  struct Shard {
+    nn::TrainingWorkspace ws;
+    nn::Vector grads;
+  };
 
   PpoLossConfig config_;
+  std::vector<Shard> shards_;
+  std::vector<PpoShardSums> sums_;  // [shards], Compute's copy of every shard's sums in shard order
   std::size_t batch_ = 0;
+  int active_ = 1;
   std::vector<float> log_prob_, entropy_, ratio_, adv_, c_logp_, c_entropy_;
   nn::Matrix logp_, probs_, dlogits_, dvalues_;  // probs_: softmax of each column, shared by entropy and backward
   float adv_mean_ = 0, adv_std_ = 0;

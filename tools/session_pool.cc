@@ -1,4 +1,4 @@
-// A work queue of training sessions over a few std::threads (each session uses TBB inside as needed).
+// A work queue of training sessions over a few std::threads, each session in a worker arena of its share of the cores.
 #include "tools/session_pool.h"
 
 #include <fmt/format.h>
@@ -11,11 +11,16 @@
 #include <stdexcept>
 #include <thread>
 
+#include "engine/parallel_for.h"
 #include "tools/progress_bar.h"
 #include "tools/run_dir.h"
 #include "tools/stop_signal.h"
 
 namespace gridppo::tools {
+
+int SessionThreads(int sessions) {
+  return std::max(1, engine::AllowedParallelism() / std::max(1, sessions));
+}
 
 SweepResult RunSessions(const std::vector<RunSpec>& specs, int jobs, const std::string& title, bool quiet) {
   if (jobs < 1) throw std::invalid_argument(fmt::format("--jobs must be >= 1 (got {})", jobs));
@@ -34,7 +39,9 @@ SweepResult RunSessions(const std::vector<RunSpec>& specs, int jobs, const std::
   std::atomic<int> skipped{0}, resumed{0}, complete{0};
   std::mutex error_mu;
   std::string first_error;
-  auto worker = [&] {
+  const int workers = std::min<int>(jobs, static_cast<int>(specs.size()));
+  const int threads = SessionThreads(workers);
+  auto run_queue = [&] {
     for (size_t i = next++; i < specs.size(); i = next++) {
       if (StopRequested()) return;
       const RunSpec& spec = specs[i];
@@ -67,8 +74,14 @@ SweepResult RunSessions(const std::vector<RunSpec>& specs, int jobs, const std::
       if (!stopped) bar.Update(++done, spec.label);  // a stopped run is not done: the bar keeps its place
     }
   };
+  auto worker = [&] {
+    // Every loop of the session (the rollout's env blocks, the update's shards, evaluation) runs on these slots,
+    // so `workers` sessions never start more threads than there are cores.
+    engine::WorkerArena arena(threads);
+    arena.Execute([&] { run_queue(); });
+  };
   std::vector<std::thread> pool;
-  for (int j = 0; j < std::min<int>(jobs, static_cast<int>(specs.size())); ++j) pool.emplace_back(worker);
+  for (int j = 0; j < workers; ++j) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
   bar.Finish();
   if (!first_error.empty()) throw std::runtime_error(first_error);

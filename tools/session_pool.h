@@ -7,6 +7,11 @@
 // was started but never checkpointed is started again, and a new one is trained. So running the same sweep again
 // after an interruption does only what is left.
 //
+// Cores: the pool runs min(jobs, runs) sessions at once, each in a worker arena (engine/parallel_for.h) of
+// SessionThreads of them, so two sessions on two cores keep one thread each rather than four threads fighting for
+// two cores; a session gets more only when cores would otherwise be idle (jobs or runs fewer than cores). Results
+// do not depend on it (a run's results do not depend on its thread count).
+//
 // Threading: RunSessions is called from the main thread; it starts and joins its own workers.
 #pragma once
 
@@ -31,6 +36,9 @@ struct SweepResult {
   int complete = 0;                    // complete at the end (skipped ones included)
   bool stopped = false;                // a stop signal ended the sweep; the running sessions checkpointed
 };
+
+// Threads per session when `sessions` run at once: AllowedParallelism() / sessions, at least 1.
+int SessionThreads(int sessions);
 
 // Throws std::invalid_argument when two specs share a run directory, and the first session error (naming its
 // label) after all workers have stopped.

@@ -95,6 +95,35 @@ TEST(AllocationTest, SteadyStateTrainingAndInferenceDoNotAllocate) {
   }
 }
 
+TEST(AllocationTest, SteadyStateShardedTrainingDoesNotAllocate) {
+  // Two shards' const Forward/Backward, each with its own workspace and gradient buffer, as ppo::PpoLoss runs them.
+  for (int batch : {64, 512}) {
+    ActorCritic net(ActorCriticConfig{}, 1);
+    const Matrix obs = testing::RandomMatrix(147, batch, 2);
+    const int half = batch / 2;
+    const Matrix dl = testing::RandomMatrix(7, half, 3), dv = testing::RandomMatrix(1, half, 4);
+    TrainingWorkspace ws[2];
+    std::vector<float> grads[2];
+    for (int s = 0; s < 2; ++s) {
+      net.ReserveTraining(ws[s], half);
+      grads[s].resize(net.num_params());
+    }
+    auto step = [&] {
+      const PackedParams packed = net.PackParams();
+      for (int s = 0; s < 2; ++s) {
+        net.Forward(packed, obs.middleCols(s * half, half), ws[s]);
+        net.Backward(ws[s], dl, dv, grads[s]);
+      }
+    };
+    g_allocations = 0;
+    g_counting = true;
+    step();
+    step();
+    g_counting = false;
+    EXPECT_EQ(g_allocations, 0) << "batch " << batch;  // reserved up front: not even the first step allocates
+  }
+}
+
 #endif  // GRIDPPO_COUNT_MALLOC
 
 }  // namespace

@@ -64,6 +64,8 @@ TEST(ConfigErrorTest, OutOfRange) {
   EXPECT_EQ(OverrideError("ppo.gamma=1.5"), "ppo.gamma must be in [0, 1] (got 1.5)");
   EXPECT_EQ(OverrideError("env.n_envs=0"), "env.n_envs must be in [1, 65536] (got 0)");
   EXPECT_EQ(OverrideError("ppo.batch_size=0"), "ppo.batch_size must be >= 1 (got 0)");
+  EXPECT_EQ(OverrideError("ppo.shards=0"), "ppo.shards must be in [1, 1024] (got 0)");
+  EXPECT_EQ(OverrideError("ppo.shards=1025"), "ppo.shards must be in [1, 1024] (got 1025)");
   EXPECT_EQ(OverrideError("ppo.batch_size=3000000000"), "ppo.batch_size must be <= 2147483647 (got 3000000000)");
   EXPECT_EQ(OverrideError("ppo.lr=inf"), "ppo.lr must be a finite number (got inf)");
   EXPECT_EQ(OverrideError("env.wall_prob=1.5"), "env.wall_prob must be in [0, 1] (got 1.5)");

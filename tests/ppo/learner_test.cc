@@ -71,10 +71,11 @@ std::string TrainAndCheckpoint(const Config& cfg, int threads, const std::string
 }
 
 TEST(LearnerTest, SameSeedGivesIdenticalCheckpointBytesWithOneAndTwoThreads) {
+  // 3 shards of 200 columns: the update's shards run on both threads (phase 1's own 2 shards, and 1, below).
   const Config cfg = LoadConfig(
       "phase1", std::nullopt,
       std::vector<std::string>{"env.n_envs=600", "ppo.n_steps=8", "ppo.batch_size=600", "ppo.n_epochs=2",
-                               "run.total_timesteps=14400", "run.seed=11"});
+                               "ppo.shards=3", "run.total_timesteps=14400", "run.seed=11"});
   const std::string one = TrainAndCheckpoint(cfg, 1, "t1.safetensors");
   const std::string two = TrainAndCheckpoint(cfg, 2, "t2.safetensors");
   ASSERT_GT(one.size(), 100000u);
@@ -82,6 +83,16 @@ TEST(LearnerTest, SameSeedGivesIdenticalCheckpointBytesWithOneAndTwoThreads) {
   Config other = cfg;
   other.run.seed = 12;
   EXPECT_FALSE(TrainAndCheckpoint(other, 2, "t3.safetensors") == two) << "the seed changes nothing";
+  for (const int shards : {1, 2}) {
+    Config c = cfg;
+    c.ppo.shards = shards;
+    const std::string name = "s" + std::to_string(shards);
+    const std::string s1 = TrainAndCheckpoint(c, 1, name + "t1.safetensors");
+    EXPECT_TRUE(s1 == TrainAndCheckpoint(c, 2, name + "t2.safetensors"))
+        << "checkpoints differ between 1 and 2 threads with " << shards << " shards";
+    // The shard count is part of the config: it moves the float summation order, so the bytes.
+    EXPECT_FALSE(s1 == one) << shards << " shards train bit-identically to 3";
+  }
 }
 
 TEST(LearnerTest, MultiBatchTrainsOnTheUnionOfKRolloutsWithOnePolicyVersion) {

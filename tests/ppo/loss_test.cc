@@ -89,6 +89,7 @@ class PpoReferenceTest : public ::testing::Test {
     config_.vf_coef = c["vf_coef"].get<float>();
     config_.normalize_advantage = c["normalize_advantage"].get<bool>();
   }
+  void CheckStepAgainstSb3(int shards);
   PpoMinibatch Minibatch() const {
     PpoMinibatch mb;
     new (&mb.obs) nn::ConstMatrixMap(obs_.data(), 147, 64);
@@ -113,10 +114,17 @@ class PpoReferenceTest : public ::testing::Test {
 //   forward values/logits/log_prob/entropy: 1e-6 abs;  losses: 1e-6 abs;  ratio/normalized adv: 1e-6 abs
 //   grads before clipping: 1e-7 + 5e-6 * |g|;  grad norm: 2e-6 rel;  clipped grads: 3e-8 + 5e-6 * |g|
 //   params after Adam: 2e-8 abs (~1 ulp of |p| in [0.125, 0.25); the update itself is ~1e-4 * sign(g))
-TEST_F(PpoReferenceTest, MinibatchStepMatchesSb3) {
+// The whole step with the minibatch split into `shards` column blocks. Every tolerance is the same for any shard
+// count but the last: Adam's first step divides by |g| + 1e-5, so for the parameters whose gradient is far below
+// 1e-5 it passes a gradient's rounding on about 10x; 2 shards land 3e-8 (1.5 ulp at |p| ~ 0.2) from torch there, so
+// the sharded steps are held to 2 ulp (4e-8) instead of 1.
+void PpoReferenceTest::CheckStepAgainstSb3(int shards) {
+  config_.shards = shards;
   PpoLoss loss(config_, 64);
   const PpoLossStats st = loss.Compute(*net_, Minibatch());
   const auto& fwd = ref_["forward"];
+  // The sharded forward passes ran in the loss's own workspaces; the network's one sees the same columns.
+  net_->Forward(obs_);
 
   const double dv = MaxAbsDiff(net_->values().row(0), Flat(fwd["values"]));
   const std::vector<double> ref_logits = Flat(fwd["logits"]);  // [64][7] row-major == our [7 x 64]
@@ -177,7 +185,7 @@ TEST_F(PpoReferenceTest, MinibatchStepMatchesSb3) {
   double dp = 0;
   for (std::size_t i = 0; i < p_ref.size(); ++i) {
     const double d = std::fabs(static_cast<double>(net_->params()[i]) - p_ref[i]);
-    dp = std::max(dp, d / 2e-8);
+    dp = std::max(dp, d / (shards == 1 ? 2e-8 : 4e-8));
   }
   int sign_flips = 0;
   const std::vector<float> p0 = FlatParams(ref_["params_initial"], *net_);
@@ -188,6 +196,11 @@ TEST_F(PpoReferenceTest, MinibatchStepMatchesSb3) {
   EXPECT_LE(dp, 1.0);
   EXPECT_EQ(sign_flips, 0);
 }
+
+TEST_F(PpoReferenceTest, MinibatchStepMatchesSb3) { CheckStepAgainstSb3(1); }
+TEST_F(PpoReferenceTest, MinibatchStepMatchesSb3WithTwoShards) { CheckStepAgainstSb3(2); }
+// 64 columns in 3 shards: 21, 21 and 22.
+TEST_F(PpoReferenceTest, MinibatchStepMatchesSb3WithThreeUnevenShards) { CheckStepAgainstSb3(3); }
 
 TEST_F(PpoReferenceTest, ConfigInReferenceIsWhatTheTestAssumes) {
   EXPECT_EQ(ref_["config"]["optimizer"]["eps"].get<double>(), 1e-5);
@@ -292,6 +305,7 @@ TEST(PpoLossTest, ValueClippingLimitsTheValueChange) {
   c.clip_range_vf = 0.1f;
   PpoLoss loss(c);
   const PpoLossStats st = loss.Compute(*p.net, p.Minibatch());
+  p.net->Forward(p.obs);  // the values the loss saw, in the network's own workspace
   double expect = 0;
   for (int i = 0; i < 4; ++i) {
     const auto k = static_cast<std::size_t>(i);
@@ -307,6 +321,105 @@ TEST(PpoLossTest, SingleSampleSkipsAdvantageNormalization) {
   PpoLoss loss(PpoLossConfig{});
   loss.Compute(*p.net, p.Minibatch());
   EXPECT_EQ(loss.advantages()[0], p.advantages[0]);  // SB3: only if len(advantages) > 1
+}
+
+TEST(PpoLossTest, GradientMatchesFiniteDifferencesWithShards) {
+  PpoLossConfig c;
+  c.ent_coef = 0.05f;
+  c.shards = 5;  // 12 columns: 2, 2, 3, 2, 3
+  CheckLossGradient(c, 6);
+}
+
+// Shards change only the order in which the minibatch's per-column gradient terms are added: every per-sample value
+// is bitwise the one of the unsharded pass, the statistics agree to float rounding and the gradients to a tight
+// relative tolerance.
+TEST(PpoLossTest, ShardedStepAgreesWithOneShard) {
+  for (const int b : {64, 61}) {
+    SmallProblem p = MakeProblem(b, 8);
+    PpoLossConfig one_cfg;
+    one_cfg.ent_coef = 0.01f;
+    PpoLoss one(one_cfg);
+    const PpoLossStats st1 = one.Compute(*p.net, p.Minibatch());
+    const std::vector<float> g1(p.net->grads().begin(), p.net->grads().end());
+    for (const int shards : {2, 3, 4, 7}) {
+      PpoLossConfig cfg = one_cfg;
+      cfg.shards = shards;
+      PpoLoss sharded(cfg);
+      const PpoLossStats st = sharded.Compute(*p.net, p.Minibatch());
+      const std::string where = "batch " + std::to_string(b) + ", " + std::to_string(shards) + " shards";
+      for (int i = 0; i < b; ++i) {
+        const auto k = static_cast<std::size_t>(i);
+        ASSERT_EQ(sharded.log_prob()[k], one.log_prob()[k]) << where;
+        ASSERT_EQ(sharded.ratio()[k], one.ratio()[k]) << where;
+        ASSERT_EQ(sharded.entropy()[k], one.entropy()[k]) << where;
+      }
+      EXPECT_NEAR(st.loss, st1.loss, 1e-6 * std::fabs(st1.loss)) << where;
+      EXPECT_NEAR(st.policy_loss, st1.policy_loss, 1e-6) << where;
+      EXPECT_NEAR(st.value_loss, st1.value_loss, 1e-6 * st1.value_loss) << where;
+      EXPECT_NEAR(st.approx_kl, st1.approx_kl, 1e-7) << where;
+      EXPECT_EQ(st.clip_fraction, st1.clip_fraction) << where;
+      // A sum's rounding scales with its terms, not its result: an entry that cancels to near 0 is compared on the
+      // scale of the whole gradient.
+      double g_norm = 0, d_norm = 0, worst = 0, g_max = 0;
+      for (float x : g1) g_max = std::max(g_max, std::fabs(static_cast<double>(x)));
+      for (std::size_t i = 0; i < g1.size(); ++i) {
+        const double d = static_cast<double>(p.net->grads()[i]) - g1[i];
+        g_norm += static_cast<double>(g1[i]) * g1[i];
+        d_norm += d * d;
+        worst = std::max(worst, std::fabs(d) / (1e-6 * g_max + 1e-5 * std::fabs(g1[i])));
+      }
+      EXPECT_LT(std::sqrt(d_norm / g_norm), 1e-6) << where;
+      EXPECT_LE(worst, 1.0) << where;
+    }
+  }
+}
+
+TEST(PpoLossTest, ShardComputedAloneIsThatShardsShareOfTheGradient) {
+  // What a caller running a subset of the shards does: NormalizeAdvantages, ComputeShard, then the sum in order.
+  SmallProblem p = MakeProblem(20, 10);
+  PpoLossConfig cfg;
+  cfg.shards = 3;
+  PpoLoss whole(cfg), parts(cfg);
+  const PpoLossStats st = whole.Compute(*p.net, p.Minibatch());
+  const std::vector<float> g(p.net->grads().begin(), p.net->grads().end());
+  parts.Reserve(*p.net, 20);
+  parts.NormalizeAdvantages(p.Minibatch());
+  const nn::PackedParams packed = p.net->PackParams();
+  std::vector<PpoShardSums> sums;
+  std::vector<float> total(g.size(), 0.0f);
+  nn::Vector shard(static_cast<Eigen::Index>(g.size()));  // aligned, as ComputeShard asks
+  for (int s = 0; s < 3; ++s) {
+    sums.push_back(parts.ComputeShard(*p.net, packed, p.Minibatch(), s, {shard.data(), g.size()}));
+    for (std::size_t i = 0; i < g.size(); ++i) total[i] = s == 0 ? shard[i] : total[i] + shard[i];
+  }
+  EXPECT_EQ(total, g);
+  const PpoLossStats st_parts = parts.Combine(sums);
+  EXPECT_EQ(st_parts.loss, st.loss);
+  EXPECT_EQ(st_parts.clip_fraction, st.clip_fraction);
+  EXPECT_EQ(PpoLoss::ShardColumns(20, 3, 0), std::make_pair(0, 6));
+  EXPECT_EQ(PpoLoss::ShardColumns(20, 3, 1), std::make_pair(6, 13));
+  EXPECT_EQ(PpoLoss::ShardColumns(20, 3, 2), std::make_pair(13, 20));
+}
+
+TEST(PpoLossTest, AMinibatchSmallerThanTheShardsRunsOneColumnPerShard) {
+  SmallProblem p = MakeProblem(4, 2);
+  PpoLossConfig one_cfg, cfg;
+  cfg.shards = 5;
+  PpoLoss one(one_cfg), loss(cfg);
+  one.Compute(*p.net, p.Minibatch());
+  const std::vector<float> g1(p.net->grads().begin(), p.net->grads().end());
+  loss.Compute(*p.net, p.Minibatch());
+  EXPECT_EQ(loss.active_shards(), 4);
+  for (std::size_t i = 0; i < g1.size(); ++i) {
+    ASSERT_NEAR(p.net->grads()[i], g1[i], 1e-6 + 1e-5 * std::fabs(g1[i])) << "param " << i;
+  }
+  cfg.shards = 0;
+  try {
+    PpoLoss bad(cfg);
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "ppo.shards must be >= 1 (got 0)");
+  }
 }
 
 }  // namespace
