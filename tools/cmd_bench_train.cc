@@ -167,7 +167,7 @@ void RegisterBenchTrain(CLI::App& app) {
       "Examples:\n"
       "  gridppo bench train --preset phase1\n"
       "  gridppo bench train --preset phase3 --repeats 5\n"
-      "  gridppo bench train --preset phase1 --threads 2 --compare-threads 1 --repeats 5\n"
+      "  gridppo bench train --preset phase1 --set ppo.shards=2 --threads 2 --compare-threads 1 --repeats 5\n"
       "  gridppo bench train --preset phase1 --set env.n_envs=4096 --set ppo.n_steps=32 --set ppo.n_epochs=1 "
       "--set ppo.batch_size=4096 --updates 50");
   cmd->callback([opts] { RunBenchTrain(*opts); });
