@@ -1,5 +1,5 @@
-// A work queue of training sessions over a few std::threads (each session uses TBB inside as needed), on each rank;
-// then the ranks' barrier and rank 0's read-back of the other ranks' runs.
+// A work queue of training sessions over a few std::threads, each session in a worker arena of its share of the
+// cores, on each rank; then the ranks' barrier and rank 0's read-back of the other ranks' runs.
 #include "tools/session_pool.h"
 
 #include <fmt/format.h>
@@ -16,6 +16,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "engine/parallel_for.h"
 #include "tools/progress_bar.h"
 #include "tools/run_dir.h"
 #include "tools/stop_signal.h"
@@ -87,6 +88,10 @@ std::vector<int> RankShares(const std::vector<RunSpec>& specs, int ranks) {
   return owner;
 }
 
+int SessionThreads(int sessions) {
+  return std::max(1, engine::AllowedParallelism() / std::max(1, sessions));
+}
+
 SweepResult RunSessions(const std::vector<RunSpec>& specs, int jobs, const std::string& title, bool quiet,
                         ppo::Communicator& comm, double rank_timeout) {
   if (jobs < 1) throw std::invalid_argument(fmt::format("--jobs must be >= 1 (got {})", jobs));
@@ -114,7 +119,9 @@ SweepResult RunSessions(const std::vector<RunSpec>& specs, int jobs, const std::
   std::atomic<int> skipped{0}, resumed{0}, complete{0};
   std::mutex error_mu;
   std::string first_error;
-  auto worker = [&] {
+  const int workers = std::min<int>(jobs, static_cast<int>(mine.size()));
+  const int threads = SessionThreads(workers);
+  auto run_queue = [&] {
     for (size_t k = next++; k < mine.size(); k = next++) {
       if (StopRequested()) return;
       const RunSpec& spec = specs[mine[k]];
@@ -143,8 +150,14 @@ SweepResult RunSessions(const std::vector<RunSpec>& specs, int jobs, const std::
       if (!stopped) bar.Update(++done, spec.label);  // a stopped run is not done: the bar keeps its place
     }
   };
+  auto worker = [&] {
+    // Every loop of the session (the rollout's env blocks, the update's shards, evaluation) runs on these slots,
+    // so `workers` sessions never start more threads than there are cores.
+    engine::WorkerArena arena(threads);
+    arena.Execute([&] { run_queue(); });
+  };
   std::vector<std::thread> pool;
-  for (int j = 0; j < std::min<int>(jobs, static_cast<int>(mine.size())); ++j) pool.emplace_back(worker);
+  for (int j = 0; j < workers; ++j) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
   bar.Finish();
   if (ranks == 1 && !first_error.empty()) throw std::runtime_error(first_error);

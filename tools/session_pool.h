@@ -16,6 +16,11 @@
 // job within a second (SIGTERM, then SIGKILL); then the run directories alone carry the progress, and the re-run
 // resumes each interrupted run from its latest checkpoint.
 //
+// Cores: the pool runs min(jobs, runs) sessions at once, each in a worker arena (engine/parallel_for.h) of
+// SessionThreads of them, so two sessions on two cores keep one thread each rather than four threads fighting for
+// two cores; a session gets more only when cores would otherwise be idle (jobs or runs fewer than cores). Results
+// do not depend on it (a run's results do not depend on its thread count).
+//
 // Threading: RunSessions is called from the main thread; it starts and joins its own workers.
 #pragma once
 
@@ -47,6 +52,9 @@ struct SweepResult {
 // Which rank trains each spec: longest first (total_timesteps), each to the rank with the least work so far, ties
 // to the lower rank. A function of the specs and the rank count alone, so every rank computes the same shares.
 std::vector<int> RankShares(const std::vector<RunSpec>& specs, int ranks);
+//
+// Threads per session when `sessions` run at once: AllowedParallelism() / sessions, at least 1.
+int SessionThreads(int sessions);
 
 // Throws std::invalid_argument when two specs share a run directory, and the first session error (naming its
 // label) after all workers have stopped.
