@@ -77,13 +77,13 @@ StateRegistry LearnerState(Learner& learner) {
   RegisterPolicy(reg, net, learner.vecnorm_, n_envs);
   nn::Adam& adam = learner.adam_;
   // Adam's state is set as a whole (step, m, v); the moments are staged here and set with the step.
-  auto m = std::make_shared<std::vector<float>>(adam.exp_avg().begin(), adam.exp_avg().end());
-  auto v = std::make_shared<std::vector<float>>(adam.exp_avg_sq().begin(), adam.exp_avg_sq().end());
-  AddLayout(reg, net, *m, "adam.exp_avg.");
-  AddLayout(reg, net, *v, "adam.exp_avg_sq.");
+  auto m1 = std::make_shared<std::vector<float>>(adam.exp_avg().begin(), adam.exp_avg().end());
+  auto m2 = std::make_shared<std::vector<float>>(adam.exp_avg_sq().begin(), adam.exp_avg_sq().end());
+  AddLayout(reg, net, *m1, "adam.exp_avg.");
+  AddLayout(reg, net, *m2, "adam.exp_avg_sq.");
   reg.AddValues<std::int64_t>(
       "adam.step", {1}, [&adam] { return std::vector<std::int64_t>{adam.step()}; },
-      [&adam, m, v](const std::vector<std::int64_t>& s) { adam.SetState(s[0], *m, *v); },
+      [&adam, m1, m2](const std::vector<std::int64_t>& s) { adam.SetState(s[0], *m1, *m2); },
       [](const std::vector<std::int64_t>& s) { return AllIn<std::int64_t>(s, 0, kNoMax); });
 
   // The rollout: the engine's own state columns (walls, agents, step counts, episode RNG, obs), mid-episode, and

@@ -18,11 +18,11 @@ namespace gridppo::nn {
 namespace {
 
 using testing::RandomMatrix;
+using testing::SameBits;
 
 #define REQUIRE_BF16() \
   if (!CpuHasBf16()) GTEST_SKIP() << "this CPU lacks AVX512_BF16: the bf16 kernels cannot run here"
 
-bool SameBits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 constexpr double kU = 1.0 / 256;  // bf16's unit roundoff, 2^-8
 

@@ -15,8 +15,8 @@ namespace gridppo::nn {
 namespace {
 
 using testing::RandomMatrix;
+using testing::SameBits;
 
-bool SameBits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 TEST(DenseForwardTest, EveryOutputFollowsTheSpecifiedOrderBitwise) {
   for (int in : {1, 3, 15, 16, 17, 64, 147}) {

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <functional>
 #include <random>
@@ -42,6 +43,9 @@ inline void ExpectGradientMatches(float* x, std::size_t n, const std::function<d
   }
   EXPECT_EQ(failures, 0) << what;
 }
+
+// Bitwise equality (distinguishes -0 from +0 and compares NaN payloads), for results that must be bit-identical.
+inline bool SameBits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 inline std::filesystem::path TempDir() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();

@@ -52,7 +52,7 @@ TEST(AsyncLearnerTest, CheckpointHoldsTheEnvWhereTheLastTrainedUpdateEnded) {
   const Config cfg = AsyncConfig({"run.max_policy_lag=2", "oppo.multi_batch=2", "run.total_timesteps=48000"});
   Learner a(cfg);
   for (int u = 0; u < 3; ++u) a.RunUpdate();
-  const std::string path = (std::filesystem::temp_directory_path() / "gridppo_actor_pool_test_resume").string();
+  const std::string path = test::TempPath("resume");
   SaveCheckpoint(path, a);
   const nn::SafetensorsFile f = nn::SafetensorsFile::Read(path);
   // 3 updates x K = 2 slabs x n_steps = 8 vector steps, although the actors have run up to two updates further.
@@ -82,8 +82,7 @@ TEST(AsyncLearnerTest, CheckpointHoldsTheEnvWhereTheLastTrainedUpdateEnded) {
 // end bit-identical) but not the uninterrupted run, whose updates r..r+L-1 trained on versions r-L..r-1.
 TEST(AsyncLearnerTest, ResumeReplaysTheDocumentedScheduleDeterministically) {
   const Config cfg = AsyncConfig({"run.max_policy_lag=2", "run.total_timesteps=19200"});  // 8 updates of 2400 steps
-  const std::string dir = std::filesystem::temp_directory_path().string();
-  const std::string at3 = dir + "/gridppo_actor_pool_test_async_at3";
+  const std::string at3 = test::TempPath("async_at3");
   Learner a(cfg);
   for (int u = 0; u < 3; ++u) a.RunUpdate();
   SaveCheckpoint(at3, a);
@@ -92,7 +91,7 @@ TEST(AsyncLearnerTest, ResumeReplaysTheDocumentedScheduleDeterministically) {
     a.RunUpdate();
     uninterrupted.push_back(a.policy_version_min());
   }
-  const std::string end_a = dir + "/gridppo_actor_pool_test_async_end_a";
+  const std::string end_a = test::TempPath("async_end_a");
   SaveCheckpoint(end_a, a);
   const auto resume = [&](const std::string& name, std::vector<uint32_t>* versions) {
     Learner b(cfg);
@@ -102,7 +101,7 @@ TEST(AsyncLearnerTest, ResumeReplaysTheDocumentedScheduleDeterministically) {
       EXPECT_EQ(b.policy_version_min(), b.policy_version_max());
       versions->push_back(b.policy_version_min());
     }
-    const std::string path = dir + "/gridppo_actor_pool_test_async_" + name;
+    const std::string path = test::TempPath("async_" + name);
     SaveCheckpoint(path, b);
     std::string bytes = RunStateBytes(path);
     std::filesystem::remove(path);

@@ -8,6 +8,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "temp_path.h"
+
 namespace gridppo::ppo {
 namespace {
 
@@ -28,7 +30,7 @@ TEST(EpisodeInfoBufferTest, KeepsTheLastHundredEpisodes) {
 }
 
 TEST(ProgressLoggerTest, WritesFixedColumnsAndLeavesMissingCellsEmpty) {
-  const std::string path = (std::filesystem::temp_directory_path() / "gridppo_progress_test.csv").string();
+  const std::string path = test::TempPath("progress.csv");
   {
     ProgressLogger log({"time/total_timesteps", "train/loss"}, path, false, 0);
     log.Record("time/total_timesteps", 2048);

@@ -5,6 +5,7 @@
 
 #include "nn/safetensors.h"
 #include "ppo/checkpoint.h"
+#include "temp_path.h"
 
 namespace gridppo::ppo {
 namespace {
@@ -30,7 +31,7 @@ TEST(RunIdentityTest, EveryKeyButThreadsTheBudgetAndTheRollbackRatesMakesAnother
 }
 
 TEST(RunIdentityTest, ALearnerRefusesAnotherRunsCheckpointAndTheTimesComeBack) {
-  const std::string path = (std::filesystem::temp_directory_path() / "gridppo_run_identity_test").string();
+  const std::string path = test::TempPath("run_identity");
   {
     Learner a(Small({"run.seed=2"}));
     a.RunUpdate();

@@ -106,7 +106,9 @@ TEST(Cli, VersionAndHelp) {
   // Whether this build spreads sweeps over MPI ranks; started without a launcher, the process is a single one.
   EXPECT_NE(h.out.find(gridppo::ppo::MpiBuilt() ? "MPI: on (" : "MPI: off (built without MPI"), std::string::npos)
       << h.out;
-  if (gridppo::ppo::MpiBuilt()) EXPECT_NE(h.out.find("this process: single process)"), std::string::npos) << h.out;
+  if (gridppo::ppo::MpiBuilt()) {
+    EXPECT_NE(h.out.find("this process: single process)"), std::string::npos) << h.out;
+  }
 }
 
 }  // namespace
