@@ -1,6 +1,8 @@
 // Adam with torch 1.13 semantics; see adam.h.
 // The update runs 16 parameters per AVX-512 instruction; the FMAs are written out and contraction is off, so the
-// vector body and the scalar tail round identically (sqrt and division are correctly rounded in both).
+// vector body and the scalar tail round identically (sqrt and division are correctly rounded in both). The pragma
+// is pushed and popped so that it ends with this file in a unity build, too.
+#pragma GCC push_options
 #pragma GCC optimize("fp-contract=off")
 
 #include "nn/adam.h"
@@ -69,3 +71,5 @@ void Adam::SetState(std::int64_t step, std::span<const float> exp_avg, std::span
 }
 
 }  // namespace gridppo::nn
+
+#pragma GCC pop_options

@@ -1,5 +1,6 @@
 // GAE: envs in blocks of kBlock columns, steps backwards; the float64 accumulators live on the stack.
 // Bit-exactness with numpy needs every product rounded before it is added: no fused multiply-add contraction.
+#pragma GCC push_options  // popped at the end, so the pragma ends with this file in a unity build too
 #pragma GCC optimize("fp-contract=off")
 
 #include "ppo/gae.h"
@@ -55,3 +56,5 @@ float BootstrapTimeout(float reward, float terminal_value, double gamma) {
 }
 
 }  // namespace gridppo::ppo
+
+#pragma GCC pop_options

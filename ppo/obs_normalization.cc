@@ -1,5 +1,6 @@
 // ObsNormalization: one kernel for float32 and uint8 rows, eight dims per AVX-512 instruction where available.
 // Bit-exactness with numpy needs every operation rounded on its own: no fused multiply-add contraction.
+#pragma GCC push_options  // popped at the end, so the pragma ends with this file in a unity build too
 #pragma GCC optimize("fp-contract=off")
 
 #include "ppo/obs_normalization.h"
@@ -67,3 +68,5 @@ void StdDevOf(std::span<const double> var, double eps, std::span<double> std_dev
 }
 
 }  // namespace gridppo::ppo
+
+#pragma GCC pop_options

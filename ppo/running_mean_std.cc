@@ -1,5 +1,6 @@
 // Running mean/variance (SB3 RunningMeanStd): batch -> per-column moments in the batch dtype -> float64 merge.
 // Bit-exactness with numpy needs every product rounded before it is added: no fused multiply-add contraction.
+#pragma GCC push_options  // popped at the end, so the pragma ends with this file in a unity build too
 #pragma GCC optimize("fp-contract=off")
 
 #include "ppo/running_mean_std.h"
@@ -164,3 +165,5 @@ void RunningMeanStd::SetState(std::span<const double> mean, std::span<const doub
 }
 
 }  // namespace gridppo::ppo
+
+#pragma GCC pop_options

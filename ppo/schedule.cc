@@ -1,5 +1,6 @@
 // Learning-rate and bonus schedules.
 // Bit-exactness with numpy needs every product rounded before it is added: no fused multiply-add contraction.
+#pragma GCC push_options  // popped at the end, so the pragma ends with this file in a unity build too
 #pragma GCC optimize("fp-contract=off")
 
 #include "ppo/schedule.h"
@@ -44,3 +45,5 @@ double BonusBeta(double beta0, std::int64_t update, std::int64_t num_updates) {
 }
 
 }  // namespace gridppo::ppo
+
+#pragma GCC pop_options

@@ -1,5 +1,6 @@
 // VecNormalize: per-step update order and dtypes exactly as SB3 2.3.2 (float64 stats, float32 reward arithmetic).
 // Bit-exactness with numpy needs every product rounded before it is added: no fused multiply-add contraction.
+#pragma GCC push_options  // popped at the end, so the pragma ends with this file in a unity build too
 #pragma GCC optimize("fp-contract=off")
 
 #include "ppo/vec_normalize.h"
@@ -89,3 +90,5 @@ void VecNormalize::ImportState(const VecNormalizeState& state) {
 }
 
 }  // namespace gridppo::ppo
+
+#pragma GCC pop_options

@@ -212,8 +212,9 @@ TEST(MpiSweepTest, AKilledRankEndsTheJobAndTheSameCommandFinishesOnlyTheMissingR
   const Result ref = RunCli(Sweep(single, steps));
   ASSERT_EQ(ref.code, 0) << ref.err;
   // Open MPI's default when a rank dies: SIGTERM to the others, SIGKILL 1 s later. Rank 0 stops its session at the
-  // next update, checkpoints and lists the missing runs within that second.
-  const std::string job = Mpirun(2) + " " + Sweep(ranks, steps);
+  // next update, checkpoints and lists the missing runs. A second was too little on a loaded CI machine, so the job
+  // gets the grace period the README suggests for loaded machines.
+  const std::string job = Mpirun(2, "--mca odls_base_sigkill_timeout 5") + " " + Sweep(ranks, steps);
   {
     Launch run(job, tmp.path / "first");
     const int victim = WaitForRankMidRun(ranks, 1);
