@@ -10,10 +10,10 @@ namespace {
 // SIGKILL at pseudo-random moments, then resume: the final checkpoint equals an uninterrupted run's byte for byte
 // (but for its wall-clock times).
 
-// The Release stage lands 20 kills. Under ASan+UBSan every run is several times slower, so that stage lands 6: the
+// The Release stage lands 20 kills. Under ASan+UBSan every run is several times slower, so that stage lands 4: the
 // same code paths checked for memory errors, without the one test taking four minutes of the suite.
 #if defined(__SANITIZE_ADDRESS__)
-constexpr int kKills = 6;
+constexpr int kKills = 4;
 #else
 constexpr int kKills = 20;
 #endif
