@@ -27,7 +27,7 @@ EnvConfig TaskConfig(Task t) {
 }
 
 // Test-local action stream (not a production domain).
-std::vector<uint8_t> RandomActions(int n, uint64_t t) {
+std::vector<uint8_t> KernelRandomActions(int n, uint64_t t) {
   std::vector<uint8_t> a(n);
   r123::Philox4x32 rng;
   for (int e = 0; e < n; ++e) {
@@ -111,7 +111,7 @@ TEST(CellKernel, DropOnlyOntoEmptyCellsAndLavaEndsWithoutReward) {
   EXPECT_EQ(r.env.episode_length()[0], 7);
 }
 
-uint64_t RunHash(const EnvConfig& c, int n, int block, int threads, int steps) {
+uint64_t KernelRunHash(const EnvConfig& c, int n, int block, int threads, int steps) {
   WorkerArena arena(threads);  // the seam the engine loops on, so TSan builds honour the thread count
   uint64_t h = 1469598103934665603ull;
   auto mix = [&h](const void* p, size_t bytes) {
@@ -122,7 +122,7 @@ uint64_t RunHash(const EnvConfig& c, int n, int block, int threads, int steps) {
     BatchedEnv env(c, n, 99, block);
     mix(env.obs().data(), env.obs().size());
     for (int t = 0; t < steps; ++t) {
-      env.Step(RandomActions(n, t));
+      env.Step(KernelRandomActions(n, t));
       mix(env.obs().data(), env.obs().size());
       mix(env.reward().data(), env.reward().size_bytes());
       mix(env.terminated().data(), n);
@@ -136,19 +136,19 @@ TEST(CellKernel, SameStreamAcrossThreadsAndBlockSizes) {
   for (Task t : kCellTasks) {
     EnvConfig c = TaskConfig(t);
     c.max_steps = 30;  // many auto-resets
-    const uint64_t base = RunHash(c, 300, 256, 1, 90);
-    EXPECT_EQ(RunHash(c, 300, 256, 2, 90), base) << TaskName(t);
-    EXPECT_EQ(RunHash(c, 300, 7, 2, 90), base) << TaskName(t);
-    EXPECT_EQ(RunHash(c, 300, 1000, 1, 90), base) << TaskName(t);
+    const uint64_t base = KernelRunHash(c, 300, 256, 1, 90);
+    EXPECT_EQ(KernelRunHash(c, 300, 256, 2, 90), base) << TaskName(t);
+    EXPECT_EQ(KernelRunHash(c, 300, 7, 2, 90), base) << TaskName(t);
+    EXPECT_EQ(KernelRunHash(c, 300, 1000, 1, 90), base) << TaskName(t);
     c.max_steps = 31;
-    EXPECT_NE(RunHash(c, 300, 256, 1, 90), base) << TaskName(t);
+    EXPECT_NE(KernelRunHash(c, 300, 256, 1, 90), base) << TaskName(t);
   }
 }
 
 TEST(CellKernel, ExportedStateResumesBitExactly) {
   const EnvConfig c = TaskConfig(Task::kDoorKey8);
   BatchedEnv a(c, 40, 5, 16);
-  for (int t = 0; t < 200; ++t) a.Step(RandomActions(40, t));
+  for (int t = 0; t < 200; ++t) a.Step(KernelRandomActions(40, t));
   BatchedEnv b(c, 40, 5, 16);
   auto from = a.StateColumns();
   auto to = b.StateColumns();
@@ -159,7 +159,7 @@ TEST(CellKernel, ExportedStateResumesBitExactly) {
     std::memcpy(to[i].bytes.data(), from[i].bytes.data(), from[i].bytes.size());
   }
   for (int t = 200; t < 400; ++t) {
-    const auto acts = RandomActions(40, t);
+    const auto acts = KernelRandomActions(40, t);
     a.Step(acts);
     b.Step(acts);
     ASSERT_TRUE(std::equal(a.obs().begin(), a.obs().end(), b.obs().begin())) << t;
