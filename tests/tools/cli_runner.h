@@ -31,16 +31,20 @@ inline std::string Slurp(const std::string& path) {
   return ss.str();
 }
 
+// Runs a shell command line with stdout and stderr captured in log_base + ".out" / ".err" (left in place).
+inline Result RunShell(const std::string& line, const std::string& log_base) {
+  const std::string out = log_base + ".out", err = log_base + ".err";
+  const int status = std::system((line + " >'" + out + "' 2>'" + err + "'").c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(out), Slurp(err)};
+}
+
 inline Result RunCli(const std::string& args) {
   static std::atomic<int> counter{0};
   const std::string base = ::testing::TempDir() + "gridppo_cli_run_" + std::to_string(getpid()) + "_" +
                            std::to_string(counter++);
-  const std::string out = base + ".out", err = base + ".err";
-  const std::string cmd = std::string("'") + GRIDPPO_CLI + "' " + args + " >'" + out + "' 2>'" + err + "'";
-  const int status = std::system(cmd.c_str());
-  Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(out), Slurp(err)};
-  std::remove(out.c_str());
-  std::remove(err.c_str());
+  Result r = RunShell(std::string("'") + GRIDPPO_CLI + "' " + args, base);
+  std::remove((base + ".out").c_str());
+  std::remove((base + ".err").c_str());
   return r;
 }
 

@@ -29,6 +29,7 @@ namespace {
 namespace fs = std::filesystem;
 using gridppo::testing_cli::Result;
 using gridppo::testing_cli::RunCli;
+using gridppo::testing_cli::RunShell;
 using gridppo::testing_cli::Slurp;
 using namespace std::chrono_literals;
 
@@ -56,13 +57,6 @@ std::string Mpirun(int ranks, const std::string& mpi_flags = "") {
   ::setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 0);
   ::setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 0);
   return std::string(GRIDPPO_MPIEXEC) + " -np " + std::to_string(ranks) + " --oversubscribe " + mpi_flags + " " + GRIDPPO_CLI;
-}
-
-// Runs a shell command line (mpirun ...) with stdout/stderr captured, as RunCli does for the CLI itself.
-Result RunShell(const std::string& line, const fs::path& log) {
-  const std::string cmd = line + " >'" + log.string() + ".out' 2>'" + log.string() + ".err'";
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(log.string() + ".out"), Slurp(log.string() + ".err")};
 }
 
 // A text with its timings blanked: the table's and CSV's seconds differ from one run to the next, nothing else may.
