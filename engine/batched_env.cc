@@ -13,19 +13,23 @@
 namespace gridppo::engine {
 namespace {
 
-const EnvConfig& Checked(const EnvConfig& config, int num_envs, int block_size) {
+const EnvConfig& Checked(const EnvConfig& config, int num_envs, int block_size, int first_env) {
   config.Validate();
   if (num_envs < 1 || num_envs > BatchedEnv::kMaxEnvs) {
     throw EnvConfigError(fmt::format("num_envs must be in [1, {}] (got {})", BatchedEnv::kMaxEnvs, num_envs));
   }
   if (block_size < 1) throw EnvConfigError(fmt::format("block_size must be >= 1 (got {})", block_size));
+  if (first_env < 0 || first_env > BatchedEnv::kMaxEnvs - num_envs) {
+    throw EnvConfigError(fmt::format("first_env must be in [0, {}] for {} envs (got {})",
+                                     BatchedEnv::kMaxEnvs - num_envs, num_envs, first_env));
+  }
   return config;
 }
 
 }  // namespace
 
-BatchedEnv::BatchedEnv(const EnvConfig& config, int num_envs, uint64_t seed, int block_size)
-    : batch_(Checked(config, num_envs, block_size), num_envs, seed),
+BatchedEnv::BatchedEnv(const EnvConfig& config, int num_envs, uint64_t seed, int block_size, int first_env)
+    : batch_(Checked(config, num_envs, block_size, first_env), num_envs, seed, first_env),
       block_size_(block_size),
       obs_size_(batch_.config.ObsSize()),
       obs_(static_cast<size_t>(num_envs) * obs_size_, 0),

@@ -32,14 +32,17 @@ class BatchedEnv {
   static constexpr int kDefaultBlockSize = 256;
   static constexpr int kMaxEnvs = 1 << 24;
 
-  // Throws EnvConfigError for a bad config, num_envs outside [1, kMaxEnvs] or block_size < 1.
-  BatchedEnv(const EnvConfig& config, int num_envs, uint64_t seed, int block_size = kDefaultBlockSize);
+  // Throws EnvConfigError for a bad config, num_envs outside [1, kMaxEnvs], block_size < 1 or a negative first_env.
+  // first_env: the global index of env 0 when these envs are one rank's slice of a larger set (GridBatch).
+  BatchedEnv(const EnvConfig& config, int num_envs, uint64_t seed, int block_size = kDefaultBlockSize,
+             int first_env = 0);
 
   int num_envs() const { return batch_.num_envs; }
   const EnvConfig& config() const { return batch_.config; }  // Resolved(): the settings in force
   int obs_size() const { return obs_size_; }
   int block_size() const { return block_size_; }
   uint64_t seed() const { return batch_.seed; }
+  int first_env() const { return batch_.first_env; }
 
   // Every env starts episode 0 (layout from (seed, env, 0)); writes obs, clears reward and flags.
   void Reset();

@@ -15,10 +15,11 @@ EnvConfig Validated(const EnvConfig& config) {
 
 }  // namespace
 
-GridBatch::GridBatch(const EnvConfig& cfg, int n, uint64_t s)
+GridBatch::GridBatch(const EnvConfig& cfg, int n, uint64_t s, int first)
     : config(Validated(cfg)),
       num_envs(n),
       seed(s),
+      first_env(first),
       half_view(config.view_size / 2),
       bit_offset(config.view_size - 1),
       mask_count(config.size + 2 * (config.view_size / 2)),
@@ -83,10 +84,10 @@ TaskLayout GridBatch::EnvTaskLayout(int env) const {
 
 void GridBatch::ResetEnv(int env) {
   if (config.IsCellTask()) {
-    SetEnvTaskLayout(env, GenerateTaskLayout(config.task, seed, static_cast<uint64_t>(env), episode_index[env]));
+    SetEnvTaskLayout(env, GenerateTaskLayout(config.task, seed, static_cast<uint64_t>(first_env) + env, episode_index[env]));
     return;
   }
-  SetEnvLayout(env, GenerateLayout(config, seed, static_cast<uint64_t>(env), episode_index[env]));
+  SetEnvLayout(env, GenerateLayout(config, seed, static_cast<uint64_t>(first_env) + env, episode_index[env]));
 }
 
 Layout GridBatch::EnvLayout(int env) const {

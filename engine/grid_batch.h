@@ -29,11 +29,14 @@ struct StateColumn {
 };
 
 struct GridBatch {
-  GridBatch(const EnvConfig& config, int num_envs, uint64_t seed);
+  // first_env: the global index of env 0 here, when this batch is one slice of a larger env set (a data-parallel
+  // rank's share): layouts are keyed by the global index, so a slice draws exactly what the whole set would.
+  GridBatch(const EnvConfig& config, int num_envs, uint64_t seed, int first_env = 0);
 
   EnvConfig config;  // Resolved(): a Minigrid task's own size, occlusion and step limit
   int num_envs;
   uint64_t seed;
+  int first_env;     // global index of env 0 (the RNG key offset)
   int half_view;     // view_size / 2
   int bit_offset;    // view_size - 1: bit index of world coordinate 0 in a mask
   int mask_count;    // size + 2 * half_view masks of each kind
@@ -45,7 +48,7 @@ struct GridBatch {
   std::vector<int32_t> step_count;
   std::vector<double> episode_return;
   std::vector<int32_t> episode_length;
-  std::vector<uint64_t> episode_index;  // the per-env RNG state: layouts draw from (seed, env, episode_index)
+  std::vector<uint64_t> episode_index;  // the per-env RNG state: layouts draw from (seed, first_env + env, episode_index)
   // Minigrid tasks only (empty for RobotToExit): kPlaneCells codes per env, and the carried code (kCellEmpty: none).
   std::vector<uint8_t> cells;
   std::vector<uint8_t> carrying;
