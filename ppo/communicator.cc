@@ -1,8 +1,11 @@
 // The single-process communicator, the choice of world (MPI only when launched as a rank) and the process's world.
 #include "ppo/communicator.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <exception>
 #include <stdexcept>
 
 namespace gridppo::ppo {
@@ -23,6 +26,13 @@ class SingleProcessCommunicator final : public Communicator {
   void AllreduceSum(std::span<double>) override {}
   void AllreduceSum(std::span<float>) override {}
   void AllreduceSum(std::span<int64_t>) override {}
+  void Allgather(std::span<const double> mine, std::span<double> all) override {
+    std::copy(mine.begin(), mine.end(), all.begin());
+  }
+  void GatherToRoot(std::span<const std::byte> mine, std::vector<std::byte>& all) override {
+    all.assign(mine.begin(), mine.end());
+  }
+  void Broadcast(std::vector<std::byte>&) override {}
   bool WaitForAll(const std::function<bool()>&, double) override { return true; }
   [[noreturn]] void Abort(int code) override {
     std::fflush(nullptr);
@@ -33,6 +43,27 @@ class SingleProcessCommunicator final : public Communicator {
 Communicator* g_world = nullptr;
 
 }  // namespace
+
+void OnRoot(Communicator& comm, const std::function<void()>& work) {
+  std::string error;
+  std::exception_ptr failure;
+  if (comm.root()) {
+    try {
+      work();
+    } catch (const std::exception& e) {
+      error = *e.what() != '\0' ? e.what() : "failed";
+      failure = std::current_exception();
+    }
+  }
+  if (comm.size() > 1) {
+    std::vector<std::byte> message(error.size());
+    std::memcpy(message.data(), error.data(), error.size());
+    comm.Broadcast(message);
+    error.assign(reinterpret_cast<const char*>(message.data()), message.size());
+  }
+  if (failure) std::rethrow_exception(failure);
+  if (!error.empty()) throw std::runtime_error("rank 0: " + error);
+}
 
 std::unique_ptr<Communicator> MakeSingleProcessCommunicator() {
   return std::make_unique<SingleProcessCommunicator>();

@@ -2,6 +2,8 @@
 //   rank/size     -> which share of the work is this process's (a sweep's runs; later, a run's envs)
 //   WaitForAll    -> a barrier that can give up, so a rank that died or hangs never holds the others forever
 //   AllreduceSum  -> element-wise sums over ranks in rank order: the same bits on every rank and in every repeat
+//   Allgather     -> every rank's values, in rank order, on every rank (the statistics' parallel merge)
+//   GatherToRoot / Broadcast -> bytes to rank 0 and from it (checkpoints: rank 0 owns the run directory)
 // Two implementations behind one interface: a single process (size 1, every collective the identity), used
 // whenever gridppo is built without MPI or started without a launcher, and MPI's world (ppo/mpi_communicator.cc,
 // built with GRIDPPO_MPI). ppo/ owns the seam because data-parallel training (the learner's gradient sum) is ppo's;
@@ -22,6 +24,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <vector>
 
 namespace gridppo::ppo {
 
@@ -40,6 +43,14 @@ class Communicator {
   virtual void AllreduceSum(std::span<double> data) = 0;
   virtual void AllreduceSum(std::span<float> data) = 0;
   virtual void AllreduceSum(std::span<int64_t> data) = 0;
+  // Every rank's `mine` (the same length on every rank), concatenated in rank order into `all` on every rank;
+  // all.size() == mine.size() * size().
+  virtual void Allgather(std::span<const double> mine, std::span<double> all) = 0;
+  // Every rank's bytes (any length each) concatenated in rank order into `all` on rank 0; `all` is left empty on the
+  // other ranks.
+  virtual void GatherToRoot(std::span<const std::byte> mine, std::vector<std::byte>& all) = 0;
+  // Rank 0's `bytes` (any length) onto every rank, replacing theirs.
+  virtual void Broadcast(std::vector<std::byte>& bytes) = 0;
 
   // A barrier that can give up: true once every rank has called it. While waiting it calls keep_waiting() every
   // poll_seconds and returns false as soon as that says no; the other ranks may then still be waiting (or dead),
@@ -49,6 +60,11 @@ class Communicator {
   // Ends every rank of the job with this exit code (MPI_Abort; one process: std::exit after flushing stdio).
   [[noreturn]] virtual void Abort(int code) = 0;
 };
+
+// Runs `work` on rank 0 only, and lets every rank know how it went: an exception there is rethrown on rank 0 and
+// reported on the others as a std::runtime_error with its message, so no rank waits in a later collective for one
+// that failed (rank 0 owns the run directory: its files are written and read there). A collective.
+void OnRoot(Communicator& comm, const std::function<void()>& work);
 
 // The single-process communicator: rank 0 of 1.
 std::unique_ptr<Communicator> MakeSingleProcessCommunicator();

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
@@ -55,6 +56,41 @@ class MpiCommunicator final : public Communicator {
   void AllreduceSum(std::span<float> data) override { SumInRankOrder(data); }
   void AllreduceSum(std::span<int64_t> data) override { SumInRankOrder(data); }
 
+  void Allgather(std::span<const double> mine, std::span<double> all) override {
+    if (all.size() != mine.size() * static_cast<size_t>(size_)) throw std::invalid_argument("Allgather: all.size()");
+    Check(MPI_Allgather(mine.data(), static_cast<int>(mine.size()), MPI_DOUBLE, all.data(),
+                        static_cast<int>(mine.size()), MPI_DOUBLE, MPI_COMM_WORLD),
+          "MPI_Allgather");
+  }
+
+  void GatherToRoot(std::span<const std::byte> mine, std::vector<std::byte>& all) override {
+    const int n = Count(mine.size());
+    counts_.assign(size_, 0);
+    Check(MPI_Gather(&n, 1, MPI_INT, counts_.data(), 1, MPI_INT, 0, MPI_COMM_WORLD), "MPI_Gather");
+    all.clear();
+    if (rank_ == 0) {
+      offsets_.assign(size_, 0);
+      size_t total = 0;
+      for (int r = 0; r < size_; ++r) offsets_[r] = Count(total), total += static_cast<size_t>(counts_[r]);
+      all.resize(total);
+    }
+    Check(MPI_Gatherv(mine.data(), n, MPI_BYTE, all.data(), counts_.data(), offsets_.data(), MPI_BYTE, 0,
+                      MPI_COMM_WORLD),
+          "MPI_Gatherv");
+  }
+
+  void Broadcast(std::vector<std::byte>& bytes) override {
+    int64_t n = static_cast<int64_t>(bytes.size());
+    Check(MPI_Bcast(&n, 1, MPI_INT64_T, 0, MPI_COMM_WORLD), "MPI_Bcast");
+    bytes.resize(static_cast<size_t>(n));
+    // In pieces below 2^31 bytes: MPI counts are int.
+    constexpr size_t kPiece = size_t{1} << 30;
+    for (size_t off = 0; off < bytes.size(); off += kPiece) {
+      const int len = static_cast<int>(std::min(kPiece, bytes.size() - off));
+      Check(MPI_Bcast(bytes.data() + off, len, MPI_BYTE, 0, MPI_COMM_WORLD), "MPI_Bcast");
+    }
+  }
+
   bool WaitForAll(const std::function<bool()>& keep_waiting, double poll_seconds) override {
     MPI_Request req;
     Check(MPI_Ibarrier(MPI_COMM_WORLD, &req), "MPI_Ibarrier");
@@ -99,8 +135,14 @@ class MpiCommunicator final : public Communicator {
     }
   }
 
+  static int Count(size_t n) {
+    if (n > static_cast<size_t>(INT32_MAX)) throw std::length_error("MPI: a message of more than 2^31 bytes");
+    return static_cast<int>(n);
+  }
+
   int rank_ = 0, size_ = 1;
   std::string library_;
+  std::vector<int> counts_, offsets_;  // GatherToRoot's per-rank byte counts and displacements
   std::vector<std::byte> gathered_;  // reused: a steady-state allreduce allocates nothing
 };
 
