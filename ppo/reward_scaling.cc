@@ -14,7 +14,11 @@ RewardScaler::RewardScaler(int n_envs, double reward_clip)
 
 void RewardScaler::Scale(const float* rewards, float* out) {
   for (int e = 0; e < n_envs_; ++e) clipped_[e] = static_cast<double>(std::clamp(rewards[e], -clip_, clip_));
-  if (training_) rms_.Update(clipped_.data(), n_envs_, 1);
+  if (training_ && merge_) {
+    merge_->Update(rms_, clipped_.data(), n_envs_);
+  } else if (training_) {
+    rms_.Update(clipped_.data(), n_envs_, 1);
+  }
   const double denom = std::sqrt(rms_.var()[0]) + kStdEpsilon;
   for (int e = 0; e < n_envs_; ++e) out[e] = static_cast<float>(clipped_[e] / denom);
 }

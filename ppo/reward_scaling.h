@@ -13,8 +13,11 @@
 // Threading: not thread-safe; the learner thread owns it.
 #pragma once
 
+#include <memory>
 #include <vector>
 
+#include "ppo/communicator.h"
+#include "ppo/rank_moments.h"
 #include "ppo/running_mean_std.h"
 
 namespace gridppo::ppo {
@@ -31,6 +34,8 @@ class RewardScaler {
   void ScaleFrozen(const float* rewards, float* out, int n) const;
 
   void set_training(bool training) { training_ = training; }
+  // Data-parallel: the rewards are one rank's envs, and each update merges them over all ranks first.
+  void MergeAcrossRanks(Communicator& comm) { merge_ = std::make_unique<RankMoments>(comm, 1); }
   const RunningMeanStd& rms() const { return rms_; }
   RunningMeanStd& mutable_rms() { return rms_; }  // checkpoint import
 
@@ -40,6 +45,7 @@ class RewardScaler {
   bool training_ = true;
   RunningMeanStd rms_;
   std::vector<double> clipped_;  // [n_envs] scratch, allocated once
+  std::unique_ptr<RankMoments> merge_;
 };
 
 }  // namespace gridppo::ppo

@@ -12,7 +12,7 @@ namespace gridppo::ppo {
 
 void ShapeRewards(const Config& cfg, std::int64_t update, std::int64_t num_updates,
                   std::span<TrajectorySlab* const> slabs, RewardScaler& scaler, std::span<float> q,
-                  std::span<float> rewards) {
+                  std::span<float> rewards, RankMoments* ranks) {
   const int multi_batch = static_cast<int>(slabs.size());
   const int n_envs = slabs[0]->schema.n_envs;
   const size_t per_slab = slabs[0]->transitions();
@@ -25,11 +25,18 @@ void ShapeRewards(const Config& cfg, std::int64_t update, std::int64_t num_updat
   const double beta = BonusBeta(op.beta0, update, num_updates);
   if (op.bonus == BonusKind::kStudy) {
     // The paper's bonus: beta_u * std(rewards of this multi-batch), the same shift for every transition.
-    double mean = 0, var = 0;
-    for (float r : rewards) mean += r;
-    mean /= static_cast<double>(samples);
-    for (float r : rewards) var += (r - mean) * (r - mean);
-    const float shift = static_cast<float>(beta * std::sqrt(var / static_cast<double>(samples)));
+    double var = 0;
+    if (ranks != nullptr) {
+      ranks->Gather(rewards.data(), static_cast<int>(samples));
+      var = ranks->var()[0];
+    } else {
+      double mean = 0;
+      for (float r : rewards) mean += r;
+      mean /= static_cast<double>(samples);
+      for (float r : rewards) var += (r - mean) * (r - mean);
+      var /= static_cast<double>(samples);
+    }
+    const float shift = static_cast<float>(beta * std::sqrt(var));
     for (float& r : rewards) r += shift;
   } else if (op.bonus == BonusKind::kElliptical) {
     for (int k = 0; k < multi_batch; ++k) {

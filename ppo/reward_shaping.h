@@ -18,13 +18,16 @@
 
 #include "ppo/trajectory_slab.h"
 #include "ppo/config.h"
+#include "ppo/rank_moments.h"
 #include "ppo/reward_scaling.h"
 
 namespace gridppo::ppo {
 
 // rewards: [slabs.size()][n_steps][n_envs]; q: [n_envs], the q_reward carried between updates (episode scope).
+// ranks: data-parallel only (else nullptr): the study bonus's reward std is then the whole multi-batch's over every
+// rank (a collective, so every rank calls ShapeRewards at the same point).
 void ShapeRewards(const Config& cfg, std::int64_t update, std::int64_t num_updates,
                   std::span<TrajectorySlab* const> slabs, RewardScaler& scaler, std::span<float> q,
-                  std::span<float> rewards);
+                  std::span<float> rewards, RankMoments* ranks = nullptr);
 
 }  // namespace gridppo::ppo

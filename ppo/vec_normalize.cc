@@ -39,7 +39,11 @@ void VecNormalize::OnStep(const float* obs, const float* rewards, const std::uin
   if (training_) {
     // returns is float64; the float32 reward widens exactly.
     for (int e = 0; e < n_envs_; ++e) returns_[e] = returns_[e] * gamma_ + static_cast<double>(rewards[e]);
-    ret_rms_.Update(returns_.data(), n_envs_, 1);
+    if (ret_merge_) {
+      ret_merge_->Update(ret_rms_, returns_.data(), n_envs_);
+    } else {
+      ret_rms_.Update(returns_.data(), n_envs_, 1);
+    }
   }
   NormalizeRewards(rewards, norm_rewards_out, n_envs_);
   for (int e = 0; e < n_envs_; ++e) {
@@ -55,8 +59,17 @@ ObsNormalization VecNormalize::obs_normalization() const {
   return {.enabled = config_.norm_obs, .clip = config_.clip_obs, .mean = obs_rms_.mean(), .std_dev = obs_std_};
 }
 
+void VecNormalize::MergeAcrossRanks(Communicator& comm) {
+  obs_merge_ = std::make_unique<RankMoments>(comm, dim_);
+  ret_merge_ = std::make_unique<RankMoments>(comm, 1);
+}
+
 void VecNormalize::UpdateObsStats(const float* obs) {
-  obs_rms_.Update(obs, n_envs_, dim_);
+  if (obs_merge_) {
+    obs_merge_->Update(obs_rms_, obs, n_envs_);
+  } else {
+    obs_rms_.Update(obs, n_envs_, dim_);
+  }
   StdDevOf(obs_rms_.var(), config_.epsilon, obs_std_);
 }
 

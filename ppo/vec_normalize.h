@@ -15,10 +15,13 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "ppo/config.h"
+#include "ppo/communicator.h"
 #include "ppo/obs_normalization.h"
+#include "ppo/rank_moments.h"
 #include "ppo/running_mean_std.h"
 
 namespace gridppo::ppo {
@@ -48,6 +51,10 @@ class VecNormalize {
   ObsNormalization obs_normalization() const;
   void NormalizeRewards(const float* rewards, float* out, int n) const;
 
+  // Data-parallel training: this VecNormalize holds one rank's envs, and every statistics update merges the batch
+  // over all ranks first (ppo/rank_moments.h), so every rank normalizes with the same statistics. OnStep and
+  // OnReset then become collectives: every rank calls them at the same steps.
+  void MergeAcrossRanks(Communicator& comm);
   // false freezes every statistic (evaluation); returns still accumulate and reset as in SB3.
   void set_training(bool training) { training_ = training; }
   bool training() const { return training_; }
@@ -74,6 +81,7 @@ class VecNormalize {
   RunningMeanStd ret_rms_;
   std::vector<double> returns_;
   std::vector<double> obs_std_;  // sqrt(obs var + eps), refreshed whenever the obs statistics change
+  std::unique_ptr<RankMoments> obs_merge_, ret_merge_;  // data-parallel only
 
   void UpdateObsStats(const float* obs);
 };
