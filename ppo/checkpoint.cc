@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cstring>
+#include <exception>
+#include <map>
 #include <limits>
 #include <memory>
 
@@ -72,9 +74,11 @@ void RegisterPolicy(StateRegistry& reg, nn::ActorCritic& net, VecNormalize& vn, 
 StateRegistry LearnerState(Learner& learner) {
   const Config& cfg = learner.config();
   nn::ActorCritic& net = learner.net();
-  const std::int64_t n_envs = cfg.env.n_envs, obs = cfg.env.ObsSize();
+  // Per-env tensors hold this rank's slice (all the envs in one process); SplitOverRanks marks them.
+  const std::int64_t n_envs = learner.slice().n_envs, obs = cfg.env.ObsSize();
   StateRegistry reg;
   RegisterPolicy(reg, net, learner.vecnorm_, n_envs);
+  reg.SplitOverRanks();  // vecnorm.returns, the policy's last entry
   nn::Adam& adam = learner.adam_;
   // Adam's state is set as a whole (step, m, v); the moments are staged here and set with the step.
   auto m1 = std::make_shared<std::vector<float>>(adam.exp_avg().begin(), adam.exp_avg().end());
@@ -111,14 +115,17 @@ StateRegistry LearnerState(Learner& learner) {
                                 std::memcpy(scratch->columns[i].bytes.data(), v.data(), v.size());
                                 return std::string();
                               });
+    reg.SplitOverRanks();
   }
   reg.AddCheck([scratch] {
     const std::string why = scratch->env ? engine::FindStateError(*scratch->env) : std::string();
     return why.empty() ? why : "env." + why;
   });
   reg.AddSpan<float>("rollout.obs", {n_envs, obs}, ro.obs);
+  reg.SplitOverRanks();
   reg.AddSpan<std::uint8_t>("rollout.episode_starts", {n_envs}, ro.episode_starts,
                             [](const std::vector<std::uint8_t>& v) { return AllIn<std::uint8_t>(v, 0, 1); });
+  reg.SplitOverRanks();
   reg.AddSpan<std::int64_t>("rollout.vector_steps", {1}, std::span<std::int64_t>(ro.vector_steps, 1),
                             [](const std::vector<std::int64_t>& v) { return AllIn<std::int64_t>(v, 0, kNoMax); });
   reg.AddValues<std::int64_t>(
@@ -187,6 +194,7 @@ StateRegistry LearnerState(Learner& learner) {
         scaler.mutable_rms().SetState(std::span<const double>(&x[0], 1), std::span<const double>(&x[1], 1), x[2]);
       });
   reg.AddSpan<float>("oppo.q_reward", {n_envs}, std::span<float>(learner.q_));
+  reg.SplitOverRanks();
   if (EllipticalBonus* b = learner.rollout().shared_bonus()) {
     reg.AddValues<double>(
         "oppo.bonus_inverse", {b->slots(), b->dim(), b->dim()},
@@ -220,9 +228,26 @@ RunIdentity IdentityOf(const Config& cfg) {
 std::string Describe(const RunIdentity& id) { return fmt::format("config hash {:016x}, seed {}", id.config_hash, id.seed); }
 
 void SaveCheckpoint(const std::string& path, Learner& learner) {
-  LearnerState(learner).Write(path, {{"config", ToToml(learner.config())},
-                                     {"policy", nn::ToJson(learner.net().config())},
-                                     {"gridppo", kCheckpointFormat}});
+  std::map<std::string, std::string> metadata{{"config", ToToml(learner.config())},
+                                              {"policy", nn::ToJson(learner.net().config())},
+                                              {"gridppo", kCheckpointFormat}};
+  Communicator* comm = learner.communicator();
+  if (comm == nullptr) {
+    LearnerState(learner).Write(path, metadata);
+    return;
+  }
+  metadata[kRanksMetadata] = std::to_string(comm->size());
+  const StateRegistry reg = LearnerState(learner);
+  // Every rank takes part in the gathers; only rank 0's write can fail, and OnRoot tells the others.
+  std::exception_ptr failure;
+  try {
+    reg.WriteGathered(path, metadata, *comm);
+  } catch (...) {
+    failure = std::current_exception();
+  }
+  OnRoot(*comm, [&] {
+    if (failure) std::rethrow_exception(failure);
+  });
 }
 
 namespace {
@@ -307,9 +332,46 @@ std::string RunStateBytes(const std::string& path) {
   return out;
 }
 
+namespace {
+int CheckpointRanks(const nn::SafetensorsFile& f) {
+  auto it = f.metadata().find(kRanksMetadata);
+  if (it == f.metadata().end()) return 1;
+  try {
+    return std::stoi(it->second);
+  } catch (const std::exception&) {
+    throw nn::CheckpointError(f.path() + ": metadata '" + kRanksMetadata + "' is '" + it->second +
+                              "', not a rank count");
+  }
+}
+}  // namespace
+
 void LoadCheckpoint(const std::string& path, Learner& learner) {
-  const nn::SafetensorsFile f = ReadCheckpointFile(path);
-  LearnerState(learner).Read(f);
+  Communicator* comm = learner.communicator();
+  const int ranks = comm != nullptr ? comm->size() : 1;
+  // Rank 0 reads the file (it owns the run directory) and sends its bytes to the others.
+  std::vector<std::byte> bytes;
+  if (comm != nullptr) {
+    OnRoot(*comm, [&] {
+      ReadCheckpointFile(path);  // its checks, with their messages, before anything is sent
+      const std::vector<unsigned char> b = nn::SafetensorsFile::ReadBytes(path);
+      bytes.resize(b.size());
+      std::memcpy(bytes.data(), b.data(), b.size());
+    });
+    comm->Broadcast(bytes);
+  }
+  const nn::SafetensorsFile f =
+      comm == nullptr ? ReadCheckpointFile(path)
+                      : nn::SafetensorsFile::Parse(std::vector<unsigned char>(reinterpret_cast<unsigned char*>(bytes.data()),
+                                                                              reinterpret_cast<unsigned char*>(bytes.data()) + bytes.size()),
+                                                   path);
+  if (const int written = CheckpointRanks(f); written != ranks) {
+    throw nn::CheckpointError(fmt::format(
+        "{}: written by a data-parallel run on {} rank{}, and this run has {}: a run resumes only on as many ranks "
+        "as it trained on (their float sums differ); use {}",
+        path, written, written == 1 ? "" : "s", ranks,
+        written == 1 ? std::string("a single process") : fmt::format("mpirun -np {}", written)));
+  }
+  LearnerState(learner).Read(f, comm != nullptr ? comm->rank() : 0, ranks);
 }
 
 }  // namespace gridppo::ppo

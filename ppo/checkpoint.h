@@ -40,6 +40,9 @@
 namespace gridppo::ppo {
 
 inline constexpr const char* kCheckpointFormat = "gridppo-checkpoint-2";
+// Metadata of a data-parallel run's checkpoint: how many ranks wrote it (absent: one process). Its per-env tensors
+// hold every rank's envs in rank order, so the file reads as one process's with all the envs (eval, render).
+inline constexpr const char* kRanksMetadata = "data_parallel_ranks";
 
 // The one list of a learner's state tensors (the names above) over its live components: SaveCheckpoint writes it,
 // LoadCheckpoint reads it back. Build it right before use: value entries snapshot their state when written.
@@ -74,7 +77,8 @@ CheckpointProgress ReadCheckpointProgress(const std::string& path);
 // "a resume is bit-exact" tests compare. Throws nn::CheckpointError for a bad file.
 std::string RunStateBytes(const std::string& path);
 
-// Atomic (temp file, fsync, rename): a crash leaves the previous file intact.
+// Atomic (temp file, fsync, rename): a crash leaves the previous file intact. A data-parallel learner's save is a
+// collective: every rank's per-env state is gathered on rank 0, which alone writes the file.
 void SaveCheckpoint(const std::string& path, Learner& learner);
 // The config stored in a checkpoint (throws nn::CheckpointError for a bad file, ConfigError for a bad config).
 Config CheckpointConfig(const std::string& path);
@@ -90,6 +94,8 @@ LoadedPolicy LoadPolicy(const std::string& path);
 
 // Restores every piece of state into a learner built from the same config; throws nn::CheckpointError naming the
 // file and the tensor on any mismatch, leaving the learner unusable only if it throws mid-way (callers rebuild).
+// Data-parallel: a collective; rank 0 reads the file and sends it, each rank restores its slice. A checkpoint is
+// refused unless it was written on as many ranks as the learner has (metadata kRanksMetadata).
 void LoadCheckpoint(const std::string& path, Learner& learner);
 
 }  // namespace gridppo::ppo

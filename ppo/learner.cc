@@ -10,6 +10,7 @@
 #include <numeric>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 #include "engine/rng_domains.h"
 #include "nn/clip_grad_norm.h"
@@ -78,51 +79,66 @@ double ExplainedVariance(const std::vector<float>& y_pred, const std::vector<flo
   return vy == 0 ? std::nan("") : 1.0 - vd / vy;
 }
 
-// The config, validated and its rollout storage checked against the free memory before any member allocates
-// (a message naming n_envs and n_steps instead of std::bad_alloc).
-const Config& Checked(const Config& cfg) {
+// The config, validated and this rank's rollout storage checked against the free memory before any member
+// allocates (a message naming n_envs and n_steps instead of std::bad_alloc).
+Config RankConfig(const Config& cfg, const RankSlice& slice) {
   Validate(cfg);
-  CheckRolloutMemory(cfg);
-  return cfg;
+  Config c = cfg;
+  c.env.n_envs = slice.n_envs;
+  CheckRolloutMemory(c);
+  return c;
 }
+
+Communicator* DataParallel(Communicator* comm) { return comm != nullptr && comm->size() > 1 ? comm : nullptr; }
 
 double Mean(const std::vector<float>& v) {
   return v.empty() ? std::nan("") : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
 }
 }  // namespace
 
-Learner::Learner(const Config& cfg)
-    : cfg_(Checked(cfg)),
+Learner::Learner(const Config& cfg, Communicator* comm)
+    : comm_(DataParallel(comm)),
+      slice_(SliceOf(cfg, comm_ ? comm_->rank() : 0, comm_ ? comm_->size() : 1)),
+      cfg_(cfg),
+      rank_cfg_(RankConfig(cfg, slice_)),
       num_updates_(NumUpdates(cfg)),
       samples_(static_cast<size_t>(UpdateSize(cfg))),
+      local_samples_(static_cast<size_t>(UpdateSize(rank_cfg_))),
       net_(PolicyConfig(cfg), static_cast<uint64_t>(cfg.run.seed)),
       adam_(net_.num_params(), nn::AdamOptions{.beta1 = 0.9, .beta2 = 0.999, .eps = cfg.ppo.adam_eps}),
-      vecnorm_(cfg.env.ObsSize(), cfg.env.n_envs, cfg.norm, cfg.ppo.gamma),
-      rollout_(cfg_, net_, vecnorm_),
+      vecnorm_(cfg.env.ObsSize(), rank_cfg_.env.n_envs, cfg.norm, cfg.ppo.gamma),
+      rollout_(rank_cfg_, net_, vecnorm_, slice_.first_env),
       policy_(net_, cfg.norm),
       loss_(LossConfig(cfg), cfg.ppo.batch_size),
-      reward_scaler_(cfg.env.n_envs, cfg.oppo.reward_clip),
-      q_(cfg.env.n_envs, 0.0f) {
-  Validate(cfg_);
+      reward_scaler_(rank_cfg_.env.n_envs, cfg.oppo.reward_clip),
+      q_(rank_cfg_.env.n_envs, 0.0f) {
+  if (comm_ != nullptr) {
+    vecnorm_.MergeAcrossRanks(*comm_);
+    reward_scaler_.MergeAcrossRanks(*comm_);
+    adv_moments_ = std::make_unique<RankMoments>(*comm_, 1);
+    study_bonus_moments_ = std::make_unique<RankMoments>(*comm_, 1);
+    loss_sums_.resize(5);
+  }
   if (cfg_.run.mode == RunMode::kAsync) {
     if (cfg_.run.max_policy_lag < 1) {
       throw ConfigError("run.max_policy_lag must be >= 1 when run.mode = \"async\" (got " +
                         std::to_string(cfg_.run.max_policy_lag) + ")");
     }
-    pool_ = std::make_unique<ActorPool>(cfg_, rollout_, policy_);
-    raw_obs_f_.resize(static_cast<size_t>(cfg_.env.n_envs) * cfg_.env.ObsSize());
+    pool_ = std::make_unique<ActorPool>(rank_cfg_, rollout_, policy_);
+    raw_obs_f_.resize(static_cast<size_t>(rank_cfg_.env.n_envs) * cfg_.env.ObsSize());
     norm_scratch_.resize(raw_obs_f_.size());
-    raw_rewards_f_.resize(cfg_.env.n_envs);
-    dones_.resize(cfg_.env.n_envs);
+    raw_rewards_f_.resize(rank_cfg_.env.n_envs);
+    dones_.resize(rank_cfg_.env.n_envs);
     cur_.resize(cfg_.oppo.multi_batch, nullptr);
   } else {
-    const SlabSchema schema{.n_steps = cfg_.ppo.n_steps, .n_envs = cfg_.env.n_envs, .obs_size = cfg_.env.ObsSize()};
+    const SlabSchema schema{.n_steps = cfg_.ppo.n_steps, .n_envs = rank_cfg_.env.n_envs,
+                            .obs_size = cfg_.env.ObsSize()};
     for (int k = 0; k < cfg_.oppo.multi_batch; ++k) slabs_.push_back(std::make_unique<TrajectorySlab>(schema));
     for (auto& slab : slabs_) cur_.push_back(slab.get());
   }
-  rewards_.resize(samples_);
-  advantages_.resize(samples_);
-  returns_.resize(samples_);
+  rewards_.resize(local_samples_);
+  advantages_.resize(local_samples_);
+  returns_.resize(local_samples_);
   permutation_.resize(samples_);
   const int b = cfg.ppo.batch_size;
   loss_.Reserve(net_, b);
@@ -155,10 +171,10 @@ void Learner::RestoreCounters(int64_t update, int64_t num_timesteps, int64_t n_e
 
 void Learner::ComputeAdvantages() {
   truncated_ = 0;
-  const size_t per_slab = static_cast<size_t>(cfg_.ppo.n_steps) * cfg_.env.n_envs;
+  const size_t per_slab = static_cast<size_t>(cfg_.ppo.n_steps) * rank_cfg_.env.n_envs;
   for (int k = 0; k < cfg_.oppo.multi_batch; ++k) {
     const TrajectorySlab& slab = *cur_[k];
-    ComputeGae(cfg_.ppo.n_steps, cfg_.env.n_envs, rewards_.data() + k * per_slab, slab.value.data(),
+    ComputeGae(cfg_.ppo.n_steps, rank_cfg_.env.n_envs, rewards_.data() + k * per_slab, slab.value.data(),
                slab.episode_start.data(),
                slab.last_value.data(),
                slab.last_episode_start.data(), cfg_.ppo.gamma, cfg_.ppo.gae_lambda,
@@ -171,11 +187,21 @@ void Learner::ComputeAdvantages() {
   }
 }
 
-void Learner::GatherMinibatch(const int32_t* indices, int n) {
-  const size_t per_slab = static_cast<size_t>(cfg_.ppo.n_steps) * cfg_.env.n_envs;
+int Learner::GatherMinibatch(const int32_t* indices, int n) {
+  const size_t per_slab = static_cast<size_t>(cfg_.ppo.n_steps) * rank_cfg_.env.n_envs;
+  const size_t global_per_slab = static_cast<size_t>(cfg_.ppo.n_steps) * cfg_.env.n_envs;
+  const auto n_global = static_cast<size_t>(cfg_.env.n_envs), n_local = static_cast<size_t>(slice_.n_envs);
+  const auto first = static_cast<size_t>(slice_.first_env);
   const int obs_size = cfg_.env.ObsSize();
-  for (int j = 0; j < n; ++j) {
-    const size_t s = static_cast<size_t>(indices[j]);
+  int j = 0;
+  for (int c = 0; c < n; ++c) {
+    // The global index (slab, step, global env) -> this rank's (slab, step, local env), or not this rank's.
+    size_t s = static_cast<size_t>(indices[c]);
+    if (comm_ != nullptr) {
+      const size_t k = s / global_per_slab, i = s % global_per_slab, e = i % n_global;
+      if (e < first || e >= first + n_local) continue;
+      s = k * per_slab + (i / n_global) * n_local + (e - first);
+    }
     const TrajectorySlab& slab = *cur_[s / per_slab];
     const size_t i = s % per_slab;
     std::copy_n(slab.obs.data() + i * obs_size, obs_size, mb_obs_.col(j).data());
@@ -184,7 +210,34 @@ void Learner::GatherMinibatch(const int32_t* indices, int n) {
     mb_old_values_[j] = slab.value[i];
     mb_advantages_[j] = advantages_[s];
     mb_returns_[j] = returns_[s];
+    ++j;
   }
+  return j;
+}
+
+PpoLossStats Learner::ComputeAcrossRanks(const PpoMinibatch& mine, int b) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int m = static_cast<int>(mine.advantages.size());
+  WholeMinibatch whole{.batch = b};
+  if (cfg_.ppo.normalize_advantage && b > 1) {
+    adv_moments_->Gather(mine.advantages.data(), m);
+    // torch's std is the unbiased one; the merge gives the population variance.
+    whole.adv_mean = static_cast<float>(adv_moments_->mean()[0]);
+    whole.adv_std = static_cast<float>(std::sqrt(adv_moments_->var()[0] * b / (b - 1)));
+  }
+  const double t_moments = Seconds(t0, std::chrono::steady_clock::now());
+  const PpoShardSums part = loss_.ComputePart(net_, mine, whole);
+  const auto t1 = std::chrono::steady_clock::now();
+  loss_sums_ = {part.policy, part.value, part.entropy, part.kl, static_cast<double>(part.clipped)};
+  comm_->AllreduceSum(net_.grads());
+  comm_->AllreduceSum(std::span<double>(loss_sums_));
+  allreduce_.seconds += t_moments + Seconds(t1, std::chrono::steady_clock::now());
+  allreduce_.bytes += static_cast<int64_t>(net_.grads().size_bytes() + loss_sums_.size() * sizeof(double) +
+                                           (whole.adv_std != 0 ? 3 * sizeof(double) : 0));
+  ++allreduce_.minibatches;
+  const PpoShardSums total{.policy = loss_sums_[0], .value = loss_sums_[1], .entropy = loss_sums_[2],
+                           .kl = loss_sums_[3], .clipped = static_cast<int>(loss_sums_[4])};
+  return loss_.Combine({&total, 1}, b);
 }
 
 void Learner::TrainEpochs(double lr) {
@@ -197,18 +250,21 @@ void Learner::TrainEpochs(double lr) {
     RandomPermutation(static_cast<uint64_t>(cfg_.run.seed), engine::kRngShuffle, static_cast<uint64_t>(update_),
                       static_cast<uint64_t>(epoch), permutation_);
     for (int mb = 0; mb < n_batches; ++mb) {
-      if (stop_requested()) return;
-      GatherMinibatch(permutation_.data() + static_cast<size_t>(mb) * b, b);
+      // Data-parallel ranks stop between updates only, where they agree on it (a minibatch is a collective).
+      if (comm_ == nullptr && stop_requested()) return;
+      const int m = GatherMinibatch(permutation_.data() + static_cast<size_t>(mb) * b, b);
+      const auto cols = static_cast<size_t>(m);
       PpoMinibatch batch{
-          .obs = nn::ConstMatrixMap(mb_obs_.data(), cfg_.env.ObsSize(), b),
-          .actions = mb_actions_,
-          .old_log_prob = mb_old_log_prob_,
-          .old_values = mb_old_values_,
-          .advantages = mb_advantages_,
-          .returns = mb_returns_,
+          .obs = nn::ConstMatrixMap(mb_obs_.data(), cfg_.env.ObsSize(), m),
+          .actions = std::span<const int32_t>(mb_actions_.data(), cols),
+          .old_log_prob = std::span<const float>(mb_old_log_prob_.data(), cols),
+          .old_values = std::span<const float>(mb_old_values_.data(), cols),
+          .advantages = std::span<const float>(mb_advantages_.data(), cols),
+          .returns = std::span<const float>(mb_returns_.data(), cols),
       };
-      const PpoLossStats st = loss_.Compute(net_, batch);
+      const PpoLossStats st = comm_ != nullptr ? ComputeAcrossRanks(batch, b) : loss_.Compute(net_, batch);
       if (epoch == 0 && mb == 0) {
+        first_grad_.assign(net_.grads().begin(), net_.grads().end());
         first_ratio_dev_ = 0;
         for (float r : loss_.ratio()) first_ratio_dev_ = std::max(first_ratio_dev_, std::fabs(static_cast<double>(r) - 1));
       }
@@ -231,7 +287,7 @@ void Learner::TrainEpochs(double lr) {
 }
 
 void Learner::CollectSync() {
-  const size_t per_slab = static_cast<size_t>(cfg_.ppo.n_steps) * cfg_.env.n_envs;
+  const size_t per_slab = static_cast<size_t>(cfg_.ppo.n_steps) * rank_cfg_.env.n_envs;
   const uint32_t version = static_cast<uint32_t>(update_);
   policy_.Set(net_.params(), vecnorm_);
   // The published scripts' outer loop: each learn(n_steps * R) call of R updates is preceded by an env reset and R
@@ -255,8 +311,8 @@ void Learner::StartActorPool() {
 }
 
 bool Learner::CollectAsync() {
-  const size_t per_slab = static_cast<size_t>(cfg_.ppo.n_steps) * cfg_.env.n_envs;
-  const size_t obs_row = static_cast<size_t>(cfg_.env.n_envs) * cfg_.env.ObsSize();
+  const size_t per_slab = static_cast<size_t>(cfg_.ppo.n_steps) * rank_cfg_.env.n_envs;
+  const size_t obs_row = static_cast<size_t>(rank_cfg_.env.n_envs) * cfg_.env.ObsSize();
   for (int k = 0; k < cfg_.oppo.multi_batch; ++k) {
     TrajectorySlab* slab = pool_->Acquire(update_, k);
     if (slab == nullptr) return false;
@@ -268,7 +324,7 @@ bool Learner::CollectAsync() {
       const uint8_t* next_raw = t + 1 < n_steps ? slab->raw_obs.data() + slab->Index(t + 1, 0) * slab->schema.obs_size
                                                 : slab->last_raw_obs.data();
       for (size_t i = 0; i < obs_row; ++i) raw_obs_f_[i] = static_cast<float>(next_raw[i]);
-      for (int e = 0; e < cfg_.env.n_envs; ++e) {
+      for (int e = 0; e < rank_cfg_.env.n_envs; ++e) {
         // DummyVecEnv stores rewards in a float32 buffer before VecNormalize sees them.
         raw_rewards_f_[e] = static_cast<float>(slab->reward[row + e]);
         dones_[e] = slab->terminated[row + e] | slab->truncated[row + e];
@@ -281,14 +337,16 @@ bool Learner::CollectAsync() {
 }
 
 void Learner::RecordSlabStats() {
-  const size_t per_slab = static_cast<size_t>(cfg_.ppo.n_steps) * cfg_.env.n_envs;
+  const size_t per_slab = static_cast<size_t>(cfg_.ppo.n_steps) * rank_cfg_.env.n_envs;
   const uint32_t version = static_cast<uint32_t>(update_);
   uint32_t vmin = UINT32_MAX, vmax = 0;
   double lag_sum = 0;
   for (int k = 0; k < cfg_.oppo.multi_batch; ++k) {
     const TrajectorySlab& slab = *cur_[k];
     for (size_t i = 0; i < per_slab; ++i) {
-      if (slab.terminated[i] | slab.truncated[i]) episodes_.Add(slab.episode_return[i], slab.episode_length[i]);
+      if (comm_ == nullptr && (slab.terminated[i] | slab.truncated[i])) {
+        episodes_.Add(slab.episode_return[i], slab.episode_length[i]);
+      }
       const uint32_t v = slab.policy_version[i];
       vmin = std::min(vmin, v);
       vmax = std::max(vmax, v);
@@ -297,7 +355,8 @@ void Learner::RecordSlabStats() {
   }
   version_min_ = vmin;
   version_max_ = vmax;
-  lag_mean_ = lag_sum / static_cast<double>(samples_);
+  lag_mean_ = lag_sum / static_cast<double>(local_samples_);
+  if (comm_ != nullptr) GatherEpisodes();
   lag_max_ = static_cast<double>(version - vmin);
 }
 
@@ -321,14 +380,14 @@ void Learner::RunUpdate() {
   num_timesteps_ += static_cast<int64_t>(samples_);
   const auto t1 = std::chrono::steady_clock::now();
 
-  ShapeRewards(cfg_, update_, num_updates_, cur_, reward_scaler_, q_, rewards_);
+  ShapeRewards(cfg_, update_, num_updates_, cur_, reward_scaler_, q_, rewards_, study_bonus_moments_.get());
   ComputeAdvantages();
   const auto t2 = std::chrono::steady_clock::now();
 
   // SB3 evaluates schedules at progress_remaining = 1 - num_timesteps / total_timesteps after the rollout.
   const double lr = LearningRate(cfg_.ppo, UpdateProgressRemaining(cfg_, update_));
   TrainEpochs(lr);
-  if (stop_requested()) return;  // a half-trained update is not counted
+  if (comm_ == nullptr && stop_requested()) return;  // a half-trained update is not counted
   const auto t3 = std::chrono::steady_clock::now();
 
   time_.rollout += Seconds(t0, t1);
@@ -347,9 +406,58 @@ void Learner::RunUpdate() {
   }
 }
 
+namespace {
+// One finished episode as a data-parallel rank sends it to rank 0: where it ended, then what it scored.
+struct EpisodeRecord {
+  int32_t slab, step, env;  // env: the global index
+  int32_t length;
+  double ret;
+};
+}  // namespace
+
+void Learner::GatherEpisodes() {
+  const int n_local = slice_.n_envs;
+  const size_t per_slab = static_cast<size_t>(cfg_.ppo.n_steps) * n_local;
+  episodes_mine_.clear();
+  for (int k = 0; k < cfg_.oppo.multi_batch; ++k) {
+    const TrajectorySlab& slab = *cur_[k];
+    for (size_t i = 0; i < per_slab; ++i) {
+      if (!(slab.terminated[i] | slab.truncated[i])) continue;
+      const EpisodeRecord r{k, static_cast<int32_t>(i / n_local), slice_.first_env + static_cast<int32_t>(i % n_local),
+                            slab.episode_length[i], slab.episode_return[i]};
+      const auto* bytes = reinterpret_cast<const std::byte*>(&r);
+      episodes_mine_.insert(episodes_mine_.end(), bytes, bytes + sizeof r);
+    }
+  }
+  comm_->GatherToRoot(episodes_mine_, episodes_all_);
+  if (!comm_->root()) return;
+  std::vector<EpisodeRecord> all(episodes_all_.size() / sizeof(EpisodeRecord));
+  std::memcpy(all.data(), episodes_all_.data(), all.size() * sizeof(EpisodeRecord));
+  // SB3's order: step by step, env by env within a step.
+  std::stable_sort(all.begin(), all.end(), [](const EpisodeRecord& a, const EpisodeRecord& b) {
+    return std::tie(a.slab, a.step, a.env) < std::tie(b.slab, b.step, b.env);
+  });
+  for (const EpisodeRecord& r : all) episodes_.Add(r.ret, r.length);
+}
+
+double Learner::GlobalExplainedVariance(const std::vector<float>& y_pred) const {
+  if (comm_ == nullptr) return ExplainedVariance(y_pred, returns_);
+  // One pass of sums over every rank: n, sum y, sum y^2, sum d, sum d^2 with d = y - y_pred.
+  std::vector<double> sums(5, 0.0);
+  for (size_t i = 0; i < returns_.size(); ++i) {
+    const double y = returns_[i], d = y - y_pred[i];
+    sums[0] += 1, sums[1] += y, sums[2] += y * y, sums[3] += d, sums[4] += d * d;
+  }
+  comm_->AllreduceSum(std::span<double>(sums));
+  const double n = sums[0];
+  const double vy = sums[2] / n - (sums[1] / n) * (sums[1] / n);
+  const double vd = sums[4] / n - (sums[3] / n) * (sums[3] / n);
+  return vy == 0 ? std::nan("") : 1.0 - vd / vy;
+}
+
 void Learner::RecordDiagnostics(double lr, double /*seconds_this_update*/) {
-  std::vector<float> values(samples_);
-  const size_t per_slab = static_cast<size_t>(cfg_.ppo.n_steps) * cfg_.env.n_envs;
+  std::vector<float> values(local_samples_);
+  const size_t per_slab = static_cast<size_t>(cfg_.ppo.n_steps) * rank_cfg_.env.n_envs;
   for (int k = 0; k < cfg_.oppo.multi_batch; ++k) {
     std::copy_n(cur_[k]->value.data(), per_slab, values.data() + k * per_slab);
   }
@@ -377,10 +485,12 @@ void Learner::RecordDiagnostics(double lr, double /*seconds_this_update*/) {
   diagnostics_["train/approx_kl"] = Mean(approx_kls_last_epoch_);
   diagnostics_["train/clip_fraction"] = Mean(clip_fractions_);
   diagnostics_["train/clip_range"] = cfg_.ppo.clip_range;
-  diagnostics_["train/explained_variance"] = ExplainedVariance(values, returns_);
+  diagnostics_["train/explained_variance"] = GlobalExplainedVariance(values);
   diagnostics_["train/policy_lag_mean"] = lag_mean_;
   diagnostics_["train/policy_lag_max"] = lag_max_;
-  diagnostics_["train/truncated_fraction"] = static_cast<double>(truncated_) / static_cast<double>(samples_);
+  double truncated = static_cast<double>(truncated_);
+  if (comm_ != nullptr) comm_->AllreduceSum(std::span<double>(&truncated, 1));
+  diagnostics_["train/truncated_fraction"] = truncated / static_cast<double>(samples_);
   if (logger_ != nullptr) {
     for (const auto& [k, v] : diagnostics_) logger_->Record(k, v);
     logger_->Dump();

@@ -23,6 +23,16 @@
 // with every update anyway). An async resume restarts the actors there with lag 0 for its first L updates: it
 // continues training but is not bit-exact. Sync resume is bit-exact.
 //
+// Data-parallel (a Communicator of R > 1 ranks, DD-PPO's pattern): each rank runs this learner over its slice of
+// env.n_envs (ppo/rank_slice.h), keyed by the global env indices. VecNormalize (and the OPPO+ reward statistics)
+// merge every batch over the ranks before they update (ppo/rank_moments.h). Every rank draws the same global
+// permutation of the K * n_steps * n_envs transitions and takes the columns of each minibatch that live on it; the
+// advantages are normalized with the whole minibatch's mean and std, and the ranks' gradients and loss sums are
+// added in rank order (Communicator::AllreduceSum), so clipping, Adam and the schedules run identically everywhere
+// and every rank holds the same parameters. Collectives make RunUpdate one: every rank calls it in step. A stop
+// request is honoured between updates only (ppo/trainer.h agrees on it over the ranks). Rank 0's episode window
+// holds every rank's episodes, in the order one process would see them; the others' stays empty.
+//
 // Threading: every method is for the one learner thread, except RequestStop (any thread). RunUpdate uses TBB workers
 // for the rollout internally; in async mode the actor pool runs on its own driver thread plus TBB workers.
 #pragma once
@@ -38,10 +48,13 @@
 #include "nn/actor_critic.h"
 #include "nn/adam.h"
 #include "ppo/actor_pool.h"
+#include "ppo/communicator.h"
 #include "ppo/config.h"
 #include "ppo/loss.h"
 #include "ppo/policy.h"
 #include "ppo/progress_logger.h"
+#include "ppo/rank_moments.h"
+#include "ppo/rank_slice.h"
 #include "ppo/reward_scaling.h"
 #include "ppo/rollout.h"
 #include "ppo/trajectory_slab.h"
@@ -59,6 +72,13 @@ struct TimeSplit {
   double total() const { return rollout + gae + update; }
 };
 
+// The gradient allreduce of a data-parallel learner, over the run so far (this session).
+struct AllreduceStats {
+  int64_t minibatches = 0;
+  double seconds = 0;     // wall time inside the minibatch collectives (advantage moments, gradient + loss sums)
+  int64_t bytes = 0;      // bytes this rank sent in them
+};
+
 // The SB3 logger keys the learner records, in progress.csv column order.
 const std::vector<std::string>& LearnerLogKeys();
 
@@ -67,14 +87,24 @@ nn::ActorCriticConfig PolicyConfig(const Config& cfg);
 
 class Learner {
  public:
-  // Throws ConfigError for run.mode = "async" with run.max_policy_lag < 1.
-  explicit Learner(const Config& cfg);
+  // Throws ConfigError for run.mode = "async" with run.max_policy_lag < 1, and for what SliceOf refuses when comm
+  // has more than one rank. comm: the data-parallel ranks (nullptr or one rank: a single process); it must outlive
+  // the learner.
+  explicit Learner(const Config& cfg, Communicator* comm = nullptr);
   // Stops the actor pool (async) and joins its threads.
   ~Learner();
   Learner(const Learner&) = delete;
   Learner& operator=(const Learner&) = delete;
 
+  // The run's config (env.n_envs over all ranks), and the slice of it this rank steps.
   const Config& config() const { return cfg_; }
+  const RankSlice& slice() const { return slice_; }
+  // The data-parallel ranks, or nullptr in a single process.
+  Communicator* communicator() const { return comm_; }
+  const AllreduceStats& allreduce_stats() const { return allreduce_; }
+  // The first minibatch's gradient of the last update (summed over ranks), before clipping: what the data-parallel
+  // numerics test compares across rank counts.
+  const std::vector<float>& first_minibatch_gradient() const { return first_grad_; }
   bool Done() const { return update_ >= num_updates_; }
   // One PPO update (K rollouts, GAE, epochs); records diagnostics into the logger if one is attached. After
   // RequestStop it returns early without counting the update (async mode). Throws std::logic_error once Done().
@@ -111,7 +141,7 @@ class Learner {
   uint32_t policy_version_min() const { return version_min_; }
   uint32_t policy_version_max() const { return version_max_; }
   ActorPool* actor_pool() { return pool_.get(); }
-  size_t update_size() const { return samples_; }
+  size_t update_size() const { return samples_; }  // over all ranks
 
  private:
   // The one list of the learner's state tensors (ppo/checkpoint.h) reads and writes its components directly, so
@@ -132,12 +162,22 @@ class Learner {
   void RecordSlabStats();
   void ComputeAdvantages();
   void TrainEpochs(double lr);
-  void GatherMinibatch(const int32_t* indices, int n);
+  // The minibatch columns among indices[0..n) that live on this rank (all of them in one process); returns how many.
+  int GatherMinibatch(const int32_t* indices, int n);
+  // Data-parallel: this rank's columns of a minibatch of b -> the whole minibatch's loss and gradient.
+  PpoLossStats ComputeAcrossRanks(const PpoMinibatch& mine, int b);
+  // Rank 0 adds every rank's finished episodes of cur_ in (slab, step, global env) order.
+  void GatherEpisodes();
+  double GlobalExplainedVariance(const std::vector<float>& values) const;
   void RecordDiagnostics(double lr, double seconds_this_update);
 
+  Communicator* comm_;  // nullptr unless data-parallel (more than one rank)
+  RankSlice slice_;
   Config cfg_;
+  Config rank_cfg_;  // cfg_ with env.n_envs = this rank's slice: what the rollout and per-env state are sized by
   int64_t num_updates_;
-  size_t samples_;  // K * n_steps * n_envs
+  size_t samples_;        // K * n_steps * n_envs over all ranks: the permutation's index space
+  size_t local_samples_;  // this rank's share
 
   nn::ActorCritic net_;
   nn::Adam adam_;
@@ -169,6 +209,12 @@ class Learner {
   nn::Matrix mb_obs_;
   std::vector<int32_t> mb_actions_;
   std::vector<float> mb_old_log_prob_, mb_old_values_, mb_advantages_, mb_returns_;
+  // Data-parallel scratch: the advantage moments, the loss sums, the episode records.
+  std::unique_ptr<RankMoments> adv_moments_, study_bonus_moments_;
+  std::vector<double> loss_sums_;
+  std::vector<std::byte> episodes_mine_, episodes_all_;
+  AllreduceStats allreduce_;
+  std::vector<float> first_grad_;
 
   int64_t update_ = 0;
   int64_t num_timesteps_ = 0;

@@ -54,10 +54,26 @@ void PpoLoss::Reserve(const nn::ActorCritic& net, int max_batch) {
 }
 
 void PpoLoss::NormalizeAdvantages(const PpoMinibatch& mb) {
+  Prepare(mb, static_cast<int>(mb.advantages.size()), nullptr);
+}
+
+void PpoLoss::Prepare(const PpoMinibatch& mb, int scale_batch, const WholeMinibatch* whole) {
   const int b = static_cast<int>(mb.advantages.size());
   ReserveColumns(b, 0);
   batch_ = static_cast<std::size_t>(b);
-  active_ = std::min(config_.shards, b);
+  scale_batch_ = scale_batch;
+  active_ = std::max(1, std::min(config_.shards, b));
+  if (whole != nullptr) {
+    const bool normalize = config_.normalize_advantage && whole->batch > 1;
+    adv_mean_ = normalize ? whole->adv_mean : 0.f;
+    adv_std_ = normalize ? whole->adv_std : 0.f;
+    const float denom = adv_std_ + 1e-8f;
+    for (int i = 0; i < b; ++i) {
+      const float a = mb.advantages[static_cast<std::size_t>(i)];
+      adv_[static_cast<std::size_t>(i)] = normalize ? (a - adv_mean_) / denom : a;
+    }
+    return;
+  }
   // l.222-223: advantage normalization over the whole minibatch, whatever the shards (unbiased std; accumulated in
   // double, rounded to float like torch's result).
   if (config_.normalize_advantage && b > 1) {
@@ -88,7 +104,7 @@ PpoShardSums PpoLoss::ComputeShard(const nn::ActorCritic& net, nn::PackedParams 
   const auto cols = static_cast<std::size_t>(begin);
   const auto count = static_cast<std::size_t>(n);
   // Every loss term is a mean over the whole minibatch: a shard's share of the gradient is scaled by 1/B.
-  const float inv_b = 1.0f / static_cast<float>(b);
+  const float inv_b = 1.0f / static_cast<float>(scale_batch_);
   nn::TrainingWorkspace& ws = shards_[static_cast<std::size_t>(s)].ws;
 
   // l.217 evaluate_actions: logits -> Categorical log-probs, entropy; values.
@@ -157,7 +173,10 @@ PpoShardSums PpoLoss::ComputeShard(const nn::ActorCritic& net, nn::PackedParams 
 }
 
 PpoLossStats PpoLoss::Combine(std::span<const PpoShardSums> sums) const {
-  const int b = static_cast<int>(batch_);
+  return Combine(sums, static_cast<int>(batch_));
+}
+
+PpoLossStats PpoLoss::Combine(std::span<const PpoShardSums> sums, int b) const {
   PpoShardSums total;
   for (const PpoShardSums& part : sums) {
     total.policy += part.policy;
@@ -189,6 +208,29 @@ PpoLossStats PpoLoss::Compute(nn::ActorCritic& net, const PpoMinibatch& mb) {
   total = shards_[0].grads;
   for (std::size_t s = 1; s < static_cast<std::size_t>(active_); ++s) total += shards_[s].grads;
   return Combine({sums_.data(), static_cast<std::size_t>(active_)});
+}
+
+PpoShardSums PpoLoss::ComputePart(nn::ActorCritic& net, const PpoMinibatch& mb, const WholeMinibatch& whole) {
+  const int b = static_cast<int>(mb.obs.cols());
+  nn::VectorMap total(net.grads().data(), static_cast<Eigen::Index>(net.num_params()));
+  Reserve(net, whole.batch);  // the same width every call: sized once
+  Prepare(mb, whole.batch, &whole);
+  if (b == 0) {
+    total.setZero();
+    return {};
+  }
+  const nn::PackedParams packed = net.PackParams();
+  engine::ParallelFor(active_, [&](int s) {
+    sums_[static_cast<std::size_t>(s)] = ComputeShard(net, packed, mb, s, shard_grads(s));
+  });
+  total = shards_[0].grads;
+  PpoShardSums sum = sums_[0];
+  for (std::size_t s = 1; s < static_cast<std::size_t>(active_); ++s) {
+    total += shards_[s].grads;
+    sum.policy += sums_[s].policy, sum.value += sums_[s].value, sum.entropy += sums_[s].entropy;
+    sum.kl += sums_[s].kl, sum.clipped += sums_[s].clipped;
+  }
+  return sum;
 }
 
 }  // namespace gridppo::ppo

@@ -66,6 +66,13 @@ struct PpoShardSums {
   int clipped = 0;
 };
 
+// Data-parallel: the whole minibatch a rank's columns belong to (ppo/learner.h gathers its statistics over ranks).
+struct WholeMinibatch {
+  int batch = 0;        // columns over all ranks
+  float adv_mean = 0;   // the advantages' mean and unbiased std over all of them
+  float adv_std = 0;
+};
+
 class PpoLoss {
  public:
   // Throws std::invalid_argument unless config.shards >= 1.
@@ -95,6 +102,14 @@ class PpoLoss {
   }
   // The statistics from the shards' sums, added in shard order.
   PpoLossStats Combine(std::span<const PpoShardSums> sums) const;
+  // The same over a whole minibatch of `batch` columns (data-parallel: the sums already added over ranks).
+  PpoLossStats Combine(std::span<const PpoShardSums> sums, int batch) const;
+
+  // Data-parallel: this rank's columns `mb` (possibly none) of `whole`. The advantages are normalized with the whole
+  // minibatch's mean and std and every term is scaled by 1 / whole.batch, so the ranks' gradients (left in
+  // net.grads()) and the returned sums add up over the ranks to the whole minibatch's. Shards split this rank's
+  // columns as in Compute.
+  PpoShardSums ComputePart(nn::ActorCritic& net, const PpoMinibatch& mb, const WholeMinibatch& whole);
 
   // Per-sample values of the last Compute (for tests and diagnostics).
   std::span<const float> log_prob() const { return {log_prob_.data(), batch_}; }
@@ -106,6 +121,8 @@ class PpoLoss {
 
  private:
   void ReserveColumns(int batch, int n_actions);
+  // Sets the batch, the shards and the normalized advantages; mean/std given (data-parallel) or computed here.
+  void Prepare(const PpoMinibatch& mb, int scale_batch, const WholeMinibatch* whole);
 
   // One shard's own network workspace and gradient buffer. The buffer is an Eigen vector, aligned like the
   // network's own grads: Eigen's products pick their code path, so their rounding, by the alignment of what they
@@ -119,6 +136,7 @@ class PpoLoss {
   std::vector<Shard> shards_;
   std::vector<PpoShardSums> sums_;  // [shards], Compute's copy of every shard's sums in shard order
   std::size_t batch_ = 0;
+  int scale_batch_ = 0;  // the columns every mean is over: batch_, or the whole minibatch's over ranks
   int active_ = 1;
   std::vector<float> log_prob_, entropy_, ratio_, adv_, c_logp_, c_entropy_;
   nn::Matrix logp_, probs_, dlogits_, dvalues_;  // probs_: softmax of each column, shared by entropy and backward

@@ -15,8 +15,12 @@ void ToFloat(const uint8_t* in, size_t n, float* out) {
 }
 }  // namespace
 
-Rollout::Rollout(const Config& cfg, const nn::ActorCritic& net, VecNormalize& vecnorm)
-    : cfg_(cfg), net_(net), vecnorm_(vecnorm), env_(cfg.env, cfg.env.n_envs, static_cast<uint64_t>(cfg.run.seed)) {
+Rollout::Rollout(const Config& cfg, const nn::ActorCritic& net, VecNormalize& vecnorm, int first_env)
+    : cfg_(cfg),
+      net_(net),
+      vecnorm_(vecnorm),
+      env_(cfg.env, cfg.env.n_envs, static_cast<uint64_t>(cfg.run.seed), engine::BatchedEnv::kDefaultBlockSize,
+           first_env) {
   const int n_envs = env_.num_envs(), obs = env_.obs_size(), bs = env_.block_size();
   const bool elliptical = cfg.oppo.bonus == BonusKind::kElliptical;
   blocks_own_bonus_ = cfg.run.mode == RunMode::kAsync;
@@ -80,7 +84,8 @@ void Rollout::ActAndStep(Block& b, nn::PackedParams weights, TrajectorySlab& sla
   const size_t row = slab.Index(t, 0);
   nn::ConstMatrixMap obs(slab.obs.data() + (row + b.begin) * obs_size, obs_size, n);
   const ActionDraw draw{.seed = static_cast<uint64_t>(cfg_.run.seed), .step = step};
-  b.step.Act(net_, weights, obs, draw, [&b](int k) { return b.begin + k; },
+  const int first = env_.first_env();
+  b.step.Act(net_, weights, obs, draw, [&b, first](int k) { return first + b.begin + k; },
              std::span<float>(slab.log_prob.data() + row + b.begin, n));
   for (int k = 0; k < n; ++k) {
     const size_t i = row + b.begin + k;

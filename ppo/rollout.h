@@ -55,8 +55,9 @@ struct RolloutState {
 class Rollout {
  public:
   // `net` gives the architecture (weights come with each Policy); `vecnorm` holds the live statistics the inline
-  // way updates. Both must outlive the rollout. Builds and resets the env (cfg.env, cfg.env.n_envs, cfg.run.seed).
-  Rollout(const Config& cfg, const nn::ActorCritic& net, VecNormalize& vecnorm);
+  // way updates. Both must outlive the rollout. Builds and resets the env (cfg.env, cfg.env.n_envs, cfg.run.seed);
+  // first_env: the global index of its env 0 (a data-parallel rank's slice), which keys layouts and actions.
+  Rollout(const Config& cfg, const nn::ActorCritic& net, VecNormalize& vecnorm, int first_env = 0);
 
   // --- inline (owner thread) ---
   // Resets every env (episode 0 layouts), feeds the first obs to VecNormalize, marks every env as episode start.

@@ -17,9 +17,30 @@ void StateRegistry::Write(const std::string& path, const std::map<std::string, s
   nn::WriteSafetensors(path, tensors, metadata);
 }
 
-void StateRegistry::Read(const nn::SafetensorsFile& file) const {
+void StateRegistry::WriteGathered(const std::string& path, const std::map<std::string, std::string>& metadata,
+                                  Communicator& comm) const {
+  std::vector<std::vector<unsigned char>> keep;
+  keep.reserve(2 * entries_.size());
+  std::vector<nn::TensorToWrite> tensors;
+  std::vector<std::byte> all;
+  for (const Entry& e : entries_) {
+    nn::TensorToWrite t = e.save(keep);
+    if (e.split) {
+      const std::vector<unsigned char>& mine = keep.back();
+      comm.GatherToRoot(std::as_bytes(std::span<const unsigned char>(mine)), all);
+      const auto* bytes = reinterpret_cast<const unsigned char*>(all.data());
+      keep.emplace_back(bytes, bytes + all.size());
+      t.data = keep.back().data();
+      t.shape[0] *= comm.size();
+    }
+    tensors.push_back(std::move(t));
+  }
+  if (comm.root()) nn::WriteSafetensors(path, tensors, metadata);
+}
+
+void StateRegistry::Read(const nn::SafetensorsFile& file, int rank, int ranks) const {
   std::vector<std::function<void()>> commits;
-  for (const Entry& e : entries_) commits.push_back(e.stage(file));
+  for (const Entry& e : entries_) commits.push_back(e.stage(file, e.split, rank, ranks));
   for (const auto& check : checks_) {
     if (std::string why = check(); !why.empty()) throw nn::CheckpointError(file.path() + ": " + why);
   }

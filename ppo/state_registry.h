@@ -10,6 +10,11 @@
 // staging copy first, and only when all of them passed are the components written, so a bad file never leaves a
 // half-restored run. Whole-state rules (AddCheck) run between the two phases. A shape dimension of kAnyLength accepts any length (the episode window).
 //
+// Data-parallel runs: an entry marked SplitOverRanks holds one equal slice per rank along its first axis (the
+// per-env state). WriteGathered collects every rank's slice on rank 0, which writes one file shaped as a single
+// process with all the envs would write it; Read with a rank slice takes this rank's part of such a file. Every
+// other entry is the same on every rank, and rank 0's is written.
+//
 // Threading: build, write and read from the thread that owns the components (the learner thread, while idle).
 #pragma once
 
@@ -21,6 +26,7 @@
 #include <vector>
 
 #include "nn/safetensors.h"
+#include "ppo/communicator.h"
 
 namespace gridppo::ppo {
 
@@ -52,9 +58,20 @@ class StateRegistry {
                         reinterpret_cast<const unsigned char*>(v.data() + v.size()));
       return nn::TensorToWrite{name, nn::DTypeOf<T>(), s, keep.back().data()};
     };
-    e.stage = [name, shape, set, check](const nn::SafetensorsFile& f) -> std::function<void()> {
+    e.stage = [name, shape, set, check](const nn::SafetensorsFile& f, bool split, int rank,
+                                        int ranks) -> std::function<void()> {
       const bool any = !shape.empty() && shape[0] == kAnyLength;
-      std::vector<T> v = any ? f.Get<T>(name) : f.Get<T>(name, &shape);
+      std::vector<T> v;
+      if (split && ranks > 1) {
+        std::vector<std::int64_t> whole = shape;
+        whole[0] *= ranks;
+        const std::vector<T> all = f.Get<T>(name, &whole);
+        const size_t part = all.size() / static_cast<size_t>(ranks);
+        v.assign(all.begin() + static_cast<std::ptrdiff_t>(part * rank),
+                 all.begin() + static_cast<std::ptrdiff_t>(part * (rank + 1)));
+      } else {
+        v = any ? f.Get<T>(name) : f.Get<T>(name, &shape);
+      }
       if (check) {
         if (std::string why = check(v); !why.empty()) {
           throw nn::CheckpointError(f.path() + ": " + name + (why[0] == '[' ? "" : " ") + why);
@@ -64,6 +81,8 @@ class StateRegistry {
     };
     entries_.push_back(std::move(e));
   }
+  // The entry added last holds one slice per rank along its first axis (see the top of this file).
+  void SplitOverRanks() { entries_.back().split = true; }
   // A rule over several entries (the env's columns as one state): runs after every entry was read and checked, before
   // anything is restored; a non-empty answer is the error message ("<path>: <answer>").
   void AddCheck(std::function<std::string()> check) { checks_.push_back(std::move(check)); }
@@ -72,14 +91,20 @@ class StateRegistry {
   std::vector<std::string> Names() const;
   // Writes every entry into one safetensors file (atomically) with the given metadata.
   void Write(const std::string& path, const std::map<std::string, std::string>& metadata) const;
+  // A collective: every rank's split entries gathered on rank 0, which writes the file as Write does; the other
+  // ranks write nothing.
+  void WriteGathered(const std::string& path, const std::map<std::string, std::string>& metadata,
+                     Communicator& comm) const;
   // Reads and checks every entry, then restores them all; throws nn::CheckpointError naming the file and tensor.
-  void Read(const nn::SafetensorsFile& file) const;
+  // With rank < ranks given, split entries take that rank's slice of a gathered file.
+  void Read(const nn::SafetensorsFile& file, int rank = 0, int ranks = 1) const;
 
  private:
   struct Entry {
     std::string name;
     std::function<nn::TensorToWrite(std::vector<std::vector<unsigned char>>&)> save;
-    std::function<std::function<void()>(const nn::SafetensorsFile&)> stage;
+    std::function<std::function<void()>(const nn::SafetensorsFile&, bool split, int rank, int ranks)> stage;
+    bool split = false;
   };
   std::vector<Entry> entries_;
   std::vector<std::function<std::string()>> checks_;

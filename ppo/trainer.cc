@@ -135,13 +135,20 @@ void AppendLine(const fs::path& path, const std::string& line) {
 
 double Better(const EvalResult& r) { return r.success_rate * 1e6 - r.mean_steps; }
 
-std::string SummaryMarkdown(const Config& cfg, const SessionResult& r) {
+std::string SummaryMarkdown(const Config& cfg, const SessionResult& r, const Communicator* comm) {
   std::string s = fmt::format("# gridppo run `{}`\n\n", r.out_dir);
   s += fmt::format("- preset/name: {}\n- seed: {}\n- timesteps: {}\n- training time: {:.2f} s (rollout {:.2f} s, "
                    "GAE {:.3f} s, update {:.2f} s)\n- env steps/s: {:.0f}\n\n",
                    cfg.run.name.empty() ? "(custom)" : cfg.run.name, cfg.run.seed, r.timesteps, r.train_seconds,
                    r.split.rollout, r.split.gae, r.split.update,
                    r.train_seconds > 0 ? static_cast<double>(r.timesteps) / r.train_seconds : 0.0);
+  if (comm != nullptr && r.allreduce.minibatches > 0) {
+    s += fmt::format("- data-parallel: {} ranks of {} envs; this session's minibatch collectives on rank 0: {:.3f} s "
+                     "over {} minibatches ({:.1f} us and {} bytes sent each)\n\n",
+                     comm->size(), cfg.env.n_envs / comm->size(), r.allreduce.seconds, r.allreduce.minibatches,
+                     1e6 * r.allreduce.seconds / static_cast<double>(r.allreduce.minibatches),
+                     r.allreduce.bytes / r.allreduce.minibatches);
+  }
   if (r.clean.episodes > 0) {
     s += "| protocol | episodes | success | mean steps | steps on success | optimality ratio | study Avg. Reward |\n";
     s += "|---|---|---|---|---|---|---|\n";
@@ -187,10 +194,70 @@ std::string EvalJson(const EvalResult& clean, const EvalResult& study) {
   return j.dump(2);
 }
 
+namespace {
+
+// The session's data-parallel ranks, or nullptr in a single process.
+Communicator* DataParallelRanks(const SessionOptions& o) {
+  return o.comm != nullptr && o.comm->size() > 1 ? o.comm : nullptr;
+}
+
+// Rank 0's value on every rank (rank 0 decides what its run directory and its evaluation say).
+int64_t FromRoot(Communicator* comm, int64_t value) {
+  if (comm == nullptr) return value;
+  int64_t v = comm->root() ? value : 0;
+  comm->AllreduceSum(std::span<int64_t>(&v, 1));
+  return v;
+}
+
+// True on every rank when it is true on any (a signal may reach the ranks at different updates).
+bool OnAnyRank(Communicator* comm, bool value) {
+  if (comm == nullptr) return value;
+  int64_t v = value ? 1 : 0;
+  comm->AllreduceSum(std::span<int64_t>(&v, 1));
+  return v > 0;
+}
+
+// FNV-1a over the parameters' bytes: equal on every rank while the ranks agree.
+int64_t ParameterHash(const Learner& learner) {
+  std::uint64_t h = 14695981039346656037ull;
+  const std::span<const float> p = learner.net().params();
+  for (const std::byte b : std::as_bytes(p)) h = (h ^ static_cast<unsigned char>(b)) * 1099511628211ull;
+  return static_cast<int64_t>(h);
+}
+
+void CheckSameParameters(Communicator& comm, const Learner& learner) {
+  std::vector<int64_t> hashes(static_cast<size_t>(comm.size()), 0);
+  hashes[static_cast<size_t>(comm.rank())] = ParameterHash(learner);
+  comm.AllreduceSum(std::span<int64_t>(hashes));
+  if (std::all_of(hashes.begin(), hashes.end(), [&](int64_t h) { return h == hashes[0]; })) return;
+  std::string list;
+  for (size_t r = 0; r < hashes.size(); ++r) {
+    list += fmt::format("{}rank {}: {:016x}", r ? ", " : "", r, static_cast<std::uint64_t>(hashes[r]));
+  }
+  throw DivergenceError(fmt::format(
+      "update {}: the data-parallel ranks' parameters differ ({}); every rank must apply the same update, so the "
+      "run stops here (the last checkpoint is kept)",
+      learner.update(), list));
+}
+
+}  // namespace
+
 SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt) {
+  Communicator* const comm = DataParallelRanks(opt);
+  const bool root = comm == nullptr || comm->root();
+  // Rank 0's file work: in one process it simply runs; with ranks, its errors reach every rank.
+  const auto on_root = [comm](const std::function<void()>& work) {
+    if (comm == nullptr) {
+      work();
+    } else {
+      OnRoot(*comm, work);
+    }
+  };
   const fs::path dir(opt.out_dir);
-  EnsureWritableDir(dir);
-  EnsureWritableDir(dir / "checkpoints");
+  on_root([&] {
+    EnsureWritableDir(dir);
+    EnsureWritableDir(dir / "checkpoints");
+  });
   const fs::path latest = dir / "checkpoints" / "latest.safetensors";
   const fs::path best = dir / "checkpoints" / "best.safetensors";
   const fs::path best_score_file = dir / "checkpoints" / "best_score.txt";
@@ -205,26 +272,31 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
   Config cfg = config;
   std::vector<std::string> log_keys = LearnerLogKeys();
   log_keys.push_back("time/rss_mib");
-  auto learner = std::make_unique<Learner>(cfg);
+  auto learner = std::make_unique<Learner>(cfg, comm);
   double best_score = -1e300;
   if (opt.resume) {
-    if (!fs::exists(latest)) {
-      throw std::runtime_error(fmt::format("cannot resume: {} does not exist", latest.string()));
-    }
-    CheckResumable(latest, dir / "config.toml", cfg);
-    RemoveStaleTempFiles(dir / "checkpoints");
+    on_root([&] {
+      if (!fs::exists(latest)) {
+        throw std::runtime_error(fmt::format("cannot resume: {} does not exist", latest.string()));
+      }
+      CheckResumable(latest, dir / "config.toml", cfg);
+      RemoveStaleTempFiles(dir / "checkpoints");
+    });
     LoadCheckpoint(latest.string(), *learner);
-    TruncateProgress(progress_csv, log_keys, learner->update());
-    // The config may differ from config.toml in the keys a resume may change (a raised run.total_timesteps,
-    // run.threads): config.toml keeps what the run now trains with.
-    WriteTextAtomically(dir / "config.toml", ToToml(cfg));
-    // The best score so far, so that a resumed run picks the same best checkpoint as an uninterrupted one.
-    std::ifstream in(best_score_file);
-    if (double s; in >> s) best_score = s;
+    on_root([&] {
+      TruncateProgress(progress_csv, log_keys, learner->update());
+      // The config may differ from config.toml in the keys a resume may change (a raised run.total_timesteps,
+      // run.threads): config.toml keeps what the run now trains with.
+      WriteTextAtomically(dir / "config.toml", ToToml(cfg));
+      // The best score so far, so that a resumed run picks the same best checkpoint as an uninterrupted one.
+      std::ifstream in(best_score_file);
+      if (double s; in >> s) best_score = s;
+    });
   } else {
-    WriteTextAtomically(dir / "config.toml", ToToml(cfg));
+    on_root([&] { WriteTextAtomically(dir / "config.toml", ToToml(cfg)); });
   }
-  auto logger = std::make_unique<ProgressLogger>(log_keys, progress_csv.string(), opt.resume, opt.verbose);
+  std::unique_ptr<ProgressLogger> logger;
+  if (root) logger = std::make_unique<ProgressLogger>(log_keys, progress_csv.string(), opt.resume, opt.verbose);
   learner->set_logger(logger.get());
 
   // Every write goes through here: a failure names the file and says the previous checkpoint is still there.
@@ -247,43 +319,54 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
   };
 
   // A quick deterministic check picks the best checkpoint; the final evaluation is the full one. False when a stop
-  // request interrupted it (nothing picked).
+  // request interrupted it (nothing picked). Rank 0 evaluates; the ranks then save the better checkpoint together.
   const auto pick_best = [&]() -> bool {
-    EvalOptions quick;
-    quick.episodes = std::min(500, cfg.run.eval_episodes);
-    quick.seed = static_cast<uint64_t>(EvalSeed(cfg)) + 1;
-    quick.stop_requested = opt.stop_requested;
-    const EvalResult q = Evaluate(learner->net(), learner->net().params(), learner->vecnorm(), cfg.env, quick);
-    if (q.stopped) return false;
-    if (Better(q) > best_score) {
-      best_score = Better(q);
+    bool stopped = false, improved = false;
+    if (root) {
+      EvalOptions quick;
+      quick.episodes = std::min(500, cfg.run.eval_episodes);
+      quick.seed = static_cast<uint64_t>(EvalSeed(cfg)) + 1;
+      quick.stop_requested = opt.stop_requested;
+      const EvalResult q = Evaluate(learner->net(), learner->net().params(), learner->vecnorm(), cfg.env, quick);
+      stopped = q.stopped;
+      improved = !stopped && Better(q) > best_score;
+      if (improved) best_score = Better(q);
+    }
+    if (FromRoot(comm, stopped)) return false;
+    if (FromRoot(comm, improved)) {
       save(best);
-      WriteTextAtomically(best_score_file, fmt::format("{:.17g}\n", best_score));
+      on_root([&] { WriteTextAtomically(best_score_file, fmt::format("{:.17g}\n", best_score)); });
     }
     return true;
   };
 
   SessionResult result;
   result.out_dir = dir.string();
-  if (opt.resume && fs::exists(best_pending)) {
-    std::ifstream in(best_pending);
+  if (opt.resume) {
     int64_t pending = -1;
-    in >> pending;
-    in.close();
-    if (pending == learner->update() && opt.evaluate && !pick_best()) result.stopped = true;
-    std::error_code ec;
-    if (!result.stopped) fs::remove(best_pending, ec);
+    if (root && fs::exists(best_pending)) {
+      std::ifstream in(best_pending);
+      in >> pending;
+    }
+    if (FromRoot(comm, pending == learner->update()) && opt.evaluate && !pick_best()) result.stopped = true;
+    if (root && !result.stopped) {
+      std::error_code ec;
+      fs::remove(best_pending, ec);
+    }
   }
   while (!result.stopped && !learner->Done()) {
     // Recorded before the update so that it lands in the update's row: the RSS after the previous update.
-    logger->Record("time/rss_mib", RssMib());
+    if (logger) logger->Record("time/rss_mib", RssMib());
     learner->RunUpdate();
     if (opt.after_update_for_test) opt.after_update_for_test(*learner);
+    if (comm != nullptr && opt.check_every > 0 && learner->update() % opt.check_every == 0) {
+      CheckSameParameters(*comm, *learner);
+    }
     double bad_value = 0;
     if (const std::string quantity = NonFiniteQuantity(*learner, &bad_value); !quantity.empty()) {
       const int64_t bad_update = learner->update();
-      const bool have_checkpoint = fs::exists(latest);
-      const size_t rollbacks = CountLines(rollback_log);
+      const bool have_checkpoint = FromRoot(comm, root && fs::exists(latest)) != 0;
+      const auto rollbacks = static_cast<size_t>(FromRoot(comm, root ? static_cast<int64_t>(CountLines(rollback_log)) : 0));
       if (opt.on_nonfinite == NonFinitePolicy::kRollback && have_checkpoint &&
           rollbacks < static_cast<size_t>(std::max(opt.max_rollbacks, 0))) {
         // Rebuild from the last good checkpoint at half the learning rate; config.toml carries the new rate so a
@@ -292,17 +375,19 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
         cfg.ppo.lr *= 0.5;
         cfg.ppo.lr_floor *= 0.5;
         logger.reset();
-        learner = std::make_unique<Learner>(cfg);
+        learner = std::make_unique<Learner>(cfg, comm);
         LoadCheckpoint(latest.string(), *learner);
-        TruncateProgress(progress_csv, log_keys, learner->update());
-        logger = std::make_unique<ProgressLogger>(log_keys, progress_csv.string(), true, opt.verbose);
-        learner->set_logger(logger.get());
-        WriteTextAtomically(dir / "config.toml", ToToml(cfg));
         const std::string line = fmt::format(
             "update {}: {} is {}; rolled back to the checkpoint of update {}, ppo.lr {} -> {}", bad_update, quantity,
             bad_value, learner->update(), FormatDouble(old_lr), FormatDouble(cfg.ppo.lr));
-        AppendLine(rollback_log, line);
-        if (opt.on_rollback) opt.on_rollback(line);
+        on_root([&] {
+          TruncateProgress(progress_csv, log_keys, learner->update());
+          logger = std::make_unique<ProgressLogger>(log_keys, progress_csv.string(), true, opt.verbose);
+          WriteTextAtomically(dir / "config.toml", ToToml(cfg));
+          AppendLine(rollback_log, line);
+        });
+        learner->set_logger(logger.get());
+        if (opt.on_rollback && root) opt.on_rollback(line);
         continue;
       }
       std::string kept = have_checkpoint
@@ -315,19 +400,19 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
           fmt::format("update {}: {} is {} (non-finite); training stopped and {}", bad_update, quantity, bad_value, kept));
     }
     const bool periodic = cfg.run.checkpoint_every > 0 && learner->update() % cfg.run.checkpoint_every == 0;
-    bool stop = opt.stop_requested && opt.stop_requested();
+    bool stop = OnAnyRank(comm, opt.stop_requested && opt.stop_requested());
     // best, then update_N, then latest: latest is replaced last, so a kill anywhere before it makes a resume redo
     // this update (identically) and a kill after it leaves nothing to redo.
     if ((periodic || learner->Done()) && opt.evaluate && !pick_best()) {
       // Stopped mid-evaluation: the checkpoints still come first; the resume finishes the pick.
       stop = true;
-      WriteTextAtomically(best_pending, fmt::format("{}\n", learner->update()));
+      on_root([&] { WriteTextAtomically(best_pending, fmt::format("{}\n", learner->update())); });
     }
     if (periodic) save(dir / "checkpoints" / fmt::format("update_{:06d}.safetensors", learner->update()));
     if (periodic || learner->Done() || stop) save(latest);
     if (opt.on_update) opt.on_update(*learner);
     // A stop asked for by on_update itself (a Python callback returning False) ends the run at this update too.
-    if (!stop && opt.stop_requested && opt.stop_requested()) {
+    if (!stop && OnAnyRank(comm, opt.stop_requested && opt.stop_requested())) {
       stop = true;
       if (!periodic && !learner->Done()) save(latest);
     }
@@ -341,7 +426,8 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
   result.train_seconds = learner->train_seconds();
   result.timesteps = learner->num_timesteps();
   result.split = learner->time_split();
-  if (!result.stopped && opt.evaluate) {
+  result.allreduce = learner->allreduce_stats();
+  if (!result.stopped && opt.evaluate && root) {
     // Every checkpoint is on disk already, so a stop here loses only the evaluation; a resume redoes it.
     if (EvaluateBoth(learner->net(), learner->vecnorm(), cfg, cfg.run.eval_episodes, true, result.clean,
                      result.study, opt.stop_requested)) {
@@ -351,7 +437,7 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
       result.clean = result.study = EvalResult{};
     }
   }
-  WriteTextAtomically(dir / "summary.md", SummaryMarkdown(cfg, result));
+  if (root) WriteTextAtomically(dir / "summary.md", SummaryMarkdown(cfg, result, comm));
   return result;
 }
 

@@ -28,6 +28,13 @@
 // Every file the session writes whole goes through nn::WriteFileAtomically (unique temp file, fsync, rename, fsync of
 // the directory); learning_curve.png is the front-end's (it is a picture).
 //
+// Data-parallel (SessionOptions::comm with R > 1 ranks): every rank calls RunTrainingSession with the same config
+// and options. Rank 0 owns the run directory: it alone reads and writes config.toml, progress.csv, the checkpoints
+// (gathered from every rank, ppo/checkpoint.h), eval.json and summary.md, and it alone evaluates; its decisions
+// (a better checkpoint, a stop during evaluation, a rollback) reach the other ranks, and so do its errors. A stop
+// request on any rank stops every rank after the same update. Every check_every updates the ranks compare a hash
+// of their parameters and Adam state, and a difference throws DivergenceError on every rank.
+//
 // Threading: RunTrainingSession may run on several threads at once (reproduce runs seeds concurrently); each call
 // owns its learner and directory. The callbacks run on the calling thread.
 #pragma once
@@ -37,6 +44,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "ppo/communicator.h"
 #include "ppo/config.h"
 #include "ppo/evaluate.h"
 #include "ppo/learner.h"
@@ -55,6 +63,13 @@ class CheckpointWriteError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Data-parallel ranks whose parameters differ: the reduction lost its fixed order, or a rank computed something
+// else. The message names the update and every rank's hash.
+class DivergenceError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 enum class NonFinitePolicy {
   kStop,      // throw NonFiniteError; the last checkpoint stays as it was
   kRollback,  // reload the last checkpoint, halve ppo.lr (and ppo.lr_floor), continue; at most max_rollbacks times
@@ -67,6 +82,9 @@ struct SessionOptions {
   bool evaluate = true;     // final evaluation into eval.json
   NonFinitePolicy on_nonfinite = NonFinitePolicy::kStop;
   int max_rollbacks = 3;    // per run directory, counted across resumes (rollbacks.log)
+  // Data-parallel ranks (nullptr or one rank: a single process); outlives the session.
+  Communicator* comm = nullptr;
+  int check_every = 10;     // data-parallel: updates between parameter-hash comparisons (0: never)
   // Called after every update, once its checkpoints are written (e.g. a progress display); may be empty.
   std::function<void(const Learner&)> on_update;
   // Polled after every update, before its checkpoints and again after on_update: true ends the run after that
@@ -84,6 +102,7 @@ struct SessionResult {
   int64_t timesteps = 0;
   double train_seconds = 0;  // wall-clock, over every session of the run (a resume continues the checkpoint's)
   TimeSplit split;
+  AllreduceStats allreduce;  // data-parallel only: this rank's minibatch collectives in this session
   EvalResult clean, study;
 };
 
