@@ -2,13 +2,19 @@
 // (0 done, 130/143 stopped by SIGINT/SIGTERM after a checkpoint, 2 bad input or a failed run: a non-finite update,
 // a checkpoint that could not be written, a run directory that is not empty or is in use by another writer; the
 // message says which and that the previous checkpoint was kept).
+//
+// Under mpirun/srun with R > 1 ranks it is one data-parallel run (ppo/learner.h): rank 0 resolves and claims the run
+// directory and sends the resolved config to the others, every rank trains its slice of env.n_envs, and only rank 0
+// prints and writes.
 #include <fmt/format.h>
 
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 
 #include "ppo/checkpoint.h"
+#include "ppo/communicator.h"
 #include "tools/commands.h"
 #include "tools/config_options.h"
 #include "tools/numeric_flags.h"
@@ -27,10 +33,28 @@ struct TrainOptions {
   int verbose = 0;
   std::string on_nonfinite = "stop";
   int max_rollbacks = 3;
+  int check_every = 10;
   bool force = false;
   CLI::Option* out_option = nullptr;
   CLI::Option* resume_option = nullptr;
 };
+
+// Rank 0's resolved target on every rank: the directory, whether it resumes, and the config as TOML (a resumed
+// run's comes from rank 0's config.toml, which the other ranks need not see).
+void ShareTarget(ppo::Communicator& comm, TrainTarget& target) {
+  std::string text = target.dir + '\0' + (target.resume ? "1" : "0") + '\0' + ppo::ToToml(target.config);
+  std::vector<std::byte> bytes(text.size());
+  std::memcpy(bytes.data(), text.data(), text.size());
+  comm.Broadcast(bytes);
+  if (comm.root()) return;
+  text.assign(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  const size_t a = text.find('\0'), b = text.find('\0', a + 1);
+  target.dir = text.substr(0, a);
+  target.resume = text.substr(a + 1, b - a - 1) == "1";
+  target.config = ppo::Config{};
+  ppo::ApplyToml(target.config, text.substr(b + 1), "rank 0's config");
+  ppo::Validate(target.config);
+}
 
 int RunTrain(const TrainOptions& o) {
   // An empty path would silently mean "no flag": a new default run, or runs/<name>-<timestamp>.
@@ -38,14 +62,35 @@ int RunTrain(const TrainOptions& o) {
     throw std::invalid_argument("--resume needs the run directory to continue (got '')");
   }
   if (o.out_option->count() > 0 && o.out.empty()) throw std::invalid_argument("--out needs a directory (got '')");
-  const TrainTarget target = ResolveTrainTarget(o.config, o.out, o.resume, o.force);
+  ppo::Communicator& comm = ppo::WorldCommunicator();
+  const bool ranks = comm.size() > 1;
+  if (ranks && o.out.empty() && o.resume.empty()) {
+    throw std::invalid_argument(fmt::format(
+        "on {} MPI ranks, train needs --out DIR or --resume DIR (a default name has a timestamp, which the ranks "
+        "would not agree on)",
+        comm.size()));
+  }
+  if (ranks && o.print_config) throw std::invalid_argument("--print-config runs without mpirun/srun");
+  TrainTarget target;
+  RunDirLock lock;
+  if (ranks) {
+    // Rank 0 owns the run directory: it alone resolves and claims it; its errors end every rank.
+    ppo::OnRoot(comm, [&] {
+      target = ResolveTrainTarget(o.config, o.out, o.resume, o.force);
+      lock = ClaimRunDir(target);
+    });
+    ShareTarget(comm, target);
+  } else {
+    target = ResolveTrainTarget(o.config, o.out, o.resume, o.force);
+  }
   const ppo::Config& cfg = target.config;
   const std::string& dir = target.dir;
   if (o.print_config) {
     std::cout << ppo::ToToml(cfg);
     return 0;
   }
-  const RunDirLock lock = ClaimRunDir(target);
+  if (!ranks) lock = ClaimRunDir(target);
+  const bool quiet = o.quiet || !comm.root();
   ThreadLimit threads(cfg.run.threads);
   InstallStopSignalHandlers();
   SessionOptions so;
@@ -54,8 +99,11 @@ int RunTrain(const TrainOptions& o) {
   so.verbose = o.verbose;
   so.on_nonfinite = o.on_nonfinite == "rollback" ? NonFinitePolicy::kRollback : NonFinitePolicy::kStop;
   so.max_rollbacks = o.max_rollbacks;
-  const SessionResult r = RunTrainingSession(cfg, so, cfg.run.name, o.quiet, lock);
+  so.comm = ranks ? &comm : nullptr;
+  so.check_every = o.check_every;
+  const SessionResult r = RunTrainingSession(cfg, so, cfg.run.name, quiet, lock);
   if (r.stopped) {
+    if (!comm.root()) return ExitCodeForSignal(StopRequested());
     const int sig = StopRequested();
     std::fprintf(stderr,
                  "gridppo: stopped by signal %d after update at %lld timesteps; checkpoint written.\n"
@@ -63,7 +111,15 @@ int RunTrain(const TrainOptions& o) {
                  sig, static_cast<long long>(r.timesteps), dir.c_str());
     return ExitCodeForSignal(sig);
   }
-  if (!o.quiet) {
+  if (!quiet) {
+    if (ranks && r.allreduce.minibatches > 0) {
+      std::fprintf(stderr,
+                   "gridppo: data-parallel on %d ranks: minibatch collectives %.3f s over %lld minibatches "
+                   "(%.1f us, %lld bytes sent per minibatch on rank 0)\n",
+                   comm.size(), r.allreduce.seconds, static_cast<long long>(r.allreduce.minibatches),
+                   1e6 * r.allreduce.seconds / static_cast<double>(r.allreduce.minibatches),
+                   static_cast<long long>(r.allreduce.bytes / r.allreduce.minibatches));
+    }
     std::fprintf(stderr, "gridppo: trained %lld timesteps in %.2f s (%.0f steps/s) -> %s\n",
                  static_cast<long long>(r.timesteps), r.train_seconds,
                  r.train_seconds > 0 ? r.timesteps / r.train_seconds : 0.0, dir.c_str());
@@ -100,6 +156,10 @@ void RegisterTrain(CLI::App& app, int& exit_code) {
   cmd->add_option("--max-rollbacks", opts->max_rollbacks,
                   "With --on-nonfinite=rollback: rollbacks allowed per run directory before stopping (default 3)")
       ->check(IntegerIn(0, 1000));
+  cmd->add_option("--check-every", opts->check_every,
+                  "On several MPI ranks: compare a hash of the ranks' parameters every N updates and stop with an "
+                  "error if they differ (default 10; 0: never)")
+      ->check(IntegerIn(0, 1000000));
   cmd->footer(
       "Examples:\n"
       "  gridppo train --preset phase1 --seed 1 --out runs/p1\n"
@@ -108,7 +168,8 @@ void RegisterTrain(CLI::App& app, int& exit_code) {
       "  gridppo train --resume runs/p1\n"
       "  gridppo train --resume runs/p1 --set run.total_timesteps=200000   # train on to a larger budget\n"
       "  gridppo train --preset phase1 --seed 2 --out runs/p1 --force     # replace the run in runs/p1\n"
-      "  gridppo train --preset phase4 --on-nonfinite=rollback --out runs/p4");
+      "  gridppo train --preset phase4 --on-nonfinite=rollback --out runs/p4\n"
+      "  mpirun -np 2 gridppo train --preset phase2 --set env.n_envs=16 --out runs/dp   # data-parallel, 8 envs/rank");
   cmd->callback([opts, &exit_code] { exit_code = RunTrain(*opts); });
 }
 

@@ -77,8 +77,8 @@ int main(int argc, char** argv) {
       "  gridppo reproduce --seeds 3 --out runs/reproduce\n"
       "Run 'gridppo <subcommand> --help' for the subcommand's options.\n" +
       std::string(gridppo::ppo::MpiBuilt()
-                      ? "MPI: on (mpirun -np R gridppo reproduce|ablate ... spreads the runs over R ranks; this "
-                        "process: " + world.comm().Describe() + ")"
+                      ? "MPI: on (mpirun -np R gridppo reproduce|ablate ... spreads the runs over R ranks, "
+                        "mpirun -np R gridppo train ... one run's envs; this process: " + world.comm().Describe() + ")"
                       : "MPI: off (built without MPI: every command runs as one process)"));
   int exit_code = 0;
   gridppo::tools::RegisterTrain(app, exit_code);
@@ -93,12 +93,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "gridppo: error: %s\n", error.c_str());
     return 2;
   }
-  // Only the sweeps share their work between ranks; any other command would run R times over the same files.
+  // The sweeps share their runs between ranks and train shares one run's envs; any other command would run R times
+  // over the same files.
   if (const std::string sub = argc > 1 ? argv[1] : ""; world.comm().size() > 1 && sub != "reproduce" &&
-                                                        sub != "ablate" && sub.rfind("-", 0) != 0) {
+                                                        sub != "ablate" && sub != "train" && sub.rfind("-", 0) != 0) {
     std::fprintf(stderr,
-                 "gridppo: error: only reproduce and ablate run across MPI ranks (got '%s' on %d ranks); run it "
-                 "without mpirun/srun\n",
+                 "gridppo: error: only train, reproduce and ablate run across MPI ranks (got '%s' on %d ranks); run "
+                 "it without mpirun/srun\n",
                  sub.c_str(), world.comm().size());
     return 2;
   }

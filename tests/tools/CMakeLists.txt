@@ -9,12 +9,13 @@ target_link_libraries(tools_tests PRIVATE ZLIB::ZLIB)  # reliability_bad_file_te
 target_compile_definitions(tools_tests PRIVATE GRIDPPO_CLI="$<TARGET_FILE:gridppo>")
 add_dependencies(tools_tests gridppo)
 
-# mpi_tests: sweeps under mpirun (tests/tools/mpi_sweep_test.cc), labelled mpi. They start mpirun themselves, as
+# mpi_tests: sweeps and data-parallel training under mpirun (tests/tools/mpi_sweep_test.cc, mpi_train_test.cc),
+# labelled mpi. They start mpirun themselves, as
 # root in CI (the test sets the two variables without which Open MPI refuses root). Release stage only: the
 # sanitizer stages check the same sweep code through its single-process path (reproduce and reliability tests), and
 # CI has no minutes to spare for a second pass of the multi-process ones.
 if(GRIDPPO_MPI AND GRIDPPO_SANITIZE STREQUAL "")
-  add_executable(mpi_tests mpi_sweep_test.cc)
+  add_executable(mpi_tests mpi_sweep_test.cc mpi_train_test.cc)
   target_link_libraries(mpi_tests PRIVATE gridppo::tools gridppo_test_support gridppo_flags)
   target_compile_definitions(mpi_tests PRIVATE GRIDPPO_CLI="$<TARGET_FILE:gridppo>"
                              GRIDPPO_MPIEXEC="${MPIEXEC_EXECUTABLE}")

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "cli_runner.h"
+#include "mpi_launch.h"
 #include "ppo/checkpoint.h"
 
 namespace {
@@ -31,18 +32,10 @@ using gridppo::testing_cli::Result;
 using gridppo::testing_cli::RunCli;
 using gridppo::testing_cli::RunShell;
 using gridppo::testing_cli::Slurp;
+using gridppo::testing_mpi::Launch;
+using gridppo::testing_mpi::Mpirun;
+using gridppo::testing_mpi::TempDir;
 using namespace std::chrono_literals;
-
-// A fresh directory per test, removed at the end.
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& name)
-      : path(testing::TempDir() + "gridppo_mpi_" + std::to_string(getpid()) + "_" + name) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-};
 
 // 2 phases x 2 seeds = 4 runs. `timesteps` sets each run's length (n_steps 64 x 1 env = 64 per update).
 std::string Sweep(const fs::path& out, int timesteps, const std::string& extra = "") {
@@ -51,13 +44,6 @@ std::string Sweep(const fs::path& out, int timesteps, const std::string& extra =
          std::to_string(timesteps) + " --quiet " + extra + " --out '" + out.string() + "'";
 }
 const std::vector<std::string> kRuns = {"phase1/seed1", "phase1/seed2", "phase2/seed1", "phase2/seed2"};
-
-std::string Mpirun(int ranks, const std::string& mpi_flags = "") {
-  // CI runs as root, which Open MPI refuses unless both of these say otherwise (mpirun reads them).
-  ::setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 0);
-  ::setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 0);
-  return std::string(GRIDPPO_MPIEXEC) + " -np " + std::to_string(ranks) + " --oversubscribe " + mpi_flags + " " + GRIDPPO_CLI;
-}
 
 // A text with its timings blanked: the table's and CSV's seconds differ from one run to the next, nothing else may.
 std::string WithoutTimes(std::string s) {
@@ -126,43 +112,6 @@ int RankPid(const fs::path& out, int rank) {
   }
   return 0;
 }
-
-// mpirun started in the background, its output in files.
-class Launch {
- public:
-  Launch(const std::string& line, const fs::path& log) : log_(log) {
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      ::setpgid(0, 0);
-      const std::string cmd = "exec " + line + " >'" + log.string() + ".out' 2>'" + log.string() + ".err'";
-      ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
-  }
-  ~Launch() {
-    if (pid_ > 0 && !reaped_) {
-      ::kill(-pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-  }
-  // The exit code, or -1 when it did not end within `limit` (then it is killed).
-  int Wait(std::chrono::seconds limit) {
-    const auto until = std::chrono::steady_clock::now() + limit;
-    int status = 0;
-    while (::waitpid(pid_, &status, WNOHANG) == 0) {
-      if (std::chrono::steady_clock::now() > until) return -1;
-      std::this_thread::sleep_for(20ms);
-    }
-    reaped_ = true;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  }
-  std::string err() const { return Slurp(log_.string() + ".err"); }
-
- private:
-  fs::path log_;
-  pid_t pid_ = -1;
-  bool reaped_ = false;
-};
 
 // Waits until rank `rank` holds a run that has checkpointed at least once, and returns its pid (0 on timeout).
 int WaitForRankMidRun(const fs::path& out, int rank) {
@@ -255,17 +204,17 @@ TEST(MpiSweepTest, AHungRankIsGivenUpOnAfterTheRankTimeoutWithTheMissingRunsList
 
 namespace {
 
-// Two ranks of `train` would both write one run directory: refused before anything is written.
-TEST(MpiSweepTest, CommandsOtherThanTheSweepsAreRefusedOnSeveralRanks) {
-  TempDir tmp("train");
-  const fs::path run = tmp.path / "run";
-  const Result r = RunShell(Mpirun(2) + " train --preset phase1 --quiet --out '" + run.string() + "'", tmp.path / "log");
+// Two ranks of `render` would both write one GIF: refused before anything is written.
+TEST(MpiSweepTest, CommandsOtherThanTheSweepsAndTrainAreRefusedOnSeveralRanks) {
+  TempDir tmp("render");
+  const fs::path gif = tmp.path / "episode.gif";
+  const Result r = RunShell(Mpirun(2) + " render --episodes 1 --out '" + gif.string() + "'", tmp.path / "log");
   EXPECT_NE(r.code, 0);
-  EXPECT_NE(r.err.find("gridppo: error: only reproduce and ablate run across MPI ranks (got 'train' on 2 ranks); "
-                       "run it without mpirun/srun\n"),
+  EXPECT_NE(r.err.find("gridppo: error: only train, reproduce and ablate run across MPI ranks (got 'render' on 2 "
+                       "ranks); run it without mpirun/srun\n"),
             std::string::npos)
       << r.err;
-  EXPECT_FALSE(fs::exists(run));
+  EXPECT_FALSE(fs::exists(gif));
 }
 
 }  // namespace
