@@ -230,7 +230,9 @@ PpoLossStats Learner::ComputeAcrossRanks(const PpoMinibatch& mine, int b) {
   const auto t1 = std::chrono::steady_clock::now();
   loss_sums_ = {part.policy, part.value, part.entropy, part.kl, static_cast<double>(part.clipped)};
   comm_->AllreduceSum(net_.grads());
+  const auto t2 = std::chrono::steady_clock::now();
   comm_->AllreduceSum(std::span<double>(loss_sums_));
+  allreduce_.gradient_seconds += Seconds(t1, t2);
   allreduce_.seconds += t_moments + Seconds(t1, std::chrono::steady_clock::now());
   allreduce_.bytes += static_cast<int64_t>(net_.grads().size_bytes() + loss_sums_.size() * sizeof(double) +
                                            (whole.adv_std != 0 ? 3 * sizeof(double) : 0));

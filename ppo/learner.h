@@ -76,6 +76,7 @@ struct TimeSplit {
 struct AllreduceStats {
   int64_t minibatches = 0;
   double seconds = 0;     // wall time inside the minibatch collectives (advantage moments, gradient + loss sums)
+  double gradient_seconds = 0;  // of which the gradient's sum alone
   int64_t bytes = 0;      // bytes this rank sent in them
 };
 

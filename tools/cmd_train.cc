@@ -115,9 +115,10 @@ int RunTrain(const TrainOptions& o) {
     if (ranks && r.allreduce.minibatches > 0) {
       std::fprintf(stderr,
                    "gridppo: data-parallel on %d ranks: minibatch collectives %.3f s over %lld minibatches "
-                   "(%.1f us, %lld bytes sent per minibatch on rank 0)\n",
+                   "(%.1f us, of which the gradient sum %.1f us; %lld bytes sent per minibatch on rank 0)\n",
                    comm.size(), r.allreduce.seconds, static_cast<long long>(r.allreduce.minibatches),
                    1e6 * r.allreduce.seconds / static_cast<double>(r.allreduce.minibatches),
+                   1e6 * r.allreduce.gradient_seconds / static_cast<double>(r.allreduce.minibatches),
                    static_cast<long long>(r.allreduce.bytes / r.allreduce.minibatches));
     }
     std::fprintf(stderr, "gridppo: trained %lld timesteps in %.2f s (%.0f steps/s) -> %s\n",

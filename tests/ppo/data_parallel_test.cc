@@ -4,10 +4,12 @@
 //     builds that single-process learner too), and the slice's actions, keyed by the global env index;
 //   - determinism: every rank holds the same parameters, and a repeat gives the same bits;
 //   - checkpoints: a gathered checkpoint resumes bit-exactly on 2 ranks, reads as a one-process file for the policy,
-//     and a learner on another rank count refuses it.
+//     and a learner on another rank count refuses it;
+//   - the parameter-hash check: a rank whose weights moved stops every rank with DivergenceError.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <memory>
@@ -18,6 +20,7 @@
 #include "ppo/checkpoint.h"
 #include "ppo/communicator.h"
 #include "ppo/learner.h"
+#include "ppo/trainer.h"
 #include "temp_path.h"
 
 namespace gridppo::ppo {
@@ -70,6 +73,7 @@ TEST(DataParallelTest, TheFirstGradientOnTwoRanksMatchesOneProcessWithin1e6Relat
     ASSERT_EQ(ranks.first_minibatch_gradient().size(), single.first_minibatch_gradient().size());
     const double err = RelativeError(ranks.first_minibatch_gradient(), single.first_minibatch_gradient());
     EXPECT_LT(err, 1e-6) << preset << " on rank " << comm.rank();
+    if (comm.root()) std::printf("%s: first gradient, 2 ranks against 1: relative error %.3g\n", preset, err);
     EXPECT_GT(err, 0.0) << preset << ": a different summation order should show somewhere";
     // The slice acts as those envs do in one process: layouts and actions are keyed by the global index.
     const TrajectorySlab& mine = ranks.slab(0);
@@ -152,6 +156,29 @@ TEST(DataParallelTest, AGatheredCheckpointResumesBitExactlyAndReadsAsOneProcesss
     }
     std::filesystem::remove(path);
   }
+}
+
+TEST(DataParallelTest, RanksWhoseParametersDifferStopWithADivergenceErrorOnEveryRank) {
+  Communicator& comm = Ranks();
+  const std::string dir = SharedPath(comm, "diverged");
+  SessionOptions o;
+  o.out_dir = dir;
+  o.evaluate = false;
+  o.comm = &comm;
+  o.check_every = 1;
+  // Rank 1 alone nudges one weight after update 2: the next hash comparison must see it.
+  o.after_update_for_test = [&comm](Learner& l) {
+    if (comm.rank() == 1 && l.update() == 2) l.net().params()[0] += 1e-3f;
+  };
+  try {
+    RunTrainingSession(SmallRun("phase2"), o);
+    ADD_FAILURE() << "rank " << comm.rank() << " trained on with different parameters";
+  } catch (const DivergenceError& e) {
+    EXPECT_NE(std::string(e.what()).find("update 2: the data-parallel ranks' parameters differ (rank 0: "),
+              std::string::npos)
+        << e.what();
+  }
+  if (comm.root()) std::filesystem::remove_all(dir);
 }
 
 TEST(DataParallelTest, ASplitTheRanksCannotMakeIsRefusedWithTheKeyAndValue) {
