@@ -57,7 +57,7 @@ void OnRoot(Communicator& comm, const std::function<void()>& work) {
   }
   if (comm.size() > 1) {
     std::vector<std::byte> message(error.size());
-    std::memcpy(message.data(), error.data(), error.size());
+    if (!error.empty()) std::memcpy(message.data(), error.data(), error.size());
     comm.Broadcast(message);
     error.assign(reinterpret_cast<const char*>(message.data()), message.size());
   }

@@ -434,7 +434,7 @@ void Learner::GatherEpisodes() {
   comm_->GatherToRoot(episodes_mine_, episodes_all_);
   if (!comm_->root()) return;
   std::vector<EpisodeRecord> all(episodes_all_.size() / sizeof(EpisodeRecord));
-  std::memcpy(all.data(), episodes_all_.data(), all.size() * sizeof(EpisodeRecord));
+  if (!all.empty()) std::memcpy(all.data(), episodes_all_.data(), all.size() * sizeof(EpisodeRecord));
   // SB3's order: step by step, env by env within a step.
   std::stable_sort(all.begin(), all.end(), [](const EpisodeRecord& a, const EpisodeRecord& b) {
     return std::tie(a.slab, a.step, a.env) < std::tie(b.slab, b.step, b.env);

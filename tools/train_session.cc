@@ -89,7 +89,10 @@ ppo::SessionResult RunTrainingSession(const ppo::Config& cfg, ppo::SessionOption
   if (!quiet) options.on_rollback = [](const std::string& line) { std::fprintf(stderr, "\ngridppo: %s\n", line.c_str()); };
   const ppo::SessionResult r = ppo::RunTrainingSession(cfg, options);
   bar.Finish();
-  WriteLearningCurve(r.out_dir + "/progress.csv", (std::filesystem::path(r.out_dir) / "learning_curve.png").string());
+  // Rank 0 owns the run directory (data-parallel runs): the picture is its, like every other file there.
+  if (options.comm == nullptr || options.comm->root()) {
+    WriteLearningCurve(r.out_dir + "/progress.csv", (std::filesystem::path(r.out_dir) / "learning_curve.png").string());
+  }
   return r;
 }
 
