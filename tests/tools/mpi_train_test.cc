@@ -14,16 +14,9 @@
 
 namespace {
 
-namespace fs = std::filesystem;
-using gridppo::testing_cli::Result;
-using gridppo::testing_cli::RunCli;
-using gridppo::testing_cli::RunShell;
-using gridppo::testing_cli::Slurp;
-using gridppo::testing_mpi::Launch;
-using gridppo::testing_mpi::Mpirun;
-using gridppo::testing_mpi::RankPid;
-using gridppo::testing_mpi::TempDir;
-using namespace std::chrono_literals;
+// The CLI runner's and the mpirun helpers' names, unqualified.
+using namespace gridppo::testing_cli;
+using namespace gridppo::testing_mpi;
 
 // 16 envs (8 per rank) x 64 steps = 1024 per update; a checkpoint after every update.
 std::string Train(const fs::path& out, int updates, const std::string& extra = "") {
