@@ -1,5 +1,8 @@
 // `gridppo bench env`: N envs, T threads -> per step, each fixed env block draws its random actions (all 7) and
 // is stepped with obs written and auto-reset -> env steps/s per repeat -> median of the repeats, ns/step, JSON line.
+// --steps-per-join K lets each block take K steps on its own between two joins of the workers (the async pool's
+// way; sync mode joins after every step because VecNormalize needs every env's obs), which shows what the fork-join
+// per vector step costs.
 #include <Random123/philox.h>
 #include <fmt/format.h>
 #include <sys/resource.h>
@@ -35,6 +38,7 @@ struct BenchEnvOptions {
   double seconds = 1.0;
   int repeats = 5;
   int block_size = engine::BatchedEnv::kDefaultBlockSize;
+  int steps_per_join = 1;
   uint64_t seed = 1;
   engine::EnvConfig env;
   bool occluded = false;
@@ -95,12 +99,14 @@ void RunBenchEnv(const BenchEnvOptions& o) {
           [&](const tbb::blocked_range<int>& r) {
             for (int b = r.begin(); b < r.end(); ++b) {
               const int begin = b * bs, end = std::min(n, begin + bs);
-              FillActions(o.seed, t, begin, end, actions.data());
-              env.StepBlock(begin, end, actions.data(), out);
+              for (int k = 0; k < o.steps_per_join; ++k) {
+                FillActions(o.seed, t + static_cast<uint64_t>(k), begin, end, actions.data());
+                env.StepBlock(begin, end, actions.data(), out);
+              }
             }
           },
           tbb::simple_partitioner());
-      ++t;
+      t += static_cast<uint64_t>(o.steps_per_join);
     };
     using Clock = std::chrono::steady_clock;
     // Returns env steps per wall second; also records steps per CPU second and CPU seconds per wall second, which
@@ -112,7 +118,7 @@ void RunBenchEnv(const BenchEnvOptions& o) {
       double elapsed = 0;
       do {
         for (int k = 0; k < 16; ++k) step();
-        steps += 16;
+        steps += 16L * o.steps_per_join;
         elapsed = std::chrono::duration<double>(Clock::now() - start).count();
       } while (elapsed < seconds);
       const double cpu = ProcessCpuSeconds() - cpu_start;
@@ -146,6 +152,7 @@ void RunBenchEnv(const BenchEnvOptions& o) {
   j["envs"] = o.envs;
   j["threads"] = threads;
   j["block_size"] = o.block_size;
+  j["steps_per_join"] = o.steps_per_join;
   j["repeats"] = rates;
   j["see_through_walls"] = c.see_through_walls;
   j["task"] = o.task;
@@ -179,6 +186,11 @@ void RegisterBench(CLI::App& app) {
   env->add_option("--block-size", o->block_size, "Envs per TBB task")
       ->capture_default_str()
       ->check(IntegerIn(1, kMaxEnvs));
+  env->add_option("--steps-per-join", o->steps_per_join,
+                  "Steps each block takes between two joins of the workers (1: a join per vector step, as sync "
+                  "training does)")
+      ->capture_default_str()
+      ->check(IntegerIn(1, 1 << 20));
   env->add_option("--seed", o->seed, "Layout and action seed")->capture_default_str()->check(UnsignedUpTo());
   env->add_option("--wall-prob", o->env.wall_prob, "Wall probability of an inner cell")
       ->capture_default_str()

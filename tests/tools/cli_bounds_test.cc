@@ -33,6 +33,11 @@ TEST(CliBounds, ThreadCountsShareOneBound) {
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out.substr(r.out.rfind('{')));
   EXPECT_GE(j["threads"].get<int>(), 1);
+  EXPECT_EQ(j["steps_per_join"].get<int>(), 1);
+  // K steps between two joins: the JSON line says which way it ran.
+  const Result k = RunCli("bench env --threads 2 --envs 64 --steps-per-join 8 --seconds 0.01 --repeats 1");
+  ASSERT_EQ(k.code, 0) << k.err;
+  EXPECT_EQ(nlohmann::json::parse(k.out.substr(k.out.rfind('{')))["steps_per_join"].get<int>(), 8);
 }
 
 TEST(CliBounds, NonFiniteAndOutOfRangeNumbersAreRefused) {
@@ -43,6 +48,7 @@ TEST(CliBounds, NonFiniteAndOutOfRangeNumbersAreRefused) {
       {"bench env --seconds 0", "--seconds: must be a finite number in (0, 3600] (got 0)"},
       {"bench env --repeats 0", "--repeats: must be an integer in [1, 1000] (got 0)"},
       {"bench env --envs 0", "--envs: must be an integer in [1, 16777216] (got 0)"},
+      {"bench env --steps-per-join 0", "--steps-per-join: must be an integer in [1, 1048576] (got 0)"},
       {"bench env --wall-prob nan", "--wall-prob: must be a finite number in [0, 1] (got nan)"},
       {"bench env --seed -1", "--seed: must be an integer in [0, 18446744073709551615] (got -1)"},
       {"bench train --updates 0", std::string("--updates: must be an integer in [1, ") + kInt64 + "] (got 0)"},
