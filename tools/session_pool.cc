@@ -108,6 +108,11 @@ SweepResult RunSessions(const std::vector<RunSpec>& specs, int jobs, const std::
   for (size_t i = 0; i < specs.size(); ++i) {
     if (owner[i] == rank) mine.push_back(i);
   }
+  // Longest first, so that the sweep does not end with one long run on one core while the others idle (the results
+  // stay in spec order: each lands at its own index).
+  std::stable_sort(mine.begin(), mine.end(), [&](size_t a, size_t b) {
+    return specs[a].config.run.total_timesteps > specs[b].config.run.total_timesteps;
+  });
 
   SweepResult sweep;
   sweep.root = comm.root();

@@ -1,5 +1,5 @@
-// Many training sessions at once: run specs -> a pool of `jobs` threads pulling the next spec -> results in spec
-// order. reproduce and ablate both drive their runs through it so that both cores stay busy; each session is
+// Many training sessions at once: run specs -> a pool of `jobs` threads pulling the next spec, longest
+// (run.total_timesteps) first -> results in spec order. reproduce and ablate both drive their runs through it so that both cores stay busy; each session is
 // deterministic on its own, so results do not depend on the order in which the pool picks them up.
 //
 // The run directories are the sweep's progress (tools/run_dir.h): each spec's directory is locked, then a complete
