@@ -8,6 +8,7 @@
 // prints and writes.
 #include <fmt/format.h>
 
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -103,12 +104,15 @@ int RunTrain(const TrainOptions& o) {
   so.check_every = o.check_every;
   const SessionResult r = RunTrainingSession(cfg, so, cfg.run.name, quiet, lock);
   if (r.stopped) {
-    if (!comm.root()) return ExitCodeForSignal(StopRequested());
-    const int sig = StopRequested();
+    // On several ranks the stop may have come from another rank's signal (mpirun forwards SIGTERM to every rank,
+    // not always at once): a rank that saw none reports SIGTERM's code.
+    const int sig = StopRequested() != 0 ? StopRequested() : SIGTERM;
+    if (!comm.root()) return ExitCodeForSignal(sig);
+    const std::string launcher = ranks ? fmt::format("mpirun -np {} ", comm.size()) : std::string();
     std::fprintf(stderr,
                  "gridppo: stopped by signal %d after update at %lld timesteps; checkpoint written.\n"
-                 "Resume with: gridppo train --resume %s\n",
-                 sig, static_cast<long long>(r.timesteps), dir.c_str());
+                 "Resume with: %sgridppo train --resume %s\n",
+                 sig, static_cast<long long>(r.timesteps), launcher.c_str(), dir.c_str());
     return ExitCodeForSignal(sig);
   }
   if (!quiet) {

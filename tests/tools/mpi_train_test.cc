@@ -1,6 +1,6 @@
 // `mpirun -np 2 gridppo train ...`, one data-parallel run: a repeat gives the same bits; a resume on the same ranks
-// continues bit-exactly; a resume on another rank count is refused; a rank killed mid-run ends the job, and the run
-// resumes from its last checkpoint to the uninterrupted run's bits. Each test starts mpirun from this process (as
+// continues bit-exactly; a resume on another rank count is refused; a rank killed mid-run ends the job, and a stop
+// signal to one rank stops both after the same update; either way the run resumes to the uninterrupted run's bits. Each test starts mpirun from this process (as
 // root in CI, see mpi_launch.h); budgets are a few seconds of training.
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -86,31 +86,50 @@ TEST(MpiTrainTest, AResumeOnAnotherRankCountIsRefused) {
       << two.err;
 }
 
-TEST(MpiTrainTest, AKilledRankEndsTheJobAndTheRunResumesToTheUninterruptedBits) {
-  TempDir tmp("dp_killed");
+// A 24-update run on 2 ranks started in the background; `signal` goes to rank `rank` once the run has written its
+// first checkpoint. Then the job must end (`expected` exit code, or any nonzero when -1) short of its budget, and
+// the same run resumed on 2 ranks must reach the bits of the same run left alone.
+void InterruptResumeAndCompare(const std::string& name, int rank, int signal, int expected,
+                               const std::string& mpi_flags) {
+  TempDir tmp(name);
   const fs::path ref = tmp.path / "ref", run = tmp.path / "run";
   const int updates = 24;
   ASSERT_EQ(RunShell(Mpirun(2) + " " + Train(ref, updates), (tmp.path / "ref").string()).code, 0);
   {
-    Launch job(Mpirun(2, "--mca odls_base_sigkill_timeout 5") + " " + Train(run, updates), tmp.path / "job");
+    Launch job(Mpirun(2, mpi_flags) + " " + Train(run, updates), tmp.path / "job");
     int victim = 0;
     for (const auto until = std::chrono::steady_clock::now() + 30s;
          victim == 0 && std::chrono::steady_clock::now() < until; std::this_thread::sleep_for(2ms)) {
-      if (fs::exists(Latest(run))) victim = RankPid(run.string(), 1);
+      if (fs::exists(Latest(run))) victim = RankPid(run.string(), rank);
     }
-    ASSERT_GT(victim, 0) << "rank 1 never got past its first checkpoint: " << job.err();
-    ASSERT_EQ(::kill(victim, SIGKILL), 0);
+    ASSERT_GT(victim, 0) << "rank " << rank << " never got past its first checkpoint: " << job.err();
+    ASSERT_EQ(::kill(victim, signal), 0);
     const int code = job.Wait(60s);
-    ASSERT_NE(code, -1) << "the job hung after a rank died";
-    EXPECT_NE(code, 0);
+    ASSERT_NE(code, -1) << "the job hung after the signal";
+    if (expected >= 0) {
+      EXPECT_EQ(code, expected) << job.err();
+      EXPECT_NE(job.err().find("Resume with: mpirun -np 2 gridppo train --resume"), std::string::npos) << job.err();
+    } else {
+      EXPECT_NE(code, 0);
+    }
   }
   ASSERT_TRUE(fs::exists(Latest(run)));
   const int64_t reached = gridppo::ppo::ReadCheckpointProgress(Latest(run).string()).timesteps;
-  EXPECT_LT(reached, 1024 * updates) << "the kill came after the run had finished";
+  EXPECT_LT(reached, 1024 * updates) << "the signal came after the run had finished";
   const Result again = RunShell(Mpirun(2) + " train --quiet --resume '" + run.string() + "'", (tmp.path / "again").string());
   ASSERT_EQ(again.code, 0) << again.err;
   EXPECT_TRUE(State(run) == State(ref)) << "resumed from " << reached << " timesteps";
   EXPECT_EQ(EvalWithoutSeconds(run), EvalWithoutSeconds(ref));
+}
+
+TEST(MpiTrainTest, AKilledRankEndsTheJobAndTheRunResumesToTheUninterruptedBits) {
+  // The survivor is blocked in a collective: mpirun's SIGTERM cannot stop it cleanly, its SIGKILL ends it.
+  InterruptResumeAndCompare("dp_killed", 1, SIGKILL, -1, "--mca odls_base_sigkill_timeout 5");
+}
+
+// SIGTERM to rank 0 alone: rank 1 sees no signal, yet both stop after the same update, checkpoint and exit 143.
+TEST(MpiTrainTest, AStopSignalOnOneRankStopsEveryRankAfterTheSameUpdate) {
+  InterruptResumeAndCompare("dp_stopped", 0, SIGTERM, 143, "");
 }
 
 }  // namespace
