@@ -251,8 +251,8 @@ void SaveCheckpoint(const std::string& path, Learner& learner) {
 }
 
 namespace {
-nn::SafetensorsFile ReadCheckpointFile(const std::string& path) {
-  std::vector<unsigned char> bytes = nn::SafetensorsFile::ReadBytes(path);
+// A checkpoint file's bytes, parsed and checked for being a learner checkpoint (`path` names it in messages).
+nn::SafetensorsFile CheckpointFromBytes(std::vector<unsigned char> bytes, const std::string& path) {
   if (!nn::HasSafetensorsHeader(bytes)) {
     throw nn::CheckpointError(path + ": not a gridppo checkpoint (not even a safetensors file: no JSON header after "
                               "the 8-byte length)");
@@ -266,6 +266,10 @@ nn::SafetensorsFile ReadCheckpointFile(const std::string& path) {
   }
   if (!f.metadata().count("config")) throw nn::CheckpointError(path + ": metadata 'config' is missing");
   return f;
+}
+
+nn::SafetensorsFile ReadCheckpointFile(const std::string& path) {
+  return CheckpointFromBytes(nn::SafetensorsFile::ReadBytes(path), path);
 }
 }  // namespace
 
@@ -348,22 +352,16 @@ int CheckpointRanks(const nn::SafetensorsFile& f) {
 void LoadCheckpoint(const std::string& path, Learner& learner) {
   Communicator* comm = learner.communicator();
   const int ranks = comm != nullptr ? comm->size() : 1;
-  // Rank 0 reads the file (it owns the run directory) and sends its bytes to the others.
-  std::vector<std::byte> bytes;
+  // Rank 0 reads the file (it owns the run directory) and sends its bytes to the others; every rank then checks
+  // the same bytes, so a bad file fails everywhere alike.
+  std::vector<unsigned char> bytes;
   if (comm != nullptr) {
-    OnRoot(*comm, [&] {
-      ReadCheckpointFile(path);  // its checks, with their messages, before anything is sent
-      const std::vector<unsigned char> b = nn::SafetensorsFile::ReadBytes(path);
-      bytes.resize(b.size());
-      std::memcpy(bytes.data(), b.data(), b.size());
-    });
+    OnRoot(*comm, [&] { bytes = nn::SafetensorsFile::ReadBytes(path); });
     comm->Broadcast(bytes);
+  } else {
+    bytes = nn::SafetensorsFile::ReadBytes(path);
   }
-  const nn::SafetensorsFile f =
-      comm == nullptr ? ReadCheckpointFile(path)
-                      : nn::SafetensorsFile::Parse(std::vector<unsigned char>(reinterpret_cast<unsigned char*>(bytes.data()),
-                                                                              reinterpret_cast<unsigned char*>(bytes.data()) + bytes.size()),
-                                                   path);
+  const nn::SafetensorsFile f = CheckpointFromBytes(std::move(bytes), path);
   if (const int written = CheckpointRanks(f); written != ranks) {
     throw nn::CheckpointError(fmt::format(
         "{}: written by a data-parallel run on {} rank{}, and this run has {}: a run resumes only on as many ranks "

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <exception>
 #include <stdexcept>
 
@@ -29,10 +28,10 @@ class SingleProcessCommunicator final : public Communicator {
   void Allgather(std::span<const double> mine, std::span<double> all) override {
     std::copy(mine.begin(), mine.end(), all.begin());
   }
-  void GatherToRoot(std::span<const std::byte> mine, std::vector<std::byte>& all) override {
+  void GatherToRoot(std::span<const unsigned char> mine, std::vector<unsigned char>& all) override {
     all.assign(mine.begin(), mine.end());
   }
-  void Broadcast(std::vector<std::byte>&) override {}
+  void Broadcast(std::vector<unsigned char>&) override {}
   bool WaitForAll(const std::function<bool()>&, double) override { return true; }
   [[noreturn]] void Abort(int code) override {
     std::fflush(nullptr);
@@ -43,6 +42,12 @@ class SingleProcessCommunicator final : public Communicator {
 Communicator* g_world = nullptr;
 
 }  // namespace
+
+std::string BroadcastString(Communicator& comm, const std::string& text) {
+  std::vector<unsigned char> bytes(text.begin(), text.end());
+  comm.Broadcast(bytes);
+  return {bytes.begin(), bytes.end()};
+}
 
 void OnRoot(Communicator& comm, const std::function<void()>& work) {
   std::string error;
@@ -55,12 +60,7 @@ void OnRoot(Communicator& comm, const std::function<void()>& work) {
       failure = std::current_exception();
     }
   }
-  if (comm.size() > 1) {
-    std::vector<std::byte> message(error.size());
-    if (!error.empty()) std::memcpy(message.data(), error.data(), error.size());
-    comm.Broadcast(message);
-    error.assign(reinterpret_cast<const char*>(message.data()), message.size());
-  }
+  if (comm.size() > 1) error = BroadcastString(comm, error);
   if (failure) std::rethrow_exception(failure);
   if (!error.empty()) throw std::runtime_error("rank 0: " + error);
 }

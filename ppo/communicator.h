@@ -47,10 +47,10 @@ class Communicator {
   // all.size() == mine.size() * size().
   virtual void Allgather(std::span<const double> mine, std::span<double> all) = 0;
   // Every rank's bytes (any length each) concatenated in rank order into `all` on rank 0; `all` is left empty on the
-  // other ranks.
-  virtual void GatherToRoot(std::span<const std::byte> mine, std::vector<std::byte>& all) = 0;
+  // other ranks. Bytes are unsigned char, as nn/safetensors.h holds files.
+  virtual void GatherToRoot(std::span<const unsigned char> mine, std::vector<unsigned char>& all) = 0;
   // Rank 0's `bytes` (any length) onto every rank, replacing theirs.
-  virtual void Broadcast(std::vector<std::byte>& bytes) = 0;
+  virtual void Broadcast(std::vector<unsigned char>& bytes) = 0;
 
   // A barrier that can give up: true once every rank has called it. While waiting it calls keep_waiting() every
   // poll_seconds and returns false as soon as that says no; the other ranks may then still be waiting (or dead),
@@ -60,6 +60,9 @@ class Communicator {
   // Ends every rank of the job with this exit code (MPI_Abort; one process: std::exit after flushing stdio).
   [[noreturn]] virtual void Abort(int code) = 0;
 };
+
+// Rank 0's `text` on every rank (a collective).
+std::string BroadcastString(Communicator& comm, const std::string& text);
 
 // Runs `work` on rank 0 only, and lets every rank know how it went: an exception there is rethrown on rank 0 and
 // reported on the others as a std::runtime_error with its message, so no rank waits in a later collective for one

@@ -427,7 +427,7 @@ void Learner::GatherEpisodes() {
       if (!(slab.terminated[i] | slab.truncated[i])) continue;
       const EpisodeRecord r{k, static_cast<int32_t>(i / n_local), slice_.first_env + static_cast<int32_t>(i % n_local),
                             slab.episode_length[i], slab.episode_return[i]};
-      const auto* bytes = reinterpret_cast<const std::byte*>(&r);
+      const auto* bytes = reinterpret_cast<const unsigned char*>(&r);
       episodes_mine_.insert(episodes_mine_.end(), bytes, bytes + sizeof r);
     }
   }

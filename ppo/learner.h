@@ -213,7 +213,7 @@ class Learner {
   // Data-parallel scratch: the advantage moments, the loss sums, the episode records.
   std::unique_ptr<RankMoments> adv_moments_, study_bonus_moments_;
   std::vector<double> loss_sums_;
-  std::vector<std::byte> episodes_mine_, episodes_all_;
+  std::vector<unsigned char> episodes_mine_, episodes_all_;
   AllreduceStats allreduce_;
   std::vector<float> first_grad_;
 

@@ -63,7 +63,7 @@ class MpiCommunicator final : public Communicator {
           "MPI_Allgather");
   }
 
-  void GatherToRoot(std::span<const std::byte> mine, std::vector<std::byte>& all) override {
+  void GatherToRoot(std::span<const unsigned char> mine, std::vector<unsigned char>& all) override {
     const int n = Count(mine.size());
     counts_.assign(size_, 0);
     Check(MPI_Gather(&n, 1, MPI_INT, counts_.data(), 1, MPI_INT, 0, MPI_COMM_WORLD), "MPI_Gather");
@@ -79,7 +79,7 @@ class MpiCommunicator final : public Communicator {
           "MPI_Gatherv");
   }
 
-  void Broadcast(std::vector<std::byte>& bytes) override {
+  void Broadcast(std::vector<unsigned char>& bytes) override {
     int64_t n = static_cast<int64_t>(bytes.size());
     Check(MPI_Bcast(&n, 1, MPI_INT64_T, 0, MPI_COMM_WORLD), "MPI_Bcast");
     bytes.resize(static_cast<size_t>(n));

@@ -22,14 +22,12 @@ void StateRegistry::WriteGathered(const std::string& path, const std::map<std::s
   std::vector<std::vector<unsigned char>> keep;
   keep.reserve(2 * entries_.size());
   std::vector<nn::TensorToWrite> tensors;
-  std::vector<std::byte> all;
   for (const Entry& e : entries_) {
     nn::TensorToWrite t = e.save(keep);
     if (e.split) {
-      const std::vector<unsigned char>& mine = keep.back();
-      comm.GatherToRoot(std::as_bytes(std::span<const unsigned char>(mine)), all);
-      const auto* bytes = reinterpret_cast<const unsigned char*>(all.data());
-      keep.emplace_back(bytes, bytes + all.size());
+      std::vector<unsigned char> all;
+      comm.GatherToRoot(keep.back(), all);
+      keep.push_back(std::move(all));
       t.data = keep.back().data();
       t.shape[0] *= comm.size();
     }

@@ -10,7 +10,6 @@
 
 #include <csignal>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <iostream>
 
@@ -43,12 +42,9 @@ struct TrainOptions {
 // Rank 0's resolved target on every rank: the directory, whether it resumes, and the config as TOML (a resumed
 // run's comes from rank 0's config.toml, which the other ranks need not see).
 void ShareTarget(ppo::Communicator& comm, TrainTarget& target) {
-  std::string text = target.dir + '\0' + (target.resume ? "1" : "0") + '\0' + ppo::ToToml(target.config);
-  std::vector<std::byte> bytes(text.size());
-  std::memcpy(bytes.data(), text.data(), text.size());
-  comm.Broadcast(bytes);
+  const std::string text =
+      ppo::BroadcastString(comm, target.dir + '\0' + (target.resume ? "1" : "0") + '\0' + ppo::ToToml(target.config));
   if (comm.root()) return;
-  text.assign(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   const size_t a = text.find('\0'), b = text.find('\0', a + 1);
   target.dir = text.substr(0, a);
   target.resume = text.substr(a + 1, b - a - 1) == "1";

@@ -42,11 +42,7 @@ Communicator& Ranks() {
 
 // Rank 0's path on every rank (a temp name has the process id in it).
 std::string SharedPath(Communicator& comm, const std::string& name) {
-  const std::string mine = test::TempPath(name);
-  std::vector<std::byte> bytes(mine.size());
-  std::memcpy(bytes.data(), mine.data(), mine.size());
-  comm.Broadcast(bytes);
-  return std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  return BroadcastString(comm, test::TempPath(name));
 }
 
 double RelativeError(const std::vector<float>& a, const std::vector<float>& b) {
