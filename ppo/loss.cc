@@ -176,7 +176,7 @@ PpoLossStats PpoLoss::Combine(std::span<const PpoShardSums> sums) const {
   return Combine(sums, static_cast<int>(batch_));
 }
 
-PpoLossStats PpoLoss::Combine(std::span<const PpoShardSums> sums, int b) const {
+PpoShardSums PpoLoss::Total(std::span<const PpoShardSums> sums) {
   PpoShardSums total;
   for (const PpoShardSums& part : sums) {
     total.policy += part.policy;
@@ -185,6 +185,11 @@ PpoLossStats PpoLoss::Combine(std::span<const PpoShardSums> sums, int b) const {
     total.kl += part.kl;
     total.clipped += part.clipped;
   }
+  return total;
+}
+
+PpoLossStats PpoLoss::Combine(std::span<const PpoShardSums> sums, int b) const {
+  const PpoShardSums total = Total(sums);
   PpoLossStats st;
   st.policy_loss = static_cast<float>(-total.policy / b);
   st.value_loss = static_cast<float>(total.value / b);
@@ -195,10 +200,7 @@ PpoLossStats PpoLoss::Combine(std::span<const PpoShardSums> sums, int b) const {
   return st;
 }
 
-PpoLossStats PpoLoss::Compute(nn::ActorCritic& net, const PpoMinibatch& mb) {
-  const int b = static_cast<int>(mb.obs.cols());
-  Reserve(net, b);
-  NormalizeAdvantages(mb);
+void PpoLoss::RunShards(nn::ActorCritic& net, const PpoMinibatch& mb) {
   const nn::PackedParams packed = net.PackParams();
   engine::ParallelFor(active_, [&](int s) {
     sums_[static_cast<std::size_t>(s)] = ComputeShard(net, packed, mb, s, shard_grads(s));
@@ -207,30 +209,24 @@ PpoLossStats PpoLoss::Compute(nn::ActorCritic& net, const PpoMinibatch& mb) {
   nn::VectorMap total(net.grads().data(), static_cast<Eigen::Index>(net.num_params()));
   total = shards_[0].grads;
   for (std::size_t s = 1; s < static_cast<std::size_t>(active_); ++s) total += shards_[s].grads;
+}
+
+PpoLossStats PpoLoss::Compute(nn::ActorCritic& net, const PpoMinibatch& mb) {
+  Reserve(net, static_cast<int>(mb.obs.cols()));
+  NormalizeAdvantages(mb);
+  RunShards(net, mb);
   return Combine({sums_.data(), static_cast<std::size_t>(active_)});
 }
 
 PpoShardSums PpoLoss::ComputePart(nn::ActorCritic& net, const PpoMinibatch& mb, const WholeMinibatch& whole) {
-  const int b = static_cast<int>(mb.obs.cols());
-  nn::VectorMap total(net.grads().data(), static_cast<Eigen::Index>(net.num_params()));
   Reserve(net, whole.batch);  // the same width every call: sized once
   Prepare(mb, whole.batch, &whole);
-  if (b == 0) {
-    total.setZero();
+  if (mb.obs.cols() == 0) {
+    std::fill(net.grads().begin(), net.grads().end(), 0.0f);
     return {};
   }
-  const nn::PackedParams packed = net.PackParams();
-  engine::ParallelFor(active_, [&](int s) {
-    sums_[static_cast<std::size_t>(s)] = ComputeShard(net, packed, mb, s, shard_grads(s));
-  });
-  total = shards_[0].grads;
-  PpoShardSums sum = sums_[0];
-  for (std::size_t s = 1; s < static_cast<std::size_t>(active_); ++s) {
-    total += shards_[s].grads;
-    sum.policy += sums_[s].policy, sum.value += sums_[s].value, sum.entropy += sums_[s].entropy;
-    sum.kl += sums_[s].kl, sum.clipped += sums_[s].clipped;
-  }
-  return sum;
+  RunShards(net, mb);
+  return Total({sums_.data(), static_cast<std::size_t>(active_)});
 }
 
 }  // namespace gridppo::ppo

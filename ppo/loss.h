@@ -121,6 +121,11 @@ class PpoLoss {
 
  private:
   void ReserveColumns(int batch, int n_actions);
+  // Every active shard of `mb` on the workers, their gradients added in shard order into net.grads() and their sums
+  // into sums_ (after Prepare).
+  void RunShards(nn::ActorCritic& net, const PpoMinibatch& mb);
+  // Shard sums added in order.
+  static PpoShardSums Total(std::span<const PpoShardSums> sums);
   // Sets the batch, the shards and the normalized advantages; mean/std given (data-parallel) or computed here.
   void Prepare(const PpoMinibatch& mb, int scale_batch, const WholeMinibatch* whole);
 
