@@ -220,9 +220,14 @@ RunIdentity IdentityOf(const Config& cfg) {
   c.run.total_timesteps = defaults.run.total_timesteps;
   c.ppo.lr = defaults.ppo.lr;
   c.ppo.lr_floor = defaults.ppo.lr_floor;
-  std::uint64_t h = 14695981039346656037ull;  // FNV-1a 64
-  for (const unsigned char ch : ToToml(c)) h = (h ^ ch) * 1099511628211ull;
-  return {h, cfg.run.seed};
+  const std::string toml = ToToml(c);
+  return {Fnv1a64({reinterpret_cast<const unsigned char*>(toml.data()), toml.size()}), cfg.run.seed};
+}
+
+std::uint64_t Fnv1a64(std::span<const unsigned char> bytes) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (const unsigned char b : bytes) h = (h ^ b) * 1099511628211ull;
+  return h;
 }
 
 std::string Describe(const RunIdentity& id) { return fmt::format("config hash {:016x}, seed {}", id.config_hash, id.seed); }

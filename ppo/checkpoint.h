@@ -31,6 +31,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 
 #include "ppo/config.h"
@@ -59,6 +60,8 @@ struct RunIdentity {
   bool operator==(const RunIdentity&) const = default;
 };
 RunIdentity IdentityOf(const Config& cfg);
+// FNV-1a 64 of some bytes: the hash of run identities, and of the parameters data-parallel ranks compare.
+std::uint64_t Fnv1a64(std::span<const unsigned char> bytes);
 // "config hash 0123456789abcdef, seed 1"
 std::string Describe(const RunIdentity& id);
 

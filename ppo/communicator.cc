@@ -43,6 +43,8 @@ Communicator* g_world = nullptr;
 
 }  // namespace
 
+Communicator* SeveralRanks(Communicator* comm) { return comm != nullptr && comm->size() > 1 ? comm : nullptr; }
+
 std::string BroadcastString(Communicator& comm, const std::string& text) {
   std::vector<unsigned char> bytes(text.begin(), text.end());
   comm.Broadcast(bytes);

@@ -61,6 +61,9 @@ class Communicator {
   [[noreturn]] virtual void Abort(int code) = 0;
 };
 
+// `comm` when it spans more than one rank, else nullptr: what the data-parallel code paths test for.
+Communicator* SeveralRanks(Communicator* comm);
+
 // Rank 0's `text` on every rank (a collective).
 std::string BroadcastString(Communicator& comm, const std::string& text);
 

@@ -2,6 +2,7 @@
 #include "ppo/learner.h"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <climits>
 #include <cmath>
@@ -89,15 +90,13 @@ Config RankConfig(const Config& cfg, const RankSlice& slice) {
   return c;
 }
 
-Communicator* DataParallel(Communicator* comm) { return comm != nullptr && comm->size() > 1 ? comm : nullptr; }
-
 double Mean(const std::vector<float>& v) {
   return v.empty() ? std::nan("") : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
 }
 }  // namespace
 
 Learner::Learner(const Config& cfg, Communicator* comm)
-    : comm_(DataParallel(comm)),
+    : comm_(SeveralRanks(comm)),
       slice_(SliceOf(cfg, comm_ ? comm_->rank() : 0, comm_ ? comm_->size() : 1)),
       cfg_(cfg),
       rank_cfg_(RankConfig(cfg, slice_)),
@@ -117,7 +116,6 @@ Learner::Learner(const Config& cfg, Communicator* comm)
     reward_scaler_.MergeAcrossRanks(*comm_);
     adv_moments_ = std::make_unique<RankMoments>(*comm_, 1);
     study_bonus_moments_ = std::make_unique<RankMoments>(*comm_, 1);
-    loss_sums_.resize(5);
   }
   if (cfg_.run.mode == RunMode::kAsync) {
     if (cfg_.run.max_policy_lag < 1) {
@@ -228,17 +226,17 @@ PpoLossStats Learner::ComputeAcrossRanks(const PpoMinibatch& mine, int b) {
   const double t_moments = Seconds(t0, std::chrono::steady_clock::now());
   const PpoShardSums part = loss_.ComputePart(net_, mine, whole);
   const auto t1 = std::chrono::steady_clock::now();
-  loss_sums_ = {part.policy, part.value, part.entropy, part.kl, static_cast<double>(part.clipped)};
+  std::array<double, 5> sums = {part.policy, part.value, part.entropy, part.kl, static_cast<double>(part.clipped)};
   comm_->AllreduceSum(net_.grads());
   const auto t2 = std::chrono::steady_clock::now();
-  comm_->AllreduceSum(std::span<double>(loss_sums_));
+  comm_->AllreduceSum(std::span<double>(sums));
   allreduce_.gradient_seconds += Seconds(t1, t2);
   allreduce_.seconds += t_moments + Seconds(t1, std::chrono::steady_clock::now());
-  allreduce_.bytes += static_cast<int64_t>(net_.grads().size_bytes() + loss_sums_.size() * sizeof(double) +
+  allreduce_.bytes += static_cast<int64_t>(net_.grads().size_bytes() + sizeof sums +
                                            (whole.adv_std != 0 ? 3 * sizeof(double) : 0));
   ++allreduce_.minibatches;
-  const PpoShardSums total{.policy = loss_sums_[0], .value = loss_sums_[1], .entropy = loss_sums_[2],
-                           .kl = loss_sums_[3], .clipped = static_cast<int>(loss_sums_[4])};
+  const PpoShardSums total{.policy = sums[0], .value = sums[1], .entropy = sums[2], .kl = sums[3],
+                           .clipped = static_cast<int>(sums[4])};
   return loss_.Combine({&total, 1}, b);
 }
 
@@ -445,7 +443,7 @@ void Learner::GatherEpisodes() {
 double Learner::GlobalExplainedVariance(const std::vector<float>& y_pred) const {
   if (comm_ == nullptr) return ExplainedVariance(y_pred, returns_);
   // One pass of sums over every rank: n, sum y, sum y^2, sum d, sum d^2 with d = y - y_pred.
-  std::vector<double> sums(5, 0.0);
+  std::array<double, 5> sums{};
   for (size_t i = 0; i < returns_.size(); ++i) {
     const double y = returns_[i], d = y - y_pred[i];
     sums[0] += 1, sums[1] += y, sums[2] += y * y, sums[3] += d, sums[4] += d * d;

@@ -210,9 +210,8 @@ class Learner {
   nn::Matrix mb_obs_;
   std::vector<int32_t> mb_actions_;
   std::vector<float> mb_old_log_prob_, mb_old_values_, mb_advantages_, mb_returns_;
-  // Data-parallel scratch: the advantage moments, the loss sums, the episode records.
+  // Data-parallel scratch: the advantage moments, the episode records.
   std::unique_ptr<RankMoments> adv_moments_, study_bonus_moments_;
-  std::vector<double> loss_sums_;
   std::vector<unsigned char> episodes_mine_, episodes_all_;
   AllreduceStats allreduce_;
   std::vector<float> first_grad_;

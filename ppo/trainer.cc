@@ -196,11 +196,6 @@ std::string EvalJson(const EvalResult& clean, const EvalResult& study) {
 
 namespace {
 
-// The session's data-parallel ranks, or nullptr in a single process.
-Communicator* DataParallelRanks(const SessionOptions& o) {
-  return o.comm != nullptr && o.comm->size() > 1 ? o.comm : nullptr;
-}
-
 // Rank 0's value on every rank (rank 0 decides what its run directory and its evaluation say).
 int64_t FromRoot(Communicator* comm, int64_t value) {
   if (comm == nullptr) return value;
@@ -217,12 +212,11 @@ bool OnAnyRank(Communicator* comm, bool value) {
   return v > 0;
 }
 
-// FNV-1a over the parameters' bytes: equal on every rank while the ranks agree.
+// The parameters' bytes hashed: equal on every rank while the ranks agree.
 int64_t ParameterHash(const Learner& learner) {
-  std::uint64_t h = 14695981039346656037ull;
   const std::span<const float> p = learner.net().params();
-  for (const std::byte b : std::as_bytes(p)) h = (h ^ static_cast<unsigned char>(b)) * 1099511628211ull;
-  return static_cast<int64_t>(h);
+  return static_cast<int64_t>(
+      Fnv1a64({reinterpret_cast<const unsigned char*>(p.data()), p.size_bytes()}));
 }
 
 void CheckSameParameters(Communicator& comm, const Learner& learner) {
@@ -243,7 +237,7 @@ void CheckSameParameters(Communicator& comm, const Learner& learner) {
 }  // namespace
 
 SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt) {
-  Communicator* const comm = DataParallelRanks(opt);
+  Communicator* const comm = SeveralRanks(opt.comm);
   const bool root = comm == nullptr || comm->root();
   // Rank 0's file work: in one process it simply runs; with ranks, its errors reach every rank.
   const auto on_root = [comm](const std::function<void()>& work) {
