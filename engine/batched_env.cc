@@ -107,7 +107,7 @@ void BatchedEnv::Step(std::span<const uint8_t> actions) {
   }
   const StepOutputs out = outputs();
   const int blocks = (n + block_size_ - 1) / block_size_;
-  ParallelFor(blocks, [&](int blk) {
+  RunOnTeam(team_, blocks, [&](int blk) {
     StepRange(batch_, blk * block_size_, std::min(n, (blk + 1) * block_size_), actions.data(), out);
   });
 }

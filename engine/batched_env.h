@@ -1,5 +1,5 @@
-// BatchedEnv: the facade over N envs of one task (RobotToExit or a Minigrid task, EnvConfig::task). actions[N] -> Step -> TBB parallel_for over fixed env blocks ->
-// StepRange per block -> owned, preallocated outputs (obs, reward, flags, terminal obs, episode stats).
+// BatchedEnv: the facade over N envs of one task (RobotToExit or a Minigrid task, EnvConfig::task). actions[N] -> Step -> the env's WorkerTeam over fixed env
+// blocks -> StepRange per block -> owned, preallocated outputs (obs, reward, flags, terminal obs, episode stats).
 //
 // Example:
 //   gridppo::engine::BatchedEnv env(gridppo::engine::EnvConfig{}, 4096, /*seed=*/42);
@@ -11,9 +11,11 @@
 // choice is made once per block, never per env (why two and not one or six: cell_kernel.h).
 //
 // Threading: one thread at a time calls Reset/ResetEnvs/SetLayout/Step and reads the outputs; Step fans the work
-// out to TBB workers itself. StepBlock may be called from several threads at once on disjoint [begin, end).
+// out itself, to a WorkerTeam that stays awake between back-to-back steps (worker_team.h says why not TBB there),
+// and Reset to TBB workers. StepBlock may be called from several threads at once on disjoint [begin, end).
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -24,6 +26,7 @@
 #include "engine/grid_batch.h"
 #include "engine/layout.h"
 #include "engine/step.h"
+#include "engine/worker_team.h"
 
 namespace gridppo::engine {
 
@@ -95,9 +98,11 @@ class BatchedEnv {
   GridBatch batch_;
   int block_size_;
   int obs_size_;
-  std::vector<uint8_t> obs_, terminal_obs_, terminated_, truncated_;
-  std::vector<double> reward_, episode_return_;
-  std::vector<int32_t> episode_length_;
+  // Outputs, on cache lines of their own as the state's columns (grid_batch.h says why).
+  EnvColumn<uint8_t> obs_, terminal_obs_, terminated_, truncated_;
+  EnvColumn<double> reward_, episode_return_;
+  EnvColumn<int32_t> episode_length_;
+  std::unique_ptr<WorkerTeam> team_;  // Step's, built on the first Step that can use more than one thread
 };
 
 }  // namespace gridppo::engine

@@ -100,7 +100,7 @@ Layout GridBatch::EnvLayout(int env) const {
 }
 
 template <typename T>
-static std::span<std::byte> Bytes(std::vector<T>& v) {
+static std::span<std::byte> Bytes(EnvColumn<T>& v) {
   return std::as_writable_bytes(std::span<T>(v));
 }
 

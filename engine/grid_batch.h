@@ -9,6 +9,11 @@
 // (cell.h), kPlaneCells bytes per env whatever the task's size, plus the carried object's code. RobotToExit keeps
 // no plane and no carry column, so its columns, checkpoints and speed are what they were before the tasks existed.
 // Threading: a GridBatch is plain data; concurrent writers must touch disjoint env ranges.
+//
+// Every column is an EnvColumn, allocated on cache lines of its own: with plain vectors one column's last envs
+// shared a cache line with the next column's first envs, so the thread stepping the last block and the one stepping
+// the first fought over a line per column at every step (two threads on the first and last of 16 blocks ran no
+// faster than one; on the first and the ninth, 1.2x faster: measured 2026-12-17).
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -20,7 +25,13 @@
 #include "engine/layout.h"
 #include "engine/task_layout.h"
 
+#include <tbb/cache_aligned_allocator.h>
+
 namespace gridppo::engine {
+
+// One value per env (or a fixed count per env), on cache lines no other allocation of this kind shares.
+template <typename T>
+using EnvColumn = std::vector<T, tbb::cache_aligned_allocator<T>>;
 
 // One exported column: name and the raw bytes of all N envs (row-major per env).
 struct StateColumn {
@@ -43,15 +54,15 @@ struct GridBatch {
   int max_steps;     // config.MaxSteps()
 
   // Columns, one entry per env (walls: 2 * mask_count words per env: rows first, then columns).
-  std::vector<uint64_t> walls;
-  std::vector<uint8_t> agent_x, agent_y, agent_dir;
-  std::vector<int32_t> step_count;
-  std::vector<double> episode_return;
-  std::vector<int32_t> episode_length;
-  std::vector<uint64_t> episode_index;  // the per-env RNG state: layouts draw from (seed, first_env + env, episode_index)
+  EnvColumn<uint64_t> walls;
+  EnvColumn<uint8_t> agent_x, agent_y, agent_dir;
+  EnvColumn<int32_t> step_count;
+  EnvColumn<double> episode_return;
+  EnvColumn<int32_t> episode_length;
+  EnvColumn<uint64_t> episode_index;  // the per-env RNG state: layouts draw from (seed, first_env + env, episode_index)
   // Minigrid tasks only (empty for RobotToExit): kPlaneCells codes per env, and the carried code (kCellEmpty: none).
-  std::vector<uint8_t> cells;
-  std::vector<uint8_t> carrying;
+  EnvColumn<uint8_t> cells;
+  EnvColumn<uint8_t> carrying;
 
   const uint64_t* RowMasks(int env) const { return walls.data() + static_cast<size_t>(env) * 2 * mask_count; }
   const uint64_t* ColumnMasks(int env) const { return RowMasks(env) + mask_count; }

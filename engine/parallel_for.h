@@ -34,6 +34,9 @@ namespace gridppo::engine {
 // The parallelism the process allows now (tbb::global_control, set from --threads / run.threads), at least 1.
 int AllowedParallelism();
 
+// CurrentParallelism() (per back end below): the workers a ParallelFor started on the calling thread may use now,
+// that is the allowed parallelism limited by the WorkerArena the thread executes in.
+
 // Both back ends are always compiled (so the tests check the std::thread one in every build); the macro picks the
 // one the project uses.
 namespace std_thread_backend {
@@ -61,10 +64,14 @@ class WorkerArena {
   int slots_;
 };
 
+inline int CurrentParallelism() {
+  return parallel_detail::arena_slots > 0 ? parallel_detail::arena_slots : AllowedParallelism();
+}
+
 template <typename F>
 void ParallelFor(int n, F&& f) {
   if (n <= 0) return;
-  const int slots = parallel_detail::arena_slots > 0 ? parallel_detail::arena_slots : AllowedParallelism();
+  const int slots = CurrentParallelism();
   const int workers = std::min(n, slots);
   if (workers <= 1) {
     for (int i = 0; i < n; ++i) f(i);
@@ -115,6 +122,10 @@ class WorkerArena {
   tbb::task_arena arena_;
 };
 
+inline int CurrentParallelism() {
+  return std::max(1, std::min(AllowedParallelism(), tbb::this_task_arena::max_concurrency()));
+}
+
 template <typename F>
 void ParallelFor(int n, F&& f) {
   if (n <= 0) return;
@@ -133,9 +144,11 @@ void ParallelFor(int n, F&& f) {
 }  // namespace tbb_backend
 
 #if defined(GRIDPPO_STD_THREAD_PARALLEL)
+using std_thread_backend::CurrentParallelism;
 using std_thread_backend::ParallelFor;
 using std_thread_backend::WorkerArena;
 #else
+using tbb_backend::CurrentParallelism;
 using tbb_backend::ParallelFor;
 using tbb_backend::WorkerArena;
 #endif

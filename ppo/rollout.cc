@@ -178,7 +178,9 @@ void Rollout::CollectInline(const Policy& policy, uint32_t version, TrajectorySl
   std::copy(episode_starts_.begin(), episode_starts_.end(), slab.episode_start.begin());
   for (int t = 0; t < T; ++t) {
     const uint64_t step = static_cast<uint64_t>(vector_steps_);
-    ForEachBlock([&](Block& b) { ActAndStep(b, weights, slab, t, step, version); });
+    // A loop per vector step: on the team that stays awake between steps, not a TBB fork and join each time.
+    engine::RunOnTeam(team_, static_cast<int>(blocks_.size()),
+                      [&](int b) { ActAndStep(blocks_[b], weights, slab, t, step, version); });
     // One Lambda for all envs, fed in env order: the blocks' turns must not interleave.
     if (!bonus_groups_.empty()) {
       for (Block& b : blocks_) ObserveBonus(b, slab, t);

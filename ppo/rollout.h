@@ -5,7 +5,7 @@
 //                               straight into the slab's raw obs, reward, flag and episode columns -> episode
 //                               starts, the timeouts of this step
 //   inline (sync mode, lag 0, the learner thread, SB3's collect_rollouts):
-//     per t: TBB, the block steps -> shared bonus, env order -> VecNormalize.OnStep (statistics update, normalize,
+//     per t: a WorkerTeam, the block steps -> shared bonus, env order -> VecNormalize.OnStep (statistics update, normalize,
 //            reward scaling) -> V(normalized terminal obs) of the timeouts
 //   pool (async mode, the actor pool's driver thread):
 //     TBB, each block all n_steps on its own: block step -> normalize with the policy's statistics snapshot ->
@@ -24,7 +24,7 @@
 //
 // Threading: the owner (the learner thread) calls everything, except that between ActorPool::Start and Stop the
 // pool's driver thread owns the env and calls CollectSnapshot; meanwhile the owner may only call KeepResumePoint and
-// CheckpointState (which then read the resume point, never the env). Collect* fan out to TBB workers internally.
+// CheckpointState (which then read the resume point, never the env). Collect* fan out to worker threads internally.
 #pragma once
 
 #include <atomic>
@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "engine/batched_env.h"
+#include "engine/worker_team.h"
 #include "nn/actor_critic.h"
 #include "ppo/config.h"
 #include "ppo/elliptical_bonus.h"
@@ -165,6 +166,7 @@ class Rollout {
 
   // run.loop = "study" only: a one-step slab for ActAndStep, the collection loop's obs, all env indices.
   std::unique_ptr<TrajectorySlab> study_step_;
+  std::unique_ptr<engine::WorkerTeam> team_;  // the inline way's loop per vector step, as BatchedEnv::Step's
   std::vector<float> study_obs_, study_rewards_;
   std::vector<int> all_envs_;
 };

@@ -23,10 +23,10 @@ function(gridppo_module_tests module lib)
 endfunction()
 
 # Every concurrent path in one program, for the TSan stage: the lock-free protocols (slot ring, versioned store), the
-# parallel loops' two back ends, the batched env and the cell kernel stepped on 1 and 2 threads, sync training and
+# parallel loops' two back ends and the worker team, the batched env and the cell kernel stepped on 1 and 2 threads, sync training and
 # evaluation on 1 and 2 threads, the update's minibatch shards on worker threads, and the actor pool with the async learner (the test preset picks these tests). In this build the loops run on std::thread (engine/parallel_for.h), which TSan sees.
 if(GRIDPPO_SANITIZE STREQUAL "thread")
-  add_executable(concurrency_tests engine/slot_ring_test.cc engine/parallel_for_test.cc engine/step_test.cc
+  add_executable(concurrency_tests engine/slot_ring_test.cc engine/parallel_for_test.cc engine/worker_team_test.cc engine/step_test.cc
                  engine/cell_kernel_test.cc ppo/policy_store_test.cc ppo/actor_pool_test.cc ppo/learner_test.cc
                  ppo/loss_test.cc)
   target_link_libraries(concurrency_tests PRIVATE gridppo::ppo gridppo_test_support gridppo_flags)

@@ -25,6 +25,7 @@
 #include "engine/actions.h"
 #include "engine/batched_env.h"
 #include "engine/rng_domains.h"
+#include "engine/worker_team.h"
 #include "ppo/config.h"
 #include "tools/commands.h"
 #include "tools/numeric_flags.h"
@@ -39,6 +40,7 @@ struct BenchEnvOptions {
   int repeats = 5;
   int block_size = engine::BatchedEnv::kDefaultBlockSize;
   int steps_per_join = 1;
+  std::string join = "team";  // who runs the blocks of a vector step: "team" (engine::WorkerTeam) or "tbb"
   uint64_t seed = 1;
   engine::EnvConfig env;
   bool occluded = false;
@@ -93,19 +95,27 @@ void RunBenchEnv(const BenchEnvOptions& o) {
     const engine::StepOutputs out = env.outputs();
     const int n = o.envs, bs = o.block_size, blocks = (n + bs - 1) / bs;
     uint64_t t = 0;
+    const auto block = [&](int b) {
+      const int begin = b * bs, end = std::min(n, begin + bs);
+      for (int k = 0; k < o.steps_per_join; ++k) {
+        FillActions(o.seed, t + static_cast<uint64_t>(k), begin, end, actions.data());
+        env.StepBlock(begin, end, actions.data(), out);
+      }
+    };
+    // BatchedEnv::Step's way (its team) or, for the comparison, a TBB fork and join per vector step.
+    std::unique_ptr<engine::WorkerTeam> team;
+    const bool on_team = o.join == "team";
     auto step = [&] {
-      tbb::parallel_for(
-          tbb::blocked_range<int>(0, blocks, 1),
-          [&](const tbb::blocked_range<int>& r) {
-            for (int b = r.begin(); b < r.end(); ++b) {
-              const int begin = b * bs, end = std::min(n, begin + bs);
-              for (int k = 0; k < o.steps_per_join; ++k) {
-                FillActions(o.seed, t + static_cast<uint64_t>(k), begin, end, actions.data());
-                env.StepBlock(begin, end, actions.data(), out);
-              }
-            }
-          },
-          tbb::simple_partitioner());
+      if (on_team) {
+        engine::RunOnTeam(team, blocks, block);
+      } else {
+        tbb::parallel_for(
+            tbb::blocked_range<int>(0, blocks, 1),
+            [&](const tbb::blocked_range<int>& r) {
+              for (int b = r.begin(); b < r.end(); ++b) block(b);
+            },
+            tbb::simple_partitioner());
+      }
       t += static_cast<uint64_t>(o.steps_per_join);
     };
     using Clock = std::chrono::steady_clock;
@@ -153,6 +163,7 @@ void RunBenchEnv(const BenchEnvOptions& o) {
   j["threads"] = threads;
   j["block_size"] = o.block_size;
   j["steps_per_join"] = o.steps_per_join;
+  j["join"] = o.join;
   j["repeats"] = rates;
   j["see_through_walls"] = c.see_through_walls;
   j["task"] = o.task;
@@ -174,7 +185,7 @@ void RegisterBench(CLI::App& app) {
   CLI::App* env = bench->add_subcommand("env", "Env steps/s with random actions, obs written and auto-reset");
   constexpr int kMaxEnvs = engine::BatchedEnv::kMaxEnvs;
   env->add_option("--envs", o->envs, "Number of envs")->capture_default_str()->check(IntegerIn(1, kMaxEnvs));
-  env->add_option("--threads", o->threads, "TBB worker threads (0 = all cores)")
+  env->add_option("--threads", o->threads, "Worker threads (0 = all cores)")
       ->capture_default_str()
       ->check(IntegerIn(0, ppo::kMaxThreads));
   env->add_option("--seconds", o->seconds, "Duration of each repeat in seconds")
@@ -183,7 +194,7 @@ void RegisterBench(CLI::App& app) {
   env->add_option("--repeats", o->repeats, "Timed repeats; the median is reported")
       ->capture_default_str()
       ->check(IntegerIn(1, 1000));
-  env->add_option("--block-size", o->block_size, "Envs per TBB task")
+  env->add_option("--block-size", o->block_size, "Envs per block (one index of the parallel loop)")
       ->capture_default_str()
       ->check(IntegerIn(1, kMaxEnvs));
   env->add_option("--steps-per-join", o->steps_per_join,
@@ -191,6 +202,11 @@ void RegisterBench(CLI::App& app) {
                   "training does)")
       ->capture_default_str()
       ->check(IntegerIn(1, 1 << 20));
+  env->add_option("--join", o->join,
+                  "Who runs a vector step's blocks: team (the env's worker team that stays awake between steps, as "
+                  "BatchedEnv::Step) or tbb (a TBB fork and join per step)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"team", "tbb"}));
   env->add_option("--seed", o->seed, "Layout and action seed")->capture_default_str()->check(UnsignedUpTo());
   env->add_option("--wall-prob", o->env.wall_prob, "Wall probability of an inner cell")
       ->capture_default_str()
