@@ -1,13 +1,12 @@
-// Cell kernel: a switch on the action over table-driven object rules, a rare done branch, then a per-cell view
-// gather with the closed-form process_vis shared with the RobotToExit encoder.
+// Cell kernel: a switch on the action over table-driven object rules, a rare done branch, then the view encoder
+// (cell_encoder.h) with the closed-form process_vis shared with the RobotToExit encoder.
 #include "engine/cell_kernel.h"
 
-#include <array>
 #include <cassert>
-#include <cstring>
 
 #include "engine/actions.h"
 #include "engine/cell.h"
+#include "engine/cell_encoder.h"
 #include "engine/obs_encoder_impl.h"
 
 namespace gridppo::engine {
@@ -97,83 +96,9 @@ inline Transition StepCellState(const CellColumns& c, int e, uint8_t action) {
   return t;
 }
 
-// View geometry per direction: view cell k = i * V + j sits f = V-1-j cells ahead and r = i-kH to the right, i.e.
-// at world offset (f dx - r dy, f dy + r dx). Tables, so the gather is a load and an add per cell.
-template <int V>
-struct ViewOffsets {
-  int8_t dx[4][V * V], dy[4][V * V];
-};
-template <int V>
-constexpr ViewOffsets<V> MakeViewOffsets() {
-  ViewOffsets<V> t{};
-  for (int d = 0; d < 4; ++d) {
-    for (int i = 0; i < V; ++i) {
-      for (int j = 0; j < V; ++j) {
-        const int f = V - 1 - j, r = i - V / 2;
-        t.dx[d][i * V + j] = static_cast<int8_t>(f * detail::kDirDx[d] - r * detail::kDirDy[d]);
-        t.dy[d][i * V + j] = static_cast<int8_t>(f * detail::kDirDy[d] + r * detail::kDirDx[d]);
-      }
-    }
-  }
-  return t;
-}
-template <int V>
-inline constexpr ViewOffsets<V> kViewOffsets = MakeViewOffsets<V>();
-
-// The triples padded to 4 bytes (one load and one store per cell), with one extra code for an unseen cell.
-inline constexpr uint8_t kUnseenCode = kNumCellCodes;
-struct Triple4 {
-  alignas(4) uint8_t b[4];
-};
-constexpr std::array<Triple4, kNumCellCodes + 1> MakeTriples() {
-  std::array<Triple4, kNumCellCodes + 1> t{};
-  for (int c = 0; c < kNumCellCodes; ++c)
-    for (int k = 0; k < 3; ++k) t[c].b[k] = kCellTable[c].triple[k];
-  return t;
-}
-inline constexpr std::array<Triple4, kNumCellCodes + 1> kTriples = MakeTriples();
-
-// gen_obs: slice the view (outside the grid reads as wall), process_vis on the opaque cells, hidden cells
-// (0,0,0), then the agent's own cell shows what it carries.
-template <int V>
-inline void EncodeCells(const uint8_t* plane, int size, int ax, int ay, int dir, uint8_t carrying,
-                        bool see_through_walls, uint8_t* out) {
-  constexpr int kH = V / 2, kCells = V * V;
-  const int8_t* ox = kViewOffsets<V>.dx[dir];
-  const int8_t* oy = kViewOffsets<V>.dy[dir];
-  uint8_t code[kCells];
-  uint32_t transparent[V] = {};  // per view row j, bit i
-  for (int i = 0; i < V; ++i) {
-    for (int j = 0; j < V; ++j) {
-      const int k = i * V + j;
-      const int wx = ax + ox[k], wy = ay + oy[k];
-      const bool inside = (static_cast<unsigned>(wx) < static_cast<unsigned>(size)) &
-                          (static_cast<unsigned>(wy) < static_cast<unsigned>(size));
-      const uint8_t cc = inside ? plane[wy * kPlaneSide + wx] : kCellWall;
-      code[k] = cc;
-      transparent[j] |= static_cast<uint32_t>(!kCellTable[cc].opaque) << i;
-    }
-  }
-  uint32_t visible[V];
-  if (see_through_walls) {
-    for (int j = 0; j < V; ++j) visible[j] = ~0u;
-  } else {
-    uint32_t seeds = 1u << kH;
-    for (int j = V - 1; j >= 0; --j) visible[j] = detail::VisibleRow<V>(transparent[j], seeds);
-  }
-  // A select per cell rather than a loop over the hidden bits: their number varies from env to env and a loop on
-  // it mispredicts.
-  for (int i = 0; i < V; ++i)
-    for (int j = 0; j < V; ++j) code[i * V + j] = ((visible[j] >> i) & 1) ? code[i * V + j] : kUnseenCode;
-  code[kH * V + V - 1] = carrying;
-  // 4-byte stores in increasing order: each one's spare byte is overwritten by the next cell; the last is exact.
-  for (int k = 0; k < kCells - 1; ++k) std::memcpy(out + 3 * k, kTriples[code[k]].b, 4);
-  std::memcpy(out + 3 * (kCells - 1), kTriples[code[kCells - 1]].b, 3);
-}
-
 template <int V>
 inline void Encode(const CellColumns& c, int e, uint8_t* out) {
-  EncodeCells<V>(c.cells + static_cast<size_t>(e) * kPlaneCells, c.size, c.agent_x[e], c.agent_y[e], c.agent_dir[e],
+  detail::EncodeCells<V>(c.cells + static_cast<size_t>(e) * kPlaneCells, c.size, c.agent_x[e], c.agent_y[e], c.agent_dir[e],
                  c.carrying[e], c.see_through_walls, out);
 }
 
@@ -214,7 +139,7 @@ void StepCellRange(GridBatch& batch, int begin, int end, const uint8_t* actions,
 void EncodeCellObs(const GridBatch& b, int env, uint8_t* out) {
   assert(b.config.IsCellTask());
   detail::DispatchViewSize(b.config.view_size, [&](auto v) {
-    EncodeCells<decltype(v)::value>(b.Plane(env), b.config.size, b.agent_x[env], b.agent_y[env], b.agent_dir[env],
+    detail::EncodeCells<decltype(v)::value>(b.Plane(env), b.config.size, b.agent_x[env], b.agent_y[env], b.agent_dir[env],
                                     b.carrying[env], b.config.see_through_walls, out);
   });
 }

@@ -1,0 +1,60 @@
+// Cell encoder: the permute encoder (EncodeCellsVbmi) against the scalar reference, byte for byte, on random planes
+// of every size, every pose (the border and the plane's edge included, where the window's loads are masked), every
+// direction, with and without occlusion, and with anything in hand. The golden traces check the pair against
+// Minigrid itself (golden_more_test); this pins the two implementations to each other where no trace goes.
+#include "engine/cell_encoder.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <random>
+#include <vector>
+
+namespace gridppo::engine::detail {
+namespace {
+
+template <int V>
+void ExpectPermuteEncoderMatchesScalar(int cases) {
+#if defined(GRIDPPO_CELL_ENCODER_VBMI)
+  std::mt19937_64 rng(20261217 + V);
+  // The plane alone in its allocation, so a load past either end would leave it.
+  std::vector<uint8_t> plane(kPlaneCells);
+  std::vector<uint8_t> want(3 * V * V), got(3 * V * V);
+  int differing = 0;
+  for (int n = 0; n < cases; ++n) {
+    const int size = 5 + static_cast<int>(rng() % (kPlaneSide - 4));
+    // Every code anywhere in the plane, also past the grid, where the encoder must read walls.
+    for (uint8_t& c : plane) c = static_cast<uint8_t>(rng() % kNumCellCodes);
+    const int ax = static_cast<int>(rng() % size), ay = static_cast<int>(rng() % size);
+    const int dir = static_cast<int>(rng() % 4);
+    const uint8_t carrying = rng() % 2 ? kCellEmpty : KeyCell(static_cast<int>(rng() % kNumColors));
+    const bool see_through = rng() % 2;
+    EncodeCellsScalar<V>(plane.data(), size, ax, ay, dir, carrying, see_through, want.data());
+    std::fill(got.begin(), got.end(), 0xee);
+    EncodeCellsVbmi<V>(plane.data(), size, ax, ay, dir, carrying, see_through, got.data());
+    if (got != want && ++differing <= 3) {
+      ADD_FAILURE() << "V=" << V << " size=" << size << " pose=(" << ax << "," << ay << "," << dir
+                    << ") see_through=" << see_through << " carrying=" << int{carrying};
+    }
+  }
+  EXPECT_EQ(differing, 0) << "of " << cases;
+#else
+  (void)cases;
+  GTEST_SKIP() << "the permute encoder is not built here (no AVX-512 VBMI/BMI2 target)";
+#endif
+}
+
+TEST(CellEncoderTest, PermuteEncoderMatchesTheScalarOneView7) { ExpectPermuteEncoderMatchesScalar<7>(200000); }
+TEST(CellEncoderTest, PermuteEncoderMatchesTheScalarOneView5) { ExpectPermuteEncoderMatchesScalar<5>(50000); }
+TEST(CellEncoderTest, PermuteEncoderMatchesTheScalarOneView3) { ExpectPermuteEncoderMatchesScalar<3>(20000); }
+
+TEST(CellEncoderTest, ThisBuildEncodesWithThePermutesWhereTheTargetHasThem) {
+#if defined(__AVX512VBMI__) && defined(__AVX512BW__) && defined(__BMI2__)
+  EXPECT_TRUE(kCellEncoderVbmi);
+#else
+  EXPECT_FALSE(kCellEncoderVbmi);
+#endif
+}
+
+}  // namespace
+}  // namespace gridppo::engine::detail
