@@ -8,8 +8,8 @@
 //     the machines we measure): the whole view in a few byte permutes. The 7x7 window of a 19-wide plane spans at
 //     most 6 * 19 + 7 = 121 bytes, so two masked 64-byte loads hold it and one two-source permute (vpermi2b) puts
 //     the 49 codes in view order; one compare per axis turns the cells outside the grid into walls; a permute on a
-//     table gives the opaque bits, which pext/pdep turn into the view columns process_vis works on; and three
-//     permute pairs expand the codes into the 147 triple bytes.
+//     table gives the opaque bits, which pext/pdep turn into the view columns process_vis works on, a table load per
+//     column; and three permute pairs expand the codes into the 147 triple bytes.
 // EncodeCells picks the VBMI one where it is built, at compile time (no per-env dispatch).
 #pragma once
 #include <array>
@@ -187,7 +187,7 @@ inline void EncodeCellsVbmi(const uint8_t* plane, int size, int ax, int ay, int 
     uint64_t visible = 0;
     uint32_t seeds = 1u << kH;
     for (int j = V - 1; j >= 0; --j) {
-      const uint32_t row = VisibleRow<V>(static_cast<uint32_t>(_pext_u64(transparent, t.column[j])), seeds);
+      const uint32_t row = VisibleRowFast<V>(static_cast<uint32_t>(_pext_u64(transparent, t.column[j])), seeds);
       visible |= _pdep_u64(row, t.column[j]);
     }
     code = _mm512_mask_blend_epi8(visible, _mm512_set1_epi8(static_cast<char>(kUnseenCode)), code);

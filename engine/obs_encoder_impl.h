@@ -46,7 +46,7 @@ inline constexpr ColumnTable<V> kColumnTable = MakeColumnTable<V>();
 // transparent seeds, rightwards and leftwards; each reached transparent cell also shows its next neighbour (the
 // first opaque cell stops the spread).
 template <int V>
-inline uint32_t VisibleRow(uint32_t transparent, uint32_t& seeds) {
+constexpr uint32_t VisibleRow(uint32_t transparent, uint32_t& seeds) {
   constexpr uint32_t kMask = (1u << V) - 1;
   uint32_t right = seeds & transparent, left = right, pr = transparent, pl = transparent;
   for (int k = 1; k < V; k <<= 1) {
@@ -59,6 +59,37 @@ inline uint32_t VisibleRow(uint32_t transparent, uint32_t& seeds) {
   const uint32_t t = vis & transparent;
   seeds = (t | (t << 1) | (t >> 1)) & kMask;
   return vis;
+}
+
+// process_vis for one view row as one load: VisibleRow's visible bits for every (transparent, seeds) pair of 7-bit
+// masks, 16 KiB. The rows depend on each other through the seeds, so the row loop is a chain; the table turns each
+// link's two dozen shifts and ors into an index, a load and the next seeds' four ops.
+struct VisibleRowTable {
+  uint8_t visible[1 << 14];  // [transparent << 7 | seeds]
+};
+constexpr VisibleRowTable MakeVisibleRowTable() {
+  VisibleRowTable t{};
+  for (uint32_t transparent = 0; transparent < 128; ++transparent) {
+    for (uint32_t seeds = 0; seeds < 128; ++seeds) {
+      uint32_t next = seeds;
+      t.visible[transparent << 7 | seeds] = static_cast<uint8_t>(VisibleRow<7>(transparent, next));
+    }
+  }
+  return t;
+}
+inline constexpr VisibleRowTable kVisibleRowTable = MakeVisibleRowTable();
+
+// The same as VisibleRow<V> (cell_encoder_test checks every input), by table for V = 7.
+template <int V>
+inline uint32_t VisibleRowFast(uint32_t transparent, uint32_t& seeds) {
+  if constexpr (V == 7) {
+    const uint32_t visible = kVisibleRowTable.visible[transparent << 7 | seeds];
+    const uint32_t t = visible & transparent;
+    seeds = (t | (t << 1) | (t >> 1)) & 0x7fu;
+    return visible;
+  } else {
+    return VisibleRow<V>(transparent, seeds);
+  }
 }
 
 // The encoder core takes only scalars and the env's mask pointers: obs bytes are uint8_t stores, which may alias
@@ -125,7 +156,7 @@ inline void EncodeObsCore(const uint64_t* rows, const uint64_t* cols, int ax, in
       const int idx = perp_base + ahead * (V - 1 - j);
       const uint64_t word = static_cast<unsigned>(idx) < static_cast<unsigned>(mask_count) ? perp[idx] : ~uint64_t{0};
       const uint32_t transparent = ~static_cast<uint32_t>(word >> perp_shift) & kMask;
-      const uint32_t vis = VisibleRow<V>(transparent, seeds);
+      const uint32_t vis = VisibleRowFast<V>(transparent, seeds);
       uint32_t hidden = ~vis & kMask;
       while (hidden) {
         const int k = __builtin_ctz(hidden);

@@ -1,7 +1,8 @@
 // Cell encoder: the permute encoder (EncodeCellsVbmi) against the scalar reference, byte for byte, on random planes
 // of every size, every pose (the border and the plane's edge included, where the window's loads are masked), every
 // direction, with and without occlusion, and with anything in hand. The golden traces check the pair against
-// Minigrid itself (golden_more_test); this pins the two implementations to each other where no trace goes.
+// Minigrid itself (golden_more_test); this pins the two implementations to each other where no trace goes, and the
+// permute encoder's process_vis table to VisibleRow on every input.
 #include "engine/cell_encoder.h"
 
 #include <gtest/gtest.h>
@@ -47,6 +48,19 @@ void ExpectPermuteEncoderMatchesScalar(int cases) {
 TEST(CellEncoderTest, PermuteEncoderMatchesTheScalarOneView7) { ExpectPermuteEncoderMatchesScalar<7>(200000); }
 TEST(CellEncoderTest, PermuteEncoderMatchesTheScalarOneView5) { ExpectPermuteEncoderMatchesScalar<5>(50000); }
 TEST(CellEncoderTest, PermuteEncoderMatchesTheScalarOneView3) { ExpectPermuteEncoderMatchesScalar<3>(20000); }
+
+TEST(CellEncoderTest, TheVisibleRowTableIsVisibleRowForEveryInput) {
+  int differing = 0;
+  for (uint32_t transparent = 0; transparent < 128; ++transparent) {
+    for (uint32_t seeds = 0; seeds < 128; ++seeds) {
+      uint32_t want_seeds = seeds, got_seeds = seeds;
+      const uint32_t want = VisibleRow<7>(transparent, want_seeds);
+      const uint32_t got = VisibleRowFast<7>(transparent, got_seeds);
+      differing += (got != want) | (got_seeds != want_seeds);
+    }
+  }
+  EXPECT_EQ(differing, 0) << "of 16384 (transparent, seeds) pairs";
+}
 
 TEST(CellEncoderTest, ThisBuildEncodesWithThePermutesWhereTheTargetHasThem) {
 #if defined(__AVX512VBMI__) && defined(__AVX512BW__) && defined(__BMI2__)
