@@ -25,6 +25,7 @@
 #include "engine/actions.h"
 #include "engine/batched_env.h"
 #include "engine/rng_domains.h"
+#include "engine/task.h"
 #include "engine/worker_team.h"
 #include "ppo/config.h"
 #include "tools/commands.h"
@@ -45,6 +46,7 @@ struct BenchEnvOptions {
   engine::EnvConfig env;
   bool occluded = false;
   std::string task = "RobotToExit";
+  std::vector<std::string> sets;  // env.KEY=VALUE, as train's --set, applied after the flags
 };
 
 // Uniform actions in 0..6 for envs [begin, end) at step t: one Philox draw seeds a splitmix64 walk per block.
@@ -80,6 +82,21 @@ void RunBenchEnv(const BenchEnvOptions& o) {
   const auto task = engine::TaskFromName(o.task);
   if (!task) throw std::invalid_argument(fmt::format("--task: unknown task id '{}'", o.task));
   c.task = *task;
+  int n_envs = o.envs;
+  if (!o.sets.empty()) {
+    // The training config's own parser, so a key, its range and its message are train's.
+    ppo::Config cfg;
+    static_cast<engine::EnvConfig&>(cfg.env) = c;
+    cfg.env.n_envs = n_envs;
+    for (const std::string& s : o.sets) {
+      if (!s.starts_with("env.")) {
+        throw std::invalid_argument(fmt::format("--set {}: bench env takes env.* keys only", s));
+      }
+      ppo::ApplyOverride(cfg, s);
+    }
+    c = cfg.env;
+    n_envs = cfg.env.n_envs;
+  }
   c = c.Resolved();  // a Minigrid task's own occlusion, so the JSON line reports the mode that ran
   // --threads is bounded by its flag check; 0 takes every core, as run.threads does.
   const int threads = o.threads > 0 ? o.threads : tbb::info::default_concurrency();
@@ -89,11 +106,11 @@ void RunBenchEnv(const BenchEnvOptions& o) {
   size_t memory = 0;
   long episodes = 0;
   arena.execute([&] {
-    engine::BatchedEnv env(c, o.envs, o.seed, o.block_size);
+    engine::BatchedEnv env(c, n_envs, o.seed, o.block_size);
     memory = env.MemoryBytes();
-    std::vector<uint8_t> actions(o.envs);
+    engine::EnvColumn<uint8_t> actions(static_cast<size_t>(n_envs));  // its own cache lines, as the env's columns
     const engine::StepOutputs out = env.outputs();
-    const int n = o.envs, bs = o.block_size, blocks = (n + bs - 1) / bs;
+    const int n = n_envs, bs = o.block_size, blocks = (n + bs - 1) / bs;
     uint64_t t = 0;
     const auto block = [&](int b) {
       const int begin = b * bs, end = std::min(n, begin + bs);
@@ -153,20 +170,20 @@ void RunBenchEnv(const BenchEnvOptions& o) {
   const double median = median_of(rates);
   const double ns = 1e9 / median;
   fmt::print("steps/s (median of {}): {:.0f}  ({:.2f} M)   ns/step: {:.3f}   envs {}  threads {}\n", o.repeats, median,
-             median / 1e6, ns, o.envs, threads);
+             median / 1e6, ns, n_envs, threads);
   fmt::print("state + outputs: {:.2f} MiB   peak RSS: {:.2f} MiB   episodes finished: {}\n",
              memory / 1048576.0, PeakRssKiB() / 1024.0, episodes);
   nlohmann::ordered_json j;
   j["steps_per_s"] = median;
   j["ns_per_step"] = ns;
-  j["envs"] = o.envs;
+  j["envs"] = n_envs;
   j["threads"] = threads;
   j["block_size"] = o.block_size;
   j["steps_per_join"] = o.steps_per_join;
   j["join"] = o.join;
   j["repeats"] = rates;
   j["see_through_walls"] = c.see_through_walls;
-  j["task"] = o.task;
+  j["task"] = std::string(engine::TaskName(c.task));
   j["state_bytes"] = memory;
   j["peak_rss_kib"] = PeakRssKiB();
   j["steps_per_cpu_s"] = median_of(cpu_rates);
@@ -214,6 +231,9 @@ void RegisterBench(CLI::App& app) {
   env->add_flag("--occluded", o->occluded, "see_through_walls=false (Minigrid's process_vis occlusion)");
   env->add_option("--task", o->task, "Task id (env.task): RobotToExit or a Minigrid id such as MiniGrid-FourRooms-v0")
       ->capture_default_str();
+  env->add_option("--set", o->sets,
+                  "env.KEY=VALUE override after the flags, as train's --set (repeatable), e.g. --set "
+                  "env.task=MiniGrid-FourRooms-v0");
   env->footer(
       "Prints each repeat, the median steps/s and ns/step, then one JSON line with steps_per_s, ns_per_step, envs,\n"
       "threads.\n\nExample:\n  gridppo bench env --envs 4096 --threads 1 --seconds 1");

@@ -40,6 +40,25 @@ TEST(CliBounds, ThreadCountsShareOneBound) {
   EXPECT_EQ(nlohmann::json::parse(k.out.substr(k.out.rfind('{')))["steps_per_join"].get<int>(), 8);
 }
 
+// bench env takes train's env.* keys with --set (the issue's `bench env --set env.task=...`), after its own flags,
+// through the training config's parser: its messages, and no other section's keys.
+TEST(CliBounds, BenchEnvTakesTheConfigsEnvKeysWithSet) {
+  const Result r = RunCli(
+      "bench env --envs 64 --set env.task=MiniGrid-LavaGapS7-v0 --set env.n_envs=32 --seconds 0.01 --repeats 1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.rfind('{')));
+  EXPECT_EQ(j["task"].get<std::string>(), "MiniGrid-LavaGapS7-v0");
+  EXPECT_EQ(j["envs"].get<int>(), 32);
+  EXPECT_FALSE(j["see_through_walls"].get<bool>()) << "the task's own occlusion";
+  ExpectErrors({
+      {"bench env --set ppo.lr=1e-3", "--set ppo.lr=1e-3: bench env takes env.* keys only"},
+      {"bench env --set env.task=MiniGrid-Nope-v0",
+       "env.task must be one of RobotToExit, MiniGrid-Empty-8x8-v0, MiniGrid-FourRooms-v0, "
+       "MiniGrid-SimpleCrossingS9N1-v0, MiniGrid-LavaGapS7-v0, MiniGrid-DoorKey-8x8-v0 (got \"MiniGrid-Nope-v0\")"},
+      {"bench env --set env.wall_prob=2", "env.wall_prob must be in [0, 1] (got 2)"},
+  });
+}
+
 TEST(CliBounds, NonFiniteAndOutOfRangeNumbersAreRefused) {
   ExpectErrors({
       {"bench env --seconds inf", "--seconds: must be a finite number in (0, 3600] (got inf)"},
