@@ -45,30 +45,43 @@ TEST(ReliabilitySignalTest, SigintThenSigtermStopAfterAnUpdateWithACheckpointAnd
 }
 
 TEST(ReliabilitySignalTest, SecondSigintExitsAtOnceAndKeepsTheCheckpoint) {
-  TempDir tmp;
-  const fs::path run = tmp / "run";
-  // Long updates (16384 steps each) so that the second SIGINT arrives mid-update.
-  std::vector<std::string> args = SmallRun(run, 10'000'000);
-  args.insert(args.end(), {"--set", "ppo.n_steps=16384", "--set", "ppo.batch_size=4096"});
-  Child c(args, tmp / "child");
-  ASSERT_TRUE(WaitForRows(run, 1, c)) << c.err();
-  // Wait for the first update's checkpoint to be in place.
-  while (!fs::exists(Latest(run)) && !c.Exited()) std::this_thread::sleep_for(5ms);
-  const std::string before = Slurp(Latest(run));
-  c.Signal(SIGINT);
-  std::this_thread::sleep_for(50ms);  // two signals sent back to back could merge into one
-  const auto t = std::chrono::steady_clock::now();
-  c.Signal(SIGINT);
-  EXPECT_EQ(c.Wait(), 130);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-  EXPECT_LT(seconds, 1.0);
-  EXPECT_NE(c.err().find("second interrupt, exiting now"), std::string::npos) << c.err();
-  // Whatever instant the exit came at, latest.safetensors is one whole checkpoint: the old one or a new one.
-  bool finite = false;
-  EXPECT_GE(LoadedUpdate(Latest(run), &finite), 1);
-  EXPECT_TRUE(finite);
-  ExpectEvalLoads(run, tmp);
-  (void)before;
+  // The first SIGINT may land between an update's checkpoint and the run's stop check, so the run stops at that
+  // boundary before the second one is sent (seen once in a CI run). Then the scenario did not happen, and a fresh
+  // run tries again; a run that is still going gets the second SIGINT and must exit at once.
+  for (int attempt = 1; attempt <= 5; ++attempt) {
+    TempDir tmp;
+    const fs::path run = tmp / "run";
+    // Long updates (16384 steps each) so that the second SIGINT arrives mid-update.
+    std::vector<std::string> args = SmallRun(run, 10'000'000);
+    args.insert(args.end(), {"--set", "ppo.n_steps=16384", "--set", "ppo.batch_size=4096"});
+    Child c(args, tmp / "child");
+    ASSERT_TRUE(WaitForRows(run, 1, c)) << c.err();
+    // Wait for the first update's checkpoint to be in place.
+    while (!fs::exists(Latest(run)) && !c.Exited()) std::this_thread::sleep_for(5ms);
+    c.Signal(SIGINT);
+    std::this_thread::sleep_for(50ms);  // two signals sent back to back could merge into one
+    if (c.Exited()) {
+      EXPECT_EQ(c.Wait(), 130) << c.err();
+      continue;  // stopped at an update boundary by the first signal: try again
+    }
+    const auto t = std::chrono::steady_clock::now();
+    c.Signal(SIGINT);
+    EXPECT_EQ(c.Wait(), 130);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+    // A run that had already reached its stop check when the second signal came exits the ordinary way.
+    if (c.err().find("second interrupt, exiting now") == std::string::npos) {
+      EXPECT_NE(c.err().find("stopped by signal 2"), std::string::npos) << c.err();
+      continue;
+    }
+    EXPECT_LT(seconds, 1.0);
+    // Whatever instant the exit came at, latest.safetensors is one whole checkpoint: the old one or a new one.
+    bool finite = false;
+    EXPECT_GE(LoadedUpdate(Latest(run), &finite), 1);
+    EXPECT_TRUE(finite);
+    ExpectEvalLoads(run, tmp);
+    return;
+  }
+  FAIL() << "in 5 runs the first SIGINT always stopped the run before the second one could be tested";
 }
 
 bool ExitsWithin(Child& c, std::chrono::seconds limit) {
