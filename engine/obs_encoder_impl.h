@@ -45,6 +45,13 @@ inline constexpr ColumnTable<V> kColumnTable = MakeColumnTable<V>();
 // replaces seeds with the row above's. Occluded fills (log steps) spread through transparent cells from the
 // transparent seeds, rightwards and leftwards; each reached transparent cell also shows its next neighbour (the
 // first opaque cell stops the spread).
+// The row above's seeds: every visible transparent cell shows the cell ahead of it and the two beside that one.
+template <int V>
+constexpr uint32_t NextSeeds(uint32_t visible, uint32_t transparent) {
+  const uint32_t t = visible & transparent;
+  return (t | (t << 1) | (t >> 1)) & ((1u << V) - 1);
+}
+
 template <int V>
 constexpr uint32_t VisibleRow(uint32_t transparent, uint32_t& seeds) {
   constexpr uint32_t kMask = (1u << V) - 1;
@@ -56,8 +63,7 @@ constexpr uint32_t VisibleRow(uint32_t transparent, uint32_t& seeds) {
     pl &= pl >> k;
   }
   const uint32_t vis = (seeds | right | (right << 1) | left | (left >> 1)) & kMask;
-  const uint32_t t = vis & transparent;
-  seeds = (t | (t << 1) | (t >> 1)) & kMask;
+  seeds = NextSeeds<V>(vis, transparent);
   return vis;
 }
 
@@ -84,8 +90,7 @@ template <int V>
 inline uint32_t VisibleRowFast(uint32_t transparent, uint32_t& seeds) {
   if constexpr (V == 7) {
     const uint32_t visible = kVisibleRowTable.visible[transparent << 7 | seeds];
-    const uint32_t t = visible & transparent;
-    seeds = (t | (t << 1) | (t >> 1)) & 0x7fu;
+    seeds = NextSeeds<V>(visible, transparent);
     return visible;
   } else {
     return VisibleRow<V>(transparent, seeds);

@@ -95,11 +95,11 @@ void WorkerTeam::Finish(int count, int n) {
 bool WorkerTeam::DrainShare(int k, uint32_t gen, int n) {
   std::atomic<uint64_t>& ticket = shares_[k].ticket;
   const int threads = this->threads();
+  // n was read before this share's ticket was known to be current; the exchange below checks that it was.
+  const uint32_t end = static_cast<uint32_t>(ShareBegin(k + 1, n, threads));
   uint64_t t = ticket.load(std::memory_order_acquire);
   for (;;) {
     if (GenerationOf(t) != gen) return true;
-    // n was read before this share's ticket was known to be current; the exchange below checks that it was.
-    const uint32_t end = static_cast<uint32_t>(ShareBegin(k + 1, n, threads));
     const uint32_t i = IndexOf(t);
     if (i >= end) return true;
     if (!ticket.compare_exchange_weak(t, t + 1, std::memory_order_acq_rel, std::memory_order_acquire)) continue;
