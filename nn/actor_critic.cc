@@ -147,12 +147,28 @@ MatrixMap ActorCritic::ParamMap(const std::string& name) {
 }
 
 void ActorCritic::Pack(const float* params, float* packed) const {
-  pi_.Pack(params, packed);
-  vf_.Pack(params, packed);
-  for (const LinearSlot* s : {&action_, &value_}) {
-    PackLinear(config_.precision, params + s->w_offset, params + s->b_offset, s->in, s->out,
-               packed + s->packed_offset);
-  }
+  ForEachLayer([&](const LinearSlot& s) {
+    PackLinear(config_.precision, params + s.w_offset, params + s.b_offset, s.in, s.out, packed + s.packed_offset);
+  });
+}
+
+std::size_t ActorCritic::LayerCut(std::size_t offset) const {
+  const auto distance = [offset](std::size_t c) { return c > offset ? c - offset : offset - c; };
+  std::size_t cut = num_params_;
+  ForEachLayer([&](const LinearSlot& s) {
+    if (distance(s.w_offset) < distance(cut) || (distance(s.w_offset) == distance(cut) && s.w_offset < cut)) {
+      cut = s.w_offset;
+    }
+  });
+  return cut;
+}
+
+void ActorCritic::PackRange(float* packed, std::size_t begin, std::size_t end) const {
+  ForEachLayer([&](const LinearSlot& s) {
+    if (s.w_offset < begin || s.w_offset >= end) return;
+    PackLinear(config_.precision, params_.data() + s.w_offset, params_.data() + s.b_offset, s.in, s.out,
+               packed + s.packed_offset);
+  });
 }
 
 void ActorCritic::ReserveInference(InferenceWorkspace& ws, int max_batch) const {

@@ -122,6 +122,13 @@ class ActorCritic {
   // Floats in the packed layout, and params (num_params() floats, flat layout) -> packed (packed_size() floats).
   std::size_t packed_size() const { return packed_size_; }
   void Pack(const float* params, float* packed) const;
+  // Pack in pieces, for a learner that updates the parameters by ranges on several threads and packs each range on
+  // the thread that updated it: PackRange packs the layers whose weights start in [begin, end) into `packed`, from
+  // the live parameters, so ranges cut at layer starts pack every layer once. LayerCut(offset) is the layer start
+  // (or num_params()) nearest to `offset`, the lower one on a tie. Any thread, on disjoint ranges.
+  std::size_t LayerCut(std::size_t offset) const;
+  void PackRange(float* packed, std::size_t begin, std::size_t end) const;
+  float* packed_buffer() { return packed_.data(); }
 
   // --- Training path (learner thread) ---
   // Grows the training workspaces to max_batch columns (Forward calls it too; call it up front to keep the first
@@ -141,6 +148,8 @@ class ActorCritic {
   // --- Sharded training path ---
   // Learner thread: packs the live parameters for the const Forward below (once per parameter version).
   PackedParams PackParams();
+  // The same buffer without packing: for a caller that has just packed it whole with PackRange.
+  PackedParams PackedCurrent() const { return {packed_.data()}; }
   // Any thread, own workspace: as Forward/Backward above, on `packed` (PackParams of the live parameters, which
   // must not change until Backward) and into `grads` (num_params() floats, overwritten).
   void ReserveTraining(TrainingWorkspace& ws, int max_batch) const;
@@ -163,6 +172,15 @@ class ActorCritic {
   void InferImpl(const float* packed, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef& logits_out,
                  MatrixRef& values_out, MatrixRef* latent_out) const;
   const Mlp& vf_chain() const { return config_.shared_trunk ? pi_ : vf_; }
+  // f(slot) for every layer: the trunks' in order, then the two heads.
+  template <typename F>
+  void ForEachLayer(F&& f) const {
+    for (const Mlp* m : {&pi_, &vf_}) {
+      for (int i = 0; i < m->num_layers(); ++i) f(m->layer(i));
+    }
+    f(action_);
+    f(value_);
+  }
   const MlpWorkspace& vf_ws(const InferenceWorkspace& ws) const { return config_.shared_trunk ? ws.pi : ws.vf; }
 
   ActorCriticConfig config_;

@@ -21,27 +21,35 @@ Adam::Adam(std::size_t num_params, AdamOptions options)
     : options_(options), m_(num_params, 0.0f), v_(num_params, 0.0f) {}
 
 void Adam::Step(std::span<float> params, std::span<const float> grads, double lr) {
-  assert(params.size() == m_.size() && grads.size() == m_.size());
+  StepRange(BeginStep(lr), params, grads, 0, m_.size());
+}
+
+AdamStepScalars Adam::BeginStep(double lr) {
   ++step_;
   const double bc1 = 1.0 - std::pow(options_.beta1, static_cast<double>(step_));
   const double bc2 = 1.0 - std::pow(options_.beta2, static_cast<double>(step_));
-  // Tensor-scalar ops in torch run in the tensor's dtype: every scalar below is rounded to float once.
-  const float b1 = static_cast<float>(options_.beta1), one_minus_b1 = static_cast<float>(1.0 - options_.beta1);
-  const float b2 = static_cast<float>(options_.beta2), one_minus_b2 = static_cast<float>(1.0 - options_.beta2);
-  const float bc2_sqrt = static_cast<float>(std::sqrt(bc2));
-  const float eps = static_cast<float>(options_.eps);
-  const float neg_step_size = static_cast<float>(-(lr / bc1));
+  return {.b1 = static_cast<float>(options_.beta1),
+          .one_minus_b1 = static_cast<float>(1.0 - options_.beta1),
+          .b2 = static_cast<float>(options_.beta2),
+          .one_minus_b2 = static_cast<float>(1.0 - options_.beta2),
+          .bc2_sqrt = static_cast<float>(std::sqrt(bc2)),
+          .eps = static_cast<float>(options_.eps),
+          .neg_step_size = static_cast<float>(-(lr / bc1))};
+}
+
+void Adam::StepRange(const AdamStepScalars& k, std::span<float> params, std::span<const float> grads,
+                     std::size_t begin, std::size_t end) {
+  assert(params.size() == m_.size() && grads.size() == m_.size() && begin <= end && end <= m_.size());
   float* __restrict p = params.data();
   const float* __restrict g = grads.data();
   float* __restrict m = m_.data();
   float* __restrict v = v_.data();
-  const std::size_t n = m_.size();
-  std::size_t i = 0;
+  std::size_t i = begin;
 #if defined(__AVX512F__)
-  const __m512 vb1 = _mm512_set1_ps(b1), vomb1 = _mm512_set1_ps(one_minus_b1), vb2 = _mm512_set1_ps(b2),
-               vomb2 = _mm512_set1_ps(one_minus_b2), vbc2 = _mm512_set1_ps(bc2_sqrt), veps = _mm512_set1_ps(eps),
-               vstep = _mm512_set1_ps(neg_step_size);
-  for (; i + 16 <= n; i += 16) {
+  const __m512 vb1 = _mm512_set1_ps(k.b1), vomb1 = _mm512_set1_ps(k.one_minus_b1), vb2 = _mm512_set1_ps(k.b2),
+               vomb2 = _mm512_set1_ps(k.one_minus_b2), vbc2 = _mm512_set1_ps(k.bc2_sqrt),
+               veps = _mm512_set1_ps(k.eps), vstep = _mm512_set1_ps(k.neg_step_size);
+  for (; i + 16 <= end; i += 16) {
     const __m512 gi = _mm512_loadu_ps(g + i);
     const __m512 mi = _mm512_fmadd_ps(_mm512_loadu_ps(m + i), vb1, _mm512_mul_ps(vomb1, gi));
     const __m512 vi = _mm512_fmadd_ps(_mm512_loadu_ps(v + i), vb2, _mm512_mul_ps(_mm512_mul_ps(vomb2, gi), gi));
@@ -51,11 +59,11 @@ void Adam::Step(std::span<float> params, std::span<const float> grads, double lr
     _mm512_storeu_ps(p + i, _mm512_fmadd_ps(vstep, _mm512_div_ps(mi, denom), _mm512_loadu_ps(p + i)));
   }
 #endif
-  for (; i < n; ++i) {
-    m[i] = std::fma(m[i], b1, one_minus_b1 * g[i]);
-    v[i] = std::fma(v[i], b2, one_minus_b2 * g[i] * g[i]);
-    const float denom = std::sqrt(v[i]) / bc2_sqrt + eps;
-    p[i] = std::fma(neg_step_size, m[i] / denom, p[i]);
+  for (; i < end; ++i) {
+    m[i] = std::fma(m[i], k.b1, k.one_minus_b1 * g[i]);
+    v[i] = std::fma(v[i], k.b2, k.one_minus_b2 * g[i] * g[i]);
+    const float denom = std::sqrt(v[i]) / k.bc2_sqrt + k.eps;
+    p[i] = std::fma(k.neg_step_size, m[i] / denom, p[i]);
   }
 }
 

@@ -4,7 +4,8 @@
 //   m = beta1 m + (1 - beta1) g          v = beta2 v + (1 - beta2) g^2            (float32)
 //   bc1 = 1 - beta1^step, bc2 = 1 - beta2^step                                   (double, like Python floats)
 //   p -= (lr / bc1) * m / (sqrt(v) / sqrt(bc2) + eps)    -- eps AFTER the bias correction of sqrt(v)
-// Threading: one thread (the learner) owns an Adam.
+// Threading: one thread (the learner) owns an Adam. The exception is StepRange: between one BeginStep and the next,
+// any number of threads may call it on disjoint ranges.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -19,12 +20,23 @@ struct AdamOptions {
   double eps = 1e-5;  // SB3's value (torch's default is 1e-8)
 };
 
+// One step's scalars, every one rounded to float once (torch's tensor-scalar ops run in the tensor's dtype).
+struct AdamStepScalars {
+  float b1, one_minus_b1, b2, one_minus_b2, bc2_sqrt, eps, neg_step_size;
+};
+
 class Adam {
  public:
   Adam(std::size_t num_params, AdamOptions options = {});
 
   // lr is passed per step so schedules live with the caller.
   void Step(std::span<float> params, std::span<const float> grads, double lr);
+  // Step in pieces, for a caller that splits it over threads by parameter range: BeginStep advances the step count
+  // and gives the step's scalars, StepRange updates [begin, end). The update is element by element, so any split
+  // gives Step's bits.
+  AdamStepScalars BeginStep(double lr);
+  void StepRange(const AdamStepScalars& k, std::span<float> params, std::span<const float> grads, std::size_t begin,
+                 std::size_t end);
 
   const AdamOptions& options() const { return options_; }
   std::int64_t step() const { return step_; }

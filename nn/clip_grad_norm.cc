@@ -6,7 +6,7 @@
 
 namespace gridppo::nn {
 
-float ClipGradNorm(std::span<float> grads, float max_norm) {
+double SumSquares(std::span<const float> grads) {
   // Double accumulation (the float32 norm is then correctly rounded), in kLanes interleaved partial sums added
   // pairwise at the end: a fixed order, and no chain of dependent adds, so it runs on vector registers.
   constexpr std::size_t kLanes = 16;
@@ -21,10 +21,20 @@ float ClipGradNorm(std::span<float> grads, float max_norm) {
   for (std::size_t half = kLanes / 2; half >= 1; half /= 2) {
     for (std::size_t l = 0; l < half; ++l) partial[l] += partial[l + half];
   }
-  const double sum_sq = partial[0];
-  const float norm = static_cast<float>(std::sqrt(sum_sq));
-  const float coef = std::min(max_norm / (norm + 1e-6f), 1.0f);
+  return partial[0];
+}
+
+float GradNorm(std::span<const float> grads) { return static_cast<float>(std::sqrt(SumSquares(grads))); }
+
+float ClipCoef(float norm, float max_norm) { return std::min(max_norm / (norm + 1e-6f), 1.0f); }
+
+void ScaleGrads(std::span<float> grads, float coef) {
   for (float& v : grads) v *= coef;
+}
+
+float ClipGradNorm(std::span<float> grads, float max_norm) {
+  const float norm = GradNorm(grads);
+  ScaleGrads(grads, ClipCoef(norm, max_norm));
   return norm;
 }
 

@@ -245,6 +245,7 @@ void Learner::TrainEpochs(double lr) {
   const int n_batches = static_cast<int>(samples_ / b);
   pg_losses_.clear(), value_losses_.clear(), entropy_losses_.clear(), clip_fractions_.clear();
   bool continue_training = true;
+  bool packed_current = false;  // the net's packed copy is of its current parameters (packed in the last step)
   for (int epoch = 0; epoch < cfg_.ppo.n_epochs && continue_training; ++epoch) {
     approx_kls_last_epoch_.clear();
     RandomPermutation(static_cast<uint64_t>(cfg_.run.seed), engine::kRngShuffle, static_cast<uint64_t>(update_),
@@ -262,7 +263,9 @@ void Learner::TrainEpochs(double lr) {
           .advantages = std::span<const float>(mb_advantages_.data(), cols),
           .returns = std::span<const float>(mb_returns_.data(), cols),
       };
-      const PpoLossStats st = comm_ != nullptr ? ComputeAcrossRanks(batch, b) : loss_.Compute(net_, batch);
+      const PpoLossStats st = comm_ != nullptr ? ComputeAcrossRanks(batch, b)
+                              : packed_current      ? loss_.Compute(net_, batch, net_.PackedCurrent())
+                                                    : loss_.Compute(net_, batch);
       if (epoch == 0 && mb == 0) {
         first_grad_.assign(net_.grads().begin(), net_.grads().end());
         first_ratio_dev_ = 0;
@@ -279,8 +282,21 @@ void Learner::TrainEpochs(double lr) {
         continue_training = false;
         break;
       }
-      if (cfg_.ppo.max_grad_norm > 0) nn::ClipGradNorm(net_.grads(), static_cast<float>(cfg_.ppo.max_grad_norm));
-      adam_.Step(net_.params(), net_.grads(), lr);
+      // torch's clip_grad_norm_ then Adam's step, and the packed copy for the next minibatch's forward: after the
+      // norm they go element by element and layer by layer, so the shards' threads share them by parameter range.
+      const bool clip = cfg_.ppo.max_grad_norm > 0;
+      const float coef =
+          clip ? nn::ClipCoef(comm_ != nullptr ? nn::GradNorm(net_.grads()) : loss_.grad_norm(),
+                              static_cast<float>(cfg_.ppo.max_grad_norm))
+               : 1;
+      const nn::AdamStepScalars step = adam_.BeginStep(lr);
+      float* packed = net_.packed_buffer();
+      loss_.ForEachParamRange(net_, [&](int, std::size_t begin, std::size_t end) {
+        if (clip) nn::ScaleGrads(net_.grads().subspan(begin, end - begin), coef);
+        adam_.StepRange(step, net_.params(), net_.grads(), begin, end);
+        if (comm_ == nullptr) net_.PackRange(packed, begin, end);
+      });
+      packed_current = comm_ == nullptr;
     }
     ++n_epochs_done_;
   }

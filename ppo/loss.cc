@@ -7,8 +7,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "engine/parallel_for.h"
+#include "engine/worker_team.h"
 #include "nn/categorical.h"
+#include "nn/clip_grad_norm.h"
 
 namespace gridppo::ppo {
 
@@ -18,6 +19,8 @@ PpoLoss::PpoLoss(const PpoLossConfig& config, int max_batch) : config_(config) {
   }
   shards_.resize(static_cast<std::size_t>(config_.shards));
   sums_.resize(shards_.size());
+  cuts_.resize(shards_.size() + 1);
+  range_sum_sq_.resize(shards_.size());
   if (max_batch > 0) ReserveColumns(max_batch, 0);
 }
 
@@ -200,21 +203,36 @@ PpoLossStats PpoLoss::Combine(std::span<const PpoShardSums> sums, int b) const {
   return st;
 }
 
-void PpoLoss::RunShards(nn::ActorCritic& net, const PpoMinibatch& mb) {
-  const nn::PackedParams packed = net.PackParams();
-  engine::ParallelFor(active_, [&](int s) {
+void PpoLoss::RunShards(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed) {
+  engine::RunOnTeam(team_, active_, [&](int s) {
     sums_[static_cast<std::size_t>(s)] = ComputeShard(net, packed, mb, s, shard_grads(s));
   });
   // The minibatch's gradient: the shard gradients added in shard order, element by element.
-  nn::VectorMap total(net.grads().data(), static_cast<Eigen::Index>(net.num_params()));
-  total = shards_[0].grads;
-  for (std::size_t s = 1; s < static_cast<std::size_t>(active_); ++s) total += shards_[s].grads;
+  float* total = net.grads().data();
+  ForEachParamRange(net, [&](int r, std::size_t begin, std::size_t end) {
+    const auto len = static_cast<Eigen::Index>(end - begin), at = static_cast<Eigen::Index>(begin);
+    nn::VectorMap part(total + begin, len);
+    part = shards_[0].grads.segment(at, len);
+    for (std::size_t s = 1; s < static_cast<std::size_t>(active_); ++s) part += shards_[s].grads.segment(at, len);
+    range_sum_sq_[static_cast<std::size_t>(r)] = nn::SumSquares({total + begin, end - begin});
+  });
+}
+
+float PpoLoss::grad_norm() const {
+  double sum_sq = 0;
+  for (int r = 0; r < active_; ++r) sum_sq += range_sum_sq_[static_cast<std::size_t>(r)];
+  return static_cast<float>(std::sqrt(sum_sq));
 }
 
 PpoLossStats PpoLoss::Compute(nn::ActorCritic& net, const PpoMinibatch& mb) {
   Reserve(net, static_cast<int>(mb.obs.cols()));
+  return Compute(net, mb, net.PackParams());
+}
+
+PpoLossStats PpoLoss::Compute(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed) {
+  Reserve(net, static_cast<int>(mb.obs.cols()));
   NormalizeAdvantages(mb);
-  RunShards(net, mb);
+  RunShards(net, mb, packed);
   return Combine({sums_.data(), static_cast<std::size_t>(active_)});
 }
 
@@ -225,7 +243,7 @@ PpoShardSums PpoLoss::ComputePart(nn::ActorCritic& net, const PpoMinibatch& mb, 
     std::fill(net.grads().begin(), net.grads().end(), 0.0f);
     return {};
   }
-  RunShards(net, mb);
+  RunShards(net, mb, net.PackParams());
   return Total({sums_.data(), static_cast<std::size_t>(active_)});
 }
 

@@ -22,12 +22,16 @@
 // Threading: a PpoLoss belongs to the learner thread (it owns scratch buffers). Compute uses worker threads inside;
 // ComputeShard may run concurrently for different shards between one NormalizeAdvantages and the next.
 #pragma once
+#include <algorithm>
+#include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <utility>
 #include <span>
 #include <vector>
 
+#include "engine/worker_team.h"
 #include "nn/actor_critic.h"
 
 namespace gridppo::ppo {
@@ -111,6 +115,30 @@ class PpoLoss {
   // columns as in Compute.
   PpoShardSums ComputePart(nn::ActorCritic& net, const PpoMinibatch& mb, const WholeMinibatch& whole);
 
+  // As Compute, on `packed`: a current PackParams of net's parameters (a learner that packs in its optimizer step,
+  // with ForEachParamRange and PackRange).
+  PpoLossStats Compute(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed);
+
+  // f(begin, end) over net's parameters cut into one range per active shard, at the layer starts nearest to equal
+  // shares (ActorCritic::LayerCut), run on the shards' threads: for the passes over the parameters around a
+  // minibatch step (the shard gradients' sum, the clip's scaling, the Adam step, the packing), which go element by
+  // element or layer by layer, so their bits do not depend on the cut. Learner thread, between minibatch steps.
+  template <typename F>
+  void ForEachParamRange(const nn::ActorCritic& net, F&& f) {
+    const int ranges = active_;
+    cuts_[0] = 0;
+    for (int r = 1; r < ranges; ++r) {
+      cuts_[static_cast<std::size_t>(r)] = net.LayerCut(static_cast<std::size_t>(r) * net.num_params() / ranges);
+    }
+    cuts_[static_cast<std::size_t>(ranges)] = net.num_params();
+    engine::RunOnTeam(team_, ranges, [&](int r) {
+      f(r, cuts_[static_cast<std::size_t>(r)], cuts_[static_cast<std::size_t>(r) + 1]);
+    });
+  }
+  // The L2 norm of the last Compute's gradient, as nn::GradNorm gives it with one shard; with more, the ranges'
+  // sums of squares (ForEachParamRange's, made in the shard sum) added in range order.
+  float grad_norm() const;
+
   // Per-sample values of the last Compute (for tests and diagnostics).
   std::span<const float> log_prob() const { return {log_prob_.data(), batch_}; }
   std::span<const float> entropy() const { return {entropy_.data(), batch_}; }
@@ -123,7 +151,7 @@ class PpoLoss {
   void ReserveColumns(int batch, int n_actions);
   // Every active shard of `mb` on the workers, their gradients added in shard order into net.grads() and their sums
   // into sums_ (after Prepare).
-  void RunShards(nn::ActorCritic& net, const PpoMinibatch& mb);
+  void RunShards(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed);
   // Shard sums added in order.
   static PpoShardSums Total(std::span<const PpoShardSums> sums);
   // Sets the batch, the shards and the normalized advantages; mean/std given (data-parallel) or computed here.
@@ -143,6 +171,11 @@ class PpoLoss {
   std::size_t batch_ = 0;
   int scale_batch_ = 0;  // the columns every mean is over: batch_, or the whole minibatch's over ranks
   int active_ = 1;
+  // The shards' threads: one fork-join per minibatch step, thousands per second, so a team that stays awake
+  // between them (engine/worker_team.h) rather than a oneTBB fork and join each time.
+  std::unique_ptr<engine::WorkerTeam> team_;
+  std::vector<std::size_t> cuts_;       // [shards + 1], ForEachParamRange's range edges
+  std::vector<double> range_sum_sq_;    // [shards], the summed gradient's sum of squares per range
   std::vector<float> log_prob_, entropy_, ratio_, adv_, c_logp_, c_entropy_;
   nn::Matrix logp_, probs_, dlogits_, dvalues_;  // probs_: softmax of each column, shared by entropy and backward
   float adv_mean_ = 0, adv_std_ = 0;

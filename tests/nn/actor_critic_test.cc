@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <thread>
 
@@ -335,6 +337,42 @@ TEST(ActorCriticTest, Bf16GradientsAreFloat32sWithinBf16Error) {
       const auto n = static_cast<Eigen::Index>(t.size);
       const ConstVectorMap ga(a.grads().data() + t.offset, n), gb(b.grads().data() + t.offset, n);
       EXPECT_LT((ga - gb).norm(), 0.05 * ga.norm()) << t.name << " shared " << shared;
+    }
+  }
+}
+
+// The learner packs by parameter ranges cut at LayerCut, one range per thread: every cut is a layer start, the
+// nearest one, and packing the ranges gives Pack's buffer whatever the cut (shared trunk or not).
+TEST(ActorCriticTest, PackRangeOverLayerCutsGivesPacksBuffer) {
+  for (const bool shared : {false, true}) {
+    ActorCriticConfig cfg;
+    cfg.shared_trunk = shared;
+    if (shared) cfg.vf_widths = {};
+    ActorCritic net(cfg, 3);
+    std::vector<std::size_t> starts;
+    for (const TensorSlot& t : net.tensors()) {
+      if (t.name.ends_with(".weight")) starts.push_back(t.offset);
+    }
+    starts.push_back(net.num_params());
+    for (std::size_t offset = 0; offset <= net.num_params(); offset += 97) {
+      const std::size_t cut = net.LayerCut(offset);
+      ASSERT_TRUE(std::find(starts.begin(), starts.end(), cut) != starts.end()) << offset;
+      for (std::size_t s : starts) {
+        const auto d = [offset](std::size_t c) { return c > offset ? c - offset : offset - c; };
+        ASSERT_TRUE(d(cut) < d(s) || (d(cut) == d(s) && cut <= s)) << "offset " << offset << ": " << cut << " vs " << s;
+      }
+    }
+    std::vector<float> whole(net.packed_size()), pieces(net.packed_size(), -1.0f);
+    net.Pack(net.params().data(), whole.data());
+    for (const int ranges : {1, 2, 3, 5, 40}) {
+      std::fill(pieces.begin(), pieces.end(), -1.0f);
+      std::size_t begin = 0;
+      for (int r = 1; r <= ranges; ++r) {
+        const std::size_t end = r == ranges ? net.num_params() : net.LayerCut(r * net.num_params() / ranges);
+        net.PackRange(pieces.data(), begin, end);
+        begin = end;
+      }
+      EXPECT_EQ(pieces, whole) << ranges << " ranges, shared trunk " << shared;
     }
   }
 }

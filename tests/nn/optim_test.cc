@@ -81,5 +81,46 @@ TEST(ClipGradNormTest, LeavesSmallGradientsAlone) {
   EXPECT_EQ(g, before);  // coefficient min(., 1) = 1 exactly
 }
 
+// The step in pieces, as the learner runs it on several threads by parameter range, gives Step's bits for any cut:
+// both run the same per-element code, and only the range bounds move (including cuts inside an AVX-512 vector).
+TEST(AdamTest, StepRangeOverAnyCutGivesStepsBits) {
+  const std::size_t n = 1000 + 7;
+  std::vector<float> p0(n), g(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    p0[i] = std::sin(0.37f * static_cast<float>(i)) * 0.5f;
+    g[i] = std::cos(1.3f * static_cast<float>(i)) * 1e-2f;
+  }
+  for (const std::vector<std::size_t>& cuts : std::vector<std::vector<std::size_t>>{
+           {0, n}, {0, 500, n}, {0, 1, 17, 18, 999, n}, {0, 333, 333, 666, n}}) {
+    Adam whole(n), pieces(n);
+    std::vector<float> a = p0, b = p0;
+    for (int step = 0; step < 3; ++step) {
+      whole.Step(a, g, 3e-4);
+      const AdamStepScalars k = pieces.BeginStep(3e-4);
+      for (std::size_t c = cuts.size() - 1; c-- > 0;) pieces.StepRange(k, b, g, cuts[c], cuts[c + 1]);  // any order
+    }
+    EXPECT_EQ(pieces.step(), whole.step());
+    for (std::size_t i = 0; i < n; ++i) {
+      ASSERT_EQ(a[i], b[i]) << "element " << i << ", " << cuts.size() - 1 << " ranges";
+      ASSERT_EQ(whole.exp_avg()[i], pieces.exp_avg()[i]);
+      ASSERT_EQ(whole.exp_avg_sq()[i], pieces.exp_avg_sq()[i]);
+    }
+  }
+}
+
+// ClipGradNorm is its three parts in order, and the norm is the sum of squares' root.
+TEST(ClipGradNormTest, IsGradNormClipCoefAndScaleGrads) {
+  std::vector<float> g(203);
+  for (std::size_t i = 0; i < g.size(); ++i) g[i] = std::sin(0.9f * static_cast<float>(i)) * 3.0f;
+  std::vector<float> parts = g;
+  const float norm = GradNorm(parts);
+  EXPECT_EQ(norm, static_cast<float>(std::sqrt(SumSquares(parts))));
+  ScaleGrads({parts.data(), 100}, ClipCoef(norm, 0.5f));
+  ScaleGrads({parts.data() + 100, parts.size() - 100}, ClipCoef(norm, 0.5f));
+  EXPECT_EQ(ClipGradNorm(g, 0.5f), norm);
+  EXPECT_EQ(g, parts);
+  EXPECT_EQ(ClipCoef(0.25f, 0.5f), 1.0f);
+}
+
 }  // namespace
 }  // namespace gridppo::nn

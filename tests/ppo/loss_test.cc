@@ -422,5 +422,50 @@ TEST(PpoLossTest, AMinibatchSmallerThanTheShardsRunsOneColumnPerShard) {
   }
 }
 
+// The learner's optimizer step split by ForEachParamRange (the clip's scaling, Adam and the packing on the shards'
+// threads, each on its range) gives the serial step's parameters, Adam state and packed copy bit for bit, for any
+// shard count; the norm from the ranges' sums of squares is GradNorm's exactly with one shard, and to float rounding
+// with more.
+TEST(PpoLossTest, ParamRangeStepGivesTheSerialStepsBits) {
+  for (const int shards : {1, 2, 3, 7}) {
+    SmallProblem p = MakeProblem(64, 11);
+    nn::ActorCritic twin(p.cfg, 11);
+    PpoLossConfig cfg;
+    cfg.shards = shards;
+    PpoLoss loss(cfg), twin_loss(cfg);
+    nn::Adam adam(p.net->num_params()), twin_adam(twin.num_params());
+    std::vector<float> serial_packed(p.net->packed_size());
+    for (int step = 0; step < 3; ++step) {
+      loss.Compute(*p.net, p.Minibatch());
+      const float norm = nn::ClipGradNorm(p.net->grads(), 0.01f);
+      adam.Step(p.net->params(), p.net->grads(), 1e-3);
+      p.net->Pack(p.net->params().data(), serial_packed.data());
+
+      step == 0 ? twin_loss.Compute(twin, p.Minibatch()) : twin_loss.Compute(twin, p.Minibatch(), twin.PackedCurrent());
+      const std::string where = std::to_string(shards) + " shards, step " + std::to_string(step);
+      if (shards == 1) {
+        EXPECT_EQ(twin_loss.grad_norm(), norm) << where;
+      } else {
+        EXPECT_NEAR(twin_loss.grad_norm(), norm, 1e-6 * norm) << where;
+      }
+      const float coef = nn::ClipCoef(norm, 0.01f);  // the serial step's, so the comparison below is of the split
+      const nn::AdamStepScalars k = twin_adam.BeginStep(1e-3);
+      float* packed = twin.packed_buffer();
+      twin_loss.ForEachParamRange(twin, [&](int, std::size_t begin, std::size_t end) {
+        nn::ScaleGrads(twin.grads().subspan(begin, end - begin), coef);
+        twin_adam.StepRange(k, twin.params(), twin.grads(), begin, end);
+        twin.PackRange(packed, begin, end);
+      });
+      // Both losses add the same shards in the same order, so the gradients (clipped) agree bit for bit, and so
+      // must everything the split step makes from them.
+      ASSERT_TRUE(std::equal(p.net->grads().begin(), p.net->grads().end(), twin.grads().begin())) << where;
+      ASSERT_TRUE(std::equal(p.net->params().begin(), p.net->params().end(), twin.params().begin())) << where;
+      ASSERT_TRUE(std::equal(serial_packed.begin(), serial_packed.end(), twin.PackedCurrent().data)) << where;
+      ASSERT_TRUE(std::equal(adam.exp_avg_sq().begin(), adam.exp_avg_sq().end(), twin_adam.exp_avg_sq().begin()))
+          << where;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace gridppo::ppo
