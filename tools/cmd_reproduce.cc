@@ -6,6 +6,11 @@
 // Phases 3 and 4 come in three readings of the study's OPPO+ (README, "Three readings"): theory (the presets
 // phase3/phase4), literal (phase3-literal/phase4-literal) and published (phase3-published/phase4-published). The
 // theory reading also trains phase4-long, shown beside the study's phase 4.
+//
+// Precision (--precision, README "bf16 arithmetic"): auto, the default, trains in bf16 where the CPU has
+// AVX512_BF16 and in float32 (SB3's arithmetic) where it lacks it; the table's first line and results.json say which
+// ran. Over 10 seeds per phase the two give the same learning distributions as far as the seeds resolve, and bf16
+// brings the main job under 20 s on two cores.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -19,6 +24,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "nn/precision.h"
 #include "ppo/trainer.h"
 #include "tools/commands.h"
 #include "tools/numeric_flags.h"
@@ -63,7 +69,15 @@ struct ReproduceOptions : SweepOptions {
   std::string reading = "theory";
   bool long_run = true;
   std::string task;  // empty: each preset's own (RobotToExit)
+  std::string precision = "auto";
 };
+
+// --precision -> the nn.precision every run gets: auto is bf16 where this CPU runs the bf16 kernels.
+std::string ResolvePrecision(const std::string& precision) {
+  if (precision == "auto") return nn::CpuHasBf16() ? "bf16" : "float32";
+  if (precision == "float32" || precision == "bf16") return precision;
+  throw std::invalid_argument(fmt::format("--precision must be one of auto, float32, bf16 (got \"{}\")", precision));
+}
 
 struct RunRow {
   std::string phase;
@@ -172,19 +186,22 @@ int RunReproduce(const ReproduceOptions& o) {
       phases.push_back("phase4-long");
     }
   }
+  const std::string precision = ResolvePrecision(o.precision);
+  std::string ran_precision = precision;  // what the runs' configs say after --set
   std::vector<RunRow> rows;
   std::vector<RunSpec> specs;
   for (const std::string& phase : phases) {
     for (int s = 1; s <= o.seeds; ++s) {
       // --task: the phase's hyperparameters on another task, with that task's own step limit (the phases set 400,
       // RobotToExit's), unless a --set after it says otherwise.
-      std::vector<std::string> sets;
-      if (!o.task.empty()) sets = {"env.task=" + o.task, "env.max_steps=0"};
+      std::vector<std::string> sets{"nn.precision=" + precision};  // before --set, which may say otherwise
+      if (!o.task.empty()) sets.insert(sets.end(), {"env.task=" + o.task, "env.max_steps=0"});
       sets.insert(sets.end(), o.sets.begin(), o.sets.end());
       sets.push_back(fmt::format("run.seed={}", s));
       sets.push_back(fmt::format("run.eval_episodes={}", o.episodes));
       ppo::Config cfg = ppo::LoadConfig(phase, std::nullopt, sets);
       cfg.run.name = phase;
+      ran_precision = std::string(nn::ToString(cfg.nn.precision));
       specs.push_back({fmt::format("{} seed {}", phase, s),
                        (fs::path(o.out) / phase / fmt::format("seed{}", s)).string(), cfg});
       rows.push_back({phase, s, {}});
@@ -221,15 +238,16 @@ int RunReproduce(const ReproduceOptions& o) {
   // Each file whole or not at all (the atomic writer); a failed write exits 2 naming it.
   ppo::WriteRunFile((fs::path(o.out) / "results.csv").string(), csv);
   ppo::WriteRunFile((fs::path(o.out) / "results.json").string(),
-                    nlohmann::json({{"runs", all}, {"wall_seconds", wall}}).dump(2) + "\n");
+                    nlohmann::json({{"runs", all}, {"wall_seconds", wall}, {"precision", ran_precision}}).dump(2) + "\n");
 
   std::string table = fmt::format(
-      "gridppo reproduce{}: {} runs ({} seeds per phase, {} eval episodes), wall time {:.1f} s{}\n\n"
+      "gridppo reproduce{}: {} runs ({} seeds per phase, {} eval episodes, {}), wall time {:.1f} s{}\n\n"
       "| phase | train time (s) | Avg. Reward Value (study protocol) | avg steps to completion (study protocol) "
       "| steps: median [min, max] | success (study) | success (clean, argmax) | clean success: median [min, max] "
       "| optimality ratio (clean) | published: time / reward / steps |\n"
       "|---|---|---|---|---|---|---|---|---|---|\n",
-      o.task.empty() ? std::string() : " on " + o.task, rows.size(), o.seeds, o.episodes, wall,
+      o.task.empty() ? std::string() : " on " + o.task, rows.size(), o.seeds, o.episodes,
+      ran_precision == "bf16" ? "bf16 products, float32 sums" : "float32", wall,
       sweep.skipped + sweep.resumed > 0
           ? fmt::format(" ({} runs complete from an earlier reproduce, {} resumed; train times are each run's total)",
                         sweep.skipped, sweep.resumed)
@@ -274,6 +292,10 @@ void RegisterReproduce(CLI::App& app, int& exit_code) {
   cmd->add_flag("--long,!--no-long", opts->long_run,
                 "With the theory reading, also train phase4-long (1.2M steps); on unless --no-long");
   opts->AddTo(*cmd, "Seeds per phase (1..N)", "Evaluation episodes per run and protocol");
+  cmd->add_option("--precision", opts->precision,
+                  "Arithmetic of the network's products in every run: auto (bf16 where the CPU has AVX512_BF16, "
+                  "else float32), float32 (SB3's), or bf16 (refused on a CPU without AVX512_BF16)")
+      ->capture_default_str();
   cmd->add_option("--task", opts->task,
                   "Run the phases on this Minigrid task (env.task: MiniGrid-Empty-8x8-v0, MiniGrid-FourRooms-v0, "
                   "MiniGrid-SimpleCrossingS9N1-v0, MiniGrid-LavaGapS7-v0, MiniGrid-DoorKey-8x8-v0, RobotToExit) with "
@@ -285,7 +307,8 @@ void RegisterReproduce(CLI::App& app, int& exit_code) {
       "  gridppo reproduce --task MiniGrid-LavaGapS7-v0 --seeds 3\n"
       "  gridppo reproduce --phases phase1,phase2 --seeds 5 --out runs/p12\n"
       "  gridppo reproduce --reading all --seeds 5\n"
-      "  gridppo reproduce --phases phase3,phase4 --reading published --seeds 6 --no-long");
+      "  gridppo reproduce --phases phase3,phase4 --reading published --seeds 6 --no-long\n"
+      "  gridppo reproduce --precision float32");
   cmd->callback([opts, cmd, &exit_code] {
     if (cmd->count("--task") > 0 && opts->task.empty()) throw std::invalid_argument("--task must name a task (got \"\")");
     if (!opts->task.empty() && cmd->count("--out") == 0) opts->out = "runs/reproduce-" + opts->task;
