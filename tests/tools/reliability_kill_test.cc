@@ -10,10 +10,11 @@ namespace {
 // SIGKILL at pseudo-random moments, then resume: the final checkpoint equals an uninterrupted run's byte for byte
 // (but for its wall-clock times).
 
-// The Release stage lands 20 kills. Under ASan+UBSan every run is several times slower, so that stage lands 4: the
-// same code paths checked for memory errors, without the one test taking four minutes of the suite.
+// The Release stage lands 20 kills. Under ASan+UBSan every run is about 30 times slower, so that stage lands 2: the
+// same code paths (a kill, a resume from the checkpoint it left, an evaluation of it) checked for memory errors,
+// without the one test holding up the suite for minutes.
 #if defined(__SANITIZE_ADDRESS__)
-constexpr int kKills = 4;
+constexpr int kKills = 2;
 #else
 constexpr int kKills = 20;
 #endif

@@ -180,7 +180,7 @@ TEST(ReliabilityRunDirTest, SummaryTimesAreCumulativeOverAStopAndResumes) {
   TempDir tmp;
   const fs::path run = tmp / "run";
   std::string err;
-  Child c(SmallRun(run, 16384), tmp / "first");
+  Child c(SmallRun(run, kStopResumeSteps), tmp / "first");
   ASSERT_TRUE(WaitForRows(run, 8, c)) << c.err();
   c.Signal(SIGINT);
   ASSERT_EQ(c.Wait(), 130) << c.err();
@@ -189,7 +189,7 @@ TEST(ReliabilityRunDirTest, SummaryTimesAreCumulativeOverAStopAndResumes) {
   ASSERT_EQ(RunCli({"train", "--resume", run.string(), "--quiet"}, tmp / "resume", &err), 0) << err;
   const auto [total, rate] = SummaryTimes(run);
   EXPECT_GT(total, stopped_seconds);
-  EXPECT_NEAR(rate, 16384 / total, 0.01 * rate);  // the summary rounds the time to 0.01 s
+  EXPECT_NEAR(rate, kStopResumeSteps / total, 0.01 * rate);  // the summary rounds the time to 0.01 s
   // The resume of a finished run trains nothing: the times stay the run's, not 0 s and a huge rate.
   ASSERT_EQ(RunCli({"train", "--resume", run.string(), "--quiet"}, tmp / "again", &err), 0) << err;
   const auto [again_total, again_rate] = SummaryTimes(run);
@@ -257,7 +257,7 @@ std::vector<std::string> ProgressLines(const std::string& err, const std::string
 TEST(ReliabilityRunDirTest, ProgressLinesAfterAStopAndAResume) {
   TempDir tmp;
   const fs::path run = tmp / "run";
-  std::vector<std::string> args = SmallRun(run, 16384);
+  std::vector<std::string> args = SmallRun(run, kStopResumeSteps);
   args.erase(std::find(args.begin(), args.end(), "--quiet"));
   Child c(args, tmp / "first");
   ASSERT_TRUE(WaitForRows(run, 8, c)) << c.err();
@@ -272,8 +272,9 @@ TEST(ReliabilityRunDirTest, ProgressLinesAfterAStopAndAResume) {
   ASSERT_EQ(resumed.Wait(), 0) << resumed.err();
   const std::vector<std::string> lines = ProgressLines(resumed.err(), "phase1");
   ASSERT_GE(lines.size(), 2u) << resumed.err();
-  // The resumed bar starts where the checkpoint was (8 of 64 updates at least), and its last line is printed once.
-  EXPECT_GE(std::atoi(lines.front().c_str() + 8), 12) << lines.front();
+  // The resumed bar starts where the checkpoint was (8 of the run's updates at least), and its last line is printed
+  // once.
+  EXPECT_GE(std::atoi(lines.front().c_str() + 8), 8 * 100 * 256 / kStopResumeSteps) << lines.front();
   EXPECT_TRUE(Has(lines.back(), "100%")) << lines.back();
   EXPECT_FALSE(Has(lines[lines.size() - 2], "100%")) << resumed.err();
 }

@@ -155,6 +155,15 @@ inline int RunCli(const std::vector<std::string>& args, const fs::path& log_pref
 }
 
 // The small phase 1 run of the acceptance criteria: 32 updates of 256 steps, a checkpoint after each.
+// The budget of the runs stopped after 8 of their updates and then resumed: 64 updates in Release, so the stop
+// lands well before the end; 16 under ASan+UBSan, where each update is about 30 times slower and the 48 it spares
+// cost half a minute per test.
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr int64_t kStopResumeSteps = 4096;
+#else
+inline constexpr int64_t kStopResumeSteps = 16384;
+#endif
+
 inline std::vector<std::string> SmallRun(const fs::path& dir, int64_t total = 8192) {
   return {"train",        "--preset", "phase1",
           "--set",        "ppo.n_steps=256",
