@@ -248,6 +248,45 @@ void ActorCritic::Forward(PackedParams packed, const ConstMatrixRef& obs, Traini
   ws.batch = static_cast<int>(obs.cols());
 }
 
+void ActorCritic::ForwardBranch(Branch b, PackedParams packed, const ConstMatrixRef& obs,
+                                TrainingWorkspace& ws) const {
+  assert(!config_.shared_trunk && obs.rows() == config_.obs_dim);
+  const Eigen::Index batch = obs.cols();
+  ReserveTraining(ws, static_cast<int>(batch));
+  const Precision p = config_.precision;
+  if (b == Branch::kPolicy) {
+    pi_.Forward(packed.data, obs, ws.fwd.pi);
+    auto logits = ws.fwd.logits.leftCols(batch);
+    LinearForward(p, packed.data + action_.packed_offset, pi_.Output(obs, ws.fwd.pi, static_cast<int>(batch)), logits);
+  } else {
+    vf_.Forward(packed.data, obs, ws.fwd.vf);
+    auto values = ws.fwd.values.leftCols(batch);
+    LinearForward(p, packed.data + value_.packed_offset, vf_.Output(obs, ws.fwd.vf, static_cast<int>(batch)), values);
+  }
+  ws.obs_data = obs.data();
+  ws.obs_stride = obs.outerStride();
+  ws.batch = static_cast<int>(batch);
+}
+
+void ActorCritic::BackwardBranch(Branch b, TrainingWorkspace& ws, const ConstMatrixRef& d_out,
+                                 std::span<float> grads) const {
+  const int batch = ws.batch;
+  assert(!config_.shared_trunk && d_out.cols() == batch && grads.size() == num_params_);
+  const auto obs_map = LastObs(ws);
+  const ConstMatrixRef obs(obs_map);
+  const float* p = params_.data();
+  float* g = grads.data();
+  const bool policy = b == Branch::kPolicy;
+  const Mlp& trunk = policy ? pi_ : vf_;
+  const LinearSlot& head = policy ? action_ : value_;
+  MlpWorkspace& trunk_ws = policy ? ws.fwd.pi : ws.fwd.vf;
+  auto d_latent = (policy ? ws.dpi : ws.dvf).leftCols(batch);
+  MatrixRef d_latent_ref(d_latent);
+  LinearBackward(config_.precision, WeightT(p, head), trunk.Output(obs, trunk_ws, batch), d_out, WeightT(g, head),
+                 Bias(g, head), &d_latent_ref);
+  trunk.Backward(p, obs, trunk_ws, d_latent, g, nullptr);
+}
+
 void ActorCritic::Forward(const ConstMatrixRef& obs) {
   Forward(PackParams(), obs, ws_);  // the parameters changed since the last Forward (an optimizer step)
 }

@@ -157,6 +157,24 @@ class ActorCritic {
   void Backward(TrainingWorkspace& ws, const ConstMatrixRef& dlogits, const ConstMatrixRef& dvalues,
                 std::span<float> grads) const;
 
+  // --- The two branches, for a net with separate trunks (config().shared_trunk false) ---
+  // The policy branch is the policy trunk with the action head (-> logits), the value branch the value trunk with
+  // the value head (-> values). They share nothing but the obs, so a learner may run them on two threads, each with
+  // its own TrainingWorkspace, into disjoint parts of one gradient vector: every number is the whole
+  // Forward/Backward's, bit for bit. ForwardBranch fills only its own output of ws (logits() or values());
+  // BackwardBranch takes dL/dlogits or dL/dvalues and writes only the branch's tensors of `grads`.
+  enum class Branch { kPolicy, kValue };
+  void ForwardBranch(Branch b, PackedParams packed, const ConstMatrixRef& obs, TrainingWorkspace& ws) const;
+  void BackwardBranch(Branch b, TrainingWorkspace& ws, const ConstMatrixRef& d_out, std::span<float> grads) const;
+  // f(begin, end) for each layer of branch b, in parameter order: its weight and bias, [w_offset, b_offset + out).
+  template <typename F>
+  void ForEachBranchLayer(Branch b, F&& f) const {
+    const Mlp& trunk = b == Branch::kPolicy ? pi_ : vf_;
+    for (int i = 0; i < trunk.num_layers(); ++i) f(LayerBegin(trunk.layer(i)), LayerEnd(trunk.layer(i)));
+    const LinearSlot& head = b == Branch::kPolicy ? action_ : value_;
+    f(LayerBegin(head), LayerEnd(head));
+  }
+
   // --- Inference path (any thread) ---
   void ReserveInference(InferenceWorkspace& ws, int max_batch) const;
   // policy: Pack() of a parameter snapshot. Any batch size; ws is sized on first use (up to kInferChunk
@@ -172,6 +190,8 @@ class ActorCritic {
   void InferImpl(const float* packed, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef& logits_out,
                  MatrixRef& values_out, MatrixRef* latent_out) const;
   const Mlp& vf_chain() const { return config_.shared_trunk ? pi_ : vf_; }
+  static std::size_t LayerBegin(const LinearSlot& s) { return s.w_offset; }
+  static std::size_t LayerEnd(const LinearSlot& s) { return s.b_offset + static_cast<std::size_t>(s.out); }
   // f(slot) for every layer: the trunks' in order, then the two heads.
   template <typename F>
   void ForEachLayer(F&& f) const {

@@ -38,7 +38,7 @@ AdamStepScalars Adam::BeginStep(double lr) {
 }
 
 void Adam::StepRange(const AdamStepScalars& k, std::span<float> params, std::span<const float> grads,
-                     std::size_t begin, std::size_t end) {
+                     std::size_t begin, std::size_t end, float grad_scale) {
   assert(params.size() == m_.size() && grads.size() == m_.size() && begin <= end && end <= m_.size());
   float* __restrict p = params.data();
   const float* __restrict g = grads.data();
@@ -48,9 +48,10 @@ void Adam::StepRange(const AdamStepScalars& k, std::span<float> params, std::spa
 #if defined(__AVX512F__)
   const __m512 vb1 = _mm512_set1_ps(k.b1), vomb1 = _mm512_set1_ps(k.one_minus_b1), vb2 = _mm512_set1_ps(k.b2),
                vomb2 = _mm512_set1_ps(k.one_minus_b2), vbc2 = _mm512_set1_ps(k.bc2_sqrt),
-               veps = _mm512_set1_ps(k.eps), vstep = _mm512_set1_ps(k.neg_step_size);
+               veps = _mm512_set1_ps(k.eps), vstep = _mm512_set1_ps(k.neg_step_size),
+               vscale = _mm512_set1_ps(grad_scale);
   for (; i + 16 <= end; i += 16) {
-    const __m512 gi = _mm512_loadu_ps(g + i);
+    const __m512 gi = _mm512_mul_ps(_mm512_loadu_ps(g + i), vscale);
     const __m512 mi = _mm512_fmadd_ps(_mm512_loadu_ps(m + i), vb1, _mm512_mul_ps(vomb1, gi));
     const __m512 vi = _mm512_fmadd_ps(_mm512_loadu_ps(v + i), vb2, _mm512_mul_ps(_mm512_mul_ps(vomb2, gi), gi));
     const __m512 denom = _mm512_add_ps(_mm512_div_ps(_mm512_sqrt_ps(vi), vbc2), veps);
@@ -60,8 +61,9 @@ void Adam::StepRange(const AdamStepScalars& k, std::span<float> params, std::spa
   }
 #endif
   for (; i < end; ++i) {
-    m[i] = std::fma(m[i], k.b1, k.one_minus_b1 * g[i]);
-    v[i] = std::fma(v[i], k.b2, k.one_minus_b2 * g[i] * g[i]);
+    const float gi = g[i] * grad_scale;
+    m[i] = std::fma(m[i], k.b1, k.one_minus_b1 * gi);
+    v[i] = std::fma(v[i], k.b2, k.one_minus_b2 * gi * gi);
     const float denom = std::sqrt(v[i]) / k.bc2_sqrt + k.eps;
     p[i] = std::fma(k.neg_step_size, m[i] / denom, p[i]);
   }

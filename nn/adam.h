@@ -33,10 +33,11 @@ class Adam {
   void Step(std::span<float> params, std::span<const float> grads, double lr);
   // Step in pieces, for a caller that splits it over threads by parameter range: BeginStep advances the step count
   // and gives the step's scalars, StepRange updates [begin, end). The update is element by element, so any split
-  // gives Step's bits.
+  // gives Step's bits. grad_scale multiplies each gradient as it is read (a clip coefficient, float32 like torch's
+  // in-place mul_), so the same bits come out as from scaling the vector first, without writing it back.
   AdamStepScalars BeginStep(double lr);
   void StepRange(const AdamStepScalars& k, std::span<float> params, std::span<const float> grads, std::size_t begin,
-                 std::size_t end);
+                 std::size_t end, float grad_scale = 1.0f);
 
   const AdamOptions& options() const { return options_; }
   std::int64_t step() const { return step_; }

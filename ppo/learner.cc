@@ -283,7 +283,9 @@ void Learner::TrainEpochs(double lr) {
         break;
       }
       // torch's clip_grad_norm_ then Adam's step, and the packed copy for the next minibatch's forward: after the
-      // norm they go element by element and layer by layer, so the shards' threads share them by parameter range.
+      // norm they go element by element and layer by layer, so the loss's threads share them by parameter range.
+      // Adam scales each gradient by the clip coefficient as it reads it (the same bits as clipping in place); the
+      // gradient vector itself keeps the unclipped values.
       const bool clip = cfg_.ppo.max_grad_norm > 0;
       const float coef =
           clip ? nn::ClipCoef(comm_ != nullptr ? nn::GradNorm(net_.grads()) : loss_.grad_norm(),
@@ -292,8 +294,7 @@ void Learner::TrainEpochs(double lr) {
       const nn::AdamStepScalars step = adam_.BeginStep(lr);
       float* packed = net_.packed_buffer();
       loss_.ForEachParamRange(net_, [&](int, std::size_t begin, std::size_t end) {
-        if (clip) nn::ScaleGrads(net_.grads().subspan(begin, end - begin), coef);
-        adam_.StepRange(step, net_.params(), net_.grads(), begin, end);
+        adam_.StepRange(step, net_.params(), net_.grads(), begin, end, coef);
         if (comm_ == nullptr) net_.PackRange(packed, begin, end);
       });
       packed_current = comm_ == nullptr;

@@ -48,6 +48,7 @@ void PpoLoss::Reserve(const nn::ActorCritic& net, int max_batch) {
   ReserveColumns(max_batch, net.config().n_actions);
   // The widest shard of any batch up to max_batch (sizes differ by at most one column).
   const int widest = (max_batch + config_.shards - 1) / config_.shards;
+  if (config_.shards == 1) net.ReserveTraining(value_ws_, max_batch);
   for (Shard& shard : shards_) {
     net.ReserveTraining(shard.ws, widest);
     if (shard.grads.size() != static_cast<Eigen::Index>(net.num_params())) {
@@ -97,32 +98,20 @@ void PpoLoss::Prepare(const PpoMinibatch& mb, int scale_batch, const WholeMiniba
   }
 }
 
-PpoShardSums PpoLoss::ComputeShard(const nn::ActorCritic& net, nn::PackedParams packed, const PpoMinibatch& mb,
-                                   int s, std::span<float> grads) {
-  const int b = static_cast<int>(batch_);
-  assert(mb.obs.cols() == b && mb.actions.size() == batch_ && mb.returns.size() == batch_);
-  assert(logp_.rows() == net.config().n_actions && logp_.cols() >= b);
-  const auto [begin, end] = ShardColumns(b, active_, s);
-  const int n = end - begin;
+// The policy terms of columns [begin, begin + n) (l.217-235, l.256-268): log-probs, entropy, ratio, the clipped
+// surrogate and its gradient wrt logp and H, into the per-sample arrays; then dL/dlogits. logits: [A x n].
+PpoShardSums PpoLoss::PolicyTerms(const PpoMinibatch& mb, const nn::ConstMatrixRef& logits, int begin, int n) {
   const auto cols = static_cast<std::size_t>(begin);
   const auto count = static_cast<std::size_t>(n);
-  // Every loss term is a mean over the whole minibatch: a shard's share of the gradient is scaled by 1/B.
   const float inv_b = 1.0f / static_cast<float>(scale_batch_);
-  nn::TrainingWorkspace& ws = shards_[static_cast<std::size_t>(s)].ws;
-
-  // l.217 evaluate_actions: logits -> Categorical log-probs, entropy; values.
-  net.Forward(packed, mb.obs.middleCols(begin, n), ws);
   const std::span<const std::int32_t> actions = mb.actions.subspan(cols, count);
   auto logp = logp_.middleCols(begin, n);
-  nn::LogSoftmax(ws.logits(), logp);
+  nn::LogSoftmax(logits, logp);
   nn::LogProb(logp, actions, {log_prob_.data() + cols, count});
   auto probs = probs_.middleCols(begin, n);
   nn::EntropyAndProbs(logp, {entropy_.data() + cols, count}, probs);
-  const auto values = ws.values();
-
   const float c = config_.clip_range;
   PpoShardSums sums;
-  auto dvalues = dvalues_.middleCols(begin, n);
   for (int j = 0; j < n; ++j) {
     const auto i = cols + static_cast<std::size_t>(j);
     const float log_ratio = log_prob_[i] - mb.old_log_prob[i];
@@ -150,8 +139,23 @@ PpoShardSums PpoLoss::ComputeShard(const nn::ActorCritic& net, nn::PackedParams 
     sums.entropy += entropy_[i];
     if (std::fabs(r - 1.0f) > c) ++sums.clipped;  // l.235, strict >
     sums.kl += (r - 1.0f) - log_ratio;           // l.268
+  }
+  // l.279 loss.backward(), through the categorical head.
+  auto dlogits = dlogits_.middleCols(begin, n);
+  nn::CategoricalBackward(logp, probs, {entropy_.data() + cols, count}, actions, {c_logp_.data() + cols, count},
+                          {c_entropy_.data() + cols, count}, dlogits);
+  return sums;
+}
 
-    // l.240-248: value loss, optionally on values clipped around the rollout's values.
+// The value term of columns [begin, begin + n) (l.240-248): the value loss, optionally on values clipped around the
+// rollout's, and dL/dvalues. values: [1 x n].
+PpoShardSums PpoLoss::ValueTerms(const PpoMinibatch& mb, const nn::ConstMatrixRef& values, int begin, int n) {
+  const auto cols = static_cast<std::size_t>(begin);
+  const float inv_b = 1.0f / static_cast<float>(scale_batch_);
+  PpoShardSums sums;
+  auto dvalues = dvalues_.middleCols(begin, n);
+  for (int j = 0; j < n; ++j) {
+    const auto i = cols + static_cast<std::size_t>(j);
     const float v = values(0, j);
     float v_pred = v;
     float dvpred_dv = 1.0f;
@@ -166,12 +170,40 @@ PpoShardSums PpoLoss::ComputeShard(const nn::ActorCritic& net, nn::PackedParams 
     // d(vf_coef * mean((R - V')^2))/dV = vf_coef * 2 (V' - R) / B * dV'/dV.
     dvalues(0, j) = config_.vf_coef * 2.0f * (v_pred - mb.returns[i]) * inv_b * dvpred_dv;
   }
+  return sums;
+}
 
-  // l.279 loss.backward(): through the categorical head, then the network.
-  auto dlogits = dlogits_.middleCols(begin, n);
-  nn::CategoricalBackward(logp, probs, {entropy_.data() + cols, count}, actions, {c_logp_.data() + cols, count},
-                          {c_entropy_.data() + cols, count}, dlogits);
-  net.Backward(ws, dlogits, dvalues, grads);
+PpoShardSums PpoLoss::ComputeShard(const nn::ActorCritic& net, nn::PackedParams packed, const PpoMinibatch& mb,
+                                   int s, std::span<float> grads) {
+  const int b = static_cast<int>(batch_);
+  assert(mb.obs.cols() == b && mb.actions.size() == batch_ && mb.returns.size() == batch_);
+  assert(logp_.rows() == net.config().n_actions && logp_.cols() >= b);
+  const auto [begin, end] = ShardColumns(b, active_, s);
+  const int n = end - begin;
+  nn::TrainingWorkspace& ws = shards_[static_cast<std::size_t>(s)].ws;
+  // l.217 evaluate_actions: logits -> Categorical log-probs, entropy; values. Every loss term is a mean over the
+  // whole minibatch: a shard's share of the gradient is scaled by 1/B.
+  net.Forward(packed, mb.obs.middleCols(begin, n), ws);
+  PpoShardSums sums = PolicyTerms(mb, ws.logits(), begin, n);
+  sums.value = ValueTerms(mb, ws.values(), begin, n).value;
+  net.Backward(ws, dlogits_.middleCols(begin, n), dvalues_.middleCols(begin, n), grads);
+  return sums;
+}
+
+PpoShardSums PpoLoss::ComputeBranch(const nn::ActorCritic& net, nn::PackedParams packed, const PpoMinibatch& mb,
+                                    nn::ActorCritic::Branch branch, std::span<float> grads) {
+  const int b = static_cast<int>(batch_);
+  assert(mb.obs.cols() == b && mb.actions.size() == batch_ && mb.returns.size() == batch_);
+  const bool policy = branch == nn::ActorCritic::Branch::kPolicy;
+  nn::TrainingWorkspace& ws = policy ? shards_[0].ws : value_ws_;
+  net.ForwardBranch(branch, packed, mb.obs, ws);
+  if (policy) {
+    const PpoShardSums sums = PolicyTerms(mb, ws.logits(), 0, b);
+    net.BackwardBranch(branch, ws, dlogits_.leftCols(b), grads);
+    return sums;
+  }
+  const PpoShardSums sums = ValueTerms(mb, ws.values(), 0, b);
+  net.BackwardBranch(branch, ws, dvalues_.leftCols(b), grads);
   return sums;
 }
 
@@ -203,7 +235,23 @@ PpoLossStats PpoLoss::Combine(std::span<const PpoShardSums> sums, int b) const {
   return st;
 }
 
+void PpoLoss::RunBranches(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed) {
+  PpoShardSums parts[2];
+  engine::RunOnTeam(team_, 2, [&](int r) {
+    parts[r] = ComputeBranch(net, packed, mb, r == 0 ? nn::ActorCritic::Branch::kPolicy : nn::ActorCritic::Branch::kValue,
+                             net.grads());
+  });
+  sums_[0] = parts[0];
+  sums_[0].value = parts[1].value;
+}
+
 void PpoLoss::RunShards(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed) {
+  last_grads_ = net.grads();
+  branches_ = active_ == 1 && !net.config().shared_trunk;
+  if (branches_) {
+    RunBranches(net, mb, packed);
+    return;
+  }
   engine::RunOnTeam(team_, active_, [&](int s) {
     sums_[static_cast<std::size_t>(s)] = ComputeShard(net, packed, mb, s, shard_grads(s));
   });
@@ -219,6 +267,7 @@ void PpoLoss::RunShards(nn::ActorCritic& net, const PpoMinibatch& mb, nn::Packed
 }
 
 float PpoLoss::grad_norm() const {
+  if (branches_) return nn::GradNorm(last_grads_);
   double sum_sq = 0;
   for (int r = 0; r < active_; ++r) sum_sq += range_sum_sq_[static_cast<std::size_t>(r)];
   return static_cast<float>(std::sqrt(sum_sq));

@@ -119,12 +119,21 @@ class PpoLoss {
   // with ForEachParamRange and PackRange).
   PpoLossStats Compute(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed);
 
-  // f(begin, end) over net's parameters cut into one range per active shard, at the layer starts nearest to equal
-  // shares (ActorCritic::LayerCut), run on the shards' threads: for the passes over the parameters around a
-  // minibatch step (the shard gradients' sum, the clip's scaling, the Adam step, the packing), which go element by
-  // element or layer by layer, so their bits do not depend on the cut. Learner thread, between minibatch steps.
+  // f(range, begin, end) over net's parameters, run on the loss's threads: for the passes over the parameters
+  // around a minibatch step (the shard gradients' sum, the clip's scaling, the Adam step, the packing), which go
+  // element by element or layer by layer, so their bits do not depend on the cut. With branches (one shard, two
+  // trunks), range 0 is the policy branch's layers and range 1 the value branch's, one call per layer, each on
+  // the thread that computed that branch; with shards, one range per active shard, cut at the layer starts nearest
+  // to equal shares (ActorCritic::LayerCut). Learner thread, between minibatch steps.
   template <typename F>
   void ForEachParamRange(const nn::ActorCritic& net, F&& f) {
+    if (branches_) {
+      engine::RunOnTeam(team_, 2, [&](int r) {
+        net.ForEachBranchLayer(r == 0 ? nn::ActorCritic::Branch::kPolicy : nn::ActorCritic::Branch::kValue,
+                               [&](std::size_t begin, std::size_t end) { f(r, begin, end); });
+      });
+      return;
+    }
     const int ranges = active_;
     cuts_[0] = 0;
     for (int r = 1; r < ranges; ++r) {
@@ -135,9 +144,11 @@ class PpoLoss {
       f(r, cuts_[static_cast<std::size_t>(r)], cuts_[static_cast<std::size_t>(r) + 1]);
     });
   }
-  // The L2 norm of the last Compute's gradient, as nn::GradNorm gives it with one shard; with more, the ranges'
-  // sums of squares (ForEachParamRange's, made in the shard sum) added in range order.
+  // The L2 norm of the last Compute's gradient: nn::GradNorm's with one shard; with more, the ranges' sums of
+  // squares (ForEachParamRange's, made in the shard sum) added in range order.
   float grad_norm() const;
+  // Whether the last Compute ran the net's two branches (one shard and separate trunks) rather than shards.
+  bool ran_branches() const { return branches_; }
 
   // Per-sample values of the last Compute (for tests and diagnostics).
   std::span<const float> log_prob() const { return {log_prob_.data(), batch_}; }
@@ -152,6 +163,14 @@ class PpoLoss {
   // Every active shard of `mb` on the workers, their gradients added in shard order into net.grads() and their sums
   // into sums_ (after Prepare).
   void RunShards(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed);
+  // One shard and separate trunks: the policy branch (its loss terms: policy, entropy, KL, clipping) and the value
+  // branch (the value loss) on two threads, straight into net.grads(), each into its own tensors. Every number is
+  // the one-shard pass's, so results do not change with the thread count or with this path.
+  void RunBranches(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed);
+  PpoShardSums PolicyTerms(const PpoMinibatch& mb, const nn::ConstMatrixRef& logits, int begin, int n);
+  PpoShardSums ValueTerms(const PpoMinibatch& mb, const nn::ConstMatrixRef& values, int begin, int n);
+  PpoShardSums ComputeBranch(const nn::ActorCritic& net, nn::PackedParams packed, const PpoMinibatch& mb,
+                             nn::ActorCritic::Branch branch, std::span<float> grads);
   // Shard sums added in order.
   static PpoShardSums Total(std::span<const PpoShardSums> sums);
   // Sets the batch, the shards and the normalized advantages; mean/std given (data-parallel) or computed here.
@@ -176,6 +195,9 @@ class PpoLoss {
   std::unique_ptr<engine::WorkerTeam> team_;
   std::vector<std::size_t> cuts_;       // [shards + 1], ForEachParamRange's range edges
   std::vector<double> range_sum_sq_;    // [shards], the summed gradient's sum of squares per range
+  bool branches_ = false;               // the last Compute ran RunBranches
+  std::span<const float> last_grads_;   // the net's gradient the last Compute wrote
+  nn::TrainingWorkspace value_ws_;      // the value branch's (the policy branch uses shard 0's)
   std::vector<float> log_prob_, entropy_, ratio_, adv_, c_logp_, c_entropy_;
   nn::Matrix logp_, probs_, dlogits_, dvalues_;  // probs_: softmax of each column, shared by entropy and backward
   float adv_mean_ = 0, adv_std_ = 0;

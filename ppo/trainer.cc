@@ -57,7 +57,7 @@ double RssMib() {
 }
 
 // The first non-finite quantity of the last update ("train/loss", "a gradient", ...), or empty when all are finite.
-// Losses are the update's means, so a NaN in any minibatch shows; gradients are the last minibatch's (clipped);
+// Losses are the update's means, so a NaN in any minibatch shows; gradients are the last minibatch's (unclipped);
 // parameters are the new weights, which every earlier non-finite gradient would have reached through Adam.
 std::string NonFiniteQuantity(const Learner& learner, double* value) {
   for (const char* key : {"train/loss", "train/value_loss", "train/policy_gradient_loss", "train/entropy_loss"}) {

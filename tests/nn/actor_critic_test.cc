@@ -341,6 +341,48 @@ TEST(ActorCriticTest, Bf16GradientsAreFloat32sWithinBf16Error) {
   }
 }
 
+// The two branches on their own, each with its own workspace, give the whole pass's logits, values and gradient
+// bit for bit (float32 and bf16), write only their own tensors, and their layers cover every parameter once.
+TEST(ActorCriticTest, BranchesGiveTheWholePassBitForBit) {
+  for (const Precision precision : {Precision::kFloat32, Precision::kBf16}) {
+    if (precision == Precision::kBf16 && !CpuHasBf16()) continue;
+    ActorCriticConfig cfg;
+    cfg.precision = precision;
+    cfg.init = Init::kDefault;
+    ActorCritic net(cfg, 5);
+    const int batch = 45;
+    const Matrix obs = RandomMatrix(147, batch, 7);
+    const Matrix dl = RandomMatrix(7, batch, 8, 1.0f / batch), dv = RandomMatrix(1, batch, 9, 1.0f / batch);
+    net.Forward(obs);
+    net.Backward(dl, dv);
+    const std::vector<float> whole(net.grads().begin(), net.grads().end());
+    // Aligned like the net's own gradient: Eigen picks a product's code path, and so its rounding, by the alignment
+    // of what it writes (loss.h, Shard).
+    Vector parts_storage = Vector::Constant(static_cast<Eigen::Index>(net.num_params()), std::nanf(""));
+    const std::span<float> parts(parts_storage.data(), net.num_params());
+    std::vector<int> owner(net.num_params(), -1);
+    const PackedParams packed = net.PackParams();
+    TrainingWorkspace ws[2];
+    for (const int b : {1, 0}) {
+      const auto branch = b == 0 ? ActorCritic::Branch::kPolicy : ActorCritic::Branch::kValue;
+      net.ForwardBranch(branch, packed, obs, ws[b]);
+      net.BackwardBranch(branch, ws[b], b == 0 ? ConstMatrixRef(dl) : ConstMatrixRef(dv), parts);
+      net.ForEachBranchLayer(branch, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i) {
+          ASSERT_EQ(owner[i], -1) << "parameter " << i << " in two layers";
+          owner[i] = b;
+        }
+      });
+    }
+    EXPECT_TRUE(ws[0].logits() == net.logits());
+    EXPECT_TRUE(ws[1].values() == net.values());
+    for (std::size_t i = 0; i < whole.size(); ++i) {
+      ASSERT_NE(owner[i], -1) << "parameter " << i << " in no branch layer";
+      ASSERT_EQ(parts[i], whole[i]) << "parameter " << i << ", branch " << owner[i];
+    }
+  }
+}
+
 // The learner packs by parameter ranges cut at LayerCut, one range per thread: every cut is a layer start, the
 // nearest one, and packing the ranges gives Pack's buffer whatever the cut (shared trunk or not).
 TEST(ActorCriticTest, PackRangeOverLayerCutsGivesPacksBuffer) {

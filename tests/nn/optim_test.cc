@@ -1,6 +1,7 @@
 // Adam and gradient clipping against steps computed by hand (in double, from the formulas in the headers).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -106,6 +107,26 @@ TEST(AdamTest, StepRangeOverAnyCutGivesStepsBits) {
       ASSERT_EQ(whole.exp_avg_sq()[i], pieces.exp_avg_sq()[i]);
     }
   }
+}
+
+// grad_scale in StepRange is the same as scaling the gradient first (ScaleGrads) and stepping on it.
+TEST(AdamTest, StepRangesGradScaleIsScalingTheGradientFirst) {
+  const std::size_t n = 100 + 3;
+  std::vector<float> p0(n), g(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    p0[i] = std::cos(0.21f * static_cast<float>(i));
+    g[i] = std::sin(2.1f * static_cast<float>(i)) * 0.3f;
+  }
+  Adam scaled_first(n), scaled_inline(n);
+  std::vector<float> a = p0, b = p0, clipped = g;
+  const float coef = ClipCoef(GradNorm(g), 0.05f);
+  ASSERT_LT(coef, 1.0f);
+  ScaleGrads(clipped, coef);
+  scaled_first.Step(a, clipped, 1e-3);
+  scaled_inline.StepRange(scaled_inline.BeginStep(1e-3), b, g, 0, n, coef);
+  EXPECT_EQ(a, b);
+  EXPECT_TRUE(std::equal(scaled_first.exp_avg_sq().begin(), scaled_first.exp_avg_sq().end(),
+                         scaled_inline.exp_avg_sq().begin()));
 }
 
 // ClipGradNorm is its three parts in order, and the norm is the sum of squares' root.

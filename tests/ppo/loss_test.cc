@@ -422,10 +422,10 @@ TEST(PpoLossTest, AMinibatchSmallerThanTheShardsRunsOneColumnPerShard) {
   }
 }
 
-// The learner's optimizer step split by ForEachParamRange (the clip's scaling, Adam and the packing on the shards'
-// threads, each on its range) gives the serial step's parameters, Adam state and packed copy bit for bit, for any
-// shard count; the norm from the ranges' sums of squares is GradNorm's exactly with one shard, and to float rounding
-// with more.
+// The learner's optimizer step split by ForEachParamRange (Adam with the clip coefficient and the packing on the
+// loss's threads, each on its range: the two branches with one shard, the shards' ranges with more) gives the serial
+// step's parameters, Adam state and packed copy bit for bit, for any shard count; the loss's norm is GradNorm's
+// exactly with one shard, and to float rounding with more.
 TEST(PpoLossTest, ParamRangeStepGivesTheSerialStepsBits) {
   for (const int shards : {1, 2, 3, 7}) {
     SmallProblem p = MakeProblem(64, 11);
@@ -437,6 +437,7 @@ TEST(PpoLossTest, ParamRangeStepGivesTheSerialStepsBits) {
     std::vector<float> serial_packed(p.net->packed_size());
     for (int step = 0; step < 3; ++step) {
       loss.Compute(*p.net, p.Minibatch());
+      const std::vector<float> unclipped(p.net->grads().begin(), p.net->grads().end());
       const float norm = nn::ClipGradNorm(p.net->grads(), 0.01f);
       adam.Step(p.net->params(), p.net->grads(), 1e-3);
       p.net->Pack(p.net->params().data(), serial_packed.data());
@@ -452,13 +453,13 @@ TEST(PpoLossTest, ParamRangeStepGivesTheSerialStepsBits) {
       const nn::AdamStepScalars k = twin_adam.BeginStep(1e-3);
       float* packed = twin.packed_buffer();
       twin_loss.ForEachParamRange(twin, [&](int, std::size_t begin, std::size_t end) {
-        nn::ScaleGrads(twin.grads().subspan(begin, end - begin), coef);
-        twin_adam.StepRange(k, twin.params(), twin.grads(), begin, end);
+        twin_adam.StepRange(k, twin.params(), twin.grads(), begin, end, coef);
         twin.PackRange(packed, begin, end);
       });
-      // Both losses add the same shards in the same order, so the gradients (clipped) agree bit for bit, and so
-      // must everything the split step makes from them.
-      ASSERT_TRUE(std::equal(p.net->grads().begin(), p.net->grads().end(), twin.grads().begin())) << where;
+      // Both losses add the same shards in the same order (with one shard, the twin runs the net's two branches),
+      // so the gradients agree bit for bit, and so must everything the split step makes from them.
+      ASSERT_EQ(twin_loss.ran_branches(), shards == 1) << where;
+      ASSERT_TRUE(std::equal(unclipped.begin(), unclipped.end(), twin.grads().begin())) << where;
       ASSERT_TRUE(std::equal(p.net->params().begin(), p.net->params().end(), twin.params().begin())) << where;
       ASSERT_TRUE(std::equal(serial_packed.begin(), serial_packed.end(), twin.PackedCurrent().data)) << where;
       ASSERT_TRUE(std::equal(adam.exp_avg_sq().begin(), adam.exp_avg_sq().end(), twin_adam.exp_avg_sq().begin()))
