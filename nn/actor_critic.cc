@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "nn/clip_grad_norm.h"
 #include "nn/dense_forward.h"
 #include "nn/linear.h"
 
@@ -150,6 +151,21 @@ void ActorCritic::Pack(const float* params, float* packed) const {
   ForEachLayer([&](const LinearSlot& s) {
     PackLinear(config_.precision, params + s.w_offset, params + s.b_offset, s.in, s.out, packed + s.packed_offset);
   });
+}
+
+void ActorCritic::TensorSumSquares(std::span<const float> grads, std::size_t begin, std::size_t end,
+                                   std::span<double> sums) const {
+  assert(grads.size() == num_params_ && sums.size() == tensors_.size());
+  for (std::size_t t = 0; t < tensors_.size(); ++t) {
+    const TensorSlot& slot = tensors_[t];
+    if (slot.offset >= begin && slot.offset + slot.size <= end) sums[t] = SumSquares(grads.subspan(slot.offset, slot.size));
+  }
+}
+
+float ActorCritic::GradNorm(std::span<const float> grads) const {
+  std::vector<double> sums(tensors_.size());
+  TensorSumSquares(grads, 0, num_params_, sums);
+  return NormOfSums(sums);
 }
 
 std::size_t ActorCritic::LayerCut(std::size_t offset) const {

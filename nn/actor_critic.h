@@ -157,6 +157,16 @@ class ActorCritic {
   void Backward(TrainingWorkspace& ws, const ConstMatrixRef& dlogits, const ConstMatrixRef& dvalues,
                 std::span<float> grads) const;
 
+  // The gradient norm the learner clips with: each tensor's sum of squares (nn::SumSquares, in double), added in
+  // tensor order, the root rounded to float; torch's clip_grad_norm_ is likewise the norm of the per-tensor norms.
+  // Per tensor, so threads that each hold some tensors can compute their sums apart: TensorSumSquares fills
+  // sums[t] for the tensors inside [begin, end) (a range cut at layer starts holds whole tensors), and
+  // nn::NormOfSums(sums) then gives GradNorm's bits. Any thread, on disjoint ranges. GradNorm itself allocates
+  // its sums: for tests and one-off use, not per minibatch.
+  float GradNorm(std::span<const float> grads) const;
+  void TensorSumSquares(std::span<const float> grads, std::size_t begin, std::size_t end,
+                        std::span<double> sums) const;
+
   // --- The two branches, for a net with separate trunks (config().shared_trunk false) ---
   // The policy branch is the policy trunk with the action head (-> logits), the value branch the value trunk with
   // the value head (-> values). They share nothing but the obs, so a learner may run them on two threads, each with

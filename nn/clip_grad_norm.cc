@@ -26,6 +26,12 @@ double SumSquares(std::span<const float> grads) {
 
 float GradNorm(std::span<const float> grads) { return static_cast<float>(std::sqrt(SumSquares(grads))); }
 
+float NormOfSums(std::span<const double> sums) {
+  double total = 0;
+  for (double s : sums) total += s;
+  return static_cast<float>(std::sqrt(total));
+}
+
 float ClipCoef(float norm, float max_norm) { return std::min(max_norm / (norm + 1e-6f), 1.0f); }
 
 void ScaleGrads(std::span<float> grads, float coef) {

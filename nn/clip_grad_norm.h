@@ -14,6 +14,8 @@ float GradNorm(std::span<const float> grads);
 // GradNorm's sum of squares (double), so a caller can add ranges' sums in a fixed order: GradNorm(g) ==
 // float(sqrt(SumSquares(g))).
 double SumSquares(std::span<const float> grads);
+// float(sqrt(sums[0] + sums[1] + ...)), added in order: the norm from parts' sums of squares (per tensor, say).
+float NormOfSums(std::span<const double> sums);
 float ClipCoef(float norm, float max_norm);
 void ScaleGrads(std::span<float> grads, float coef);
 

@@ -288,7 +288,7 @@ void Learner::TrainEpochs(double lr) {
       // gradient vector itself keeps the unclipped values.
       const bool clip = cfg_.ppo.max_grad_norm > 0;
       const float coef =
-          clip ? nn::ClipCoef(comm_ != nullptr ? nn::GradNorm(net_.grads()) : loss_.grad_norm(),
+          clip ? nn::ClipCoef(comm_ != nullptr ? loss_.GradNormNow(net_) : loss_.grad_norm(),
                               static_cast<float>(cfg_.ppo.max_grad_norm))
                : 1;
       const nn::AdamStepScalars step = adam_.BeginStep(lr);

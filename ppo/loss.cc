@@ -20,7 +20,6 @@ PpoLoss::PpoLoss(const PpoLossConfig& config, int max_batch) : config_(config) {
   shards_.resize(static_cast<std::size_t>(config_.shards));
   sums_.resize(shards_.size());
   cuts_.resize(shards_.size() + 1);
-  range_sum_sq_.resize(shards_.size());
   if (max_batch > 0) ReserveColumns(max_batch, 0);
 }
 
@@ -46,6 +45,7 @@ void PpoLoss::ReserveColumns(int batch, int n_actions) {
 
 void PpoLoss::Reserve(const nn::ActorCritic& net, int max_batch) {
   ReserveColumns(max_batch, net.config().n_actions);
+  tensor_sum_sq_.resize(net.tensors().size());
   // The widest shard of any batch up to max_batch (sizes differ by at most one column).
   const int widest = (max_batch + config_.shards - 1) / config_.shards;
   if (config_.shards == 1) net.ReserveTraining(value_ws_, max_batch);
@@ -207,6 +207,12 @@ PpoShardSums PpoLoss::ComputeBranch(const nn::ActorCritic& net, nn::PackedParams
   return sums;
 }
 
+void PpoLoss::BranchSumSquares(const nn::ActorCritic& net, nn::ActorCritic::Branch branch, std::span<const float> grads) {
+  net.ForEachBranchLayer(branch, [&](std::size_t begin, std::size_t end) {
+    net.TensorSumSquares(grads, begin, end, tensor_sum_sq_);
+  });
+}
+
 PpoLossStats PpoLoss::Combine(std::span<const PpoShardSums> sums) const {
   return Combine(sums, static_cast<int>(batch_));
 }
@@ -238,15 +244,15 @@ PpoLossStats PpoLoss::Combine(std::span<const PpoShardSums> sums, int b) const {
 void PpoLoss::RunBranches(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed) {
   PpoShardSums parts[2];
   engine::RunOnTeam(team_, 2, [&](int r) {
-    parts[r] = ComputeBranch(net, packed, mb, r == 0 ? nn::ActorCritic::Branch::kPolicy : nn::ActorCritic::Branch::kValue,
-                             net.grads());
+    const auto branch = r == 0 ? nn::ActorCritic::Branch::kPolicy : nn::ActorCritic::Branch::kValue;
+    parts[r] = ComputeBranch(net, packed, mb, branch, net.grads());
+    BranchSumSquares(net, branch, net.grads());
   });
   sums_[0] = parts[0];
   sums_[0].value = parts[1].value;
 }
 
 void PpoLoss::RunShards(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed) {
-  last_grads_ = net.grads();
   branches_ = active_ == 1 && !net.config().shared_trunk;
   if (branches_) {
     RunBranches(net, mb, packed);
@@ -257,20 +263,21 @@ void PpoLoss::RunShards(nn::ActorCritic& net, const PpoMinibatch& mb, nn::Packed
   });
   // The minibatch's gradient: the shard gradients added in shard order, element by element.
   float* total = net.grads().data();
-  ForEachParamRange(net, [&](int r, std::size_t begin, std::size_t end) {
+  ForEachParamRange(net, [&](int, std::size_t begin, std::size_t end) {
     const auto len = static_cast<Eigen::Index>(end - begin), at = static_cast<Eigen::Index>(begin);
     nn::VectorMap part(total + begin, len);
     part = shards_[0].grads.segment(at, len);
     for (std::size_t s = 1; s < static_cast<std::size_t>(active_); ++s) part += shards_[s].grads.segment(at, len);
-    range_sum_sq_[static_cast<std::size_t>(r)] = nn::SumSquares({total + begin, end - begin});
+    net.TensorSumSquares(net.grads(), begin, end, tensor_sum_sq_);
   });
 }
 
-float PpoLoss::grad_norm() const {
-  if (branches_) return nn::GradNorm(last_grads_);
-  double sum_sq = 0;
-  for (int r = 0; r < active_; ++r) sum_sq += range_sum_sq_[static_cast<std::size_t>(r)];
-  return static_cast<float>(std::sqrt(sum_sq));
+float PpoLoss::grad_norm() const { return nn::NormOfSums(tensor_sum_sq_); }
+
+float PpoLoss::GradNormNow(const nn::ActorCritic& net) {
+  tensor_sum_sq_.resize(net.tensors().size());  // sized by Reserve already: no allocation after the first call
+  net.TensorSumSquares(net.grads(), 0, net.num_params(), tensor_sum_sq_);
+  return grad_norm();
 }
 
 PpoLossStats PpoLoss::Compute(nn::ActorCritic& net, const PpoMinibatch& mb) {

@@ -19,6 +19,10 @@
 // thread count. ComputeShard is the unit of work on its own, so a caller can run a subset of the shards (another
 // process's share) and sum in the same order.
 //
+// Branches: with one shard and separate trunks, Compute runs the policy branch (the policy terms) and the value
+// branch (the value loss) of the whole minibatch on two threads instead, each into its own tensors of net.grads();
+// every number is the one-shard pass's (nn/actor_critic.h, ForwardBranch).
+//
 // Threading: a PpoLoss belongs to the learner thread (it owns scratch buffers). Compute uses worker threads inside;
 // ComputeShard may run concurrently for different shards between one NormalizeAdvantages and the next.
 #pragma once
@@ -144,9 +148,11 @@ class PpoLoss {
       f(r, cuts_[static_cast<std::size_t>(r)], cuts_[static_cast<std::size_t>(r) + 1]);
     });
   }
-  // The L2 norm of the last Compute's gradient: nn::GradNorm's with one shard; with more, the ranges' sums of
-  // squares (ForEachParamRange's, made in the shard sum) added in range order.
+  // The L2 norm of the last Compute's gradient, ActorCritic::GradNorm's bits: each tensor's sum of squares is taken
+  // on the thread that wrote it (a branch after its backward, a range in the shard sum).
   float grad_norm() const;
+  // The same norm of net.grads() as it is now (data-parallel: after the gradient's allreduce), in the loss's buffer.
+  float GradNormNow(const nn::ActorCritic& net);
   // Whether the last Compute ran the net's two branches (one shard and separate trunks) rather than shards.
   bool ran_branches() const { return branches_; }
 
@@ -169,6 +175,8 @@ class PpoLoss {
   void RunBranches(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed);
   PpoShardSums PolicyTerms(const PpoMinibatch& mb, const nn::ConstMatrixRef& logits, int begin, int n);
   PpoShardSums ValueTerms(const PpoMinibatch& mb, const nn::ConstMatrixRef& values, int begin, int n);
+  // The sums of squares of branch's tensors in `grads`, into tensor_sum_sq_.
+  void BranchSumSquares(const nn::ActorCritic& net, nn::ActorCritic::Branch branch, std::span<const float> grads);
   PpoShardSums ComputeBranch(const nn::ActorCritic& net, nn::PackedParams packed, const PpoMinibatch& mb,
                              nn::ActorCritic::Branch branch, std::span<float> grads);
   // Shard sums added in order.
@@ -194,9 +202,8 @@ class PpoLoss {
   // between them (engine/worker_team.h) rather than a oneTBB fork and join each time.
   std::unique_ptr<engine::WorkerTeam> team_;
   std::vector<std::size_t> cuts_;       // [shards + 1], ForEachParamRange's range edges
-  std::vector<double> range_sum_sq_;    // [shards], the summed gradient's sum of squares per range
+  std::vector<double> tensor_sum_sq_;   // [tensors], the last gradient's sum of squares per tensor
   bool branches_ = false;               // the last Compute ran RunBranches
-  std::span<const float> last_grads_;   // the net's gradient the last Compute wrote
   nn::TrainingWorkspace value_ws_;      // the value branch's (the policy branch uses shard 0's)
   std::vector<float> log_prob_, entropy_, ratio_, adv_, c_logp_, c_entropy_;
   nn::Matrix logp_, probs_, dlogits_, dvalues_;  // probs_: softmax of each column, shared by entropy and backward

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "nn/categorical.h"
+#include "nn/clip_grad_norm.h"
 #include "test_util.h"
 
 namespace gridppo::nn {
@@ -381,6 +382,32 @@ TEST(ActorCriticTest, BranchesGiveTheWholePassBitForBit) {
       ASSERT_EQ(parts[i], whole[i]) << "parameter " << i << ", branch " << owner[i];
     }
   }
+}
+
+// The clip norm is per tensor: sums taken over any ranges cut at layer starts, or over the branches' layers, give
+// GradNorm's bits; it agrees with the flat nn::GradNorm to float rounding.
+TEST(ActorCriticTest, GradNormFromTensorSumsOverAnyLayerCut) {
+  ActorCriticConfig cfg;
+  ActorCritic net(cfg, 9);
+  std::vector<float> g(net.num_params());
+  for (std::size_t i = 0; i < g.size(); ++i) g[i] = std::sin(0.7f * static_cast<float>(i)) * (1 + i % 13);
+  const float norm = net.GradNorm(g);
+  EXPECT_NEAR(norm, nn::GradNorm(g), 1e-6 * norm);
+  for (const int ranges : {1, 2, 3, 7}) {
+    std::vector<double> sums(net.tensors().size(), std::nan(""));
+    std::size_t begin = 0;
+    for (int r = 1; r <= ranges; ++r) {
+      const std::size_t end = r == ranges ? net.num_params() : net.LayerCut(r * net.num_params() / ranges);
+      net.TensorSumSquares(g, begin, end, sums);
+      begin = end;
+    }
+    EXPECT_EQ(NormOfSums(sums), norm) << ranges << " ranges";
+  }
+  std::vector<double> sums(net.tensors().size(), std::nan(""));
+  for (const auto branch : {ActorCritic::Branch::kValue, ActorCritic::Branch::kPolicy}) {
+    net.ForEachBranchLayer(branch, [&](std::size_t b, std::size_t e) { net.TensorSumSquares(g, b, e, sums); });
+  }
+  EXPECT_EQ(NormOfSums(sums), norm) << "by branch";
 }
 
 // The learner packs by parameter ranges cut at LayerCut, one range per thread: every cut is a layer start, the

@@ -424,8 +424,8 @@ TEST(PpoLossTest, AMinibatchSmallerThanTheShardsRunsOneColumnPerShard) {
 
 // The learner's optimizer step split by ForEachParamRange (Adam with the clip coefficient and the packing on the
 // loss's threads, each on its range: the two branches with one shard, the shards' ranges with more) gives the serial
-// step's parameters, Adam state and packed copy bit for bit, for any shard count; the loss's norm is GradNorm's
-// exactly with one shard, and to float rounding with more.
+// step's parameters, Adam state and packed copy bit for bit, for any shard count; the loss's norm, from the tensors'
+// sums of squares taken on the threads, is ActorCritic::GradNorm's exactly.
 TEST(PpoLossTest, ParamRangeStepGivesTheSerialStepsBits) {
   for (const int shards : {1, 2, 3, 7}) {
     SmallProblem p = MakeProblem(64, 11);
@@ -444,11 +444,10 @@ TEST(PpoLossTest, ParamRangeStepGivesTheSerialStepsBits) {
 
       step == 0 ? twin_loss.Compute(twin, p.Minibatch()) : twin_loss.Compute(twin, p.Minibatch(), twin.PackedCurrent());
       const std::string where = std::to_string(shards) + " shards, step " + std::to_string(step);
-      if (shards == 1) {
-        EXPECT_EQ(twin_loss.grad_norm(), norm) << where;
-      } else {
-        EXPECT_NEAR(twin_loss.grad_norm(), norm, 1e-6 * norm) << where;
-      }
+      // The loss's norm is the net's per-tensor one, whatever thread took which tensor's sum; the flat-order
+      // nn::GradNorm agrees to float rounding.
+      EXPECT_EQ(twin_loss.grad_norm(), twin.GradNorm(unclipped)) << where;
+      EXPECT_NEAR(twin_loss.grad_norm(), norm, 1e-6 * norm) << where;
       const float coef = nn::ClipCoef(norm, 0.01f);  // the serial step's, so the comparison below is of the split
       const nn::AdamStepScalars k = twin_adam.BeginStep(1e-3);
       float* packed = twin.packed_buffer();
