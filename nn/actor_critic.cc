@@ -147,10 +147,12 @@ MatrixMap ActorCritic::ParamMap(const std::string& name) {
   return MatrixMap(params_.data() + t.offset, rows, cols);
 }
 
+void ActorCritic::PackLayer(const float* params, float* packed, const LinearSlot& s) const {
+  PackLinear(config_.precision, params + s.w_offset, params + s.b_offset, s.in, s.out, packed + s.packed_offset);
+}
+
 void ActorCritic::Pack(const float* params, float* packed) const {
-  ForEachLayer([&](const LinearSlot& s) {
-    PackLinear(config_.precision, params + s.w_offset, params + s.b_offset, s.in, s.out, packed + s.packed_offset);
-  });
+  ForEachLayer([&](const LinearSlot& s) { PackLayer(params, packed, s); });
 }
 
 void ActorCritic::TensorSumSquares(std::span<const float> grads, std::size_t begin, std::size_t end,
@@ -181,9 +183,7 @@ std::size_t ActorCritic::LayerCut(std::size_t offset) const {
 
 void ActorCritic::PackRange(float* packed, std::size_t begin, std::size_t end) const {
   ForEachLayer([&](const LinearSlot& s) {
-    if (s.w_offset < begin || s.w_offset >= end) return;
-    PackLinear(config_.precision, params_.data() + s.w_offset, params_.data() + s.b_offset, s.in, s.out,
-               packed + s.packed_offset);
+    if (s.w_offset >= begin && s.w_offset < end) PackLayer(params_.data(), packed, s);
   });
 }
 

@@ -200,6 +200,8 @@ class ActorCritic {
   void InferImpl(const float* packed, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef& logits_out,
                  MatrixRef& values_out, MatrixRef* latent_out) const;
   const Mlp& vf_chain() const { return config_.shared_trunk ? pi_ : vf_; }
+  // One layer's packed copy from `params` (Pack's and PackRange's one call to PackLinear).
+  void PackLayer(const float* params, float* packed, const LinearSlot& s) const;
   static std::size_t LayerBegin(const LinearSlot& s) { return s.w_offset; }
   static std::size_t LayerEnd(const LinearSlot& s) { return s.b_offset + static_cast<std::size_t>(s.out); }
   // f(slot) for every layer: the trunks' in order, then the two heads.

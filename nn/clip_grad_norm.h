@@ -2,8 +2,8 @@
 //   norm = ||g||_2 over all parameters (== the norm of the per-tensor norms)
 //   g *= min(max_norm / (norm + 1e-6), 1)     (torch multiplies even when the factor is 1)
 // Returns the norm before clipping. Stateless; the caller owns grads. GradNorm, ClipCoef and ScaleGrads are its
-// three parts, for a caller that scales the vector by ranges on several threads (each element is scaled on its own,
-// so any split gives ClipGradNorm's bits).
+// three parts; the learner takes the norm from per-tensor sums (SumSquares, NormOfSums) and hands ClipCoef's
+// factor to Adam::StepRange, which scales each gradient as it reads it.
 #pragma once
 #include <span>
 

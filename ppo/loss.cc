@@ -244,7 +244,7 @@ PpoLossStats PpoLoss::Combine(std::span<const PpoShardSums> sums, int b) const {
 void PpoLoss::RunBranches(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed) {
   PpoShardSums parts[2];
   engine::RunOnTeam(team_, 2, [&](int r) {
-    const auto branch = r == 0 ? nn::ActorCritic::Branch::kPolicy : nn::ActorCritic::Branch::kValue;
+    const nn::ActorCritic::Branch branch = BranchOf(r);
     parts[r] = ComputeBranch(net, packed, mb, branch, net.grads());
     BranchSumSquares(net, branch, net.grads());
   });
@@ -281,7 +281,6 @@ float PpoLoss::GradNormNow(const nn::ActorCritic& net) {
 }
 
 PpoLossStats PpoLoss::Compute(nn::ActorCritic& net, const PpoMinibatch& mb) {
-  Reserve(net, static_cast<int>(mb.obs.cols()));
   return Compute(net, mb, net.PackParams());
 }
 

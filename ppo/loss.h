@@ -26,7 +26,6 @@
 // Threading: a PpoLoss belongs to the learner thread (it owns scratch buffers). Compute uses worker threads inside;
 // ComputeShard may run concurrently for different shards between one NormalizeAdvantages and the next.
 #pragma once
-#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -124,7 +123,7 @@ class PpoLoss {
   PpoLossStats Compute(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed);
 
   // f(range, begin, end) over net's parameters, run on the loss's threads: for the passes over the parameters
-  // around a minibatch step (the shard gradients' sum, the clip's scaling, the Adam step, the packing), which go
+  // around a minibatch step (the shard gradients' sum, the Adam step with the clip factor, the packing), which go
   // element by element or layer by layer, so their bits do not depend on the cut. With branches (one shard, two
   // trunks), range 0 is the policy branch's layers and range 1 the value branch's, one call per layer, each on
   // the thread that computed that branch; with shards, one range per active shard, cut at the layer starts nearest
@@ -133,8 +132,7 @@ class PpoLoss {
   void ForEachParamRange(const nn::ActorCritic& net, F&& f) {
     if (branches_) {
       engine::RunOnTeam(team_, 2, [&](int r) {
-        net.ForEachBranchLayer(r == 0 ? nn::ActorCritic::Branch::kPolicy : nn::ActorCritic::Branch::kValue,
-                               [&](std::size_t begin, std::size_t end) { f(r, begin, end); });
+        net.ForEachBranchLayer(BranchOf(r), [&](std::size_t begin, std::size_t end) { f(r, begin, end); });
       });
       return;
     }
@@ -165,6 +163,10 @@ class PpoLoss {
   float advantages_std() const { return adv_std_; }
 
  private:
+  // Range or thread r of the branch passes: 0 the policy branch (on the calling thread), 1 the value branch.
+  static nn::ActorCritic::Branch BranchOf(int r) {
+    return r == 0 ? nn::ActorCritic::Branch::kPolicy : nn::ActorCritic::Branch::kValue;
+  }
   void ReserveColumns(int batch, int n_actions);
   // Every active shard of `mb` on the workers, their gradients added in shard order into net.grads() and their sums
   // into sums_ (after Prepare).
