@@ -1,7 +1,7 @@
 // Adam with torch 1.13 semantics; see adam.h.
-// The update runs 16 parameters per AVX-512 instruction; the FMAs are written out and contraction is off, so the
-// vector body and the scalar tail round identically (sqrt and division are correctly rounded in both). The pragma
-// is pushed and popped so that it ends with this file in a unity build, too.
+// The update runs 16 parameters per AVX-512 instruction (8 per AVX2 one); the FMAs are written out and contraction
+// is off, so the vector body and the scalar tail round identically (sqrt and division are correctly rounded in
+// both). The pragma is pushed and popped so that it ends with this file in a unity build, too.
 #pragma GCC push_options
 #pragma GCC optimize("fp-contract=off")
 
@@ -9,7 +9,7 @@
 
 #include <cassert>
 #include <cmath>
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) || defined(__AVX2__)
 #include <immintrin.h>
 #endif
 #include <stdexcept>
@@ -58,6 +58,21 @@ void Adam::StepRange(const AdamStepScalars& k, std::span<float> params, std::spa
     _mm512_storeu_ps(m + i, mi);
     _mm512_storeu_ps(v + i, vi);
     _mm512_storeu_ps(p + i, _mm512_fmadd_ps(vstep, _mm512_div_ps(mi, denom), _mm512_loadu_ps(p + i)));
+  }
+#elif defined(__AVX2__) && defined(__FMA__)
+  // The same operations 8 at a time. The scalar loop alone does not vectorize: std::sqrt may set errno.
+  const __m256 vb1 = _mm256_set1_ps(k.b1), vomb1 = _mm256_set1_ps(k.one_minus_b1), vb2 = _mm256_set1_ps(k.b2),
+               vomb2 = _mm256_set1_ps(k.one_minus_b2), vbc2 = _mm256_set1_ps(k.bc2_sqrt),
+               veps = _mm256_set1_ps(k.eps), vstep = _mm256_set1_ps(k.neg_step_size),
+               vscale = _mm256_set1_ps(grad_scale);
+  for (; i + 8 <= end; i += 8) {
+    const __m256 gi = _mm256_mul_ps(_mm256_loadu_ps(g + i), vscale);
+    const __m256 mi = _mm256_fmadd_ps(_mm256_loadu_ps(m + i), vb1, _mm256_mul_ps(vomb1, gi));
+    const __m256 vi = _mm256_fmadd_ps(_mm256_loadu_ps(v + i), vb2, _mm256_mul_ps(_mm256_mul_ps(vomb2, gi), gi));
+    const __m256 denom = _mm256_add_ps(_mm256_div_ps(_mm256_sqrt_ps(vi), vbc2), veps);
+    _mm256_storeu_ps(m + i, mi);
+    _mm256_storeu_ps(v + i, vi);
+    _mm256_storeu_ps(p + i, _mm256_fmadd_ps(vstep, _mm256_div_ps(mi, denom), _mm256_loadu_ps(p + i)));
   }
 #endif
   for (; i < end; ++i) {

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) || defined(__AVX2__)
 #include <immintrin.h>
 #endif
 
@@ -137,28 +137,147 @@ void DenseForward(const float* packed, int in, int out, const float* x, std::ptr
   }
 }
 
-#else  // Portable path: the same order, element by element.
+#else  // Without AVX-512: the packing by 8 x 8 tiles where AVX2 has them; the products follow below.
 
 void PackDense(const float* w, const float* b, int in, int out, float* packed) {
   const int ldw = PaddedWidth(out);
-  for (int k = 0; k < in; ++k) {
-    for (int o = 0; o < ldw; ++o) packed[k * ldw + o] = o < out ? w[o * in + k] : 0.0f;
+  int o = 0;
+#if defined(__AVX2__)
+  // 8 x 8 tiles by the usual unpack / shuffle / permute2f128 transpose: the pack runs once per minibatch and layer,
+  // and element by element it cost a fifth of the forward it serves.
+  for (; o + 8 <= out; o += 8) {
+    int k = 0;
+    for (; k + 8 <= in; k += 8) {
+      __m256 r[8], t[8];
+      for (int i = 0; i < 8; ++i) r[i] = _mm256_loadu_ps(w + (o + i) * in + k);
+      for (int i = 0; i < 4; ++i) {
+        t[2 * i] = _mm256_unpacklo_ps(r[2 * i], r[2 * i + 1]);
+        t[2 * i + 1] = _mm256_unpackhi_ps(r[2 * i], r[2 * i + 1]);
+      }
+      for (int i = 0; i < 2; ++i) {
+        r[4 * i + 0] = _mm256_shuffle_ps(t[4 * i + 0], t[4 * i + 2], 0x44);
+        r[4 * i + 1] = _mm256_shuffle_ps(t[4 * i + 0], t[4 * i + 2], 0xEE);
+        r[4 * i + 2] = _mm256_shuffle_ps(t[4 * i + 1], t[4 * i + 3], 0x44);
+        r[4 * i + 3] = _mm256_shuffle_ps(t[4 * i + 1], t[4 * i + 3], 0xEE);
+      }
+      for (int i = 0; i < 4; ++i) {
+        _mm256_storeu_ps(packed + (k + i) * ldw + o, _mm256_permute2f128_ps(r[i], r[i + 4], 0x20));
+        _mm256_storeu_ps(packed + (k + i + 4) * ldw + o, _mm256_permute2f128_ps(r[i], r[i + 4], 0x31));
+      }
+    }
+    for (; k < in; ++k) {
+      for (int i = 0; i < 8; ++i) packed[k * ldw + o + i] = w[(o + i) * in + k];
+    }
+    for (int i = 0; i < 8; ++i) packed[in * ldw + o + i] = b[o + i];
   }
-  for (int o = 0; o < ldw; ++o) packed[in * ldw + o] = o < out ? b[o] : 0.0f;
+#endif
+  for (; o < ldw; ++o) {
+    for (int k = 0; k < in; ++k) packed[k * ldw + o] = o < out ? w[o * in + k] : 0.0f;
+    packed[in * ldw + o] = o < out ? b[o] : 0.0f;
+  }
 }
+
+#if defined(__AVX2__) && defined(__FMA__)
+namespace {
+
+// AVX2 has 16 registers of 8 floats: a panel of MV <= 2 output vectors x N <= 6 columns keeps 12 accumulators, 2
+// weight vectors and a broadcast in them. The order per output is the AVX-512 path's, so both give the same bits.
+template <int MV, int N>
+inline void Panel8(const float* wp, std::ptrdiff_t ldw, const float* bp, int in, const float* x, std::ptrdiff_t ldx,
+                   float* z, std::ptrdiff_t ldz, int tail) {
+  // Every loop over n and v is unrolled by pragma: unless all of them are, GCC 12 keeps the accumulator array in
+  // memory too and stores all 12 to the stack on every k, as many stores as FMAs. The mask is built only after the
+  // loop: held through it, it would be a 16th register.
+  __m256 acc[N][MV];
+#pragma GCC unroll 8
+  for (int n = 0; n < N; ++n) {
+#pragma GCC unroll 2
+    for (int v = 0; v < MV; ++v) acc[n][v] = _mm256_setzero_ps();
+  }
+  for (int k = 0; k < in; ++k) {
+    __m256 w[MV];
+#pragma GCC unroll 2
+    for (int v = 0; v < MV; ++v) w[v] = _mm256_loadu_ps(wp + k * ldw + 8 * v);
+#pragma GCC unroll 8
+    for (int n = 0; n < N; ++n) {
+      const __m256 xb = _mm256_broadcast_ss(x + k + n * ldx);
+#pragma GCC unroll 2
+      for (int v = 0; v < MV; ++v) acc[n][v] = _mm256_fmadd_ps(w[v], xb, acc[n][v]);
+    }
+  }
+  const __m256i last = _mm256_cmpgt_epi32(_mm256_set1_epi32(tail), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+#pragma GCC unroll 8
+  for (int n = 0; n < N; ++n) {
+#pragma GCC unroll 2
+    for (int v = 0; v < MV; ++v) {
+      const __m256 r = _mm256_add_ps(acc[n][v], _mm256_loadu_ps(bp + 8 * v));
+      if (v == MV - 1) {
+        _mm256_maskstore_ps(z + n * ldz + 8 * v, last, r);
+      } else {
+        _mm256_storeu_ps(z + n * ldz + 8 * v, r);
+      }
+    }
+  }
+}
+
+constexpr int kPanelCols8 = 6;
+
+template <int MV>
+void Block8(const float* wp, std::ptrdiff_t ldw, const float* bp, int in, const float* x, std::ptrdiff_t ldx,
+            int batch, float* z, std::ptrdiff_t ldz, int tail) {
+  int c = 0;
+  for (; c + kPanelCols8 <= batch; c += kPanelCols8) {
+    Panel8<MV, kPanelCols8>(wp, ldw, bp, in, x + c * ldx, ldx, z + c * ldz, ldz, tail);
+  }
+  const float* xc = x + c * ldx;
+  float* zc = z + c * ldz;
+  switch (batch - c) {
+    case 5: Panel8<MV, 5>(wp, ldw, bp, in, xc, ldx, zc, ldz, tail); break;
+    case 4: Panel8<MV, 4>(wp, ldw, bp, in, xc, ldx, zc, ldz, tail); break;
+    case 3: Panel8<MV, 3>(wp, ldw, bp, in, xc, ldx, zc, ldz, tail); break;
+    case 2: Panel8<MV, 2>(wp, ldw, bp, in, xc, ldx, zc, ldz, tail); break;
+    case 1: Panel8<MV, 1>(wp, ldw, bp, in, xc, ldx, zc, ldz, tail); break;
+    default: break;
+  }
+}
+
+}  // namespace
+
+void DenseForward(const float* packed, int in, int out, const float* x, std::ptrdiff_t ldx, int batch, float* z,
+                  std::ptrdiff_t ldz) {
+  const std::ptrdiff_t ldw = PaddedWidth(out);
+  const float* bp = packed + in * ldw;
+  // Output blocks of 16 (two vectors); the last block has 1 or 2 vectors, its last one masked to the real outputs.
+  for (int o = 0; o < out; o += 16) {
+    const int width = std::min(16, out - o);
+    const int mv = (width + 7) / 8;
+    const int tail = width - 8 * (mv - 1);
+    if (mv == 2) {
+      Block8<2>(packed + o, ldw, bp + o, in, x, ldx, batch, z + o, ldz, tail);
+    } else {
+      Block8<1>(packed + o, ldw, bp + o, in, x, ldx, batch, z + o, ldz, tail);
+    }
+  }
+}
+
+#else  // Portable: the same order per output, 16 outputs side by side so that the compiler can vectorize them.
 
 void DenseForward(const float* packed, int in, int out, const float* x, std::ptrdiff_t ldx, int batch, float* z,
                   std::ptrdiff_t ldz) {
   const std::ptrdiff_t ldw = PaddedWidth(out);
   for (int c = 0; c < batch; ++c) {
-    for (int o = 0; o < out; ++o) {
-      float s = 0.0f;
-      for (int k = 0; k < in; ++k) s = std::fma(packed[k * ldw + o], x[k + c * ldx], s);
-      z[c * ldz + o] = s + packed[in * ldw + o];
+    const float* xc = x + c * ldx;
+    for (int o = 0; o < out; o += 16) {
+      float s[16] = {};
+      for (int k = 0; k < in; ++k) {
+        for (int j = 0; j < 16; ++j) s[j] = std::fma(packed[k * ldw + o + j], xc[k], s[j]);
+      }
+      for (int j = 0; j < 16 && o + j < out; ++j) z[c * ldz + o + j] = s[j] + packed[in * ldw + o + j];
     }
   }
 }
 
+#endif
 #endif
 
 }  // namespace gridppo::nn

@@ -12,6 +12,8 @@
 // side by side in a vector), so it also runs at GEMM speed: no horizontal reductions, W streamed once per panel of
 // columns. It needs W's columns contiguous, i.e. W transposed from PyTorch's row-major [out, in]: PackDense does that
 // once per parameter version (ActorCritic::Pack), not once per call.
+// Paths: AVX-512 (16 outputs per vector), AVX2 + FMA (8 per vector, as on CPUs without AVX-512) and portable C++;
+// all three give the same bits, since the order above fixes each output.
 // Stateless; safe from any thread.
 #pragma once
 #include <cstddef>
