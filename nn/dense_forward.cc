@@ -10,7 +10,39 @@
 #include <immintrin.h>
 #endif
 
+// Under ASan and UBSan, a check on every load and every pointer step made the panels 17x slower (3.5 against 62
+// GFLOP/s), most of the sanitizer stage's training time. So the panels run unchecked there, and DenseForward checks
+// every region they read or write once per call instead (CheckRegions): an overrun is still reported, as a read of
+// the first poisoned byte.
+#if defined(__SANITIZE_ADDRESS__)
+#include <sanitizer/asan_interface.h>
+#define GRIDPPO_PANEL_UNCHECKED __attribute__((no_sanitize("address", "undefined")))
+#else
+#define GRIDPPO_PANEL_UNCHECKED
+#endif
+
 namespace gridppo::nn {
+
+namespace {
+// The bytes the panels touch: the packed W^T and b, `in` floats of each x column, `out` floats of each z column.
+inline void CheckRegions([[maybe_unused]] const float* packed, [[maybe_unused]] int in, [[maybe_unused]] int out,
+                         [[maybe_unused]] const float* x, [[maybe_unused]] std::ptrdiff_t ldx,
+                         [[maybe_unused]] int batch, [[maybe_unused]] const float* z,
+                         [[maybe_unused]] std::ptrdiff_t ldz) {
+#if defined(__SANITIZE_ADDRESS__)
+  const auto check = [](const float* p, std::size_t n) {
+    if (const void* bad = __asan_region_is_poisoned(const_cast<float*>(p), n * sizeof(float))) {
+      [[maybe_unused]] const volatile char c = *static_cast<const volatile char*>(bad);  // ASan reports this read
+    }
+  };
+  check(packed, PackedDenseSize(in, out));
+  for (int c = 0; c < batch; ++c) {
+    check(x + c * ldx, static_cast<std::size_t>(in));
+    check(z + c * ldz, static_cast<std::size_t>(out));
+  }
+#endif
+}
+}  // namespace
 
 float DenseForwardReference(const float* w_row, float b, int in, const float* x_col) {
   float s = 0.0f;
@@ -53,8 +85,9 @@ inline void Transpose16(const float* src, std::ptrdiff_t ls, int nr, int nc, flo
 // A panel: MV output vectors (16 outputs each, starting at the block's first output) x N columns. 4 x 6 keeps 24
 // accumulators, 4 weight vectors and a broadcast in the 32 registers: per k, 4 loads + 6 broadcasts feed 24 FMAs.
 template <int MV, int N>
-inline void Panel(const float* wp, std::ptrdiff_t ldw, const float* bp, int in, const float* x, std::ptrdiff_t ldx,
-                  float* z, std::ptrdiff_t ldz, __mmask16 last) {
+GRIDPPO_PANEL_UNCHECKED inline void Panel(const float* wp, std::ptrdiff_t ldw, const float* bp, int in,
+                                          const float* x, std::ptrdiff_t ldx, float* z, std::ptrdiff_t ldz,
+                                          __mmask16 last) {
   __m512 acc[N][MV];
   for (int n = 0; n < N; ++n) {
     for (int v = 0; v < MV; ++v) acc[n][v] = _mm512_setzero_ps();
@@ -119,6 +152,7 @@ void PackDense(const float* w, const float* b, int in, int out, float* packed) {
 
 void DenseForward(const float* packed, int in, int out, const float* x, std::ptrdiff_t ldx, int batch, float* z,
                   std::ptrdiff_t ldz) {
+  CheckRegions(packed, in, out, x, ldx, batch, z, ldz);
   const std::ptrdiff_t ldw = PaddedWidth(out);
   const float* bp = packed + in * ldw;
   // Output blocks of 64 (4 vectors); the last block has 1-4 vectors, its last one masked to the real outputs.
@@ -183,8 +217,9 @@ namespace {
 // AVX2 has 16 registers of 8 floats: a panel of MV <= 2 output vectors x N <= 6 columns keeps 12 accumulators, 2
 // weight vectors and a broadcast in them. The order per output is the AVX-512 path's, so both give the same bits.
 template <int MV, int N>
-inline void Panel8(const float* wp, std::ptrdiff_t ldw, const float* bp, int in, const float* x, std::ptrdiff_t ldx,
-                   float* z, std::ptrdiff_t ldz, int tail) {
+GRIDPPO_PANEL_UNCHECKED inline void Panel8(const float* wp, std::ptrdiff_t ldw, const float* bp, int in,
+                                           const float* x, std::ptrdiff_t ldx, float* z, std::ptrdiff_t ldz,
+                                           int tail) {
   // Every loop over n and v is unrolled by pragma: unless all of them are, GCC 12 keeps the accumulator array in
   // memory too and stores all 12 to the stack on every k, as many stores as FMAs. The mask is built only after the
   // loop: held through it, it would be a 16th register.
@@ -245,6 +280,7 @@ void Block8(const float* wp, std::ptrdiff_t ldw, const float* bp, int in, const 
 
 void DenseForward(const float* packed, int in, int out, const float* x, std::ptrdiff_t ldx, int batch, float* z,
                   std::ptrdiff_t ldz) {
+  CheckRegions(packed, in, out, x, ldx, batch, z, ldz);
   const std::ptrdiff_t ldw = PaddedWidth(out);
   const float* bp = packed + in * ldw;
   // Output blocks of 16 (two vectors); the last block has 1 or 2 vectors, its last one masked to the real outputs.
@@ -264,6 +300,7 @@ void DenseForward(const float* packed, int in, int out, const float* x, std::ptr
 
 void DenseForward(const float* packed, int in, int out, const float* x, std::ptrdiff_t ldx, int batch, float* z,
                   std::ptrdiff_t ldz) {
+  CheckRegions(packed, in, out, x, ldx, batch, z, ldz);
   const std::ptrdiff_t ldw = PaddedWidth(out);
   for (int c = 0; c < batch; ++c) {
     const float* xc = x + c * ldx;

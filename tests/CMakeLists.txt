@@ -19,7 +19,15 @@ function(gridppo_module_tests module lib)
   # Test files compile in batches (one translation unit per batch): their shared headers (GoogleTest, Eigen, the
   # project's) are parsed once per batch. So a file's helpers need names no other test file uses.
   set_target_properties(${module}_tests PROPERTIES UNITY_BUILD ON)
-  gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module} ${sanitizer_env})
+  # ctest -j starts the higher COST first. A fresh clone has no timings of an earlier run, so without this the
+  # end-to-end tests of tools/ (the longest) started last and the slowest ran alone for two minutes under ASan.
+  set(cost 0)
+  if(module STREQUAL "tools")
+    set(cost 2)
+  elseif(module STREQUAL "ppo")
+    set(cost 1)
+  endif()
+  gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module} COST ${cost} ${sanitizer_env})
 endfunction()
 
 # Every concurrent path in one program, for the TSan stage: the lock-free protocols (slot ring, versioned store), the

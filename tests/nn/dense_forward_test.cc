@@ -76,6 +76,24 @@ TEST(DenseForwardTest, PackedLayoutIsTheTransposeThenTheBiasZeroPadded) {
   }
 }
 
+// The panels run without per-load sanitizer checks (dense_forward.cc); the once-per-call region check must still
+// catch an input that is one float short.
+TEST(DenseForwardTest, AddressSanitizerStillReportsAShortInput) {
+#if defined(__SANITIZE_ADDRESS__)
+  const int in = 17, out = 9, batch = 7;
+  std::vector<float> packed(PackedDenseSize(in, out), 0.5f);
+  std::vector<float> z(static_cast<std::size_t>(out) * batch);
+  EXPECT_DEATH(
+      {
+        std::vector<float> x(static_cast<std::size_t>(in) * batch - 1, 1.0f);
+        DenseForward(packed.data(), in, out, x.data(), in, batch, z.data(), out);
+      },
+      "heap-buffer-overflow");
+#else
+  GTEST_SKIP() << "only an AddressSanitizer build checks this";
+#endif
+}
+
 TEST(DenseForwardTest, ReferenceIsTheBiasPlusTheDotProduct) {
   const float w[3] = {1.0f, 2.0f, -3.0f};
   const float x[3] = {0.5f, 0.25f, 1.0f};
