@@ -271,8 +271,33 @@ void Block8(const float* wp, std::ptrdiff_t ldw, const float* bp, int in, const 
     case 4: Panel8<MV, 4>(wp, ldw, bp, in, xc, ldx, zc, ldz, tail); break;
     case 3: Panel8<MV, 3>(wp, ldw, bp, in, xc, ldx, zc, ldz, tail); break;
     case 2: Panel8<MV, 2>(wp, ldw, bp, in, xc, ldx, zc, ldz, tail); break;
-    case 1: Panel8<MV, 1>(wp, ldw, bp, in, xc, ldx, zc, ldz, tail); break;
-    default: break;
+    default: break;  // a last single column goes to Column8
+  }
+}
+
+// One column, up to 8 vectors (64 outputs) per pass. A 2-vector panel on one column is two FMA chains, each waiting
+// on its own latency every k (batch-1 inference in the rollout: 60% of its samples sat on one instruction); eight
+// chains keep both FMA pipes busy. The order per output is unchanged.
+template <int MV>
+GRIDPPO_PANEL_UNCHECKED inline void Column8(const float* wp, std::ptrdiff_t ldw, const float* bp, int in,
+                                            const float* x, float* z, int tail) {
+  __m256 acc[MV];
+#pragma GCC unroll 8
+  for (int v = 0; v < MV; ++v) acc[v] = _mm256_setzero_ps();
+  for (int k = 0; k < in; ++k) {
+    const __m256 xb = _mm256_broadcast_ss(x + k);
+#pragma GCC unroll 8
+    for (int v = 0; v < MV; ++v) acc[v] = _mm256_fmadd_ps(_mm256_loadu_ps(wp + k * ldw + 8 * v), xb, acc[v]);
+  }
+  const __m256i last = _mm256_cmpgt_epi32(_mm256_set1_epi32(tail), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+#pragma GCC unroll 8
+  for (int v = 0; v < MV; ++v) {
+    const __m256 r = _mm256_add_ps(acc[v], _mm256_loadu_ps(bp + 8 * v));
+    if (v == MV - 1) {
+      _mm256_maskstore_ps(z + 8 * v, last, r);
+    } else {
+      _mm256_storeu_ps(z + 8 * v, r);
+    }
   }
 }
 
@@ -292,6 +317,25 @@ void DenseForward(const float* packed, int in, int out, const float* x, std::ptr
       Block8<2>(packed + o, ldw, bp + o, in, x, ldx, batch, z + o, ldz, tail);
     } else {
       Block8<1>(packed + o, ldw, bp + o, in, x, ldx, batch, z + o, ldz, tail);
+    }
+  }
+  if (batch % kPanelCols8 != 1) return;
+  const float* xc = x + (batch - 1) * ldx;
+  float* zc = z + (batch - 1) * ldz;
+  for (int o = 0; o < out; o += 64) {
+    const int width = std::min(64, out - o);
+    const int mv = (width + 7) / 8;
+    const int tail = width - 8 * (mv - 1);
+    const float* wp = packed + o;
+    switch (mv) {
+      case 8: Column8<8>(wp, ldw, bp + o, in, xc, zc + o, tail); break;
+      case 7: Column8<7>(wp, ldw, bp + o, in, xc, zc + o, tail); break;
+      case 6: Column8<6>(wp, ldw, bp + o, in, xc, zc + o, tail); break;
+      case 5: Column8<5>(wp, ldw, bp + o, in, xc, zc + o, tail); break;
+      case 4: Column8<4>(wp, ldw, bp + o, in, xc, zc + o, tail); break;
+      case 3: Column8<3>(wp, ldw, bp + o, in, xc, zc + o, tail); break;
+      case 2: Column8<2>(wp, ldw, bp + o, in, xc, zc + o, tail); break;
+      default: Column8<1>(wp, ldw, bp + o, in, xc, zc + o, tail); break;
     }
   }
 }
