@@ -215,7 +215,10 @@ void PackDense(const float* w, const float* b, int in, int out, float* packed) {
 namespace {
 
 // AVX2 has 16 registers of 8 floats: a panel of MV <= 2 output vectors x N <= 6 columns keeps 12 accumulators, 2
-// weight vectors and a broadcast in them. The order per output is the AVX-512 path's, so both give the same bits.
+// weight vectors and a broadcast in them. A last single column runs as MV <= 8 x 1 instead: as 2 x 1 it was two FMA
+// chains, each waiting on its own latency every k (batch-1 inference in the rollout: 60% of its samples sat on one
+// instruction), and eight chains keep both FMA pipes busy, the weights read as FMA operands. The order per output is
+// the AVX-512 path's, so both give the same bits.
 template <int MV, int N>
 GRIDPPO_PANEL_UNCHECKED inline void Panel8(const float* wp, std::ptrdiff_t ldw, const float* bp, int in,
                                            const float* x, std::ptrdiff_t ldx, float* z, std::ptrdiff_t ldz,
@@ -226,24 +229,24 @@ GRIDPPO_PANEL_UNCHECKED inline void Panel8(const float* wp, std::ptrdiff_t ldw, 
   __m256 acc[N][MV];
 #pragma GCC unroll 8
   for (int n = 0; n < N; ++n) {
-#pragma GCC unroll 2
+#pragma GCC unroll 8
     for (int v = 0; v < MV; ++v) acc[n][v] = _mm256_setzero_ps();
   }
   for (int k = 0; k < in; ++k) {
     __m256 w[MV];
-#pragma GCC unroll 2
+#pragma GCC unroll 8
     for (int v = 0; v < MV; ++v) w[v] = _mm256_loadu_ps(wp + k * ldw + 8 * v);
 #pragma GCC unroll 8
     for (int n = 0; n < N; ++n) {
       const __m256 xb = _mm256_broadcast_ss(x + k + n * ldx);
-#pragma GCC unroll 2
+#pragma GCC unroll 8
       for (int v = 0; v < MV; ++v) acc[n][v] = _mm256_fmadd_ps(w[v], xb, acc[n][v]);
     }
   }
   const __m256i last = _mm256_cmpgt_epi32(_mm256_set1_epi32(tail), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
 #pragma GCC unroll 8
   for (int n = 0; n < N; ++n) {
-#pragma GCC unroll 2
+#pragma GCC unroll 8
     for (int v = 0; v < MV; ++v) {
       const __m256 r = _mm256_add_ps(acc[n][v], _mm256_loadu_ps(bp + 8 * v));
       if (v == MV - 1) {
@@ -271,33 +274,7 @@ void Block8(const float* wp, std::ptrdiff_t ldw, const float* bp, int in, const 
     case 4: Panel8<MV, 4>(wp, ldw, bp, in, xc, ldx, zc, ldz, tail); break;
     case 3: Panel8<MV, 3>(wp, ldw, bp, in, xc, ldx, zc, ldz, tail); break;
     case 2: Panel8<MV, 2>(wp, ldw, bp, in, xc, ldx, zc, ldz, tail); break;
-    default: break;  // a last single column goes to Column8
-  }
-}
-
-// One column, up to 8 vectors (64 outputs) per pass. A 2-vector panel on one column is two FMA chains, each waiting
-// on its own latency every k (batch-1 inference in the rollout: 60% of its samples sat on one instruction); eight
-// chains keep both FMA pipes busy. The order per output is unchanged.
-template <int MV>
-GRIDPPO_PANEL_UNCHECKED inline void Column8(const float* wp, std::ptrdiff_t ldw, const float* bp, int in,
-                                            const float* x, float* z, int tail) {
-  __m256 acc[MV];
-#pragma GCC unroll 8
-  for (int v = 0; v < MV; ++v) acc[v] = _mm256_setzero_ps();
-  for (int k = 0; k < in; ++k) {
-    const __m256 xb = _mm256_broadcast_ss(x + k);
-#pragma GCC unroll 8
-    for (int v = 0; v < MV; ++v) acc[v] = _mm256_fmadd_ps(_mm256_loadu_ps(wp + k * ldw + 8 * v), xb, acc[v]);
-  }
-  const __m256i last = _mm256_cmpgt_epi32(_mm256_set1_epi32(tail), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-#pragma GCC unroll 8
-  for (int v = 0; v < MV; ++v) {
-    const __m256 r = _mm256_add_ps(acc[v], _mm256_loadu_ps(bp + 8 * v));
-    if (v == MV - 1) {
-      _mm256_maskstore_ps(z + 8 * v, last, r);
-    } else {
-      _mm256_storeu_ps(z + 8 * v, r);
-    }
+    default: break;  // a last single column: see DenseForward
   }
 }
 
@@ -328,14 +305,14 @@ void DenseForward(const float* packed, int in, int out, const float* x, std::ptr
     const int tail = width - 8 * (mv - 1);
     const float* wp = packed + o;
     switch (mv) {
-      case 8: Column8<8>(wp, ldw, bp + o, in, xc, zc + o, tail); break;
-      case 7: Column8<7>(wp, ldw, bp + o, in, xc, zc + o, tail); break;
-      case 6: Column8<6>(wp, ldw, bp + o, in, xc, zc + o, tail); break;
-      case 5: Column8<5>(wp, ldw, bp + o, in, xc, zc + o, tail); break;
-      case 4: Column8<4>(wp, ldw, bp + o, in, xc, zc + o, tail); break;
-      case 3: Column8<3>(wp, ldw, bp + o, in, xc, zc + o, tail); break;
-      case 2: Column8<2>(wp, ldw, bp + o, in, xc, zc + o, tail); break;
-      default: Column8<1>(wp, ldw, bp + o, in, xc, zc + o, tail); break;
+      case 8: Panel8<8, 1>(wp, ldw, bp + o, in, xc, ldx, zc + o, ldz, tail); break;
+      case 7: Panel8<7, 1>(wp, ldw, bp + o, in, xc, ldx, zc + o, ldz, tail); break;
+      case 6: Panel8<6, 1>(wp, ldw, bp + o, in, xc, ldx, zc + o, ldz, tail); break;
+      case 5: Panel8<5, 1>(wp, ldw, bp + o, in, xc, ldx, zc + o, ldz, tail); break;
+      case 4: Panel8<4, 1>(wp, ldw, bp + o, in, xc, ldx, zc + o, ldz, tail); break;
+      case 3: Panel8<3, 1>(wp, ldw, bp + o, in, xc, ldx, zc + o, ldz, tail); break;
+      case 2: Panel8<2, 1>(wp, ldw, bp + o, in, xc, ldx, zc + o, ldz, tail); break;
+      default: Panel8<1, 1>(wp, ldw, bp + o, in, xc, ldx, zc + o, ldz, tail); break;
     }
   }
 }
