@@ -10,37 +10,17 @@
 #include <immintrin.h>
 #endif
 
-// Under ASan and UBSan, a check on every load and every pointer step made the panels 17x slower (3.5 against 62
-// GFLOP/s), most of the sanitizer stage's training time. So the panels run unchecked there, and DenseForward checks
-// every region they read or write once per call instead (CheckRegions): an overrun is still reported, as a read of
-// the first poisoned byte.
-#if defined(__SANITIZE_ADDRESS__)
-#include <sanitizer/asan_interface.h>
-#define GRIDPPO_PANEL_UNCHECKED __attribute__((no_sanitize("address", "undefined")))
-#else
-#define GRIDPPO_PANEL_UNCHECKED
-#endif
+#include "nn/dense_panel_avx2.h"
 
 namespace gridppo::nn {
 
 namespace {
 // The bytes the panels touch: the packed W^T and b, `in` floats of each x column, `out` floats of each z column.
-inline void CheckRegions([[maybe_unused]] const float* packed, [[maybe_unused]] int in, [[maybe_unused]] int out,
-                         [[maybe_unused]] const float* x, [[maybe_unused]] std::ptrdiff_t ldx,
-                         [[maybe_unused]] int batch, [[maybe_unused]] const float* z,
-                         [[maybe_unused]] std::ptrdiff_t ldz) {
-#if defined(__SANITIZE_ADDRESS__)
-  const auto check = [](const float* p, std::size_t n) {
-    if (const void* bad = __asan_region_is_poisoned(const_cast<float*>(p), n * sizeof(float))) {
-      [[maybe_unused]] const volatile char c = *static_cast<const volatile char*>(bad);  // ASan reports this read
-    }
-  };
-  check(packed, PackedDenseSize(in, out));
-  for (int c = 0; c < batch; ++c) {
-    check(x + c * ldx, static_cast<std::size_t>(in));
-    check(z + c * ldz, static_cast<std::size_t>(out));
-  }
-#endif
+inline void CheckRegions(const float* packed, int in, int out, const float* x, std::ptrdiff_t ldx, int batch,
+                         const float* z, std::ptrdiff_t ldz) {
+  detail::CheckColumns(packed, 1, PackedDenseSize(in, out), 0);
+  detail::CheckColumns(x, batch, static_cast<std::size_t>(in), ldx);
+  detail::CheckColumns(z, batch, static_cast<std::size_t>(out), ldz);
 }
 }  // namespace
 
@@ -212,109 +192,13 @@ void PackDense(const float* w, const float* b, int in, int out, float* packed) {
 }
 
 #if defined(__AVX2__) && defined(__FMA__)
-namespace {
-
-// AVX2 has 16 registers of 8 floats: a panel of MV <= 2 output vectors x N <= 6 columns keeps 12 accumulators, 2
-// weight vectors and a broadcast in them. A last single column runs as MV <= 8 x 1 instead: as 2 x 1 it was two FMA
-// chains, each waiting on its own latency every k (batch-1 inference in the rollout: 60% of its samples sat on one
-// instruction), and eight chains keep both FMA pipes busy, the weights read as FMA operands. The order per output is
-// the AVX-512 path's, so both give the same bits.
-template <int MV, int N>
-GRIDPPO_PANEL_UNCHECKED inline void Panel8(const float* wp, std::ptrdiff_t ldw, const float* bp, int in,
-                                           const float* x, std::ptrdiff_t ldx, float* z, std::ptrdiff_t ldz,
-                                           int tail) {
-  // Every loop over n and v is unrolled by pragma: unless all of them are, GCC 12 keeps the accumulator array in
-  // memory too and stores all 12 to the stack on every k, as many stores as FMAs. The mask is built only after the
-  // loop: held through it, it would be a 16th register.
-  __m256 acc[N][MV];
-#pragma GCC unroll 8
-  for (int n = 0; n < N; ++n) {
-#pragma GCC unroll 8
-    for (int v = 0; v < MV; ++v) acc[n][v] = _mm256_setzero_ps();
-  }
-  for (int k = 0; k < in; ++k) {
-    __m256 w[MV];
-#pragma GCC unroll 8
-    for (int v = 0; v < MV; ++v) w[v] = _mm256_loadu_ps(wp + k * ldw + 8 * v);
-#pragma GCC unroll 8
-    for (int n = 0; n < N; ++n) {
-      const __m256 xb = _mm256_broadcast_ss(x + k + n * ldx);
-#pragma GCC unroll 8
-      for (int v = 0; v < MV; ++v) acc[n][v] = _mm256_fmadd_ps(w[v], xb, acc[n][v]);
-    }
-  }
-  const __m256i last = _mm256_cmpgt_epi32(_mm256_set1_epi32(tail), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-#pragma GCC unroll 8
-  for (int n = 0; n < N; ++n) {
-#pragma GCC unroll 8
-    for (int v = 0; v < MV; ++v) {
-      const __m256 r = _mm256_add_ps(acc[n][v], _mm256_loadu_ps(bp + 8 * v));
-      if (v == MV - 1) {
-        _mm256_maskstore_ps(z + n * ldz + 8 * v, last, r);
-      } else {
-        _mm256_storeu_ps(z + n * ldz + 8 * v, r);
-      }
-    }
-  }
-}
-
-constexpr int kPanelCols8 = 6;
-
-template <int MV>
-void Block8(const float* wp, std::ptrdiff_t ldw, const float* bp, int in, const float* x, std::ptrdiff_t ldx,
-            int batch, float* z, std::ptrdiff_t ldz, int tail) {
-  int c = 0;
-  for (; c + kPanelCols8 <= batch; c += kPanelCols8) {
-    Panel8<MV, kPanelCols8>(wp, ldw, bp, in, x + c * ldx, ldx, z + c * ldz, ldz, tail);
-  }
-  const float* xc = x + c * ldx;
-  float* zc = z + c * ldz;
-  switch (batch - c) {
-    case 5: Panel8<MV, 5>(wp, ldw, bp, in, xc, ldx, zc, ldz, tail); break;
-    case 4: Panel8<MV, 4>(wp, ldw, bp, in, xc, ldx, zc, ldz, tail); break;
-    case 3: Panel8<MV, 3>(wp, ldw, bp, in, xc, ldx, zc, ldz, tail); break;
-    case 2: Panel8<MV, 2>(wp, ldw, bp, in, xc, ldx, zc, ldz, tail); break;
-    default: break;  // a last single column: see DenseForward
-  }
-}
-
-}  // namespace
 
 void DenseForward(const float* packed, int in, int out, const float* x, std::ptrdiff_t ldx, int batch, float* z,
                   std::ptrdiff_t ldz) {
   CheckRegions(packed, in, out, x, ldx, batch, z, ldz);
+  // The packed rows are padded to whole 16-float blocks, so the panels read them without masks.
   const std::ptrdiff_t ldw = PaddedWidth(out);
-  const float* bp = packed + in * ldw;
-  // Output blocks of 16 (two vectors); the last block has 1 or 2 vectors, its last one masked to the real outputs.
-  for (int o = 0; o < out; o += 16) {
-    const int width = std::min(16, out - o);
-    const int mv = (width + 7) / 8;
-    const int tail = width - 8 * (mv - 1);
-    if (mv == 2) {
-      Block8<2>(packed + o, ldw, bp + o, in, x, ldx, batch, z + o, ldz, tail);
-    } else {
-      Block8<1>(packed + o, ldw, bp + o, in, x, ldx, batch, z + o, ldz, tail);
-    }
-  }
-  if (batch % kPanelCols8 != 1) return;
-  const float* xc = x + (batch - 1) * ldx;
-  float* zc = z + (batch - 1) * ldz;
-  for (int o = 0; o < out; o += 64) {
-    const int width = std::min(64, out - o);
-    const int mv = (width + 7) / 8;
-    const int tail = width - 8 * (mv - 1);
-    const float* wp = packed + o;
-    switch (mv) {
-      case 8: Panel8<8, 1>(wp, ldw, bp + o, in, xc, ldx, zc + o, ldz, tail); break;
-      case 7: Panel8<7, 1>(wp, ldw, bp + o, in, xc, ldx, zc + o, ldz, tail); break;
-      case 6: Panel8<6, 1>(wp, ldw, bp + o, in, xc, ldx, zc + o, ldz, tail); break;
-      case 5: Panel8<5, 1>(wp, ldw, bp + o, in, xc, ldx, zc + o, ldz, tail); break;
-      case 4: Panel8<4, 1>(wp, ldw, bp + o, in, xc, ldx, zc + o, ldz, tail); break;
-      case 3: Panel8<3, 1>(wp, ldw, bp + o, in, xc, ldx, zc + o, ldz, tail); break;
-      case 2: Panel8<2, 1>(wp, ldw, bp + o, in, xc, ldx, zc + o, ldz, tail); break;
-      default: Panel8<1, 1>(wp, ldw, bp + o, in, xc, ldx, zc + o, ldz, tail); break;
-    }
-  }
+  detail::Product8<false>(packed, ldw, packed + in * ldw, out, in, x, 1, ldx, batch, z, ldz);
 }
 
 #else  // Portable: the same order per output, 16 outputs side by side so that the compiler can vectorize them.

@@ -1,9 +1,9 @@
 // One fully connected layer; see linear.h for the storage convention.
 #include "nn/linear.h"
 
-#include <algorithm>
 #include <cassert>
 
+#include "nn/dense_backward.h"
 #include "nn/dense_bf16.h"
 #include "nn/dense_forward.h"
 
@@ -34,28 +34,18 @@ void LinearForward(Precision precision, const float* packed, const ConstMatrixRe
 
 void LinearBackward(Precision precision, const ConstMatrixMap& wt, const ConstMatrixRef& x, const ConstMatrixRef& dz,
                     MatrixMap grad_wt, VectorMap grad_b, MatrixRef* dx) {
-  const Eigen::Index batch = x.cols();
+  const int in = static_cast<int>(x.rows()), out = static_cast<int>(dz.rows()), batch = static_cast<int>(x.cols());
+  assert(grad_wt.rows() == in && grad_wt.cols() == out);
   if (precision == Precision::kBf16) {
-    const int in = static_cast<int>(x.rows()), out = static_cast<int>(dz.rows()), b = static_cast<int>(batch);
-    assert(grad_wt.rows() == in && grad_wt.cols() == out);
-    DenseGradWeightBf16(x.data(), x.outerStride(), in, dz.data(), dz.outerStride(), out, b, grad_wt.data());
+    DenseGradWeightBf16(x.data(), x.outerStride(), in, dz.data(), dz.outerStride(), out, batch, grad_wt.data());
     if (dx != nullptr) {
-      DenseGradInputBf16(wt.data(), in, out, dz.data(), dz.outerStride(), b, dx->data(), dx->outerStride());
+      DenseGradInputBf16(wt.data(), in, out, dz.data(), dz.outerStride(), batch, dx->data(), dx->outerStride());
     }
-    grad_b.noalias() = dz.rowwise().sum();
-    return;
+  } else {
+    DenseGradWeight(x.data(), x.outerStride(), in, dz.data(), dz.outerStride(), out, batch, grad_wt.data());
+    if (dx != nullptr) DenseGradInput(wt.data(), in, out, dz.data(), dz.outerStride(), batch, dx->data(), dx->outerStride());
   }
-  for (Eigen::Index c0 = 0; c0 < batch; c0 += kBatchChunk) {
-    const Eigen::Index n = std::min(kBatchChunk, batch - c0);
-    if (c0 == 0) {
-      grad_wt.noalias() = x.leftCols(n) * dz.leftCols(n).transpose();  // dL/dW^T = x dz^T
-    } else {
-      grad_wt.noalias() += x.middleCols(c0, n) * dz.middleCols(c0, n).transpose();
-    }
-    if (dx != nullptr) dx->middleCols(c0, n).noalias() = wt * dz.middleCols(c0, n);  // dL/dx = W^T dz
-  }
-  if (batch == 0) grad_wt.setZero();
-  grad_b.noalias() = dz.rowwise().sum();  // dL/db = sum over samples of dz
+  grad_b.noalias() = dz.rowwise().sum();  // dL/db = sum over samples of dz, in float32 in both precisions
 }
 
 }  // namespace gridppo::nn

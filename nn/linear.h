@@ -15,11 +15,6 @@
 
 namespace gridppo::nn {
 
-// Backward products over the batch run in chunks of this many columns. Eigen's GEMM takes its packing buffers
-// from the stack only while they stay under EIGEN_STACK_ALLOCATION_LIMIT (128 KB); chunks of 128 samples keep
-// every buffer of a 147->64 layer under it, so large batches allocate nothing. (Also keeps each chunk in L2.)
-inline constexpr Eigen::Index kBatchChunk = 128;
-
 // Floats of one layer's packed copy, and the packing itself (PackDense or PackDenseBf16). w: row-major [out, in].
 std::size_t PackedLinearSize(Precision precision, int in, int out);
 void PackLinear(Precision precision, const float* w, const float* b, int in, int out, float* packed);
@@ -31,12 +26,11 @@ void PackLinear(Precision precision, const float* w, const float* b, int in, int
 void LinearForward(Precision precision, const float* packed, const ConstMatrixRef& x, MatrixRef z);
 
 // Given dz = dL/dz [out x B] (already including any 1/B of a mean loss):
-//   dL/dW   = dz * x^T        stored transposed: dL/dW^T = x * dz^T   [in x out]   (overwrites grad_wt;
-//                             summed chunk by chunk over the batch, see kBatchChunk)
+//   dL/dW   = dz * x^T        stored transposed: dL/dW^T = x * dz^T   [in x out]   (overwrites grad_wt)
 //   dL/db   = sum_cols(dz)                                             [out]        (overwrites grad_b)
 //   dL/dx   = W^T * dz                                                 [in x B]     (only if dx != nullptr)
-// In bf16 the two products are DenseGradWeightBf16 / DenseGradInputBf16 (one sum over the whole batch); dL/db
-// stays a float32 sum.
+// The two products are DenseGradWeight / DenseGradInput (dense_backward.h) in float32, DenseGradWeightBf16 /
+// DenseGradInputBf16 in bf16; dL/db stays a float32 sum.
 void LinearBackward(Precision precision, const ConstMatrixMap& wt, const ConstMatrixRef& x, const ConstMatrixRef& dz,
                     MatrixMap grad_wt, VectorMap grad_b, MatrixRef* dx);
 
