@@ -6,24 +6,18 @@
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
-#include <random>
 #include <string>
 
 #include "nn/actor_critic.h"
 #include "nn/adam.h"
 #include "nn/clip_grad_norm.h"
 #include "nn/precision.h"
+#include "random_matrix.h"
 
 namespace gridppo::nn {
 namespace {
 
-Matrix Random(Eigen::Index rows, Eigen::Index cols, unsigned seed) {
-  std::mt19937 gen(seed);
-  std::normal_distribution<float> d(0.0f, 1.0f);
-  Matrix m(rows, cols);
-  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = d(gen);
-  return m;
-}
+using bench::RandomMatrix;
 
 // Sum of m*n*k over the GEMMs of one forward+backward at batch 1: every layer's forward product and dW product,
 // plus dX for every layer except the first of each trunk (its input is the observation).
@@ -58,7 +52,7 @@ bool PickPrecision(benchmark::State& state, ActorCriticConfig& cfg) {
 
 void BM_EigenSgemm(benchmark::State& state) {
   const auto n = static_cast<Eigen::Index>(state.range(0));
-  const Matrix a = Random(n, n, 1), b = Random(n, n, 2);
+  const Matrix a = RandomMatrix(n, n, 1), b = RandomMatrix(n, n, 2);
   Matrix c(n, n);
   for (auto _ : state) {
     c.noalias() = a * b;
@@ -75,9 +69,9 @@ void BM_ForwardBackward(benchmark::State& state) {
   ActorCriticConfig cfg;
   if (!PickPrecision(state, cfg)) return;
   ActorCritic net(cfg, 1);
-  const Matrix obs = Random(cfg.obs_dim, batch, 3);
-  const Matrix dlogits = Random(cfg.n_actions, batch, 4) * (1.0f / batch);
-  const Matrix dvalues = Random(1, batch, 5) * (1.0f / batch);
+  const Matrix obs = RandomMatrix(cfg.obs_dim, batch, 3);
+  const Matrix dlogits = RandomMatrix(cfg.n_actions, batch, 4) * (1.0f / batch);
+  const Matrix dvalues = RandomMatrix(1, batch, 5) * (1.0f / batch);
   net.Reserve(batch);
   for (auto _ : state) {
     net.Forward(obs);
@@ -96,7 +90,7 @@ void BM_Infer(benchmark::State& state) {
   ActorCriticConfig cfg;
   if (!PickPrecision(state, cfg)) return;
   const ActorCritic net(cfg, 1);
-  const Matrix obs = Random(cfg.obs_dim, batch, 6);
+  const Matrix obs = RandomMatrix(cfg.obs_dim, batch, 6);
   Matrix logits(cfg.n_actions, batch), values(1, batch);
   InferenceWorkspace ws;
   PackedPolicy packed;
@@ -115,7 +109,7 @@ BENCHMARK(BM_Infer)->ArgsProduct({{1, 16, 4096}, {0, 1}});
 void BM_ClipAndAdamStep(benchmark::State& state) {
   const ActorCriticConfig cfg;
   ActorCritic net(cfg, 1);
-  const Matrix g = Random(static_cast<Eigen::Index>(net.num_params()), 1, 7) * 0.01f;
+  const Matrix g = RandomMatrix(static_cast<Eigen::Index>(net.num_params()), 1, 7) * 0.01f;
   std::copy(g.data(), g.data() + g.size(), net.grads().begin());
   Adam adam(net.num_params());
   for (auto _ : state) {
