@@ -8,7 +8,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
-#if defined(__AVX512F__)
+#if defined(__AVX__)
 #include <immintrin.h>
 #endif
 
@@ -64,7 +64,16 @@ void ObsNormalization::Apply(const std::uint8_t* obs, float* out, int rows) cons
 
 void StdDevOf(std::span<const double> var, double eps, std::span<double> std_dev_out) {
   assert(var.size() == std_dev_out.size());
-  for (size_t d = 0; d < var.size(); ++d) std_dev_out[d] = std::sqrt(var[d] + eps);
+  size_t d = 0;
+#if defined(__AVX__)
+  // std::sqrt may set errno, which keeps the compiler from vectorizing the loop below: 147 scalar square roots on
+  // every rollout step. The add and the square root round correctly either way, so the bits are the same.
+  const __m256d e = _mm256_set1_pd(eps);
+  for (; d + 4 <= var.size(); d += 4) {
+    _mm256_storeu_pd(std_dev_out.data() + d, _mm256_sqrt_pd(_mm256_add_pd(_mm256_loadu_pd(var.data() + d), e)));
+  }
+#endif
+  for (; d < var.size(); ++d) std_dev_out[d] = std::sqrt(var[d] + eps);
 }
 
 }  // namespace gridppo::ppo
