@@ -1,6 +1,6 @@
 // Fixed-order dense forward; see dense_forward.h for the order every output follows.
-// Only explicit FMAs and adds appear in the products below; there is no a * b + c for the compiler to contract
-// differently in different paths.
+// Only explicit FMAs and adds appear in the products below and in dense_panel_avx2.h; there is no a * b + c for the
+// compiler to contract differently in different paths.
 #include "nn/dense_forward.h"
 
 #include <algorithm>

@@ -124,6 +124,7 @@ void Block8(const float* a, std::ptrdiff_t lda, const float* bias, int depth, co
   }
 }
 
+// The last single column over one block of up to 64 rows: mv (1-8) vectors, as Panel8<mv, 1>.
 template <bool kMaskedLoad>
 void Column8(int mv, const float* a, std::ptrdiff_t lda, const float* bias, int depth, const float* b,
              std::ptrdiff_t sk, float* z, int tail) {

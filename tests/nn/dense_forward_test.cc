@@ -76,7 +76,7 @@ TEST(DenseForwardTest, PackedLayoutIsTheTransposeThenTheBiasZeroPadded) {
   }
 }
 
-// The panels run without per-load sanitizer checks (dense_forward.cc); the once-per-call region check must still
+// The panels run without per-load sanitizer checks (dense_panel_avx2.h); the once-per-call region check must still
 // catch an input that is one float short.
 TEST(DenseForwardTest, AddressSanitizerStillReportsAShortInput) {
 #if defined(__SANITIZE_ADDRESS__)
