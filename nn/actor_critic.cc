@@ -196,34 +196,53 @@ void ActorCritic::ReserveInference(InferenceWorkspace& ws, int max_batch) const 
   ws.capacity = max_batch;
 }
 
-void ActorCritic::ForwardImpl(const float* packed, const ConstMatrixRef& obs, InferenceWorkspace& ws) const {
+void ActorCritic::ForwardBranchImpl(Branch b, const float* packed, const ConstMatrixRef& obs,
+                                    InferenceWorkspace& ws) const {
   assert(obs.rows() == config_.obs_dim);
-  const Eigen::Index batch = obs.cols();
-  ReserveInference(ws, static_cast<int>(batch));
-  pi_.Forward(packed, obs, ws.pi);
-  if (!config_.shared_trunk) vf_.Forward(packed, obs, ws.vf);
-  auto logits = ws.logits.leftCols(batch);
+  const auto batch = static_cast<int>(obs.cols());
+  ReserveInference(ws, batch);
+  const bool policy = b == Branch::kPolicy;
+  const Mlp& trunk = policy ? pi_ : vf_chain();
+  MlpWorkspace& trunk_ws = policy || config_.shared_trunk ? ws.pi : ws.vf;
+  trunk.Forward(packed, obs, trunk_ws);
+  auto out = (policy ? ws.logits : ws.values).leftCols(batch);
+  LinearForward(config_.precision, packed + (policy ? action_ : value_).packed_offset,
+                trunk.Output(obs, trunk_ws, batch), out);
+}
+
+void ActorCritic::ForwardImpl(const float* packed, const ConstMatrixRef& obs, InferenceWorkspace& ws) const {
+  ForwardBranchImpl(Branch::kPolicy, packed, obs, ws);
+  if (!config_.shared_trunk) {
+    ForwardBranchImpl(Branch::kValue, packed, obs, ws);
+    return;
+  }
+  const auto batch = static_cast<int>(obs.cols());
   auto values = ws.values.leftCols(batch);
-  const Precision p = config_.precision;
-  LinearForward(p, packed + action_.packed_offset, pi_.Output(obs, ws.pi, static_cast<int>(batch)), logits);
-  LinearForward(p, packed + value_.packed_offset, vf_chain().Output(obs, vf_ws(ws), static_cast<int>(batch)),
-                values);
+  LinearForward(config_.precision, packed + value_.packed_offset, pi_.Output(obs, ws.pi, batch), values);
 }
 
 void ActorCritic::InferImpl(const float* packed, const ConstMatrixRef& obs, InferenceWorkspace& ws,
-                            MatrixRef& logits_out, MatrixRef& values_out, MatrixRef* latent_out) const {
-  assert(obs.rows() == config_.obs_dim && logits_out.cols() == obs.cols() && values_out.cols() == obs.cols());
+                            MatrixRef* logits_out, MatrixRef* values_out, MatrixRef* latent_out) const {
   const Eigen::Index batch = obs.cols();
+  assert(obs.rows() == config_.obs_dim && (logits_out != nullptr || values_out != nullptr));
+  assert((logits_out == nullptr || logits_out->cols() == batch) && (values_out == nullptr || values_out->cols() == batch));
   // Chunking only bounds the workspace: a column's numbers do not depend on the chunk it is in (dense_forward.h).
   ReserveInference(ws, static_cast<int>(std::min<Eigen::Index>(batch, kInferChunk)));
+  // A shared trunk feeds both heads, so a single head still needs ForwardImpl's whole pass.
+  const bool both = (logits_out != nullptr && values_out != nullptr) || config_.shared_trunk;
   for (Eigen::Index c0 = 0; c0 < batch; c0 += kInferChunk) {
     const Eigen::Index n = std::min<Eigen::Index>(kInferChunk, batch - c0);
-    ForwardImpl(packed, obs.middleCols(c0, n), ws);
-    logits_out.middleCols(c0, n) = ws.logits.leftCols(n);
-    values_out.middleCols(c0, n) = ws.values.leftCols(n);
+    const ConstMatrixRef chunk = obs.middleCols(c0, n);
+    if (both) {
+      ForwardImpl(packed, chunk, ws);
+    } else {
+      ForwardBranchImpl(logits_out != nullptr ? Branch::kPolicy : Branch::kValue, packed, chunk, ws);
+    }
+    if (logits_out != nullptr) logits_out->middleCols(c0, n) = ws.logits.leftCols(n);
+    if (values_out != nullptr) values_out->middleCols(c0, n) = ws.values.leftCols(n);
     if (latent_out != nullptr) {
       if (vf_chain().num_layers() == 0) {
-        latent_out->middleCols(c0, n) = obs.middleCols(c0, n);
+        latent_out->middleCols(c0, n) = chunk;
       } else {
         latent_out->middleCols(c0, n) = vf_ws(ws).h.back().leftCols(n);
       }
@@ -233,12 +252,22 @@ void ActorCritic::InferImpl(const float* packed, const ConstMatrixRef& obs, Infe
 
 void ActorCritic::Infer(PackedParams policy, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef logits_out,
                         MatrixRef values_out) const {
-  InferImpl(policy.data, obs, ws, logits_out, values_out, nullptr);
+  InferImpl(policy.data, obs, ws, &logits_out, &values_out, nullptr);
 }
 
 void ActorCritic::Infer(PackedParams policy, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef logits_out,
                         MatrixRef values_out, MatrixRef latent_out) const {
-  InferImpl(policy.data, obs, ws, logits_out, values_out, &latent_out);
+  InferImpl(policy.data, obs, ws, &logits_out, &values_out, &latent_out);
+}
+
+void ActorCritic::InferBranch(Branch b, PackedParams policy, const ConstMatrixRef& obs, InferenceWorkspace& ws,
+                              MatrixRef out, MatrixRef* latent_out) const {
+  assert(b == Branch::kValue || latent_out == nullptr);
+  if (b == Branch::kPolicy) {
+    InferImpl(policy.data, obs, ws, &out, nullptr, nullptr);
+  } else {
+    InferImpl(policy.data, obs, ws, nullptr, &out, latent_out);
+  }
 }
 
 void ActorCritic::ReserveTraining(TrainingWorkspace& ws, int max_batch) const {
@@ -266,22 +295,12 @@ void ActorCritic::Forward(PackedParams packed, const ConstMatrixRef& obs, Traini
 
 void ActorCritic::ForwardBranch(Branch b, PackedParams packed, const ConstMatrixRef& obs,
                                 TrainingWorkspace& ws) const {
-  assert(!config_.shared_trunk && obs.rows() == config_.obs_dim);
-  const Eigen::Index batch = obs.cols();
-  ReserveTraining(ws, static_cast<int>(batch));
-  const Precision p = config_.precision;
-  if (b == Branch::kPolicy) {
-    pi_.Forward(packed.data, obs, ws.fwd.pi);
-    auto logits = ws.fwd.logits.leftCols(batch);
-    LinearForward(p, packed.data + action_.packed_offset, pi_.Output(obs, ws.fwd.pi, static_cast<int>(batch)), logits);
-  } else {
-    vf_.Forward(packed.data, obs, ws.fwd.vf);
-    auto values = ws.fwd.values.leftCols(batch);
-    LinearForward(p, packed.data + value_.packed_offset, vf_.Output(obs, ws.fwd.vf, static_cast<int>(batch)), values);
-  }
+  assert(!config_.shared_trunk);
+  ReserveTraining(ws, static_cast<int>(obs.cols()));
+  ForwardBranchImpl(b, packed.data, obs, ws.fwd);
   ws.obs_data = obs.data();
   ws.obs_stride = obs.outerStride();
-  ws.batch = static_cast<int>(batch);
+  ws.batch = static_cast<int>(obs.cols());
 }
 
 void ActorCritic::BackwardBranch(Branch b, TrainingWorkspace& ws, const ConstMatrixRef& d_out,

@@ -194,11 +194,19 @@ class ActorCritic {
              MatrixRef values_out) const;
   void Infer(PackedParams policy, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef logits_out,
              MatrixRef values_out, MatrixRef latent_out) const;
+  // One head's outputs alone, bitwise Infer's: kPolicy -> logits, kValue -> values (and the value latent phi(s) when
+  // latent_out is given). The other branch's trunk is not run, so an actor that needs no values, or a pass that
+  // needs no actions, costs half. With a shared trunk both heads read one trunk, which runs either way.
+  void InferBranch(Branch b, PackedParams policy, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef out,
+                   MatrixRef* latent_out = nullptr) const;
 
  private:
   void ForwardImpl(const float* packed, const ConstMatrixRef& obs, InferenceWorkspace& ws) const;
-  void InferImpl(const float* packed, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef& logits_out,
-                 MatrixRef& values_out, MatrixRef* latent_out) const;
+  // One branch's trunk and head over the chunk `obs` into ws.logits or ws.values (Forward's and Infer's one pass).
+  void ForwardBranchImpl(Branch b, const float* packed, const ConstMatrixRef& obs, InferenceWorkspace& ws) const;
+  // Infer in chunks of kInferChunk; a null output is not computed, and its branch is skipped when it has its own trunk.
+  void InferImpl(const float* packed, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef* logits_out,
+                 MatrixRef* values_out, MatrixRef* latent_out) const;
   const Mlp& vf_chain() const { return config_.shared_trunk ? pi_ : vf_; }
   // One layer's packed copy from `params` (Pack's and PackRange's one call to PackLinear).
   void PackLayer(const float* params, float* packed, const LinearSlot& s) const;

@@ -145,7 +145,7 @@ class ChunkedPolicy {
  public:
   ChunkedPolicy(const nn::ActorCritic& net, std::span<const float> params, int M, int D)
       : net_(net), D_(D), X_(D, M), actors_((M + kChunk - 1) / kChunk) {
-    for (PolicyStep& p : actors_) p.Reserve(net, kChunk, false);
+    for (PolicyStep& p : actors_) p.Reserve(net, kChunk, ActOutputs::kActionsOnly);
     policy_ = packed_.Pack(net, params.data());
   }
 

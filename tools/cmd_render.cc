@@ -195,7 +195,7 @@ int RenderEpisodes(const RenderOptions& o) {
   std::vector<float> raw(D), normed(D);
   nn::Matrix X(D, 1);
   ppo::PolicyStep act;
-  act.Reserve(net, 1, false);
+  act.Reserve(net, 1, ppo::ActOutputs::kActionsOnly);
   nn::PackedPolicy packed;
   const nn::PackedParams policy = packed.Pack(net, net.params().data());
 

@@ -185,7 +185,7 @@ class NativePolicy {
     const int b = static_cast<int>(obs.size() / d);
     if (b > x_.cols()) {
       x_.resize(d, b);
-      step_.Reserve(loaded_.net, b, false);
+      step_.Reserve(loaded_.net, b, ppo::ActOutputs::kActionsOnly);
     }
     const ppo::ObsNormalization norm = policy_.obs_normalization();
     if (obs.dtype().is(py::dtype::of<uint8_t>())) {
