@@ -10,6 +10,11 @@
 // thread ran which index. Built on std::thread and std::atomic only, so ThreadSanitizer sees all its
 // synchronization and the same team runs in every build.
 //
+// One ordering guarantee beyond ParallelFor's: in Run(n, f) with n == threads(), the owner takes index 0 before
+// anything else and a helper takes its own index before any other, so index 0 is running before any other index
+// can wait for it (on a team without helpers, indices run in order, index 0 to its end first). A body for index
+// i > 0 may therefore wait for index 0's progress, never the reverse: the rollout's value lane relies on it.
+//
 // Threading: the team is built, driven (Run) and destroyed by one owner thread at a time; the owner runs indices
 // too. Its helpers call the body only inside the owner's Run. A body must not call Run on the same team.
 #pragma once
@@ -28,6 +33,30 @@
 #include "engine/parallel_for.h"
 
 namespace gridppo::engine {
+
+// One pause of a spin-wait (the x86 PAUSE hint; a yield elsewhere).
+inline void CpuRelax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#else
+  std::this_thread::yield();
+#endif
+}
+
+// Spins until done() or the budget is spent, reading the clock every 64 pauses; true if done() came first. The
+// team's helpers and its owner wait this way before they sleep on a futex, and so does any thread that waits for
+// another's progress a few microseconds at a time (the rollout's value lane).
+template <typename Done>
+bool SpinFor(std::chrono::microseconds budget, Done&& done) {
+  const auto deadline = std::chrono::steady_clock::now() + budget;
+  for (;;) {
+    for (int k = 0; k < 64; ++k) {
+      if (done()) return true;
+      CpuRelax();
+    }
+    if (std::chrono::steady_clock::now() >= deadline) return done();
+  }
+}
 
 class WorkerTeam {
  public:

@@ -31,12 +31,18 @@ Rollout::Rollout(const Config& cfg, const nn::ActorCritic& net, VecNormalize& ve
     g.bonus = std::make_unique<EllipticalBonus>(phi_dim, cfg.oppo.bonus_lambda, g.slots.count());
   };
   if (elliptical && !blocks_own_bonus_) add_group(n_envs);
+  value_lane_ = cfg.run.mode == RunMode::kSync && n_envs <= bs && !cfg.policy.shared_trunk;
+  const ActOutputs with_values = elliptical ? ActOutputs::kValuesAndLatent : ActOutputs::kValues;
+  if (value_lane_) {
+    lane_rows_per_pass_ = std::max(1, nn::kInferChunk / n_envs);
+    lane_step_.Reserve(net_, lane_rows_per_pass_ * n_envs, with_values);
+  }
   for (int begin = 0; begin < n_envs; begin += bs) {
     Block& b = blocks_.emplace_back();
     b.begin = begin;
     b.end = std::min(n_envs, begin + bs);
     const int n = b.end - b.begin;
-    b.step.Reserve(net_, n, elliptical);
+    b.step.Reserve(net_, n, value_lane_ ? ActOutputs::kActionsOnly : with_values);
     b.terminal_norm.resize(obs, n);
     b.timeouts.reserve(n);
     if (elliptical && blocks_own_bonus_) {
@@ -87,13 +93,14 @@ void Rollout::ActAndStep(Block& b, nn::PackedParams weights, TrajectorySlab& sla
   const int first = env_.first_env();
   b.step.Act(net_, weights, obs, draw, [&b, first](int k) { return first + b.begin + k; },
              std::span<float>(slab.log_prob.data() + row + b.begin, n));
+  const bool values = b.step.outputs() != ActOutputs::kActionsOnly;  // else the value lane writes them
   for (int k = 0; k < n; ++k) {
     const size_t i = row + b.begin + k;
     slab.action[i] = static_cast<uint8_t>(b.step.actions()[k]);
-    slab.value[i] = b.step.value(k);
+    if (values) slab.value[i] = b.step.value(k);
     slab.policy_version[i] = version;
   }
-  if (blocks_own_bonus_ && !bonus_groups_.empty()) ObserveBonus(b, slab, t);
+  if (blocks_own_bonus_ && !bonus_groups_.empty()) ObserveBonus(b, slab, t, b.step, 0);
 
   // The engine writes the step straight into the slab's columns (absolute env indices, only [begin, end)).
   const bool last = t + 1 == slab.schema.n_steps;
@@ -120,13 +127,13 @@ void Rollout::ActAndStep(Block& b, nn::PackedParams weights, TrajectorySlab& sla
   }
 }
 
-void Rollout::ObserveBonus(Block& b, TrajectorySlab& slab, int t) {
+void Rollout::ObserveBonus(Block& b, TrajectorySlab& slab, int t, const PolicyStep& phi, int phi_col) {
   BonusGroup& g = bonus_groups_[b.bonus_group];
   const size_t row = slab.Index(t, 0);
   for (int k = 0; k < b.end - b.begin; ++k) {
     const size_t i = row + b.begin + k;
-    slab.bonus[i] = static_cast<float>(
-        g.bonus->Observe(g.slots, b.bonus_offset + k, slab.action[i], slab.episode_start[i] != 0, b.step.latent(k)));
+    slab.bonus[i] = static_cast<float>(g.bonus->Observe(g.slots, b.bonus_offset + k, slab.action[i],
+                                                        slab.episode_start[i] != 0, phi.latent(phi_col + k)));
   }
 }
 
@@ -167,23 +174,31 @@ void Rollout::NormalizeStep(const TrajectorySlab& slab, size_t row, const uint8_
   vecnorm_.OnStep(raw_obs_f_.data(), raw_rewards_f_.data(), dones_.data(), next_norm, rewards);
 }
 
-void Rollout::CollectInline(const Policy& policy, uint32_t version, TrajectorySlab& slab, std::span<float> rewards) {
+void Rollout::StepRows(nn::PackedParams weights, uint32_t version, TrajectorySlab& slab, std::span<float> rewards) {
   const int T = slab.schema.n_steps, obs_size = env_.obs_size();
-  assert(slab.schema.n_envs == env_.num_envs() && slab.schema.obs_size == obs_size);
-  assert(rewards.size() == slab.transitions());
-  assert(!pool_running_);
-  const nn::PackedParams weights = policy.weights();
-  std::copy(current_obs_.begin(), current_obs_.end(), slab.obs.begin());
-  std::copy(env_.obs().begin(), env_.obs().end(), slab.raw_obs.begin());
-  std::copy(episode_starts_.begin(), episode_starts_.end(), slab.episode_start.begin());
+  // The lane must stop waiting however this loop ends.
+  struct AbortLaneUnlessDone {
+    Rollout* r;
+    bool done = false;
+    ~AbortLaneUnlessDone() {
+      if (done || !r->value_lane_) return;
+      r->lane_rows_.store(kLaneAborted, std::memory_order_release);
+      r->lane_rows_.notify_one();
+    }
+  } guard{this};
   for (int t = 0; t < T; ++t) {
     const uint64_t step = static_cast<uint64_t>(vector_steps_);
     // A loop per vector step: on the team that stays awake between steps, not a TBB fork and join each time.
     engine::RunOnTeam(team_, static_cast<int>(blocks_.size()),
                       [&](int b) { ActAndStep(blocks_[b], weights, slab, t, step, version); });
-    // One Lambda for all envs, fed in env order: the blocks' turns must not interleave.
-    if (!bonus_groups_.empty()) {
-      for (Block& b : blocks_) ObserveBonus(b, slab, t);
+    if (value_lane_) {
+      // Row t's obs, actions and episode starts are in the slab: the lane may take it. (The notify costs a load
+      // unless the lane sleeps.)
+      lane_rows_.store(t + 1, std::memory_order_release);
+      lane_rows_.notify_one();
+    } else if (!bonus_groups_.empty()) {
+      // One Lambda for all envs, fed in env order: the blocks' turns must not interleave.
+      for (Block& b : blocks_) ObserveBonus(b, slab, t, b.step, 0);
     }
     const size_t row = slab.Index(t, 0);
     const bool last = t + 1 == T;
@@ -194,6 +209,61 @@ void Rollout::CollectInline(const Policy& policy, uint32_t version, TrajectorySl
     const ObsNormalization norm = vecnorm_.obs_normalization();
     for (Block& b : blocks_) BootstrapTimeouts(b, weights, norm, slab, t);
     ++vector_steps_;
+  }
+  guard.done = true;
+}
+
+void Rollout::RunValueLane(nn::PackedParams weights, TrajectorySlab& slab) {
+  const int T = slab.schema.n_steps, n = env_.num_envs(), obs_size = env_.obs_size();
+  const ActOutputs outputs = bonus_groups_.empty() ? ActOutputs::kValues : ActOutputs::kValuesAndLatent;
+  // Rows are taken a few at a time: a batch of columns runs the value branch at GEMM speed, where one column is a
+  // matrix-vector product; the owner waits for at most this many rows at the slab's end.
+  constexpr int kMinRowsPerPass = 8;
+  int done = 0;
+  while (done < T) {
+    const int want = std::min(kMinRowsPerPass, T - done);
+    int ready = lane_rows_.load(std::memory_order_acquire);
+    const auto enough = [&] {
+      ready = lane_rows_.load(std::memory_order_acquire);
+      return ready == kLaneAborted || ready - done >= want;
+    };
+    while (!engine::SpinFor(engine::WorkerTeam::kDefaultSpin, enough)) {
+      lane_rows_.wait(ready, std::memory_order_acquire);
+    }
+    if (ready == kLaneAborted) return;
+    const int rows = std::min(ready - done, lane_rows_per_pass_);
+    const size_t first = slab.Index(done, 0);
+    const nn::ConstMatrixMap obs(slab.obs.data() + first * obs_size, obs_size, static_cast<Eigen::Index>(rows) * n);
+    lane_step_.Values(net_, weights, obs, outputs);
+    for (int c = 0; c < rows * n; ++c) slab.value[first + c] = lane_step_.value(c);
+    if (!bonus_groups_.empty()) {
+      for (int r = 0; r < rows; ++r) ObserveBonus(blocks_[0], slab, done + r, lane_step_, r * n);
+    }
+    done += rows;
+  }
+}
+
+void Rollout::CollectInline(const Policy& policy, uint32_t version, TrajectorySlab& slab, std::span<float> rewards) {
+  assert(slab.schema.n_envs == env_.num_envs() && slab.schema.obs_size == env_.obs_size());
+  assert(rewards.size() == slab.transitions());
+  assert(!pool_running_);
+  const nn::PackedParams weights = policy.weights();
+  std::copy(current_obs_.begin(), current_obs_.end(), slab.obs.begin());
+  std::copy(env_.obs().begin(), env_.obs().end(), slab.raw_obs.begin());
+  std::copy(episode_starts_.begin(), episode_starts_.end(), slab.episode_start.begin());
+  if (value_lane_) {
+    // Index 0 (the owner, worker_team.h) steps the env; index 1 follows it with the values, on the second core if
+    // there is one, else after it.
+    lane_rows_.store(0, std::memory_order_relaxed);
+    engine::RunOnTeam(team_, 2, [&](int i) {
+      if (i == 0) {
+        StepRows(weights, version, slab, rewards);
+      } else {
+        RunValueLane(weights, slab);
+      }
+    });
+  } else {
+    StepRows(weights, version, slab, rewards);
   }
   for (Block& b : blocks_) FinishSlab(b, weights, slab);
   std::copy(slab.last_obs.begin(), slab.last_obs.end(), current_obs_.begin());

@@ -12,6 +12,13 @@
 //     V(terminal obs) of the timeouts; then the env's state into the slab (the resume point)
 //   then V(last obs) per block, for GAE's bootstrap at the slab's end.
 //
+// The value lane (inline, one env block, separate trunks: the study's single env). The block step then runs the
+// policy branch alone, and each row's V(s_t) and bonus come from the value branch, batched over up to
+// kInferChunk columns, in row order (so the one Lambda sees env order, as above). With a second core the lane runs
+// on it while the owner steps on, a row behind (row t is the lane's once its action is drawn); without one the
+// owner runs it after its last step. A column's value and phi(s) do not depend on the batch (nn/actor_critic.h),
+// so both ways give the same bits as a value computed in the block step.
+//
 // Sync mode is thus the pool's step run inline at lag 0, on the same env: there is one env, no hand-off, and the two
 // ways differ only where the policy's input comes from (VecNormalize's live statistics, which SB3 updates every step
 // with all envs' obs, or the snapshot that travels with the policy) and in who owns the elliptical bonus (one Lambda
@@ -24,7 +31,9 @@
 //
 // Threading: the owner (the learner thread) calls everything, except that between ActorPool::Start and Stop the
 // pool's driver thread owns the env and calls CollectSnapshot; meanwhile the owner may only call KeepResumePoint and
-// CheckpointState (which then read the resume point, never the env). Collect* fan out to worker threads internally.
+// CheckpointState (which then read the resume point, never the env). Collect* fan out to worker threads internally;
+// inside CollectInline the value lane's thread owns the shared bonus and writes the slab's value and bonus rows,
+// and only reads the rows the owner has published (lane_rows_, release/acquire).
 #pragma once
 
 #include <atomic>
@@ -122,8 +131,14 @@ class Rollout {
 
   // The block step at row t of slab (see the top of this file).
   void ActAndStep(Block& b, nn::PackedParams weights, TrajectorySlab& slab, int t, uint64_t step, uint32_t version);
-  // Observes the block's step-t obs into its bonus group, env by env in order.
-  void ObserveBonus(Block& b, TrajectorySlab& slab, int t);
+  // Observes the block's step-t obs into its bonus group, env by env in order; env k's phi(s) is
+  // phi.latent(phi_col + k).
+  void ObserveBonus(Block& b, TrajectorySlab& slab, int t, const PolicyStep& phi, int phi_col);
+  // The inline way's rows: block steps, the shared bonus (unless the lane has it), VecNormalize, the timeouts'
+  // bootstraps. With the lane, each row is published to it once its actions are in the slab.
+  void StepRows(nn::PackedParams weights, uint32_t version, TrajectorySlab& slab, std::span<float> rewards);
+  // The value lane's side (see the top): values and bonus of every row of `slab`, as the owner publishes them.
+  void RunValueLane(nn::PackedParams weights, TrajectorySlab& slab);
   // V(normalized terminal obs) for the block's timeouts of step t, into slab.bootstrap_value.
   void BootstrapTimeouts(Block& b, nn::PackedParams weights, const ObsNormalization& norm, TrajectorySlab& slab, int t);
   // V(last obs) for the block's envs; the env's own obs and the pending episode starts move to the slab's end.
@@ -148,6 +163,14 @@ class Rollout {
   std::vector<Block> blocks_;
   std::vector<BonusGroup> bonus_groups_;  // empty unless oppo.bonus = "elliptical"
   bool blocks_own_bonus_ = false;          // async mode: one bonus group per block
+
+  // The value lane (see the top): its own inference buffers, and the owner's progress through the slab: rows
+  // published so far, or kLaneAborted when the owner's loop ended early (an exception), so the lane stops waiting.
+  static constexpr int kLaneAborted = -1;
+  bool value_lane_ = false;
+  int lane_rows_per_pass_ = 1;
+  PolicyStep lane_step_;
+  alignas(64) std::atomic<int> lane_rows_{0};
 
   std::vector<float> current_obs_;       // [n_envs][obs] normalized obs the next action is chosen from (inline)
   std::vector<uint8_t> episode_starts_;  // [n_envs], each block's slice owned by that block during a slab

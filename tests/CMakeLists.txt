@@ -36,7 +36,7 @@ endfunction()
 if(GRIDPPO_SANITIZE STREQUAL "thread")
   add_executable(concurrency_tests engine/slot_ring_test.cc engine/parallel_for_test.cc engine/worker_team_test.cc engine/step_test.cc
                  engine/cell_kernel_test.cc ppo/policy_store_test.cc ppo/actor_pool_test.cc ppo/learner_test.cc
-                 ppo/loss_test.cc)
+                 ppo/loss_test.cc ppo/rollout_test.cc)
   target_link_libraries(concurrency_tests PRIVATE gridppo::ppo gridppo_test_support gridppo_flags)
   target_precompile_headers(concurrency_tests PRIVATE <gtest/gtest.h>)
   set_target_properties(concurrency_tests PROPERTIES UNITY_BUILD ON)

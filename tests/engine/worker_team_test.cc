@@ -1,7 +1,8 @@
 // WorkerTeam: loops -> a fixed team -> done. Each loop runs every index once with every write seen by the caller,
 // however the loops follow each other (back to back, with n changing, after the helpers fell asleep); a body's
 // exception reaches the caller and leaves the team usable; the helpers really take indices; RunOnTeam keeps to the
-// calling thread's arena. TSan runs this file too (concurrency_tests).
+// calling thread's arena; with one index per thread, other indices may wait for index 0. TSan runs this file too
+// (concurrency_tests).
 #include "engine/worker_team.h"
 
 #include <gtest/gtest.h>
@@ -106,6 +107,33 @@ TEST(WorkerTeamTest, HelpersRunSomeOfTheIndices) {
     helped = std::any_of(ids.begin(), ids.end(), [&](std::thread::id id) { return id != caller; });
   }
   EXPECT_TRUE(helped);
+}
+
+TEST(WorkerTeamTest, WithOneIndexPerThreadTheOthersMayWaitForIndexZero) {
+  // Index 0 publishes progress step by step and the others wait for each step: were index 0 ever left untaken while
+  // another index waits, the loop would hang (and ctest's timeout would fail it). Short and long spins, so that the
+  // helpers are sometimes asleep when the loop starts and the owner sometimes takes every index.
+  for (int threads : {1, 2, 3}) {
+    for (const auto spin : {std::chrono::microseconds(0), WorkerTeam::kDefaultSpin}) {
+      WorkerTeam team(threads, spin);
+      for (int loop = 0; loop < 300; ++loop) {
+        std::atomic<int> progress{0};
+        std::vector<int> seen(static_cast<size_t>(threads), 0);
+        constexpr int kSteps = 20;
+        team.Run(threads, [&](int i) {
+          if (i == 0) {
+            for (int s = 1; s <= kSteps; ++s) progress.store(s, std::memory_order_release);
+            return;
+          }
+          for (int s = 1; s <= kSteps; ++s) {
+            while (progress.load(std::memory_order_acquire) < s) CpuRelax();
+          }
+          seen[static_cast<size_t>(i)] = progress.load(std::memory_order_acquire);
+        });
+        for (int i = 1; i < threads; ++i) ASSERT_EQ(seen[static_cast<size_t>(i)], kSteps) << threads << " threads";
+      }
+    }
+  }
 }
 
 TEST(WorkerTeamTest, RunOnTeamKeepsToTheCallersArena) {

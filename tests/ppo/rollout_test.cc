@@ -2,10 +2,13 @@
 // what SB3 2.3.2 does with phase4.py: env.reset(); K collection episodes, each followed by env.reset(); learn(n_steps
 // * K, reset_num_timesteps=False), whose first call alone resets (_last_obs is None), whose later calls act first
 // on the _last_obs of the previous call, and whose progress_remaining restarts with every call.
+// And the one-env rollout's value lane: its values and bonuses against a replay of the finished slabs.
 #include "ppo/rollout.h"
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
+#include <cstring>
 #include <vector>
 
 #include "ppo/learner.h"
@@ -97,6 +100,65 @@ TEST(StudyLoopTest, CollectionEpisodesTrainNothing) {
   EXPECT_EQ(published.rollout().vector_steps(), 3);
   EXPECT_NEAR(published.vecnorm().obs_rms().count() - 1e-4, 5, 1e-9);  // the reset obs, 3 steps, env.reset()
   EXPECT_EQ(published.rollout().env().episode_index(0), 2u);
+}
+
+struct LaneRun {
+  std::vector<float> values, bonuses, log_probs;
+  std::vector<uint8_t> actions;
+};
+
+// Two slabs of one update of phase 3's shape (one env, the shared state-action bonus), on `threads` threads; each
+// row's value and bonus are checked against the value branch and a fresh EllipticalBonus replayed over the slabs.
+LaneRun CollectAndReplay(const Config& cfg, int threads) {
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
+  const nn::ActorCritic net(PolicyConfig(cfg), static_cast<uint64_t>(cfg.run.seed));
+  VecNormalize vecnorm(cfg.env.ObsSize(), 1, cfg.norm, cfg.ppo.gamma);
+  Rollout rollout(cfg, net, vecnorm);
+  rollout.Reset();
+  rollout.BeginUpdate();
+  Policy policy(net, cfg.norm);
+  policy.Set(net.params(), vecnorm);
+  const int T = cfg.ppo.n_steps, obs = cfg.env.ObsSize(), phi_dim = cfg.policy.vf.back();
+  const BonusSlots slots = BonusLayout(cfg.oppo, 1, net.config().n_actions);
+  EllipticalBonus replay(phi_dim, cfg.oppo.bonus_lambda, slots.count());
+  nn::InferenceWorkspace ws;
+  nn::Matrix logits(net.config().n_actions, T), values(1, T), latent(phi_dim, T);
+  LaneRun run;
+  int timeouts = 0;
+  for (int k = 0; k < 2; ++k) {
+    TrajectorySlab slab(SlabSchema{.n_steps = T, .n_envs = 1, .obs_size = obs});
+    std::vector<float> rewards(slab.transitions());
+    rollout.CollectInline(policy, 0, slab, rewards);
+    net.Infer(policy.weights(), nn::ConstMatrixMap(slab.obs.data(), obs, T), ws, logits, values, latent);
+    for (int t = 0; t < T; ++t) {
+      EXPECT_EQ(slab.value[t], values(0, t)) << "slab " << k << " row " << t;
+      const auto b = static_cast<float>(replay.Observe(slots, 0, slab.action[t], slab.episode_start[t] != 0,
+                                                       latent.col(t).data()));
+      EXPECT_EQ(slab.bonus[t], b) << "slab " << k << " row " << t;
+      timeouts += slab.truncated[t];
+    }
+    run.values.insert(run.values.end(), slab.value.begin(), slab.value.end());
+    run.bonuses.insert(run.bonuses.end(), slab.bonus.begin(), slab.bonus.end());
+    run.log_probs.insert(run.log_probs.end(), slab.log_prob.begin(), slab.log_prob.end());
+    run.actions.insert(run.actions.end(), slab.action.begin(), slab.action.end());
+  }
+  EXPECT_GT(timeouts, 0) << "no timeout: the bootstraps beside the lane went untested";
+  return run;
+}
+
+TEST(RolloutTest, ValueLaneGivesEveryRowTheValueAndBonusOfAReplayOnOneAndTwoThreads) {
+  // 300 rows (two full passes of the lane and a part), episodes of at most 40 steps.
+  const Config cfg = LoadConfig("phase3", std::nullopt,
+                                {"ppo.n_steps=300", "ppo.batch_size=100", "env.max_steps=40", "run.seed=5"});
+  const LaneRun one = CollectAndReplay(cfg, 1);
+  const LaneRun two = CollectAndReplay(cfg, 2);
+  const auto same_bits = [](const std::vector<float>& a, const std::vector<float>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+  };
+  EXPECT_TRUE(same_bits(one.values, two.values));
+  EXPECT_TRUE(same_bits(one.bonuses, two.bonuses));
+  EXPECT_TRUE(same_bits(one.log_probs, two.log_probs));
+  EXPECT_EQ(one.actions, two.actions);
 }
 
 }  // namespace
