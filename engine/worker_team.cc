@@ -19,6 +19,27 @@ uint32_t GenerationOf(uint64_t ticket) { return static_cast<uint32_t>(ticket >> 
 uint32_t IndexOf(uint64_t ticket) { return static_cast<uint32_t>(ticket); }
 uint64_t Ticket(uint32_t gen, uint64_t index) { return (static_cast<uint64_t>(gen) << 32) | index; }
 
+void CpuRelax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#else
+  std::this_thread::yield();
+#endif
+}
+
+// Spins until done() or the budget is spent, reading the clock every 64 pauses; true if done() came first.
+template <typename Done>
+bool SpinFor(std::chrono::microseconds budget, Done&& done) {
+  const auto deadline = std::chrono::steady_clock::now() + budget;
+  for (;;) {
+    for (int k = 0; k < 64; ++k) {
+      if (done()) return true;
+      CpuRelax();
+    }
+    if (std::chrono::steady_clock::now() >= deadline) return done();
+  }
+}
+
 }  // namespace
 
 WorkerTeam::WorkerTeam(int threads, std::chrono::microseconds spin)

@@ -34,30 +34,6 @@
 
 namespace gridppo::engine {
 
-// One pause of a spin-wait (the x86 PAUSE hint; a yield elsewhere).
-inline void CpuRelax() {
-#if defined(__x86_64__) || defined(__i386__)
-  __builtin_ia32_pause();
-#else
-  std::this_thread::yield();
-#endif
-}
-
-// Spins until done() or the budget is spent, reading the clock every 64 pauses; true if done() came first. The
-// team's helpers and its owner wait this way before they sleep on a futex, and so does any thread that waits for
-// another's progress a few microseconds at a time (the rollout's value lane).
-template <typename Done>
-bool SpinFor(std::chrono::microseconds budget, Done&& done) {
-  const auto deadline = std::chrono::steady_clock::now() + budget;
-  for (;;) {
-    for (int k = 0; k < 64; ++k) {
-      if (done()) return true;
-      CpuRelax();
-    }
-    if (std::chrono::steady_clock::now() >= deadline) return done();
-  }
-}
-
 class WorkerTeam {
  public:
   // How long a helper keeps spinning for the next loop before it sleeps.

@@ -192,10 +192,11 @@ void Rollout::StepRows(nn::PackedParams weights, uint32_t version, TrajectorySla
     engine::RunOnTeam(team_, static_cast<int>(blocks_.size()),
                       [&](int b) { ActAndStep(blocks_[b], weights, slab, t, step, version); });
     if (value_lane_) {
-      // Row t's obs, actions and episode starts are in the slab: the lane may take it. (The notify costs a load
-      // unless the lane sleeps.)
-      lane_rows_.store(t + 1, std::memory_order_release);
-      lane_rows_.notify_one();
+      // Row t's obs, actions and episode starts are in the slab: the lane may take it. The lane sleeps until the
+      // row it asked for, so the owner wakes it once per pass, not once per row. Both sides store, then load the
+      // other's word, in one total order (seq_cst): the lane sees the row, or the owner sees the request.
+      lane_rows_.store(t + 1, std::memory_order_seq_cst);
+      if (t + 1 >= lane_wake_at_.load(std::memory_order_seq_cst)) lane_rows_.notify_one();
     } else if (!bonus_groups_.empty()) {
       // One Lambda for all envs, fed in env order: the blocks' turns must not interleave.
       for (Block& b : blocks_) ObserveBonus(b, slab, t, b.step, 0);
@@ -216,19 +217,18 @@ void Rollout::StepRows(nn::PackedParams weights, uint32_t version, TrajectorySla
 void Rollout::RunValueLane(nn::PackedParams weights, TrajectorySlab& slab) {
   const int T = slab.schema.n_steps, n = env_.num_envs(), obs_size = env_.obs_size();
   const ActOutputs outputs = bonus_groups_.empty() ? ActOutputs::kValues : ActOutputs::kValuesAndLatent;
-  // Rows are taken a few at a time: a batch of columns runs the value branch at GEMM speed, where one column is a
-  // matrix-vector product; the owner waits for at most this many rows at the slab's end.
-  constexpr int kMinRowsPerPass = 8;
+  // Rows are taken many at a time: a batch of columns runs the value branch at GEMM speed, where one column is a
+  // matrix-vector product, and in between the lane sleeps rather than spin beside the owner. The owner waits for
+  // at most one pass at the slab's end.
+  constexpr int kMinRowsPerPass = 64;
   int done = 0;
   while (done < T) {
-    const int want = std::min(kMinRowsPerPass, T - done);
-    int ready = lane_rows_.load(std::memory_order_acquire);
-    const auto enough = [&] {
-      ready = lane_rows_.load(std::memory_order_acquire);
-      return ready == kLaneAborted || ready - done >= want;
-    };
-    while (!engine::SpinFor(engine::WorkerTeam::kDefaultSpin, enough)) {
+    const int want = done + std::min(kMinRowsPerPass, T - done);
+    lane_wake_at_.store(want, std::memory_order_seq_cst);
+    int ready = lane_rows_.load(std::memory_order_seq_cst);
+    while (ready != kLaneAborted && ready < want) {
       lane_rows_.wait(ready, std::memory_order_acquire);
+      ready = lane_rows_.load(std::memory_order_acquire);
     }
     if (ready == kLaneAborted) return;
     const int rows = std::min(ready - done, lane_rows_per_pass_);
@@ -255,6 +255,7 @@ void Rollout::CollectInline(const Policy& policy, uint32_t version, TrajectorySl
     // Index 0 (the owner, worker_team.h) steps the env; index 1 follows it with the values, on the second core if
     // there is one, else after it.
     lane_rows_.store(0, std::memory_order_relaxed);
+    lane_wake_at_.store(1, std::memory_order_relaxed);
     engine::RunOnTeam(team_, 2, [&](int i) {
       if (i == 0) {
         StepRows(weights, version, slab, rewards);

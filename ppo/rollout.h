@@ -165,12 +165,14 @@ class Rollout {
   bool blocks_own_bonus_ = false;          // async mode: one bonus group per block
 
   // The value lane (see the top): its own inference buffers, and the owner's progress through the slab: rows
-  // published so far, or kLaneAborted when the owner's loop ended early (an exception), so the lane stops waiting.
+  // published so far, or kLaneAborted when the owner's loop ended early (an exception), so the lane stops waiting;
+  // and the row count the sleeping lane wants to be woken at.
   static constexpr int kLaneAborted = -1;
   bool value_lane_ = false;
   int lane_rows_per_pass_ = 1;
   PolicyStep lane_step_;
   alignas(64) std::atomic<int> lane_rows_{0};
+  alignas(64) std::atomic<int> lane_wake_at_{1};
 
   std::vector<float> current_obs_;       // [n_envs][obs] normalized obs the next action is chosen from (inline)
   std::vector<uint8_t> episode_starts_;  // [n_envs], each block's slice owned by that block during a slab

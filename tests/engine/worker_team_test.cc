@@ -126,7 +126,7 @@ TEST(WorkerTeamTest, WithOneIndexPerThreadTheOthersMayWaitForIndexZero) {
             return;
           }
           for (int s = 1; s <= kSteps; ++s) {
-            while (progress.load(std::memory_order_acquire) < s) CpuRelax();
+            while (progress.load(std::memory_order_acquire) < s) std::this_thread::yield();
           }
           seen[static_cast<size_t>(i)] = progress.load(std::memory_order_acquire);
         });
