@@ -182,8 +182,8 @@ void Rollout::StepRows(nn::PackedParams weights, uint32_t version, TrajectorySla
     bool done = false;
     ~AbortLaneUnlessDone() {
       if (done || !r->value_lane_) return;
-      r->lane_rows_.store(kLaneAborted, std::memory_order_release);
-      r->lane_rows_.notify_one();
+      r->lane_rows_.store(kLaneAborted, std::memory_order_seq_cst);
+      r->WakeLane();
     }
   } guard{this};
   for (int t = 0; t < T; ++t) {
@@ -192,11 +192,12 @@ void Rollout::StepRows(nn::PackedParams weights, uint32_t version, TrajectorySla
     engine::RunOnTeam(team_, static_cast<int>(blocks_.size()),
                       [&](int b) { ActAndStep(blocks_[b], weights, slab, t, step, version); });
     if (value_lane_) {
-      // Row t's obs, actions and episode starts are in the slab: the lane may take it. The lane sleeps until the
-      // row it asked for, so the owner wakes it once per pass, not once per row. Both sides store, then load the
-      // other's word, in one total order (seq_cst): the lane sees the row, or the owner sees the request.
+      // Row t's obs, actions and episode starts are in the slab: the lane may take it. The lane sleeps on
+      // lane_signal_ until the row it asked for, so the owner wakes it once per pass, not once per row. Both sides
+      // store, then load the other's word, in one total order (seq_cst): the lane sees the row, or the owner sees
+      // the request.
       lane_rows_.store(t + 1, std::memory_order_seq_cst);
-      if (t + 1 >= lane_wake_at_.load(std::memory_order_seq_cst)) lane_rows_.notify_one();
+      if (t + 1 >= lane_wake_at_.load(std::memory_order_seq_cst)) WakeLane();
     } else if (!bonus_groups_.empty()) {
       // One Lambda for all envs, fed in env order: the blocks' turns must not interleave.
       for (Block& b : blocks_) ObserveBonus(b, slab, t, b.step, 0);
@@ -225,12 +226,15 @@ void Rollout::RunValueLane(nn::PackedParams weights, TrajectorySlab& slab) {
   while (done < T) {
     const int want = done + std::min(kMinRowsPerPass, T - done);
     lane_wake_at_.store(want, std::memory_order_seq_cst);
-    int ready = lane_rows_.load(std::memory_order_seq_cst);
-    while (ready != kLaneAborted && ready < want) {
-      lane_rows_.wait(ready, std::memory_order_acquire);
-      ready = lane_rows_.load(std::memory_order_acquire);
+    // The rows word changes with every row, so the lane sleeps on the signal, which changes only when it is woken.
+    int ready = 0;
+    for (;;) {
+      const uint32_t signal = lane_signal_.load(std::memory_order_seq_cst);
+      ready = lane_rows_.load(std::memory_order_seq_cst);
+      if (ready == kLaneAborted) return;
+      if (ready >= want) break;
+      lane_signal_.wait(signal, std::memory_order_seq_cst);
     }
-    if (ready == kLaneAborted) return;
     const int rows = std::min(ready - done, lane_rows_per_pass_);
     const size_t first = slab.Index(done, 0);
     const nn::ConstMatrixMap obs(slab.obs.data() + first * obs_size, obs_size, static_cast<Eigen::Index>(rows) * n);
@@ -241,6 +245,11 @@ void Rollout::RunValueLane(nn::PackedParams weights, TrajectorySlab& slab) {
     }
     done += rows;
   }
+}
+
+void Rollout::WakeLane() {
+  lane_signal_.fetch_add(1, std::memory_order_seq_cst);
+  lane_signal_.notify_one();
 }
 
 void Rollout::CollectInline(const Policy& policy, uint32_t version, TrajectorySlab& slab, std::span<float> rewards) {

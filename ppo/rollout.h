@@ -15,8 +15,8 @@
 // The value lane (inline, one env block, separate trunks: the study's single env). The block step then runs the
 // policy branch alone, and each row's V(s_t) and bonus come from the value branch, batched over up to
 // kInferChunk columns, in row order (so the one Lambda sees env order, as above). With a second core the lane runs
-// on it while the owner steps on, a row behind (row t is the lane's once its action is drawn); without one the
-// owner runs it after its last step. A column's value and phi(s) do not depend on the batch (nn/actor_critic.h),
+// on it while the owner steps on, up to a pass of 64 rows behind (row t is the lane's once its action is drawn),
+// and sleeps between passes; without one the owner runs it after its last step. A column's value and phi(s) do not depend on the batch (nn/actor_critic.h),
 // so both ways give the same bits as a value computed in the block step.
 //
 // Sync mode is thus the pool's step run inline at lag 0, on the same env: there is one env, no hand-off, and the two
@@ -139,6 +139,8 @@ class Rollout {
   void StepRows(nn::PackedParams weights, uint32_t version, TrajectorySlab& slab, std::span<float> rewards);
   // The value lane's side (see the top): values and bonus of every row of `slab`, as the owner publishes them.
   void RunValueLane(nn::PackedParams weights, TrajectorySlab& slab);
+  // Owner: wakes the lane if it sleeps (it then re-reads lane_rows_).
+  void WakeLane();
   // V(normalized terminal obs) for the block's timeouts of step t, into slab.bootstrap_value.
   void BootstrapTimeouts(Block& b, nn::PackedParams weights, const ObsNormalization& norm, TrajectorySlab& slab, int t);
   // V(last obs) for the block's envs; the env's own obs and the pending episode starts move to the slab's end.
@@ -166,13 +168,14 @@ class Rollout {
 
   // The value lane (see the top): its own inference buffers, and the owner's progress through the slab: rows
   // published so far, or kLaneAborted when the owner's loop ended early (an exception), so the lane stops waiting;
-  // and the row count the sleeping lane wants to be woken at.
+  // the row count the sleeping lane wants to be woken at; and the word it sleeps on.
   static constexpr int kLaneAborted = -1;
   bool value_lane_ = false;
   int lane_rows_per_pass_ = 1;
   PolicyStep lane_step_;
   alignas(64) std::atomic<int> lane_rows_{0};
   alignas(64) std::atomic<int> lane_wake_at_{1};
+  std::atomic<uint32_t> lane_signal_{0};  // bumped by the owner for each wake-up (WakeLane)
 
   std::vector<float> current_obs_;       // [n_envs][obs] normalized obs the next action is chosen from (inline)
   std::vector<uint8_t> episode_starts_;  // [n_envs], each block's slice owned by that block during a slab
