@@ -140,12 +140,8 @@ Learner::Learner(const Config& cfg, Communicator* comm)
   permutation_.resize(samples_);
   const int b = cfg.ppo.batch_size;
   loss_.Reserve(net_, b);
-  mb_obs_.resize(cfg_.env.ObsSize(), b);
-  mb_actions_.resize(b);
-  mb_old_log_prob_.resize(b);
-  mb_old_values_.resize(b);
-  mb_advantages_.resize(b);
-  mb_returns_.resize(b);
+  for (MinibatchColumns& c : mb_) c.Resize(cfg_.env.ObsSize(), b);
+  gather_next_ = [this] { GatherMinibatch(next_indices_, cfg_.ppo.batch_size, mb_[next_buffer_]); };
   rollout_.Reset();
   start_time_ = std::chrono::steady_clock::now();
 }
@@ -185,7 +181,28 @@ void Learner::ComputeAdvantages() {
   }
 }
 
-int Learner::GatherMinibatch(const int32_t* indices, int n) {
+void Learner::MinibatchColumns::Resize(int obs_size, int b) {
+  obs.resize(obs_size, b);
+  actions.resize(b);
+  old_log_prob.resize(b);
+  old_values.resize(b);
+  advantages.resize(b);
+  returns.resize(b);
+}
+
+PpoMinibatch Learner::MinibatchColumns::View() const {
+  const auto cols = static_cast<size_t>(m);
+  return {
+      .obs = nn::ConstMatrixMap(obs.data(), obs.rows(), m),
+      .actions = std::span<const int32_t>(actions.data(), cols),
+      .old_log_prob = std::span<const float>(old_log_prob.data(), cols),
+      .old_values = std::span<const float>(old_values.data(), cols),
+      .advantages = std::span<const float>(advantages.data(), cols),
+      .returns = std::span<const float>(returns.data(), cols),
+  };
+}
+
+void Learner::GatherMinibatch(const int32_t* indices, int n, MinibatchColumns& out) {
   const size_t per_slab = static_cast<size_t>(cfg_.ppo.n_steps) * rank_cfg_.env.n_envs;
   const size_t global_per_slab = static_cast<size_t>(cfg_.ppo.n_steps) * cfg_.env.n_envs;
   const auto n_global = static_cast<size_t>(cfg_.env.n_envs), n_local = static_cast<size_t>(slice_.n_envs);
@@ -202,15 +219,15 @@ int Learner::GatherMinibatch(const int32_t* indices, int n) {
     }
     const TrajectorySlab& slab = *cur_[s / per_slab];
     const size_t i = s % per_slab;
-    std::copy_n(slab.obs.data() + i * obs_size, obs_size, mb_obs_.col(j).data());
-    mb_actions_[j] = slab.action[i];
-    mb_old_log_prob_[j] = slab.log_prob[i];
-    mb_old_values_[j] = slab.value[i];
-    mb_advantages_[j] = advantages_[s];
-    mb_returns_[j] = returns_[s];
+    std::copy_n(slab.obs.data() + i * obs_size, obs_size, out.obs.col(j).data());
+    out.actions[j] = slab.action[i];
+    out.old_log_prob[j] = slab.log_prob[i];
+    out.old_values[j] = slab.value[i];
+    out.advantages[j] = advantages_[s];
+    out.returns[j] = returns_[s];
     ++j;
   }
-  return j;
+  out.m = j;
 }
 
 PpoLossStats Learner::ComputeAcrossRanks(const PpoMinibatch& mine, int b) {
@@ -250,22 +267,26 @@ void Learner::TrainEpochs(double lr) {
     approx_kls_last_epoch_.clear();
     RandomPermutation(static_cast<uint64_t>(cfg_.run.seed), engine::kRngShuffle, static_cast<uint64_t>(update_),
                       static_cast<uint64_t>(epoch), permutation_);
+    // The epoch's first minibatch is gathered here; each next one by the loss's side task, during the one before.
+    int cur = 0;
+    if (n_batches > 0) GatherMinibatch(permutation_.data(), b, mb_[cur]);
     for (int mb = 0; mb < n_batches; ++mb) {
       // Data-parallel ranks stop between updates only, where they agree on it (a minibatch is a collective).
       if (comm_ == nullptr && stop_requested()) return;
-      const int m = GatherMinibatch(permutation_.data() + static_cast<size_t>(mb) * b, b);
-      const auto cols = static_cast<size_t>(m);
-      PpoMinibatch batch{
-          .obs = nn::ConstMatrixMap(mb_obs_.data(), cfg_.env.ObsSize(), m),
-          .actions = std::span<const int32_t>(mb_actions_.data(), cols),
-          .old_log_prob = std::span<const float>(mb_old_log_prob_.data(), cols),
-          .old_values = std::span<const float>(mb_old_values_.data(), cols),
-          .advantages = std::span<const float>(mb_advantages_.data(), cols),
-          .returns = std::span<const float>(mb_returns_.data(), cols),
-      };
-      const PpoLossStats st = comm_ != nullptr ? ComputeAcrossRanks(batch, b)
-                              : packed_current      ? loss_.Compute(net_, batch, net_.PackedCurrent())
-                                                    : loss_.Compute(net_, batch);
+      const PpoMinibatch batch = mb_[cur].View();
+      const bool more = mb + 1 < n_batches;
+      if (more) next_indices_ = permutation_.data() + static_cast<size_t>(mb + 1) * b;
+      next_buffer_ = cur ^ 1;
+      PpoLossStats st;
+      if (comm_ != nullptr) {
+        st = ComputeAcrossRanks(batch, b);
+        if (more) gather_next_();
+      } else {
+        if (!packed_current) net_.PackParams();
+        st = more ? loss_.Compute(net_, batch, net_.PackedCurrent(), gather_next_)
+                  : loss_.Compute(net_, batch, net_.PackedCurrent());
+      }
+      cur ^= 1;
       if (epoch == 0 && mb == 0) {
         first_grad_.assign(net_.grads().begin(), net_.grads().end());
         first_ratio_dev_ = 0;

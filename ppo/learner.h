@@ -40,6 +40,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -163,8 +164,18 @@ class Learner {
   void RecordSlabStats();
   void ComputeAdvantages();
   void TrainEpochs(double lr);
-  // The minibatch columns among indices[0..n) that live on this rank (all of them in one process); returns how many.
-  int GatherMinibatch(const int32_t* indices, int n);
+  // One minibatch's columns, gathered from the slabs. There are two: while the policy branch's loss terms run, the
+  // value branch's thread gathers the next minibatch into the other one (PpoLoss's side task).
+  struct MinibatchColumns {
+    nn::Matrix obs;
+    std::vector<int32_t> actions;
+    std::vector<float> old_log_prob, old_values, advantages, returns;
+    int m = 0;  // columns gathered
+    void Resize(int obs_size, int b);
+    PpoMinibatch View() const;
+  };
+  // The minibatch columns among indices[0..n) that live on this rank (all of them in one process), into out.m.
+  void GatherMinibatch(const int32_t* indices, int n, MinibatchColumns& out);
   // Data-parallel: this rank's columns of a minibatch of b -> the whole minibatch's loss and gradient.
   PpoLossStats ComputeAcrossRanks(const PpoMinibatch& mine, int b);
   // Rank 0 adds every rank's finished episodes of cur_ in (slab, step, global env) order.
@@ -206,10 +217,11 @@ class Learner {
   // [K][n_steps][n_envs], the flattened index space of the update.
   std::vector<float> rewards_, advantages_, returns_;
   std::vector<int32_t> permutation_;
-  // Minibatch gather buffers.
-  nn::Matrix mb_obs_;
-  std::vector<int32_t> mb_actions_;
-  std::vector<float> mb_old_log_prob_, mb_old_values_, mb_advantages_, mb_returns_;
+  // Minibatch gather buffers: the current one, and the next one the side task fills.
+  MinibatchColumns mb_[2];
+  std::function<void()> gather_next_;  // gathers next_indices_ into mb_[next_buffer_]
+  const int32_t* next_indices_ = nullptr;
+  int next_buffer_ = 1;
   // Data-parallel scratch: the advantage moments, the episode records.
   std::unique_ptr<RankMoments> adv_moments_, study_bonus_moments_;
   std::vector<unsigned char> episodes_mine_, episodes_all_;

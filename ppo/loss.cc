@@ -241,21 +241,24 @@ PpoLossStats PpoLoss::Combine(std::span<const PpoShardSums> sums, int b) const {
   return st;
 }
 
-void PpoLoss::RunBranches(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed) {
+void PpoLoss::RunBranches(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed,
+                          const std::function<void()>* side) {
   PpoShardSums parts[2];
   engine::RunOnTeam(team_, 2, [&](int r) {
     const nn::ActorCritic::Branch branch = BranchOf(r);
     parts[r] = ComputeBranch(net, packed, mb, branch, net.grads());
     BranchSumSquares(net, branch, net.grads());
+    if (branch == nn::ActorCritic::Branch::kValue && side != nullptr) (*side)();
   });
   sums_[0] = parts[0];
   sums_[0].value = parts[1].value;
 }
 
-void PpoLoss::RunShards(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed) {
+void PpoLoss::RunShards(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed,
+                        const std::function<void()>* side) {
   branches_ = active_ == 1 && !net.config().shared_trunk;
   if (branches_) {
-    RunBranches(net, mb, packed);
+    RunBranches(net, mb, packed, side);
     return;
   }
   engine::RunOnTeam(team_, active_, [&](int s) {
@@ -270,6 +273,7 @@ void PpoLoss::RunShards(nn::ActorCritic& net, const PpoMinibatch& mb, nn::Packed
     for (std::size_t s = 1; s < static_cast<std::size_t>(active_); ++s) part += shards_[s].grads.segment(at, len);
     net.TensorSumSquares(net.grads(), begin, end, tensor_sum_sq_);
   });
+  if (side != nullptr) (*side)();
 }
 
 float PpoLoss::grad_norm() const { return nn::NormOfSums(tensor_sum_sq_); }
@@ -285,9 +289,19 @@ PpoLossStats PpoLoss::Compute(nn::ActorCritic& net, const PpoMinibatch& mb) {
 }
 
 PpoLossStats PpoLoss::Compute(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed) {
+  return ComputeWith(net, mb, packed, nullptr);
+}
+
+PpoLossStats PpoLoss::Compute(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed,
+                              const std::function<void()>& side) {
+  return ComputeWith(net, mb, packed, &side);
+}
+
+PpoLossStats PpoLoss::ComputeWith(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed,
+                                  const std::function<void()>* side) {
   Reserve(net, static_cast<int>(mb.obs.cols()));
   NormalizeAdvantages(mb);
-  RunShards(net, mb, packed);
+  RunShards(net, mb, packed, side);
   return Combine({sums_.data(), static_cast<std::size_t>(active_)});
 }
 

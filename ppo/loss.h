@@ -23,11 +23,16 @@
 // branch (the value loss) of the whole minibatch on two threads instead, each into its own tensors of net.grads();
 // every number is the one-shard pass's (nn/actor_critic.h, ForwardBranch).
 //
+// A caller may hand Compute a side task that needs no result of it (the learner's gather of the next minibatch):
+// with the branches it runs on the value branch's thread once that branch is done, in the time the policy
+// branch's loss terms take longer; with shards, on the learner thread after them.
+//
 // Threading: a PpoLoss belongs to the learner thread (it owns scratch buffers). Compute uses worker threads inside;
 // ComputeShard may run concurrently for different shards between one NormalizeAdvantages and the next.
 #pragma once
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <utility>
@@ -121,6 +126,9 @@ class PpoLoss {
   // As Compute, on `packed`: a current PackParams of net's parameters (a learner that packs in its optimizer step,
   // with ForEachParamRange and PackRange).
   PpoLossStats Compute(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed);
+  // And runs `side` (see the top) before it returns; side must not touch mb, net or this loss.
+  PpoLossStats Compute(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed,
+                       const std::function<void()>& side);
 
   // f(range, begin, end) over net's parameters, run on the loss's threads: for the passes over the parameters
   // around a minibatch step (the shard gradients' sum, the Adam step with the clip factor, the packing), which go
@@ -170,11 +178,16 @@ class PpoLoss {
   void ReserveColumns(int batch, int n_actions);
   // Every active shard of `mb` on the workers, their gradients added in shard order into net.grads() and their sums
   // into sums_ (after Prepare).
-  void RunShards(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed);
+  void RunShards(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed,
+                 const std::function<void()>* side = nullptr);
+  // Compute's body, with the side task or none.
+  PpoLossStats ComputeWith(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed,
+                           const std::function<void()>* side);
   // One shard and separate trunks: the policy branch (its loss terms: policy, entropy, KL, clipping) and the value
   // branch (the value loss) on two threads, straight into net.grads(), each into its own tensors. Every number is
   // the one-shard pass's, so results do not change with the thread count or with this path.
-  void RunBranches(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed);
+  void RunBranches(nn::ActorCritic& net, const PpoMinibatch& mb, nn::PackedParams packed,
+                   const std::function<void()>* side);
   PpoShardSums PolicyTerms(const PpoMinibatch& mb, const nn::ConstMatrixRef& logits, int begin, int n);
   PpoShardSums ValueTerms(const PpoMinibatch& mb, const nn::ConstMatrixRef& values, int begin, int n);
   // The sums of squares of branch's tensors in `grads`, into tensor_sum_sq_.
