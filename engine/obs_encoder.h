@@ -3,8 +3,9 @@
 //
 // Fast path: for a fixed view column i, the view_size cells are consecutive bits of one padded row or column mask
 // (forward or reversed depending on the direction), and their bytes are contiguous in the obs, so one table lookup
-// writes a whole view column; then the goal cell and the agent's own cell are patched. Occlusion uses view_size-bit
-// row masks and the closure form of Grid.process_vis.
+// writes a whole view column (one vector load and store); then the goal cell is patched where it is seen.
+// Occlusion runs the closure form of Grid.process_vis on view_size-bit row masks, transposes the visible bits to
+// columns, and ANDs each column with a byte mask from a second table: no branch on the walls.
 #pragma once
 #include <cstdint>
 

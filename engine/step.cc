@@ -33,8 +33,7 @@ struct Columns {
         bit_offset(b.bit_offset),
         goal(b.config.size - 2),
         max_steps(b.max_steps),
-        max_steps_real(static_cast<double>(b.max_steps)),
-        see_through_walls(b.config.see_through_walls) {}
+        max_steps_real(static_cast<double>(b.max_steps)) {}
   uint64_t* walls;
   uint8_t *agent_x, *agent_y, *agent_dir;
   int32_t* step_count;
@@ -42,23 +41,31 @@ struct Columns {
   int32_t* episode_length;
   int env_words, mask_count, half_view, bit_offset, goal, max_steps;
   double max_steps_real;  // max_steps as a double (the division is kept, as in Minigrid)
-  bool see_through_walls;
 };
 
 // Minigrid's _reward(): 1 - 0.9 * (step_count / max_steps), in double, in that order.
 inline double GoalReward(int step, double max_steps) { return 1.0 - 0.9 * (static_cast<double>(step) / max_steps); }
 
-// The state update; the reward (only non-zero on the rare terminating step) is left to the caller.
-struct Flags {
-  bool terminated, truncated;
+// The state update; the reward (only non-zero on the rare terminating step) is left to the caller. The new pose
+// goes back in registers: the encoder reading it from the columns would wait on the stores just made, behind the
+// byte stores of the outputs, which may alias them.
+struct Pose {
+  int x, y, dir;
 };
-inline Flags StepState(const Columns& c, int e, uint8_t action) {
+struct StepResult {
+  bool terminated, truncated;
+  Pose pose;
+};
+// Always inlined: called from the step loops of every view size and occlusion setting, it would otherwise be left
+// out of line, a call per env step (30% of a step benchmark's profile).
+[[gnu::always_inline]] inline StepResult StepState(const Columns& c, int e, uint8_t action) {
   assert(action < kNumActions);
   action &= 7;
   const int step = ++c.step_count[e];
   const int dir = c.agent_dir[e];
   const int x = c.agent_x[e], y = c.agent_y[e];
-  c.agent_dir[e] = kTurn[action][dir];
+  const int new_dir = kTurn[action][dir];
+  c.agent_dir[e] = static_cast<uint8_t>(new_dir);
   // Forward: the front cell is always inside the grid (the border ring is wall), so the mask read needs no check.
   const int fx = x + detail::kDirDx[dir], fy = y + detail::kDirDy[dir];
   const uint64_t* rows = c.walls + static_cast<size_t>(e) * c.env_words;
@@ -69,30 +76,33 @@ inline Flags StepState(const Columns& c, int e, uint8_t action) {
   c.agent_y[e] = static_cast<uint8_t>(ny);
   c.episode_length[e] = step;
   // Bitwise & keeps the step branch-free; the cast only states the int -> bool the braces would narrow.
-  return Flags{static_cast<bool>(moved & (nx == c.goal) & (ny == c.goal)), step >= c.max_steps};
+  return StepResult{static_cast<bool>(moved & (nx == c.goal) & (ny == c.goal)), step >= c.max_steps,
+                    Pose{nx, ny, new_dir}};
 }
 
 inline Transition StepOne(const Columns& c, int e, uint8_t action) {
-  const Flags f = StepState(c, e, action);
+  const StepResult f = StepState(c, e, action);
   const double reward = f.terminated ? GoalReward(c.step_count[e], c.max_steps_real) : 0.0;
   c.episode_return[e] += reward;
   return Transition{reward, f.terminated, f.truncated};
 }
 
-template <int V>
-inline void Encode(const Columns& c, int e, uint8_t* out) {
+template <int V, bool kSeeThrough>
+inline void Encode(const Columns& c, int e, Pose p, uint8_t* out) {
   const uint64_t* rows = c.walls + static_cast<size_t>(e) * c.env_words;
-  detail::EncodeObsCore<V>(rows, rows + c.mask_count, c.agent_x[e], c.agent_y[e], c.agent_dir[e], c.goal,
-                           c.see_through_walls, out);
+  detail::EncodeObsCore<V>(rows, rows + c.mask_count, p.x, p.y, p.dir, c.goal, kSeeThrough, out);
 }
 
-template <int V>
+// One loop per occlusion setting: with the setting a constant, the loop without occlusion carries none of its
+// state, and keeps more of its own in registers.
+template <int V, bool kSeeThrough>
 void StepRangeFixed(GridBatch& b, int begin, int end, const uint8_t* actions, const StepOutputs& out_ref) {
   constexpr int kObs = 3 * V * V;
   const Columns c(b);
   const StepOutputs out = out_ref;
   for (int e = begin; e < end; ++e) {
-    const Flags t = StepState(c, e, actions[e]);
+    const StepResult t = StepState(c, e, actions[e]);
+    Pose pose = t.pose;
     out.reward[e] = 0.0;
     out.terminated[e] = t.terminated;
     out.truncated[e] = t.truncated;
@@ -103,13 +113,14 @@ void StepRangeFixed(GridBatch& b, int begin, int end, const uint8_t* actions, co
         out.reward[e] = reward;
         c.episode_return[e] += reward;
       }
-      if (out.terminal_obs) Encode<V>(c, e, out.terminal_obs + static_cast<size_t>(e) * kObs);
+      if (out.terminal_obs) Encode<V, kSeeThrough>(c, e, pose, out.terminal_obs + static_cast<size_t>(e) * kObs);
       if (out.episode_return) out.episode_return[e] = c.episode_return[e];
       if (out.episode_length) out.episode_length[e] = c.episode_length[e];
       ++b.episode_index[e];
       b.ResetEnv(e);
+      pose = Pose{c.agent_x[e], c.agent_y[e], c.agent_dir[e]};
     }
-    Encode<V>(c, e, obs);
+    Encode<V, kSeeThrough>(c, e, pose, obs);
   }
 }
 
@@ -128,7 +139,11 @@ void StepRange(GridBatch& batch, int begin, int end, const uint8_t* actions, con
     return;
   }
   detail::DispatchViewSize(batch.config.view_size, [&](auto v) {
-    StepRangeFixed<decltype(v)::value>(batch, begin, end, actions, out);
+    if (batch.config.see_through_walls) {
+      StepRangeFixed<decltype(v)::value, true>(batch, begin, end, actions, out);
+    } else {
+      StepRangeFixed<decltype(v)::value, false>(batch, begin, end, actions, out);
+    }
   });
 }
 

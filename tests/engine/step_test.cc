@@ -299,6 +299,37 @@ TEST(ObsEncoder, FastEncoderMatchesReferenceEverywhere) {
   EXPECT_EQ(checked, 12 * 5 * 2 * 20);
 }
 
+// Every pose, the goal cell and wall cells included (the terminal obs has the agent on the goal; the encoder takes
+// the agent's own cell out of the wall bits rather than patching it), in every direction, with and without occlusion.
+TEST(ObsEncoder, FastEncoderMatchesReferenceAtEveryPose) {
+  for (int view : {5, 7, 9}) {
+    for (bool see_through : {true, false}) {
+      EnvConfig c;
+      c.view_size = view;
+      c.wall_prob = 0.35;
+      c.see_through_walls = see_through;
+      GridBatch b(c, 1, 0);
+      for (int layout = 0; layout < 3; ++layout) {
+        b.SetEnvLayout(0, GenerateLayout(c, 5, view, layout));
+        for (int y = 1; y < c.size - 1; ++y) {
+          for (int x = 1; x < c.size - 1; ++x) {
+            for (int dir = 0; dir < 4; ++dir) {
+              b.agent_x[0] = static_cast<uint8_t>(x);
+              b.agent_y[0] = static_cast<uint8_t>(y);
+              b.agent_dir[0] = static_cast<uint8_t>(dir);
+              std::vector<uint8_t> fast(c.ObsSize()), ref(c.ObsSize());
+              EncodeObs(b, 0, fast.data());
+              EncodeObsReference(b, 0, ref.data());
+              ASSERT_EQ(fast, ref) << "view " << view << " see_through " << see_through << " layout " << layout
+                                   << " pose " << x << "," << y << "," << dir;
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
 TEST(Memory, SixtyFiveThousandEnvsFitInSixtyFourMiB) {
   BatchedEnv env(EnvConfig{}, 65536, 1);
   EXPECT_LT(env.MemoryBytes(), size_t{64} << 20);
