@@ -87,7 +87,7 @@ inline void EncodeCellsScalar(const uint8_t* plane, int size, int ax, int ay, in
     for (int j = 0; j < V; ++j) visible[j] = ~0u;
   } else {
     uint32_t seeds = 1u << kH;
-    for (int j = V - 1; j >= 0; --j) visible[j] = VisibleRow<V>(transparent[j], seeds);
+    for (int j = V - 1; j >= 0; --j) visible[j] = VisibleRowFast<V>(transparent[j], seeds);
   }
   // A select per cell rather than a loop over the hidden bits: their number varies from env to env and a loop on
   // it mispredicts.
