@@ -12,6 +12,7 @@
 //     column; and three permute pairs expand the codes into the 147 triple bytes.
 // EncodeCells picks the VBMI one where it is built, at compile time (no per-env dispatch).
 #pragma once
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <cstring>
@@ -20,8 +21,10 @@
 #include "engine/obs_encoder_impl.h"
 #include "engine/task.h"
 
-#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512VBMI__) && defined(__BMI2__)
+#if defined(__AVX2__)
 #include <immintrin.h>
+#endif
+#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512VBMI__) && defined(__BMI2__)
 #define GRIDPPO_CELL_ENCODER_VBMI 1
 #endif
 
@@ -97,6 +100,197 @@ inline void EncodeCellsScalar(const uint8_t* plane, int size, int ax, int ay, in
   // 4-byte stores in increasing order: each one's spare byte is overwritten by the next cell; the last is exact.
   for (int k = 0; k < kCells - 1; ++k) std::memcpy(out + 3 * k, kTriples[code[k]].b, 4);
   std::memcpy(out + 3 * (kCells - 1), kTriples[code[kCells - 1]].b, 3);
+}
+
+// --- The word encoder (view 7, every build; the one that runs where the permutes are not built) ---------------
+// The 7x7 window of world cells the view covers is 7 plane rows of 7 bytes: one 8-byte load each. View row i
+// (byte j = view cell (i, j)) is then a window row or column, forward or reversed, per direction, so one 8 x 8 byte
+// transpose (dirs 1 and 3) and byte reversals put the codes in view order; occlusion works on 64-bit masks with bit
+// 8 i + j, transposed to rows for process_vis and back.
+
+// Transposes an 8 x 8 matrix of bytes (byte c of m[r] <-> byte r of m[c]) in three stages of swaps.
+inline void TransposeBytes8(uint64_t (&m)[8]) {
+  constexpr uint64_t kMasks[3] = {0x00FF00FF00FF00FFull, 0x0000FFFF0000FFFFull, 0x00000000FFFFFFFFull};
+  for (int stage = 0, width = 1; stage < 3; ++stage, width <<= 1) {
+    for (int r = 0; r < 8; ++r) {
+      if (r & width) continue;
+      const uint64_t t = ((m[r] >> (8 * width)) ^ m[r + width]) & kMasks[stage];
+      m[r + width] ^= t;
+      m[r] ^= t << (8 * width);
+    }
+  }
+}
+
+// Bytes 0..6 of w in reverse order (byte 7 becomes 0).
+inline uint64_t ReverseBytes7(uint64_t w) { return __builtin_bswap64(w) >> 8; }
+
+// For each 7-bit pattern, the word whose byte k is 0xFF where bit k is set.
+struct ByteMaskTable {
+  uint64_t of[128];
+};
+constexpr ByteMaskTable MakeByteMaskTable() {
+  ByteMaskTable t{};
+  for (int bits = 0; bits < 128; ++bits)
+    for (int k = 0; k < 7; ++k) t.of[bits] |= ((bits >> k) & 1) ? uint64_t{0xFF} << (8 * k) : 0;
+  return t;
+}
+inline constexpr ByteMaskTable kByteMasks = MakeByteMaskTable();
+
+// Bit c set where code c blocks the view.
+inline constexpr uint32_t kOpaqueCodes = [] {
+  uint32_t bits = 0;
+  for (int c = 0; c < kNumCellCodes; ++c) bits |= static_cast<uint32_t>(kCellTable[c].opaque) << c;
+  return bits;
+}();
+
+// Bit 8 i + j set where byte j of rows[i] is an opaque code (i, j < 7). With AVX2, two table lookups of 16 codes
+// each (pshufb) classify all 64 bytes at once; the loop over the cells was a quarter of the encoder's instructions.
+inline uint64_t OpaqueBits(const uint64_t (&rows)[8]) {
+#if defined(__AVX2__)
+  static_assert(kNumCellCodes <= 32);
+  alignas(32) static constexpr auto kHalves = [] {
+    std::array<std::array<uint8_t, 32>, 2> t{};
+    for (int half = 0; half < 2; ++half)
+      for (int b = 0; b < 32; ++b) t[half][b] = ((kOpaqueCodes >> (16 * half + b % 16)) & 1) ? 0x80 : 0;
+    return t;
+  }();
+  const __m256i low = _mm256_load_si256(reinterpret_cast<const __m256i*>(kHalves[0].data()));
+  const __m256i high = _mm256_load_si256(reinterpret_cast<const __m256i*>(kHalves[1].data()));
+  auto classify = [&](const uint64_t* four) {
+    const __m256i c = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(four));
+    // Bit 4 of each code, moved to bit 7, picks the half; the lookups use bits 0-3.
+    const __m256i pick = _mm256_slli_epi16(c, 3);
+    return static_cast<uint32_t>(_mm256_movemask_epi8(
+        _mm256_blendv_epi8(_mm256_shuffle_epi8(low, c), _mm256_shuffle_epi8(high, c), pick)));
+  };
+  return (classify(rows) | static_cast<uint64_t>(classify(rows + 4)) << 32) & 0x007F7F7F7F7F7F7Full;
+#else
+  uint64_t bits = 0;
+  for (int i = 0; i < 7; ++i) {
+    for (int j = 0; j < 7; ++j) {
+      const uint32_t code = static_cast<uint32_t>(rows[i] >> (8 * j)) & 0x1F;
+      bits |= static_cast<uint64_t>((kOpaqueCodes >> code) & 1u) << (8 * i + j);
+    }
+  }
+  return bits;
+#endif
+}
+
+// The 147 obs bytes of 7 view rows of codes (byte j of v[i] = view cell (i, j)).
+// With AVX2, a view row's 21 bytes are one vector: a byte shuffle spreads each code over its three bytes, three
+// 32-entry lookups (two pshufb each) give the three parts of every triple, and constant masks keep each byte's part.
+// Rows 0-5 are stored 32 bytes wide in increasing order (each overrun is overwritten by the next row), the last
+// exactly. Without it, one 4-byte store per cell in increasing order, the last exact.
+inline void ExpandTriples7(const uint64_t (&v)[8], uint8_t* out) {
+#if defined(__AVX2__)
+  static_assert(kNumCellCodes + 1 <= 32);
+  struct Tables {
+    alignas(32) uint8_t part[3][2][32];  // [part][half]: code 16 half + (b % 16) -> that part of its triple
+    alignas(32) uint8_t spread[32];      // output byte b -> its cell b / 3 (lane 1: b counts from 16)
+    alignas(32) uint8_t keep[3][32];     // 0xFF where output byte b is part p of its triple
+  };
+  static constexpr Tables kT = [] {
+    Tables t{};
+    for (int p = 0; p < 3; ++p)
+      for (int half = 0; half < 2; ++half)
+        for (int b = 0; b < 32; ++b) {
+          const int code = 16 * half + b % 16;
+          t.part[p][half][b] = code <= kNumCellCodes ? kTriples[code].b[p] : 0;
+        }
+    for (int b = 0; b < 32; ++b) {
+      t.spread[b] = static_cast<uint8_t>(b / 3);
+      for (int p = 0; p < 3; ++p) t.keep[p][b] = b % 3 == p ? 0xFF : 0;
+    }
+    return t;
+  }();
+  auto load = [](const uint8_t* p) { return _mm256_load_si256(reinterpret_cast<const __m256i*>(p)); };
+  const __m256i spread = load(kT.spread);
+  auto row = [&](uint64_t codes) {
+    // Both lanes hold the row's 8 codes; lane 1 indexes them from its own start, so cell b / 3 of byte b >= 16 is
+    // byte b / 3 of the lane too (cells 5-10; bytes 7-10 feed only the overrun).
+    const __m256i c = _mm256_shuffle_epi8(_mm256_set1_epi64x(static_cast<long long>(codes)), spread);
+    const __m256i pick = _mm256_slli_epi16(c, 3);  // bit 4 of each code, at bit 7: the lookup's half
+    __m256i bytes = _mm256_setzero_si256();
+    for (int p = 0; p < 3; ++p) {
+      const __m256i part = _mm256_blendv_epi8(_mm256_shuffle_epi8(load(kT.part[p][0]), c),
+                                              _mm256_shuffle_epi8(load(kT.part[p][1]), c), pick);
+      bytes = _mm256_or_si256(bytes, _mm256_and_si256(part, load(kT.keep[p])));
+    }
+    return bytes;
+  };
+  for (int i = 0; i < 6; ++i) _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + 21 * i), row(v[i]));
+  const __m256i last = row(v[6]);
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 126), _mm256_castsi256_si128(last));
+  const uint64_t tail = static_cast<uint64_t>(_mm256_extract_epi64(last, 2));  // bytes 16-23 of the row
+  std::memcpy(out + 142, &tail, 5);
+#else
+  uint8_t code[64];
+  std::memcpy(code, v, sizeof(code));
+  for (int i = 0; i < 7; ++i) {
+    for (int j = 0; j < 7; ++j) {
+      if (i == 6 && j == 6) break;
+      std::memcpy(out + 3 * (i * 7 + j), kTriples[code[8 * i + j]].b, 4);
+    }
+  }
+  std::memcpy(out + 3 * 48, kTriples[code[8 * 6 + 6]].b, 3);
+#endif
+}
+
+inline void EncodeCellsWords(const uint8_t* plane, int size, int ax, int ay, int dir, uint8_t carrying,
+                             bool see_through_walls, uint8_t* out) {
+  constexpr int V = 7, kH = 3;
+  constexpr uint64_t kLowBytes = 0x0101010101010101ull;
+  // The window's corner: the view spans f = 0..6 ahead and r = -3..3 to the right.
+  const int dx = kDirDx[dir], dy = kDirDy[dir];
+  const int x0 = ax + std::min(0, 6 * dx) - kH * (dx == 0), y0 = ay + std::min(0, 6 * dy) - kH * (dy == 0);
+  // Window row t: bytes u = cells (x0 + u, y0 + t). Each load starts in the plane row and ends in the plane
+  // (x clamped to [0, kPlaneSide - 8]); the shift puts byte u at x0 + u, and cells outside the grid become walls.
+  const int xc = std::clamp(x0, 0, kPlaneSide - 8);
+  const int down = std::max(x0 - xc, 0) * 8, up = std::max(xc - x0, 0) * 8;
+  const uint32_t x_inside = (x0 >= 0 ? ((1u << size) - 1) >> x0 : ((1u << size) - 1) << -x0) & 0x7F;
+  const uint64_t keep = kByteMasks.of[x_inside];
+  const uint64_t walls = kLowBytes * kCellWall;
+  uint64_t m[8];
+  for (int t = 0; t < V; ++t) {
+    const int y = y0 + t;
+    uint64_t w = walls;
+    if (static_cast<unsigned>(y) < static_cast<unsigned>(size)) {
+      std::memcpy(&w, plane + y * kPlaneSide + xc, 8);
+      w = ((w >> down) << up & keep) | (walls & ~keep);
+    }
+    m[t] = w;
+  }
+  m[7] = 0;
+  // View row i, byte j = view (i, j), f = 6 - j ahead and r = i - 3 right:
+  //   dir 0: u = 6 - j, t = i;  dir 1: u = 6 - i, t = 6 - j;  dir 2: u = j, t = 6 - i;  dir 3: u = i, t = j.
+  uint64_t v[8];
+  if (dir & 1) TransposeBytes8(m);  // m[u] byte t
+  for (int i = 0; i < V; ++i) {
+    switch (dir) {
+      case 0: v[i] = ReverseBytes7(m[i]); break;
+      case 1: v[i] = ReverseBytes7(m[6 - i]); break;
+      case 2: v[i] = m[6 - i]; break;
+      default: v[i] = m[i]; break;
+    }
+  }
+  v[7] = 0;
+  if (!see_through_walls) {
+    // process_vis runs on view rows j (bit i); the bits come in with bit 8 i + j and go back the same way.
+    const uint64_t transparent = TransposeBits8(~OpaqueBits(v));
+    uint64_t visible = 0;
+    uint32_t seeds = 1u << kH;
+    for (int j = V - 1; j >= 0; --j) {
+      const uint32_t row = VisibleRowFast<V>(static_cast<uint32_t>(transparent >> (8 * j)) & 0x7F, seeds);
+      visible |= static_cast<uint64_t>(row) << (8 * j);
+    }
+    visible = TransposeBits8(visible);
+    for (int i = 0; i < V; ++i) {
+      const uint64_t seen = kByteMasks.of[(visible >> (8 * i)) & 0x7F];
+      v[i] = (v[i] & seen) | (kLowBytes * kUnseenCode & ~seen);
+    }
+  }
+  v[kH] = (v[kH] & ~(uint64_t{0xFF} << 48)) | (static_cast<uint64_t>(carrying) << 48);
+  ExpandTriples7(v, out);
 }
 
 #if defined(GRIDPPO_CELL_ENCODER_VBMI)
@@ -220,7 +414,11 @@ inline constexpr bool kCellEncoderVbmi = false;
 template <int V>
 inline void EncodeCells(const uint8_t* plane, int size, int ax, int ay, int dir, uint8_t carrying,
                         bool see_through_walls, uint8_t* out) {
-  EncodeCellsScalar<V>(plane, size, ax, ay, dir, carrying, see_through_walls, out);
+  if constexpr (V == 7) {
+    EncodeCellsWords(plane, size, ax, ay, dir, carrying, see_through_walls, out);
+  } else {
+    EncodeCellsScalar<V>(plane, size, ax, ay, dir, carrying, see_through_walls, out);
+  }
 }
 
 #endif

@@ -97,17 +97,23 @@ inline uint32_t VisibleRowFast(uint32_t transparent, uint32_t& seeds) {
   }
 }
 
+// Transposes an 8 x 8 matrix of bits, byte r of m holding row r: bit c of byte r <-> bit r of byte c. Three stages of
+// masked swaps (of 1 x 1, 2 x 2 and 4 x 4 blocks).
+inline uint64_t TransposeBits8(uint64_t m) {
+  m = (m & 0xAA55AA55AA55AA55ull) | ((m & 0x00AA00AA00AA00AAull) << 7) | ((m >> 7) & 0x00AA00AA00AA00AAull);
+  m = (m & 0xCCCC3333CCCC3333ull) | ((m & 0x0000CCCC0000CCCCull) << 14) | ((m >> 14) & 0x0000CCCC0000CCCCull);
+  return (m & 0xF0F0F0F00F0F0F0Full) | ((m & 0x00000000F0F0F0F0ull) << 28) | ((m >> 28) & 0x00000000F0F0F0F0ull);
+}
+
 // The view's visible cells by column: rows[j] bit k is view row j's cell k (k = i, or V-1-i where mirrored);
-// returns bit j of view column i in columns[i]. Up to 8 x 8 it is one bit-matrix transpose (three masked swaps
-// of a 64-bit word, byte j = row j); wider views take the cells one by one. Neither branches on the bits.
+// returns bit j of view column i in columns[i]. Up to 8 x 8 it is one bit-matrix transpose (byte j = row j); wider
+// views take the cells one by one. Neither branches on the bits.
 template <int V>
 inline void VisibleColumns(const uint32_t (&rows)[V], bool mirrored, uint32_t (&columns)[V]) {
   if constexpr (V <= 8) {
     uint64_t m = 0;
     for (int j = 0; j < V; ++j) m |= static_cast<uint64_t>(rows[j]) << (8 * j);
-    m = (m & 0xAA55AA55AA55AA55ull) | ((m & 0x00AA00AA00AA00AAull) << 7) | ((m >> 7) & 0x00AA00AA00AA00AAull);
-    m = (m & 0xCCCC3333CCCC3333ull) | ((m & 0x0000CCCC0000CCCCull) << 14) | ((m >> 14) & 0x0000CCCC0000CCCCull);
-    m = (m & 0xF0F0F0F00F0F0F0Full) | ((m & 0x00000000F0F0F0F0ull) << 28) | ((m >> 28) & 0x00000000F0F0F0F0ull);
+    m = TransposeBits8(m);
     for (int i = 0; i < V; ++i) columns[i] = static_cast<uint32_t>(m >> (8 * (mirrored ? V - 1 - i : i))) & 0xFF;
   } else {
     for (int i = 0; i < V; ++i) {

@@ -7,7 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
+#include <iterator>
 #include <random>
 #include <vector>
 
@@ -43,6 +45,64 @@ void ExpectPermuteEncoderMatchesScalar(int cases) {
   (void)cases;
   GTEST_SKIP() << "the permute encoder is not built here (no AVX-512 VBMI/BMI2 target)";
 #endif
+}
+
+// The word encoder (view 7) runs in every build, so it is checked in every build, on the same random states.
+TEST(CellEncoderTest, WordEncoderMatchesTheScalarOne) {
+  std::mt19937_64 rng(20261220);
+  std::vector<uint8_t> plane(kPlaneCells);
+  std::vector<uint8_t> want(3 * 49), got(3 * 49);
+  int differing = 0;
+  constexpr int kCases = 200000;
+  for (int n = 0; n < kCases; ++n) {
+    const int size = 5 + static_cast<int>(rng() % (kPlaneSide - 4));
+    for (uint8_t& c : plane) c = static_cast<uint8_t>(rng() % kNumCellCodes);
+    const int ax = static_cast<int>(rng() % size), ay = static_cast<int>(rng() % size);
+    const int dir = static_cast<int>(rng() % 4);
+    const uint8_t carrying = rng() % 2 ? kCellEmpty : KeyCell(static_cast<int>(rng() % kNumColors));
+    const bool see_through = rng() % 2;
+    EncodeCellsScalar<7>(plane.data(), size, ax, ay, dir, carrying, see_through, want.data());
+    std::fill(got.begin(), got.end(), 0xee);
+    EncodeCellsWords(plane.data(), size, ax, ay, dir, carrying, see_through, got.data());
+    if (got != want && ++differing <= 3) {
+      ADD_FAILURE() << "size=" << size << " pose=(" << ax << "," << ay << "," << dir << ") see_through=" << see_through
+                    << " carrying=" << int{carrying};
+    }
+  }
+  EXPECT_EQ(differing, 0) << "of " << kCases;
+}
+
+TEST(CellEncoderTest, OpaqueBitsMarkEveryOpaqueCodeAndNothingElse) {
+  std::mt19937_64 rng(11);
+  for (int n = 0; n < 2000; ++n) {
+    uint64_t rows[8];
+    for (uint64_t& w : rows) {
+      w = 0;
+      for (int b = 0; b < 8; ++b) w |= static_cast<uint64_t>(rng() % kNumCellCodes) << (8 * b);
+    }
+    uint64_t want = 0;
+    for (int i = 0; i < 7; ++i)
+      for (int j = 0; j < 7; ++j)
+        want |= static_cast<uint64_t>(kCellTable[(rows[i] >> (8 * j)) & 0xFF].opaque) << (8 * i + j);
+    ASSERT_EQ(OpaqueBits(rows), want) << n;
+  }
+}
+
+TEST(CellEncoderTest, ByteAndBitTransposesAreTransposes) {
+  std::mt19937_64 rng(7);
+  for (int n = 0; n < 100; ++n) {
+    uint64_t m[8], t[8];
+    for (uint64_t& w : m) w = rng();
+    std::copy(std::begin(m), std::end(m), std::begin(t));
+    TransposeBytes8(t);
+    const uint64_t bits = m[0], tb = TransposeBits8(bits);
+    for (int r = 0; r < 8; ++r) {
+      for (int c = 0; c < 8; ++c) {
+        ASSERT_EQ((t[c] >> (8 * r)) & 0xFF, (m[r] >> (8 * c)) & 0xFF) << r << "," << c;
+        ASSERT_EQ((tb >> (8 * c + r)) & 1, (bits >> (8 * r + c)) & 1) << r << "," << c;
+      }
+    }
+  }
 }
 
 TEST(CellEncoderTest, PermuteEncoderMatchesTheScalarOneView7) { ExpectPermuteEncoderMatchesScalar<7>(200000); }
