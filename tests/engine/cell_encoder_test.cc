@@ -1,8 +1,8 @@
-// Cell encoder: the permute encoder (EncodeCellsVbmi) against the scalar reference, byte for byte, on random planes
-// of every size, every pose (the border and the plane's edge included, where the window's loads are masked), every
-// direction, with and without occlusion, and with anything in hand. The golden traces check the pair against
-// Minigrid itself (golden_more_test); this pins the two implementations to each other where no trace goes, and the
-// permute encoder's process_vis table to VisibleRow on every input.
+// Cell encoder: the permute encoder (EncodeCellsVbmi) and the word encoder (EncodeCellsWords) against the scalar
+// reference, byte for byte, on random planes of every size, every pose (the border and the plane's edge included,
+// where the window's loads are clamped or masked), every direction, with and without occlusion, and with anything
+// in hand. The golden traces check them against Minigrid itself (golden_more_test); this pins the implementations
+// to each other where no trace goes, and the process_vis table to VisibleRow on every input.
 #include "engine/cell_encoder.h"
 
 #include <gtest/gtest.h>
@@ -16,10 +16,10 @@
 namespace gridppo::engine::detail {
 namespace {
 
-template <int V>
-void ExpectPermuteEncoderMatchesScalar(int cases) {
-#if defined(GRIDPPO_CELL_ENCODER_VBMI)
-  std::mt19937_64 rng(20261217 + V);
+// `encode` (an encoder with EncodeCellsScalar's signature) against the scalar reference on `cases` random states.
+template <int V, typename Encode>
+void ExpectEncoderMatchesScalar(uint64_t seed, int cases, Encode encode) {
+  std::mt19937_64 rng(seed);
   // The plane alone in its allocation, so a load past either end would leave it.
   std::vector<uint8_t> plane(kPlaneCells);
   std::vector<uint8_t> want(3 * V * V), got(3 * V * V);
@@ -34,42 +34,28 @@ void ExpectPermuteEncoderMatchesScalar(int cases) {
     const bool see_through = rng() % 2;
     EncodeCellsScalar<V>(plane.data(), size, ax, ay, dir, carrying, see_through, want.data());
     std::fill(got.begin(), got.end(), 0xee);
-    EncodeCellsVbmi<V>(plane.data(), size, ax, ay, dir, carrying, see_through, got.data());
+    encode(plane.data(), size, ax, ay, dir, carrying, see_through, got.data());
     if (got != want && ++differing <= 3) {
       ADD_FAILURE() << "V=" << V << " size=" << size << " pose=(" << ax << "," << ay << "," << dir
                     << ") see_through=" << see_through << " carrying=" << int{carrying};
     }
   }
   EXPECT_EQ(differing, 0) << "of " << cases;
+}
+
+template <int V>
+void ExpectPermuteEncoderMatchesScalar(int cases) {
+#if defined(GRIDPPO_CELL_ENCODER_VBMI)
+  ExpectEncoderMatchesScalar<V>(20261217 + V, cases, EncodeCellsVbmi<V>);
 #else
   (void)cases;
   GTEST_SKIP() << "the permute encoder is not built here (no AVX-512 VBMI/BMI2 target)";
 #endif
 }
 
-// The word encoder (view 7) runs in every build, so it is checked in every build, on the same random states.
+// The word encoder (view 7) runs in every build, so it is checked in every build, on the same kind of states.
 TEST(CellEncoderTest, WordEncoderMatchesTheScalarOne) {
-  std::mt19937_64 rng(20261220);
-  std::vector<uint8_t> plane(kPlaneCells);
-  std::vector<uint8_t> want(3 * 49), got(3 * 49);
-  int differing = 0;
-  constexpr int kCases = 200000;
-  for (int n = 0; n < kCases; ++n) {
-    const int size = 5 + static_cast<int>(rng() % (kPlaneSide - 4));
-    for (uint8_t& c : plane) c = static_cast<uint8_t>(rng() % kNumCellCodes);
-    const int ax = static_cast<int>(rng() % size), ay = static_cast<int>(rng() % size);
-    const int dir = static_cast<int>(rng() % 4);
-    const uint8_t carrying = rng() % 2 ? kCellEmpty : KeyCell(static_cast<int>(rng() % kNumColors));
-    const bool see_through = rng() % 2;
-    EncodeCellsScalar<7>(plane.data(), size, ax, ay, dir, carrying, see_through, want.data());
-    std::fill(got.begin(), got.end(), 0xee);
-    EncodeCellsWords(plane.data(), size, ax, ay, dir, carrying, see_through, got.data());
-    if (got != want && ++differing <= 3) {
-      ADD_FAILURE() << "size=" << size << " pose=(" << ax << "," << ay << "," << dir << ") see_through=" << see_through
-                    << " carrying=" << int{carrying};
-    }
-  }
-  EXPECT_EQ(differing, 0) << "of " << kCases;
+  ExpectEncoderMatchesScalar<7>(20261220, 200000, EncodeCellsWords);
 }
 
 TEST(CellEncoderTest, OpaqueBitsMarkEveryOpaqueCodeAndNothingElse) {
