@@ -2,15 +2,19 @@
 // view (outside the grid reads as wall), process_vis on the opaque cells, hidden cells (0,0,0), then the agent's
 // own cell shows what it carries.
 //
-// Two implementations of the one function, with identical bytes (cell_encoder_test compares them on random states):
+// Three implementations of the one function, with identical bytes (cell_encoder_test compares them on random
+// states):
 //   - EncodeCellsScalar: a load and a select per view cell; every build has it, and it is the reference;
+//   - EncodeCellsWords (view 7, every build): the window as 7 plane-row words, see its comment below; the AVX2
+//     lookups where the target has them;
 //   - EncodeCellsVbmi (view <= 7, built where the compiler targets AVX-512 VBMI and BMI2, as -march=native does on
 //     the machines we measure): the whole view in a few byte permutes. The 7x7 window of a 19-wide plane spans at
 //     most 6 * 19 + 7 = 121 bytes, so two masked 64-byte loads hold it and one two-source permute (vpermi2b) puts
 //     the 49 codes in view order; one compare per axis turns the cells outside the grid into walls; a permute on a
 //     table gives the opaque bits, which pext/pdep turn into the view columns process_vis works on, a table load per
 //     column; and three permute pairs expand the codes into the 147 triple bytes.
-// EncodeCells picks the VBMI one where it is built, at compile time (no per-env dispatch).
+// EncodeCells picks the VBMI one where it is built, else the word one for view 7, at compile time (no per-env
+// dispatch).
 #pragma once
 #include <algorithm>
 #include <array>
@@ -144,7 +148,8 @@ inline constexpr uint32_t kOpaqueCodes = [] {
 }();
 
 // Bit 8 i + j set where byte j of rows[i] is an opaque code (i, j < 7). With AVX2, two table lookups of 16 codes
-// each (pshufb) classify all 64 bytes at once; the loop over the cells was a quarter of the encoder's instructions.
+// each (pshufb) classify all 64 bytes at once, instead of a shift and a mask per cell (FourRooms, one thread: 4.6
+// against 4.2 M steps/s).
 inline uint64_t OpaqueBits(const uint64_t (&rows)[8]) {
 #if defined(__AVX2__)
   static_assert(kNumCellCodes <= 32);

@@ -171,8 +171,8 @@ template <int N>
 // and one vector store; the last column is stored exactly, so nothing past the obs is touched. Always inlined, so
 // that each step loop gets its own copy with its occlusion setting folded in (GCC 12 otherwise calls it per env).
 template <int V>
-[[gnu::always_inline]] inline void EncodeObsCore(const uint64_t* rows, const uint64_t* cols, int ax, int ay, int dir, int goal,
-                          bool see_through_walls, uint8_t* out) {
+[[gnu::always_inline]] inline void EncodeObsCore(const uint64_t* rows, const uint64_t* cols, int ax, int ay, int dir,
+                                                 int goal, bool see_through_walls, uint8_t* out) {
   constexpr int kH = V / 2;
   constexpr uint32_t kMask = (1u << V) - 1;
   constexpr int kColBytes = 3 * V;
@@ -226,30 +226,30 @@ template <int V>
   // overwritten by the next column). The last one is copied exactly, from the tables rather than from a vector
   // register: a vector stored to the stack and reloaded in parts stalls store forwarding (7% of a step profile).
   constexpr bool kWideStores = kWide <= 3 * V * V - (V - 2) * kColBytes;
+  auto keep_of = [&](int i) { return see_through_walls ? nullptr : kVisibleMaskTable<V>.masks[visible[i]].data(); };
   for (int i = 0; i < V - 1; ++i) {
-    Column bytes;
-    std::memcpy(&bytes, patterns[column_bits[i]].data(), kWide);
-    if (!see_through_walls) {
-      Column keep;
-      std::memcpy(&keep, kVisibleMaskTable<V>.masks[visible[i]].data(), kWide);
-      bytes &= keep;
-    }
     if constexpr (kWideStores) {
+      Column bytes;
+      std::memcpy(&bytes, patterns[column_bits[i]].data(), kWide);
+      if (!see_through_walls) {
+        Column keep;
+        std::memcpy(&keep, keep_of(i), kWide);
+        bytes &= keep;
+      }
       std::memcpy(out + i * kColBytes, &bytes, kWide);
     } else {
-      AndCopy<kColBytes>(out + i * kColBytes, patterns[column_bits[i]].data(),
-                         see_through_walls ? nullptr : kVisibleMaskTable<V>.masks[visible[i]].data());
+      AndCopy<kColBytes>(out + i * kColBytes, patterns[column_bits[i]].data(), keep_of(i));
     }
   }
-  AndCopy<kColBytes>(out + (V - 1) * kColBytes, patterns[column_bits[V - 1]].data(),
-                     see_through_walls ? nullptr : kVisibleMaskTable<V>.masks[visible[V - 1]].data());
+  AndCopy<kColBytes>(out + (V - 1) * kColBytes, patterns[column_bits[V - 1]].data(), keep_of(V - 1));
   // Goal patch, where it is seen: world offset -> (forward f, right r) -> view (i, j) = (r + kH, V - 1 - f). The
   // agent's own cell is left empty (see above).
   const int gx = goal - ax, gy = goal - ay;
   const int dx = kDirDx[dir], dy = kDirDy[dir];
   const int f = gx * dx + gy * dy, r = gy * dx - gx * dy;
-  if (static_cast<unsigned>(f) < static_cast<unsigned>(V) && static_cast<unsigned>(r + kH) < static_cast<unsigned>(V) &&
-      (f | r) != 0 && (see_through_walls || ((visible[r + kH] >> (V - 1 - f)) & 1))) {
+  const bool in_view = static_cast<unsigned>(f) < static_cast<unsigned>(V) &&
+                       static_cast<unsigned>(r + kH) < static_cast<unsigned>(V) && (f | r) != 0;
+  if (in_view && (see_through_walls || ((visible[r + kH] >> (V - 1 - f)) & 1))) {
     std::memcpy(out + ((r + kH) * V + (V - 1 - f)) * 3, kGoalCell, 3);
   }
 }
