@@ -6,6 +6,14 @@ target_link_libraries(gridppo_test_support INTERFACE GTest::gtest GTest::gtest_m
 # Under ASan, every test (and every gridppo process a test starts) reads the leak suppressions, and does not list the
 # ones it used on stderr, which the CLI tests compare whole.
 set(sanitizer_env "")
+# Sanitizer builds compile the test programs' own files at -O0 (the libraries they test keep -O1): code generation
+# was 70% of a test batch's compile time there, -O0 takes 40-45% off it (86 -> 53 s for nn's first batch under
+# ASan), and the tests spend their time in the libraries. GCC forms no FMAs at -O1 either, so test-side arithmetic
+# rounds the same.
+set(sanitizer_test_options "")
+if(NOT GRIDPPO_SANITIZE STREQUAL "")
+  set(sanitizer_test_options -O0)
+endif()
 if(GRIDPPO_SANITIZE STREQUAL "address")
   set(sanitizer_env ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
 endif()
@@ -14,6 +22,7 @@ endif()
 function(gridppo_module_tests module lib)
   add_executable(${module}_tests ${ARGN})
   target_link_libraries(${module}_tests PRIVATE ${lib} gridppo_test_support gridppo_flags)
+  target_compile_options(${module}_tests PRIVATE ${sanitizer_test_options})
   # GoogleTest's header is parsed once per test program, not once per test file (CI builds the tests three times).
   target_precompile_headers(${module}_tests PRIVATE <gtest/gtest.h>)
   # Test files compile in batches (one translation unit per batch): their shared headers (GoogleTest, Eigen, the
@@ -38,6 +47,7 @@ if(GRIDPPO_SANITIZE STREQUAL "thread")
                  engine/cell_kernel_test.cc ppo/policy_store_test.cc ppo/actor_pool_test.cc ppo/learner_test.cc
                  ppo/loss_test.cc ppo/rollout_test.cc)
   target_link_libraries(concurrency_tests PRIVATE gridppo::ppo gridppo_test_support gridppo_flags)
+  target_compile_options(concurrency_tests PRIVATE ${sanitizer_test_options})
   target_precompile_headers(concurrency_tests PRIVATE <gtest/gtest.h>)
   set_target_properties(concurrency_tests PROPERTIES UNITY_BUILD ON)
   gtest_discover_tests(concurrency_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS concurrency)
