@@ -70,6 +70,14 @@ constexpr std::array<Triple4, kNumCellCodes + 1> MakeTriples() {
 }
 inline constexpr std::array<Triple4, kNumCellCodes + 1> kTriples = MakeTriples();
 
+// The obs bytes of kCells view cells' codes: 4-byte stores in increasing order, each one's spare byte overwritten by
+// the next cell; the last is exact.
+template <int kCells>
+inline void WriteTriples(const uint8_t* code, uint8_t* out) {
+  for (int k = 0; k < kCells - 1; ++k) std::memcpy(out + 3 * k, kTriples[code[k]].b, 4);
+  std::memcpy(out + 3 * (kCells - 1), kTriples[code[kCells - 1]].b, 3);
+}
+
 template <int V>
 inline void EncodeCellsScalar(const uint8_t* plane, int size, int ax, int ay, int dir, uint8_t carrying,
                               bool see_through_walls, uint8_t* out) {
@@ -101,9 +109,7 @@ inline void EncodeCellsScalar(const uint8_t* plane, int size, int ax, int ay, in
   for (int i = 0; i < V; ++i)
     for (int j = 0; j < V; ++j) code[i * V + j] = ((visible[j] >> i) & 1) ? code[i * V + j] : kUnseenCode;
   code[kH * V + V - 1] = carrying;
-  // 4-byte stores in increasing order: each one's spare byte is overwritten by the next cell; the last is exact.
-  for (int k = 0; k < kCells - 1; ++k) std::memcpy(out + 3 * k, kTriples[code[k]].b, 4);
-  std::memcpy(out + 3 * (kCells - 1), kTriples[code[kCells - 1]].b, 3);
+  WriteTriples<kCells>(code, out);
 }
 
 // --- The word encoder (view 7, every build; the one that runs where the permutes are not built) ---------------
@@ -185,7 +191,7 @@ inline uint64_t OpaqueBits(const uint64_t (&rows)[8]) {
 // With AVX2, a view row's 21 bytes are one vector: a byte shuffle spreads each code over its three bytes, three
 // 32-entry lookups (two pshufb each) give the three parts of every triple, and constant masks keep each byte's part.
 // Rows 0-5 are stored 32 bytes wide in increasing order (each overrun is overwritten by the next row), the last
-// exactly. Without it, one 4-byte store per cell in increasing order, the last exact.
+// exactly. Without it, WriteTriples.
 inline void ExpandTriples7(const uint64_t (&v)[8], uint8_t* out) {
 #if defined(__AVX2__)
   static_assert(kNumCellCodes + 1 <= 32);
@@ -229,15 +235,10 @@ inline void ExpandTriples7(const uint64_t (&v)[8], uint8_t* out) {
   const uint64_t tail = static_cast<uint64_t>(_mm256_extract_epi64(last, 2));  // bytes 16-23 of the row
   std::memcpy(out + 142, &tail, 5);
 #else
-  uint8_t code[64];
-  std::memcpy(code, v, sizeof(code));
-  for (int i = 0; i < 7; ++i) {
-    for (int j = 0; j < 7; ++j) {
-      if (i == 6 && j == 6) break;
-      std::memcpy(out + 3 * (i * 7 + j), kTriples[code[8 * i + j]].b, 4);
-    }
-  }
-  std::memcpy(out + 3 * 48, kTriples[code[8 * 6 + 6]].b, 3);
+  uint8_t code[49];
+  for (int i = 0; i < 7; ++i)
+    for (int j = 0; j < 7; ++j) code[7 * i + j] = static_cast<uint8_t>(v[i] >> (8 * j));
+  WriteTriples<49>(code, out);
 #endif
 }
 

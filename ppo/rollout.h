@@ -16,8 +16,8 @@
 // policy branch alone, and each row's V(s_t) and bonus come from the value branch, batched over up to
 // kInferChunk columns, in row order (so the one Lambda sees env order, as above). With a second core the lane runs
 // on it while the owner steps on, up to a pass of 64 rows behind (row t is the lane's once its action is drawn),
-// and sleeps between passes; without one the owner runs it after its last step. A column's value and phi(s) do not depend on the batch (nn/actor_critic.h),
-// so both ways give the same bits as a value computed in the block step.
+// and sleeps between passes; without one the owner runs it after its last step. A column's value and phi(s) do not
+// depend on the batch (nn/actor_critic.h), so both ways give the same bits as a value computed in the block step.
 //
 // Sync mode is thus the pool's step run inline at lag 0, on the same env: there is one env, no hand-off, and the two
 // ways differ only where the policy's input comes from (VecNormalize's live statistics, which SB3 updates every step
