@@ -11,6 +11,7 @@
 #include "nn/actor_critic.h"
 #include "nn/adam.h"
 #include "nn/clip_grad_norm.h"
+#include "nn/input_rows.h"
 #include "nn/precision.h"
 #include "random_matrix.h"
 
@@ -84,6 +85,39 @@ void BM_ForwardBackward(benchmark::State& state) {
   state.counters["samples/s"] = benchmark::Counter(batch, benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_ForwardBackward)->ArgsProduct({{64, 512, 2048}, {0, 1}});
+
+// The same float32 pass on obs whose rows are zero where the study's are (the state channel of every cell and the
+// colour of the agent's own one: 97 of 147 rows live), with the net skipping them (nn/input_rows.h): the
+// compacted packing, the shorter products and the gradient's expansion, against BM_ForwardBackward/B/0 in the same
+// run. GFLOP/s counts the full network's work, so it reads as the rate the skipping is worth.
+void BM_ForwardBackwardSkippingRows(benchmark::State& state) {
+  const int batch = static_cast<int>(state.range(0));
+  const ActorCriticConfig cfg;
+  ActorCritic net(cfg, 1);
+  Matrix obs = RandomMatrix(cfg.obs_dim, batch, 3);
+  for (int i = 2; i < cfg.obs_dim; i += 3) obs.row(i).setZero();
+  obs.row(3 * (6 * 7 + 3) + 1).setZero();
+  InputRows rows;
+  rows.Reset(cfg.obs_dim);
+  rows.Observe(obs.data(), static_cast<std::size_t>(batch));
+  Matrix live(rows.count(), batch);
+  for (int c = 0; c < batch; ++c) rows.Select(obs.col(c).data(), live.col(c).data());
+  net.SetInputRows(&rows);
+  const Matrix dlogits = RandomMatrix(cfg.n_actions, batch, 4) * (1.0f / batch);
+  const Matrix dvalues = RandomMatrix(1, batch, 5) * (1.0f / batch);
+  net.Reserve(batch);
+  for (auto _ : state) {
+    net.Forward(live);
+    net.Backward(dlogits, dvalues);
+    benchmark::DoNotOptimize(net.grads().data());
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel(std::to_string(rows.count()) + " of " + std::to_string(cfg.obs_dim) + " rows");
+  state.counters["GFLOP/s"] = benchmark::Counter(2.0 * MnkPerSample(cfg) * batch * 1e-9,
+                                                 benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["samples/s"] = benchmark::Counter(batch, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_ForwardBackwardSkippingRows)->Arg(64)->Arg(512);
 
 void BM_Infer(benchmark::State& state) {
   const int batch = static_cast<int>(state.range(0));

@@ -2,7 +2,7 @@
 # Explicit sources: adding a file is a reviewed change to this list, not a side effect of a glob.
 add_library(gridppo_nn
   activation.cc actor_critic.cc adam.cc atomic_file.cc categorical.cc clip_grad_norm.cc dense_backward.cc dense_bf16.cc
-  dense_forward.cc init.cc linear.cc mlp.cc parameter_io.cc precision.cc safetensors.cc user_file.cc)
+  dense_forward.cc init.cc input_rows.cc linear.cc mlp.cc parameter_io.cc precision.cc safetensors.cc user_file.cc)
 add_library(gridppo::nn ALIAS gridppo_nn)
 # The bf16 kernels are compiled for another instruction set (a target pragma) and mirror dense_forward.cc's panel
 # names: in a unity build (the sanitizer presets) they stay a translation unit of their own.

@@ -151,6 +151,23 @@ void ActorCritic::PackLayer(const float* params, float* packed, const LinearSlot
   PackLinear(config_.precision, params + s.w_offset, params + s.b_offset, s.in, s.out, packed + s.packed_offset);
 }
 
+void ActorCritic::PackTrainingLayer(float* packed, const LinearSlot& s) const {
+  PackLayer(params_.data(), packed, s);
+  const bool first = (pi_.num_layers() > 0 && s.w_offset == pi_.layer(0).w_offset) ||
+                     (vf_.num_layers() > 0 && s.w_offset == vf_.layer(0).w_offset);
+  if (first && input_rows_ != nullptr) input_rows_->CompactPacked(packed + s.packed_offset, s.out);
+}
+
+bool ActorCritic::CanSkipInputRows() const {
+  return config_.precision == Precision::kFloat32 && pi_.num_layers() > 0 &&
+         (config_.shared_trunk || vf_.num_layers() > 0);
+}
+
+void ActorCritic::SetInputRows(const InputRows* rows) {
+  assert(rows == nullptr || (CanSkipInputRows() && rows->dim() == config_.obs_dim));
+  input_rows_ = rows;
+}
+
 void ActorCritic::Pack(const float* params, float* packed) const {
   ForEachLayer([&](const LinearSlot& s) { PackLayer(params, packed, s); });
 }
@@ -183,7 +200,7 @@ std::size_t ActorCritic::LayerCut(std::size_t offset) const {
 
 void ActorCritic::PackRange(float* packed, std::size_t begin, std::size_t end) const {
   ForEachLayer([&](const LinearSlot& s) {
-    if (s.w_offset >= begin && s.w_offset < end) PackLayer(params_.data(), packed, s);
+    if (s.w_offset >= begin && s.w_offset < end) PackTrainingLayer(packed, s);
   });
 }
 
@@ -198,7 +215,7 @@ void ActorCritic::ReserveInference(InferenceWorkspace& ws, int max_batch) const 
 
 void ActorCritic::ForwardBranchImpl(Branch b, const float* packed, const ConstMatrixRef& obs,
                                     InferenceWorkspace& ws) const {
-  assert(obs.rows() == config_.obs_dim);
+  assert(obs.rows() == config_.obs_dim || (input_rows_ != nullptr && obs.rows() == input_rows_->count()));
   const auto batch = static_cast<int>(obs.cols());
   ReserveInference(ws, batch);
   const bool policy = b == Branch::kPolicy;
@@ -281,24 +298,27 @@ void ActorCritic::ReserveTraining(TrainingWorkspace& ws, int max_batch) const {
 void ActorCritic::Reserve(int max_batch) { ReserveTraining(ws_, max_batch); }
 
 PackedParams ActorCritic::PackParams() {
-  Pack(params_.data(), packed_.data());
+  ForEachLayer([&](const LinearSlot& s) { PackTrainingLayer(packed_.data(), s); });
   return {packed_.data()};
 }
 
 void ActorCritic::Forward(PackedParams packed, const ConstMatrixRef& obs, TrainingWorkspace& ws) const {
+  assert(obs.rows() == TrainingObsRows());
   ReserveTraining(ws, static_cast<int>(obs.cols()));
   ForwardImpl(packed.data, obs, ws.fwd);
   ws.obs_data = obs.data();
+  ws.obs_rows = obs.rows();
   ws.obs_stride = obs.outerStride();
   ws.batch = static_cast<int>(obs.cols());
 }
 
 void ActorCritic::ForwardBranch(Branch b, PackedParams packed, const ConstMatrixRef& obs,
                                 TrainingWorkspace& ws) const {
-  assert(!config_.shared_trunk);
+  assert(!config_.shared_trunk && obs.rows() == TrainingObsRows());
   ReserveTraining(ws, static_cast<int>(obs.cols()));
   ForwardBranchImpl(b, packed.data, obs, ws.fwd);
   ws.obs_data = obs.data();
+  ws.obs_rows = obs.rows();
   ws.obs_stride = obs.outerStride();
   ws.batch = static_cast<int>(obs.cols());
 }
@@ -319,7 +339,7 @@ void ActorCritic::BackwardBranch(Branch b, TrainingWorkspace& ws, const ConstMat
   MatrixRef d_latent_ref(d_latent);
   LinearBackward(config_.precision, WeightT(p, head), trunk.Output(obs, trunk_ws, batch), d_out, WeightT(g, head),
                  Bias(g, head), &d_latent_ref);
-  trunk.Backward(p, obs, trunk_ws, d_latent, g, nullptr);
+  trunk.Backward(p, obs, trunk_ws, d_latent, g, nullptr, input_rows_);
 }
 
 void ActorCritic::Forward(const ConstMatrixRef& obs) {
@@ -358,13 +378,13 @@ void ActorCritic::Backward(TrainingWorkspace& ws, const ConstMatrixRef& dlogits,
     LinearBackward(config_.precision, WeightT(p, value_), pi_.Output(obs, ws.fwd.pi, batch), dvalues,
                    WeightT(g, value_), Bias(g, value_), &dvf_ref);
     dpi += dvf;
-    pi_.Backward(p, obs, ws.fwd.pi, dpi, g, nullptr);
+    pi_.Backward(p, obs, ws.fwd.pi, dpi, g, nullptr, input_rows_);
     return;
   }
   LinearBackward(config_.precision, WeightT(p, value_), vf_.Output(obs, ws.fwd.vf, batch), dvalues,
                  WeightT(g, value_), Bias(g, value_), &dvf_ref);
-  pi_.Backward(p, obs, ws.fwd.pi, dpi, g, nullptr);
-  vf_.Backward(p, obs, ws.fwd.vf, dvf, g, nullptr);
+  pi_.Backward(p, obs, ws.fwd.pi, dpi, g, nullptr, input_rows_);
+  vf_.Backward(p, obs, ws.fwd.vf, dvf, g, nullptr, input_rows_);
 }
 
 }  // namespace gridppo::nn

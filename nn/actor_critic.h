@@ -36,6 +36,7 @@
 
 #include "nn/activation.h"
 #include "nn/init.h"
+#include "nn/input_rows.h"
 #include "nn/mlp.h"
 #include "nn/precision.h"
 #include "nn/types.h"
@@ -89,6 +90,7 @@ struct TrainingWorkspace {
   InferenceWorkspace fwd;
   Matrix dpi, dvf;                   // dL/d(latent) of each trunk
   const float* obs_data = nullptr;   // the obs of the last Forward (the caller keeps it alive until Backward)
+  Eigen::Index obs_rows = 0;         // its rows: obs_dim, or the live rows' count (ActorCritic::SetInputRows)
   Eigen::Index obs_stride = 0;       // its outer stride (a column block of a bigger matrix is allowed)
   int batch = 0;
   auto logits() const { return fwd.logits.leftCols(batch); }  // [n_actions x B]
@@ -144,6 +146,19 @@ class ActorCritic {
   // dlogits [n_actions x B], dvalues [1 x B]: gradients of the (already batch-averaged) loss w.r.t. the outputs
   // of the last Forward. Overwrites grads() (zero_grad + backward). dlogits/dvalues are not modified.
   void Backward(const ConstMatrixRef& dlogits, const ConstMatrixRef& dvalues);
+
+  // --- Skipping input rows that are zero (input_rows.h) ---
+  // Whether the training passes can skip rows: float32 products, and trunks with layers (the rows are the first
+  // layers' depth). bf16 sums two features per instruction, so dropping one would regroup the pairs and move bits.
+  bool CanSkipInputRows() const;
+  // Learner thread, between passes. With rows set (CanSkipInputRows, rows->dim() == obs_dim), PackParams and
+  // PackRange compact the first layers' packed blocks to rows->rows(), and every training Forward / Backward
+  // (member, sharded and branch) takes obs holding those rows only (InputRows::Select of each column): the same
+  // numbers, bit for bit, as the full obs on the full blocks, when every skipped row is zero in those obs. Pack and
+  // Infer are untouched (snapshots for actors and evaluation keep every row). null: every row again. The caller
+  // keeps *rows alive and unchanged while it is set.
+  void SetInputRows(const InputRows* rows);
+  const InputRows* input_rows() const { return input_rows_; }
 
   // --- Sharded training path ---
   // Learner thread: packs the live parameters for the const Forward below (once per parameter version).
@@ -210,6 +225,10 @@ class ActorCritic {
   const Mlp& vf_chain() const { return config_.shared_trunk ? pi_ : vf_; }
   // One layer's packed copy from `params` (Pack's and PackRange's one call to PackLinear).
   void PackLayer(const float* params, float* packed, const LinearSlot& s) const;
+  // PackLayer from the live parameters for the training passes: a first layer compacted to the input rows if set.
+  void PackTrainingLayer(float* packed, const LinearSlot& s) const;
+  // The obs rows a training pass takes: obs_dim, or the input rows' count.
+  int TrainingObsRows() const { return input_rows_ != nullptr ? input_rows_->count() : config_.obs_dim; }
   static std::size_t LayerBegin(const LinearSlot& s) { return s.w_offset; }
   static std::size_t LayerEnd(const LinearSlot& s) { return s.b_offset + static_cast<std::size_t>(s.out); }
   // f(slot) for every layer: the trunks' in order, then the two heads.
@@ -232,10 +251,12 @@ class ActorCritic {
   Vector params_, grads_;
   std::vector<float> packed_;  // Forward's packed copy of params_, refreshed on every Forward
 
+  const InputRows* input_rows_ = nullptr;  // SetInputRows
+
   // Training state of the member-workspace path.
   TrainingWorkspace ws_;
-  Eigen::Map<const Matrix, 0, Eigen::OuterStride<>> LastObs(const TrainingWorkspace& ws) const {
-    return {ws.obs_data, config_.obs_dim, ws.batch, Eigen::OuterStride<>(ws.obs_stride)};
+  static Eigen::Map<const Matrix, 0, Eigen::OuterStride<>> LastObs(const TrainingWorkspace& ws) {
+    return {ws.obs_data, ws.obs_rows, ws.batch, Eigen::OuterStride<>(ws.obs_stride)};
   }
 };
 

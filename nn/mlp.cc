@@ -17,6 +17,7 @@ void MlpWorkspace::Reserve(const Mlp& mlp, int max_batch) {
   }
   d0.resize(widest, max_batch);
   d1.resize(widest, max_batch);
+  if (mlp.num_layers() > 0) dw_live.resize(mlp.in_dim(), mlp.layer(0).out);
   capacity_ = max_batch;
 }
 
@@ -65,7 +66,7 @@ void Mlp::Forward(const float* packed, const ConstMatrixRef& x, MlpWorkspace& ws
 }
 
 void Mlp::Backward(const float* params, const ConstMatrixRef& x, MlpWorkspace& ws, MatrixRef dh_top, float* grads,
-                   MatrixRef* dx) const {
+                   MatrixRef* dx, const InputRows* rows) const {
   const Eigen::Index batch = x.cols();
   if (layers_.empty()) {
     if (dx != nullptr) *dx = dh_top;
@@ -87,6 +88,11 @@ void Mlp::Backward(const float* params, const ConstMatrixRef& x, MlpWorkspace& w
                      WeightT(grads, s), Bias(grads, s), &dprev_ref);
       new (&dz) MatrixMap(scratch[next], s.in, batch);
       next ^= 1;
+    } else if (rows != nullptr) {
+      assert(dx == nullptr && x.rows() == rows->count() && rows->dim() == s.in);
+      MatrixMap live(ws.dw_live.data(), rows->count(), s.out);
+      LinearBackward(precision_, WeightT(params, s), x, dz, live, Bias(grads, s), nullptr);
+      rows->Expand(live.data(), s.out, grads + s.w_offset);
     } else {
       LinearBackward(precision_, WeightT(params, s), x, dz, WeightT(grads, s), Bias(grads, s), dx);
     }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "nn/activation.h"
+#include "nn/input_rows.h"
 #include "nn/types.h"
 
 namespace gridppo::nn {
@@ -27,13 +28,15 @@ struct LinearSlot {
 class Mlp;
 
 // Per-thread buffers: h[i] is layer i's post-activation output [width_i x capacity]; d0/d1 hold dL/dh while
-// walking backwards. Reserve() allocates; afterwards batches up to capacity() allocate nothing.
+// walking backwards; dw_live the first layer's dL/dW^T over the live input rows, when Backward skips rows.
+// Reserve() allocates; afterwards batches up to capacity() allocate nothing.
 class MlpWorkspace {
  public:
   void Reserve(const Mlp& mlp, int max_batch);
   int capacity() const { return capacity_; }
   std::vector<Matrix> h;
   Matrix d0, d1;
+  Matrix dw_live;
 
  private:
   int capacity_ = 0;
@@ -60,14 +63,17 @@ class Mlp {
   // Writes every layer's packed copy of `params` into `packed`.
   void Pack(const float* params, float* packed) const;
   // ws.h[i].leftCols(B) = f(W_i h_{i-1} + b_i), h_0 = x, from the packed vector. Requires ws reserved for >= B
-  // columns.
+  // columns. x may hold only the live rows of the input (InputRows) when the first layer's packed block was
+  // compacted to them (InputRows::CompactPacked): its rows are the product's depth.
   void Forward(const float* packed, const ConstMatrixRef& x, MlpWorkspace& ws) const;
 
   // Backward from dL/dh_k (`dh_top`, [out_dim x B], overwritten as scratch). Overwrites this chain's slice of
   // `grads`. If dx is non-null it receives dL/dx (skipped otherwise: the first layer's input is the observation,
   // whose gradient nobody needs, and W_1^T dz is the second-largest product of the pass).
+  // With `rows` (non-null, dx null), x holds only rows->rows() of the input, as in Forward: the first layer's
+  // dL/dW^T is computed over them and spread to its full tensor by InputRows::Expand.
   void Backward(const float* params, const ConstMatrixRef& x, MlpWorkspace& ws, MatrixRef dh_top, float* grads,
-                MatrixRef* dx) const;
+                MatrixRef* dx, const InputRows* rows = nullptr) const;
 
   // Output of the chain after Forward (x itself if the chain is empty).
   ConstMatrixRef Output(const ConstMatrixRef& x, const MlpWorkspace& ws, int batch) const;

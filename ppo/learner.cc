@@ -183,6 +183,7 @@ void Learner::ComputeAdvantages() {
 
 void Learner::MinibatchColumns::Resize(int obs_size, int b) {
   obs.resize(obs_size, b);
+  obs_rows = obs_size;
   actions.resize(b);
   old_log_prob.resize(b);
   old_values.resize(b);
@@ -193,7 +194,7 @@ void Learner::MinibatchColumns::Resize(int obs_size, int b) {
 PpoMinibatch Learner::MinibatchColumns::View() const {
   const auto cols = static_cast<size_t>(m);
   return {
-      .obs = nn::ConstMatrixMap(obs.data(), obs.rows(), m),
+      .obs = nn::ConstMatrixMap(obs.data(), obs_rows, m),
       .actions = std::span<const int32_t>(actions.data(), cols),
       .old_log_prob = std::span<const float>(old_log_prob.data(), cols),
       .old_values = std::span<const float>(old_values.data(), cols),
@@ -207,19 +208,42 @@ void Learner::GatherMinibatch(const int32_t* indices, int n, MinibatchColumns& o
   const size_t global_per_slab = static_cast<size_t>(cfg_.ppo.n_steps) * cfg_.env.n_envs;
   const auto n_global = static_cast<size_t>(cfg_.env.n_envs), n_local = static_cast<size_t>(slice_.n_envs);
   const auto first = static_cast<size_t>(slice_.first_env);
-  const int obs_size = cfg_.env.ObsSize();
+  const auto obs_size = static_cast<size_t>(cfg_.env.ObsSize());
+  constexpr size_t kNotMine = ~size_t{0};
+  // The global index (slab, step, global env) -> this rank's (slab, step, local env), or kNotMine.
+  const auto local = [&](int c) {
+    const auto s = static_cast<size_t>(indices[c]);
+    if (comm_ == nullptr) return s;
+    const size_t k = s / global_per_slab, i = s % global_per_slab, e = i % n_global;
+    if (e < first || e >= first + n_local) return kNotMine;
+    return k * per_slab + (i / n_global) * n_local + (e - first);
+  };
+  const auto obs_of = [&](size_t s) { return cur_[s / per_slab]->obs.data() + (s % per_slab) * obs_size; };
+  // The columns are scattered over the update's slabs (megabytes, past L2): each one's cache lines are requested
+  // this many columns ahead, so their misses overlap instead of stalling the copy one after another.
+  constexpr int kAhead = 6;
+  const auto prefetch = [&](int c) {
+    if (c >= n) return;
+    const size_t s = local(c);
+    if (s == kNotMine) return;
+    const char* p = reinterpret_cast<const char*>(obs_of(s));
+    for (size_t b = 0; b < obs_size * sizeof(float); b += 64) __builtin_prefetch(p + b);
+  };
+  for (int c = 0; c < kAhead; ++c) prefetch(c);
+  const auto live = static_cast<size_t>(input_rows_.count());
   int j = 0;
   for (int c = 0; c < n; ++c) {
-    // The global index (slab, step, global env) -> this rank's (slab, step, local env), or not this rank's.
-    size_t s = static_cast<size_t>(indices[c]);
-    if (comm_ != nullptr) {
-      const size_t k = s / global_per_slab, i = s % global_per_slab, e = i % n_global;
-      if (e < first || e >= first + n_local) continue;
-      s = k * per_slab + (i / n_global) * n_local + (e - first);
-    }
+    prefetch(c + kAhead);
+    const size_t s = local(c);
+    if (s == kNotMine) continue;
     const TrajectorySlab& slab = *cur_[s / per_slab];
     const size_t i = s % per_slab;
-    std::copy_n(slab.obs.data() + i * obs_size, obs_size, out.obs.col(j).data());
+    float* dst = out.obs.data() + static_cast<size_t>(j) * live;
+    if (input_rows_.all()) {
+      std::copy_n(obs_of(s), obs_size, dst);
+    } else {
+      input_rows_.Select(obs_of(s), dst);
+    }
     out.actions[j] = slab.action[i];
     out.old_log_prob[j] = slab.log_prob[i];
     out.old_values[j] = slab.value[i];
@@ -228,6 +252,7 @@ void Learner::GatherMinibatch(const int32_t* indices, int n, MinibatchColumns& o
     ++j;
   }
   out.m = j;
+  out.obs_rows = input_rows_.count();
 }
 
 PpoLossStats Learner::ComputeAcrossRanks(const PpoMinibatch& mine, int b) {
@@ -257,10 +282,27 @@ PpoLossStats Learner::ComputeAcrossRanks(const PpoMinibatch& mine, int b) {
   return loss_.Combine({&total, 1}, b);
 }
 
+void Learner::FindInputRows() {
+  const int obs_size = cfg_.env.ObsSize();
+  if (!net_.CanSkipInputRows()) {
+    input_rows_ = nn::InputRows(obs_size);
+    return;
+  }
+  input_rows_.Reset(obs_size);
+  for (const TrajectorySlab* slab : cur_) input_rows_.Observe(slab->obs.data(), slab->obs.size() / obs_size);
+}
+
 void Learner::TrainEpochs(double lr) {
   const int b = cfg_.ppo.batch_size;
   const int n_batches = static_cast<int>(samples_ / b);
   pg_losses_.clear(), value_losses_.clear(), entropy_losses_.clear(), clip_fractions_.clear();
+  // The net skips the rows that are zero in all of this update's obs, and only while it trains on them.
+  FindInputRows();
+  net_.SetInputRows(input_rows_.all() ? nullptr : &input_rows_);
+  struct ClearRows {
+    nn::ActorCritic& net;
+    ~ClearRows() { net.SetInputRows(nullptr); }
+  } clear_rows{net_};
   bool continue_training = true;
   bool packed_current = false;  // the net's packed copy is of its current parameters (packed in the last step)
   for (int epoch = 0; epoch < cfg_.ppo.n_epochs && continue_training; ++epoch) {

@@ -130,6 +130,8 @@ class Learner {
   // max |ratio - 1| over the first minibatch of the last update: 0 exactly when the rollout's and the update's
   // forward passes agree bit for bit (they must: the policy has not changed yet).
   double first_minibatch_ratio_deviation() const { return first_ratio_dev_; }
+  // The input rows the last update's passes ran on (nn/input_rows.h): the rows nonzero in some obs of its slabs.
+  const nn::InputRows& input_rows() const { return input_rows_; }
 
   nn::ActorCritic& net() { return net_; }
   const nn::ActorCritic& net() const { return net_; }
@@ -164,10 +166,13 @@ class Learner {
   void RecordSlabStats();
   void ComputeAdvantages();
   void TrainEpochs(double lr);
+  // input_rows_ of the K slabs in cur_ (every row when the net cannot skip any).
+  void FindInputRows();
   // One minibatch's columns, gathered from the slabs. There are two: while the policy branch's loss terms run, the
   // value branch's thread gathers the next minibatch into the other one (PpoLoss's side task).
   struct MinibatchColumns {
-    nn::Matrix obs;
+    nn::Matrix obs;     // [obs_size x b] of storage; the first m columns of obs_rows floats each, contiguous
+    int obs_rows = 0;   // the update's live input rows (input_rows_.count())
     std::vector<int32_t> actions;
     std::vector<float> old_log_prob, old_values, advantages, returns;
     int m = 0;  // columns gathered
@@ -217,6 +222,9 @@ class Learner {
   // [K][n_steps][n_envs], the flattened index space of the update.
   std::vector<float> rewards_, advantages_, returns_;
   std::vector<int32_t> permutation_;
+  // The input rows that are nonzero somewhere in the update's obs (cur_'s slabs): the minibatches hold those rows
+  // only, and the net's training passes skip the others (nn/input_rows.h), with the same bits.
+  nn::InputRows input_rows_;
   // Minibatch gather buffers: the current one, and the next one the side task fills.
   MinibatchColumns mb_[2];
   std::function<void()> gather_next_;  // gathers next_indices_ into mb_[next_buffer_]

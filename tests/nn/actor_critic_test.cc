@@ -11,6 +11,7 @@
 
 #include "nn/categorical.h"
 #include "nn/clip_grad_norm.h"
+#include "nn/dense_backward.h"
 #include "test_util.h"
 
 namespace gridppo::nn {
@@ -381,6 +382,81 @@ TEST(ActorCriticTest, BranchesGiveTheWholePassBitForBit) {
       ASSERT_NE(owner[i], -1) << "parameter " << i << " in no branch layer";
       ASSERT_EQ(parts[i], whole[i]) << "parameter " << i << ", branch " << owner[i];
     }
+  }
+}
+
+// A net that skips the input rows which are zero in every column (SetInputRows, on obs holding the live rows only)
+// gives the full pass's logits, values and gradient bit for bit: the member pass, the branches on a PackRange'd
+// buffer, with separate and with shared trunks. Pack() for actors keeps every row meanwhile. (dW to rounding
+// where the backward is Eigen's, whose order follows the shape: dense_backward.h.)
+TEST(ActorCriticTest, SkippingZeroInputRowsGivesTheFullPassBitForBit) {
+  for (const bool shared : {false, true}) {
+    ActorCriticConfig cfg;
+    cfg.shared_trunk = shared;
+    cfg.init = Init::kDefault;
+    ActorCritic full(cfg, 5), skip(cfg, 5);
+    ASSERT_TRUE(skip.CanSkipInputRows());
+    const int batch = 45;
+    Matrix obs = RandomMatrix(147, batch, 7);
+    for (int i = 2; i < 147; i += 3) obs.row(i).setZero();  // the state channel
+    obs.row(4).setConstant(-0.0f);  // a colour row of negative zeros
+    InputRows rows;
+    rows.Reset(147);
+    rows.Observe(obs.data(), batch);
+    ASSERT_EQ(rows.count(), 97);
+    Matrix live(rows.count(), batch);
+    for (int c = 0; c < batch; ++c) rows.Select(obs.col(c).data(), live.col(c).data());
+    const Matrix dl = RandomMatrix(7, batch, 8, 1.0f / batch), dv = RandomMatrix(1, batch, 9, 1.0f / batch);
+
+    full.Forward(obs);
+    full.Backward(dl, dv);
+    skip.SetInputRows(&rows);
+    skip.Forward(live);
+    skip.Backward(dl, dv);
+    const auto expect_same = [&](std::span<const float> got, const std::string& what) {
+      for (std::size_t i = 0; i < got.size(); ++i) {
+        if (kDenseBackwardFixedOrder) {
+          ASSERT_EQ(got[i], full.grads()[i]) << what << ", parameter " << i << ", shared " << shared;
+        } else {
+          ASSERT_NEAR(got[i], full.grads()[i], 1e-5f * (1 + std::fabs(full.grads()[i]))) << what << " " << i;
+        }
+      }
+    };
+    EXPECT_TRUE(skip.logits() == full.logits()) << shared;
+    EXPECT_TRUE(skip.values() == full.values()) << shared;
+    expect_same(skip.grads(), "member pass");
+
+    std::vector<float> snapshot(full.packed_size()), expect(full.packed_size());
+    skip.Pack(skip.params().data(), snapshot.data());
+    full.Pack(full.params().data(), expect.data());
+    EXPECT_EQ(snapshot, expect) << "Pack() is for actors: it keeps every row";
+
+    if (shared) continue;
+    skip.PackRange(skip.packed_buffer(), 0, skip.num_params());
+    Vector parts = Vector::Constant(static_cast<Eigen::Index>(skip.num_params()), std::nanf(""));
+    TrainingWorkspace ws[2];
+    for (const int b : {0, 1}) {
+      const auto branch = b == 0 ? ActorCritic::Branch::kPolicy : ActorCritic::Branch::kValue;
+      skip.ForwardBranch(branch, skip.PackedCurrent(), live, ws[b]);
+      skip.BackwardBranch(branch, ws[b], b == 0 ? ConstMatrixRef(dl) : ConstMatrixRef(dv),
+                          {parts.data(), skip.num_params()});
+    }
+    EXPECT_TRUE(ws[0].logits() == full.logits());
+    EXPECT_TRUE(ws[1].values() == full.values());
+    expect_same({parts.data(), skip.num_params()}, "branches");
+  }
+}
+
+TEST(ActorCriticTest, OnlyFloat32NetsWithTrunksSkipInputRows) {
+  ActorCriticConfig cfg;
+  EXPECT_TRUE(ActorCritic(cfg, 1).CanSkipInputRows());
+  cfg.vf_widths = {};
+  EXPECT_FALSE(ActorCritic(cfg, 1).CanSkipInputRows()) << "the value head reads the obs itself";
+  cfg.shared_trunk = true;
+  EXPECT_TRUE(ActorCritic(cfg, 1).CanSkipInputRows());
+  if (CpuHasBf16()) {
+    cfg.precision = Precision::kBf16;
+    EXPECT_FALSE(ActorCritic(cfg, 1).CanSkipInputRows()) << "bf16 sums pairs of rows";
   }
 }
 

@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "ppo/checkpoint.h"
@@ -56,6 +57,28 @@ TEST(LearnerTest, RatioIsExactlyOneOnTheFirstMinibatchOfEveryUpdate) {
     one_env.RunUpdate();
     EXPECT_EQ(one_env.first_minibatch_ratio_deviation(), 0.0) << "update " << one_env.update();
   }
+}
+
+// The update's net skips the input rows that are zero in all of its K slabs (nn/input_rows.h). In DoorKey with raw
+// obs and slabs of 16 steps, which rows are live changes from slab to slab (a door's state is nonzero only while a
+// door is in view), and a row live in any slab must not be skipped: the first minibatch draws from every slab, so
+// its ratio is exactly 1 only if the update's forward saw every nonzero row the rollout's did.
+TEST(LearnerTest, RatioIsExactlyOneWhenTheSlabsOfAnUpdateSeeDifferentRows) {
+  Config cfg = LoadConfig("doorkey8-ppo", std::nullopt,
+                          std::vector<std::string>{"env.n_envs=1", "ppo.n_steps=16", "ppo.batch_size=16",
+                                                   "oppo.multi_batch=4", "norm.norm_obs=false",
+                                                   "run.total_timesteps=3200", "run.seed=4"});
+  Learner learner(cfg);
+  int skipping = 0;
+  std::set<int> counts;
+  while (!learner.Done()) {
+    learner.RunUpdate();
+    EXPECT_EQ(learner.first_minibatch_ratio_deviation(), 0.0) << "update " << learner.update();
+    skipping += learner.input_rows().count() < cfg.env.ObsSize() ? 1 : 0;
+    counts.insert(learner.input_rows().count());
+  }
+  EXPECT_EQ(skipping, learner.update()) << "every update skips the rows no slab uses";
+  EXPECT_GT(counts.size(), 1u) << "the live rows should change between updates in this config";
 }
 
 TEST(LearnerTest, SameSeedGivesIdenticalCheckpointBytesWithOneAndTwoThreads) {
