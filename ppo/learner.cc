@@ -141,6 +141,7 @@ Learner::Learner(const Config& cfg, Communicator* comm)
   const int b = cfg.ppo.batch_size;
   loss_.Reserve(net_, b);
   for (MinibatchColumns& c : mb_) c.Resize(cfg_.env.ObsSize(), b);
+  if (net_.CanSkipInputRows()) live_obs_.reserve(local_samples_ * static_cast<size_t>(cfg_.env.ObsSize()));
   gather_next_ = [this] { GatherMinibatch(next_indices_, cfg_.ppo.batch_size, mb_[next_buffer_]); };
   rollout_.Reset();
   start_time_ = std::chrono::steady_clock::now();
@@ -218,19 +219,22 @@ void Learner::GatherMinibatch(const int32_t* indices, int n, MinibatchColumns& o
     if (e < first || e >= first + n_local) return kNotMine;
     return k * per_slab + (i / n_global) * n_local + (e - first);
   };
-  const auto obs_of = [&](size_t s) { return cur_[s / per_slab]->obs.data() + (s % per_slab) * obs_size; };
-  // The columns are scattered over the update's slabs (megabytes, past L2): each one's cache lines are requested
-  // this many columns ahead, so their misses overlap instead of stalling the copy one after another.
+  // Each column's obs: the slab's, or live_obs_'s when the update skips rows (`live` floats either way).
+  const auto live = static_cast<size_t>(input_rows_.count());
+  const auto obs_of = [&](size_t s) {
+    return input_rows_.all() ? cur_[s / per_slab]->obs.data() + (s % per_slab) * obs_size : live_obs_.data() + s * live;
+  };
+  // The columns are scattered over megabytes (past L2): each one's cache lines are requested this many columns
+  // ahead, so that their misses overlap instead of stalling the copies one after another.
   constexpr int kAhead = 6;
   const auto prefetch = [&](int c) {
     if (c >= n) return;
     const size_t s = local(c);
     if (s == kNotMine) return;
     const char* p = reinterpret_cast<const char*>(obs_of(s));
-    for (size_t b = 0; b < obs_size * sizeof(float); b += 64) __builtin_prefetch(p + b);
+    for (size_t b = 0; b < live * sizeof(float); b += 64) __builtin_prefetch(p + b);
   };
   for (int c = 0; c < kAhead; ++c) prefetch(c);
-  const auto live = static_cast<size_t>(input_rows_.count());
   int j = 0;
   for (int c = 0; c < n; ++c) {
     prefetch(c + kAhead);
@@ -238,12 +242,7 @@ void Learner::GatherMinibatch(const int32_t* indices, int n, MinibatchColumns& o
     if (s == kNotMine) continue;
     const TrajectorySlab& slab = *cur_[s / per_slab];
     const size_t i = s % per_slab;
-    float* dst = out.obs.data() + static_cast<size_t>(j) * live;
-    if (input_rows_.all()) {
-      std::copy_n(obs_of(s), obs_size, dst);
-    } else {
-      input_rows_.Select(obs_of(s), dst);
-    }
+    std::copy_n(obs_of(s), live, out.obs.data() + static_cast<size_t>(j) * live);
     out.actions[j] = slab.action[i];
     out.old_log_prob[j] = slab.log_prob[i];
     out.old_values[j] = slab.value[i];
@@ -290,6 +289,15 @@ void Learner::FindInputRows() {
   }
   input_rows_.Reset(obs_size);
   for (const TrajectorySlab* slab : cur_) input_rows_.Observe(slab->obs.data(), slab->obs.size() / obs_size);
+  if (input_rows_.all()) return;
+  const auto live = static_cast<size_t>(input_rows_.count());
+  live_obs_.resize(local_samples_ * live);  // within the capacity reserved at construction
+  float* dst = live_obs_.data();
+  for (const TrajectorySlab* slab : cur_) {
+    for (size_t i = 0; i < slab->obs.size(); i += static_cast<size_t>(obs_size), dst += live) {
+      input_rows_.Select(slab->obs.data() + i, dst);
+    }
+  }
 }
 
 void Learner::TrainEpochs(double lr) {

@@ -166,7 +166,7 @@ class Learner {
   void RecordSlabStats();
   void ComputeAdvantages();
   void TrainEpochs(double lr);
-  // input_rows_ of the K slabs in cur_ (every row when the net cannot skip any).
+  // input_rows_ of the K slabs in cur_ (every row when the net cannot skip any), and live_obs_ when it skips some.
   void FindInputRows();
   // One minibatch's columns, gathered from the slabs. There are two: while the policy branch's loss terms run, the
   // value branch's thread gathers the next minibatch into the other one (PpoLoss's side task).
@@ -225,6 +225,10 @@ class Learner {
   // The input rows that are nonzero somewhere in the update's obs (cur_'s slabs): the minibatches hold those rows
   // only, and the net's training passes skip the others (nn/input_rows.h), with the same bits.
   nn::InputRows input_rows_;
+  // [local samples][input_rows_.count()]: the update's obs over the live rows, in sample order (FindInputRows).
+  // The minibatches gather from it: a random column is then one contiguous copy of the live rows, against scalar
+  // picks over the slab's whole column, whose cache misses dominated the gather.
+  std::vector<float> live_obs_;
   // Minibatch gather buffers: the current one, and the next one the side task fills.
   MinibatchColumns mb_[2];
   std::function<void()> gather_next_;  // gathers next_indices_ into mb_[next_buffer_]

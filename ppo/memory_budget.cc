@@ -19,8 +19,10 @@ std::uint64_t RolloutBufferBytes(const Config& cfg) {
   const std::uint64_t slab = transitions * per_transition + static_cast<std::uint64_t>(cfg.env.n_envs) * per_env_end;
   const std::uint64_t ring = cfg.run.mode == RunMode::kAsync ? static_cast<std::uint64_t>(cfg.run.max_policy_lag) + 1 : 1;
   const std::uint64_t slabs = static_cast<std::uint64_t>(cfg.oppo.multi_batch) * ring;
-  // The learner's rewards, advantages, returns (float) and permutation (int32) over the whole update.
-  const std::uint64_t per_sample = 3 * sizeof(float) + sizeof(std::int32_t);
+  // The learner's rewards, advantages, returns (float) and permutation (int32) over the whole update, and in
+  // float32 its copy of the obs over their live rows (reserved for all of them).
+  const std::uint64_t live_obs = cfg.nn.precision == Precision::kFloat32 ? obs * sizeof(float) : 0;
+  const std::uint64_t per_sample = 3 * sizeof(float) + sizeof(std::int32_t) + live_obs;
   return slabs * slab + transitions * cfg.oppo.multi_batch * per_sample;
 }
 
