@@ -65,12 +65,10 @@ void BM_EigenSgemm(benchmark::State& state) {
 }
 BENCHMARK(BM_EigenSgemm)->Arg(512);
 
-void BM_ForwardBackward(benchmark::State& state) {
-  const int batch = static_cast<int>(state.range(0));
-  ActorCriticConfig cfg;
-  if (!PickPrecision(state, cfg)) return;
-  ActorCritic net(cfg, 1);
-  const Matrix obs = RandomMatrix(cfg.obs_dim, batch, 3);
+// Times net's member Forward + Backward on obs (its columns are the batch), GFLOP/s counted for the full network.
+void TimePasses(benchmark::State& state, ActorCritic& net, const Matrix& obs) {
+  const ActorCriticConfig& cfg = net.config();
+  const auto batch = static_cast<int>(obs.cols());
   const Matrix dlogits = RandomMatrix(cfg.n_actions, batch, 4) * (1.0f / batch);
   const Matrix dvalues = RandomMatrix(1, batch, 5) * (1.0f / batch);
   net.Reserve(batch);
@@ -83,6 +81,14 @@ void BM_ForwardBackward(benchmark::State& state) {
   state.counters["GFLOP/s"] = benchmark::Counter(2.0 * MnkPerSample(cfg) * batch * 1e-9,
                                                  benchmark::Counter::kIsIterationInvariantRate);
   state.counters["samples/s"] = benchmark::Counter(batch, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_ForwardBackward(benchmark::State& state) {
+  const int batch = static_cast<int>(state.range(0));
+  ActorCriticConfig cfg;
+  if (!PickPrecision(state, cfg)) return;
+  ActorCritic net(cfg, 1);
+  TimePasses(state, net, RandomMatrix(cfg.obs_dim, batch, 3));
 }
 BENCHMARK(BM_ForwardBackward)->ArgsProduct({{64, 512, 2048}, {0, 1}});
 
@@ -103,19 +109,8 @@ void BM_ForwardBackwardSkippingRows(benchmark::State& state) {
   Matrix live(rows.count(), batch);
   for (int c = 0; c < batch; ++c) rows.Select(obs.col(c).data(), live.col(c).data());
   net.SetInputRows(&rows);
-  const Matrix dlogits = RandomMatrix(cfg.n_actions, batch, 4) * (1.0f / batch);
-  const Matrix dvalues = RandomMatrix(1, batch, 5) * (1.0f / batch);
-  net.Reserve(batch);
-  for (auto _ : state) {
-    net.Forward(live);
-    net.Backward(dlogits, dvalues);
-    benchmark::DoNotOptimize(net.grads().data());
-    benchmark::ClobberMemory();
-  }
   state.SetLabel(std::to_string(rows.count()) + " of " + std::to_string(cfg.obs_dim) + " rows");
-  state.counters["GFLOP/s"] = benchmark::Counter(2.0 * MnkPerSample(cfg) * batch * 1e-9,
-                                                 benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["samples/s"] = benchmark::Counter(batch, benchmark::Counter::kIsIterationInvariantRate);
+  TimePasses(state, net, live);
 }
 BENCHMARK(BM_ForwardBackwardSkippingRows)->Arg(64)->Arg(512);
 
