@@ -289,6 +289,8 @@ void ActorCritic::InferBranch(Branch b, PackedParams policy, const ConstMatrixRe
 
 void ActorCritic::ReserveTraining(TrainingWorkspace& ws, int max_batch) const {
   ReserveInference(ws.fwd, max_batch);
+  ws.fwd.pi.ReserveSkipping(pi_);
+  ws.fwd.vf.ReserveSkipping(vf_);
   if (ws.dpi.cols() < max_batch) {
     ws.dpi.resize(pi_.out_dim(), max_batch);
     ws.dvf.resize(vf_chain().out_dim(), max_batch);

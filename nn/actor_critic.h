@@ -154,9 +154,10 @@ class ActorCritic {
   // Learner thread, between passes. With rows set (CanSkipInputRows, rows->dim() == obs_dim), PackParams and
   // PackRange compact the first layers' packed blocks to rows->rows(), and every training Forward / Backward
   // (member, sharded and branch) takes obs holding those rows only (InputRows::Select of each column): the same
-  // numbers, bit for bit, as the full obs on the full blocks, when every skipped row is zero in those obs. Pack and
-  // Infer are untouched (snapshots for actors and evaluation keep every row). null: every row again. The caller
-  // keeps *rows alive and unchanged while it is set.
+  // numbers as the full obs on the full blocks when every skipped row is zero in those obs, bit for bit where
+  // nn::kInputRowsExact. Pack and Infer are untouched (snapshots for actors and evaluation keep every row). null:
+  // every row again; the packed buffer stays compacted until the next PackParams. The caller keeps *rows alive
+  // and unchanged while it is set.
   void SetInputRows(const InputRows* rows);
   const InputRows* input_rows() const { return input_rows_; }
 

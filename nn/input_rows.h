@@ -4,12 +4,15 @@
 //   CompactPacked: a first layer's PackDense block over dim inputs -> the same layer's block over the live rows
 //   Expand:        dL/dW^T over the live rows [count x out] -> dL/dW^T [dim x out], +0 in the other rows
 //
-// Why it changes no bit (float32): every product is a chain s = +0, then s = fma(w, x, s) (dense_forward.h,
-// dense_backward.h). A term with x = +-0 adds w * x = +-0, and s is never -0 (a chain that starts at +0 cannot reach
-// -0 in round-to-nearest: an exact zero sum is +0), so s is unchanged. So W x + b over the live rows is W x + b over
-// all of them, bit for bit, and the skipped rows of x dz^T are the +0 that the full chains would give. The study's
-// observations leave a third of the rows at zero in every sample (the state channel of every cell, and the colour of
-// the agent's own cell), and the first layers are about 60% of a pass's multiply-adds.
+// Why it changes no bit (float32, finite weights): every product is a chain s = +0, then s = fma(w, x, s)
+// (dense_forward.h, dense_backward.h). A term with x = +-0 adds w * x = +-0, and s is never -0 (an exact zero sum
+// is +0 in round-to-nearest), so s is unchanged. So W x + b over the live rows is W x + b over all of them, bit for
+// bit, and the skipped rows of x dz^T are the +0 that the full chains would give. (One corner: a first product
+// smaller than 2^-149 in magnitude rounds to -0, and a skipped term would then have made that +0: a sign of zero,
+// only while every product so far has underflowed.) That holds where the backward keeps the fixed order
+// (kInputRowsExact); Eigen's GEMM picks its kernel by row index, so a compacted dW can round differently there.
+// The study's observations leave a third of the rows at zero in every sample (the state channel of every cell, and
+// the colour of the agent's own cell), and the first layers are about 60% of a pass's multiply-adds.
 //
 // Threading: Reset and Observe are for one thread; the const members are safe from any number of threads.
 #pragma once
@@ -18,7 +21,13 @@
 #include <span>
 #include <vector>
 
+#include "nn/dense_backward.h"
+
 namespace gridppo::nn {
+
+// Whether a pass on the live rows gives the full pass's bits in this build: the forward always does, the backward
+// where its products follow the fixed order (dense_backward.h).
+inline constexpr bool kInputRowsExact = kDenseBackwardFixedOrder;
 
 class InputRows {
  public:

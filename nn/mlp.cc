@@ -17,8 +17,11 @@ void MlpWorkspace::Reserve(const Mlp& mlp, int max_batch) {
   }
   d0.resize(widest, max_batch);
   d1.resize(widest, max_batch);
-  if (mlp.num_layers() > 0) dw_live.resize(mlp.in_dim(), mlp.layer(0).out);
   capacity_ = max_batch;
+}
+
+void MlpWorkspace::ReserveSkipping(const Mlp& mlp) {
+  if (mlp.num_layers() > 0 && dw_live.size() == 0) dw_live.resize(mlp.in_dim(), mlp.layer(0).out);
 }
 
 Mlp::Mlp(int in_dim, std::span<const int> widths, Activation activation, Precision precision,

@@ -28,11 +28,13 @@ struct LinearSlot {
 class Mlp;
 
 // Per-thread buffers: h[i] is layer i's post-activation output [width_i x capacity]; d0/d1 hold dL/dh while
-// walking backwards; dw_live the first layer's dL/dW^T over the live input rows, when Backward skips rows.
-// Reserve() allocates; afterwards batches up to capacity() allocate nothing.
+// walking backwards; dw_live the first layer's dL/dW^T over the live input rows, when Backward skips rows (sized by
+// ReserveSkipping, for training workspaces only). Reserve() allocates; afterwards batches up to capacity()
+// allocate nothing.
 class MlpWorkspace {
  public:
   void Reserve(const Mlp& mlp, int max_batch);
+  void ReserveSkipping(const Mlp& mlp);
   int capacity() const { return capacity_; }
   std::vector<Matrix> h;
   Matrix d0, d1;

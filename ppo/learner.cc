@@ -141,7 +141,8 @@ Learner::Learner(const Config& cfg, Communicator* comm)
   const int b = cfg.ppo.batch_size;
   loss_.Reserve(net_, b);
   for (MinibatchColumns& c : mb_) c.Resize(cfg_.env.ObsSize(), b);
-  if (net_.CanSkipInputRows()) live_obs_.reserve(local_samples_ * static_cast<size_t>(cfg_.env.ObsSize()));
+  input_rows_ = nn::InputRows(cfg_.env.ObsSize());
+  if (SkipsInputRows()) live_obs_.reserve(local_samples_ * static_cast<size_t>(cfg_.env.ObsSize()));
   gather_next_ = [this] { GatherMinibatch(next_indices_, cfg_.ppo.batch_size, mb_[next_buffer_]); };
   rollout_.Reset();
   start_time_ = std::chrono::steady_clock::now();
@@ -282,11 +283,8 @@ PpoLossStats Learner::ComputeAcrossRanks(const PpoMinibatch& mine, int b) {
 }
 
 void Learner::FindInputRows() {
+  if (!SkipsInputRows()) return;  // input_rows_ keeps every row (the constructor's)
   const int obs_size = cfg_.env.ObsSize();
-  if (!net_.CanSkipInputRows()) {
-    input_rows_ = nn::InputRows(obs_size);
-    return;
-  }
   input_rows_.Reset(obs_size);
   for (const TrajectorySlab* slab : cur_) input_rows_.Observe(slab->obs.data(), slab->obs.size() / obs_size);
   if (input_rows_.all()) return;

@@ -168,6 +168,8 @@ class Learner {
   void TrainEpochs(double lr);
   // input_rows_ of the K slabs in cur_ (every row when the net cannot skip any), and live_obs_ when it skips some.
   void FindInputRows();
+  // Only where skipping leaves every bit as it was (nn::kInputRowsExact): results never depend on it.
+  bool SkipsInputRows() const { return net_.CanSkipInputRows() && nn::kInputRowsExact; }
   // One minibatch's columns, gathered from the slabs. There are two: while the policy branch's loss terms run, the
   // value branch's thread gathers the next minibatch into the other one (PpoLoss's side task).
   struct MinibatchColumns {
@@ -223,7 +225,7 @@ class Learner {
   std::vector<float> rewards_, advantages_, returns_;
   std::vector<int32_t> permutation_;
   // The input rows that are nonzero somewhere in the update's obs (cur_'s slabs): the minibatches hold those rows
-  // only, and the net's training passes skip the others (nn/input_rows.h), with the same bits.
+  // only, and the net's training passes skip the others (nn/input_rows.h), with the same bits (SkipsInputRows).
   nn::InputRows input_rows_;
   // [local samples][input_rows_.count()]: the update's obs over the live rows, in sample order (FindInputRows).
   // The minibatches gather from it: a random column is then one contiguous copy of the live rows, against scalar

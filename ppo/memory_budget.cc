@@ -7,6 +7,8 @@
 #include <fstream>
 #include <string>
 
+#include "nn/input_rows.h"
+
 namespace gridppo::ppo {
 
 std::uint64_t RolloutBufferBytes(const Config& cfg) {
@@ -21,7 +23,8 @@ std::uint64_t RolloutBufferBytes(const Config& cfg) {
   const std::uint64_t slabs = static_cast<std::uint64_t>(cfg.oppo.multi_batch) * ring;
   // The learner's rewards, advantages, returns (float) and permutation (int32) over the whole update, and in
   // float32 its copy of the obs over their live rows (reserved for all of them).
-  const std::uint64_t live_obs = cfg.nn.precision == Precision::kFloat32 ? obs * sizeof(float) : 0;
+  const bool skips = cfg.nn.precision == Precision::kFloat32 && nn::kInputRowsExact;  // Learner::SkipsInputRows
+  const std::uint64_t live_obs = skips ? obs * sizeof(float) : 0;
   const std::uint64_t per_sample = 3 * sizeof(float) + sizeof(std::int32_t) + live_obs;
   return slabs * slab + transitions * cfg.oppo.multi_batch * per_sample;
 }

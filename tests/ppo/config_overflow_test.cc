@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "nn/input_rows.h"
 #include "ppo/config.h"
 #include "ppo/learner.h"
 #include "ppo/memory_budget.h"
@@ -69,7 +70,9 @@ TEST(ConfigOverflow, EvalSeedAndTypedOutOfRangeIntegers) {
 TEST(MemoryBudget, RolloutStorageIsCountedFromTheSlabColumns) {
   Config c = LoadConfig("", std::nullopt, {"env.n_envs=4", "ppo.n_steps=8", "ppo.batch_size=32"});
   const std::uint64_t obs = static_cast<std::uint64_t>(c.env.ObsSize());  // 147 for the 7x7 view
-  const std::uint64_t per_transition = 5 * obs + 44, per_env_end = 5 * obs + 5, per_sample = 16 + 4 * obs;
+  // per_sample: the learner's columns, and its copy of the obs over their live rows where it skips the others.
+  const std::uint64_t per_transition = 5 * obs + 44, per_env_end = 5 * obs + 5,
+                      per_sample = 16 + (nn::kInputRowsExact ? 4 * obs : 0);
   EXPECT_EQ(RolloutBufferBytes(c), 32 * per_transition + 4 * per_env_end + 32 * per_sample);
   c.oppo.multi_batch = 3;
   EXPECT_EQ(RolloutBufferBytes(c), 3 * (32 * per_transition + 4 * per_env_end) + 96 * per_sample);

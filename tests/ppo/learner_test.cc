@@ -77,6 +77,10 @@ TEST(LearnerTest, RatioIsExactlyOneWhenTheSlabsOfAnUpdateSeeDifferentRows) {
     skipping += learner.input_rows().count() < cfg.env.ObsSize() ? 1 : 0;
     counts.insert(learner.input_rows().count());
   }
+  if (!nn::kInputRowsExact) {
+    EXPECT_EQ(skipping, 0) << "a build whose backward has no fixed order skips nothing";
+    return;
+  }
   EXPECT_EQ(skipping, learner.update()) << "every update skips the rows no slab uses";
   EXPECT_GT(counts.size(), 1u) << "the live rows should change between updates in this config";
 }
