@@ -50,15 +50,15 @@ void InputRows::Plan() {
   const auto chunks = static_cast<std::size_t>((dim_ + 7) / 8);
   first_.assign(chunks, 0);
   live_.assign(chunks, 0);
-  lane_.assign(chunks, {});
-  keep_.assign(chunks, {});
+  std::array<int, 8> dead;
+  dead.fill(7);
+  lane_.assign(chunks, dead);
   int j = 0;
   for (std::size_t t = 0; t < chunks; ++t) {
     first_[t] = j;
     for (; j < count() && static_cast<std::size_t>(rows_[static_cast<std::size_t>(j)]) / 8 == t; ++j) {
       const auto r = static_cast<std::size_t>(rows_[static_cast<std::size_t>(j)] % 8);
       lane_[t][r] = j - first_[t];
-      keep_[t][r] = -1;
       ++live_[t];
     }
   }
@@ -81,8 +81,8 @@ void InputRows::CompactPacked(float* packed, int out) const {
 void InputRows::Expand(const float* compact, int out, float* grad_wt) const {
   const auto d = static_cast<std::size_t>(dim_), k = rows_.size();
 #if defined(__AVX2__)
-  // A chunk's live rows are consecutive in the compact column, so each chunk is one load of its live[t] lanes
-  // (masked, so nothing past the column is read), one permute into place and one AND with the live lanes.
+  // A chunk's live rows are consecutive in the compact column, so each chunk is one load of its live_[t] lanes
+  // (masked: nothing past the column is read, and the other lanes are +0) and one permute into place.
   const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   const std::size_t chunks = first_.size();
   const int tail = dim_ - 8 * static_cast<int>(chunks - 1);  // rows of the last chunk, 1..8
@@ -93,9 +93,7 @@ void InputRows::Expand(const float* compact, int out, float* grad_wt) const {
     for (std::size_t t = 0; t < chunks; ++t) {
       const __m256i take = _mm256_cmpgt_epi32(_mm256_set1_epi32(live_[t]), iota);
       const __m256i lanes = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(lane_[t].data()));
-      const __m256i keep = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(keep_[t].data()));
-      const __m256 v = _mm256_permutevar8x32_ps(_mm256_maskload_ps(src + first_[t], take), lanes);
-      const __m256 r = _mm256_and_ps(v, _mm256_castsi256_ps(keep));
+      const __m256 r = _mm256_permutevar8x32_ps(_mm256_maskload_ps(src + first_[t], take), lanes);
       if (t + 1 < chunks) {
         _mm256_storeu_ps(dst + 8 * t, r);
       } else {

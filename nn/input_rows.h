@@ -59,10 +59,11 @@ class InputRows {
   std::vector<int> rows_;
   std::vector<unsigned> seen_;  // per row, the OR of its magnitudes' bits over every Observe since Reset
   // Expand's plan, one entry per 8 rows of the full column, chunk t = [8 t, 8 t + 8): the live rows there are the
-  // compact column's [first_[t], first_[t] + live_[t]); lane r of the chunk takes element lane_[t][r] of that run
-  // where keep_[t][r] is -1 (row 8 t + r live), else +0. Rebuilt whenever rows_ changes.
+  // compact column's [first_[t], first_[t] + live_[t]), and lane r of the chunk takes element lane_[t][r] of that
+  // run. A dead lane takes element 7, which is past the run whenever the chunk has a dead lane, so it reads the
+  // masked load's +0. Rebuilt whenever rows_ changes.
   std::vector<int> first_, live_;
-  std::vector<std::array<int, 8>> lane_, keep_;
+  std::vector<std::array<int, 8>> lane_;
   void Plan();
 };
 
