@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "nn/dense_panel_avx2.h"
+#include "nn/dense_panel_avx512.h"
 #include "nn/types.h"
 
 namespace gridppo::nn {
@@ -16,7 +17,18 @@ float DenseBackwardReference(const float* a, std::ptrdiff_t stride_a, const floa
   return s;
 }
 
-#if defined(__AVX2__) && defined(__FMA__) && !defined(__AVX512F__)
+#if defined(__AVX512F__) || (defined(__AVX2__) && defined(__FMA__))
+
+// The panels' product: 16 rows per vector with AVX-512, 8 with AVX2; the same bits either way.
+template <bool kMaskedLoads>
+inline void Product(const float* a, std::ptrdiff_t lda, int rows, int depth, const float* b, std::ptrdiff_t sk,
+                    std::ptrdiff_t sc, int cols, float* z, std::ptrdiff_t ldz) {
+#if defined(__AVX512F__)
+  detail::Product16<kMaskedLoads>(a, lda, nullptr, rows, depth, b, sk, sc, cols, z, ldz);
+#else
+  detail::Product8<kMaskedLoads>(a, lda, nullptr, rows, depth, b, sk, sc, cols, z, ldz);
+#endif
+}
 
 void DenseGradWeight(const float* x, std::ptrdiff_t ldx, int in, const float* dz, std::ptrdiff_t lddz, int out,
                      int batch, float* grad_wt) {
@@ -24,7 +36,7 @@ void DenseGradWeight(const float* x, std::ptrdiff_t ldx, int in, const float* dz
   detail::CheckColumns(dz, batch, static_cast<std::size_t>(out), lddz);
   detail::CheckColumns(grad_wt, out, static_cast<std::size_t>(in), in);
   // Rows i (x's columns as the vectors, one per sample), depth b, columns o (dz's rows, one broadcast per sample).
-  detail::Product8<true>(x, ldx, nullptr, in, batch, dz, lddz, 1, out, grad_wt, in);
+  Product<true>(x, ldx, in, batch, dz, lddz, 1, out, grad_wt, in);
 }
 
 void DenseGradInput(const float* w, int in, int out, const float* dz, std::ptrdiff_t lddz, int batch, float* dx,
@@ -33,7 +45,7 @@ void DenseGradInput(const float* w, int in, int out, const float* dz, std::ptrdi
   detail::CheckColumns(dz, batch, static_cast<std::size_t>(out), lddz);
   detail::CheckColumns(dx, batch, static_cast<std::size_t>(in), lddx);
   // Rows i (W^T's columns as the vectors, one per output o), depth o, columns b (dz's columns).
-  detail::Product8<true>(w, in, nullptr, in, out, dz, 1, lddz, batch, dx, lddx);
+  Product<true>(w, in, in, out, dz, 1, lddz, batch, dx, lddx);
 }
 
 #else

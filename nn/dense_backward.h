@@ -1,22 +1,23 @@
 // The two backward products of one dense layer in float32: dz = dL/dz [out x B] and the layer's input x [in x B]
 // (both column-major) -> dL/dW^T = x dz^T [in x out] and dL/dx = W^T dz [in x B].
 //
-// Where the CPU has AVX2 and FMA but not AVX-512, both run the forward's register-blocked panels
-// (dense_panel_avx2.h), one chain per element in a fixed order:
+// Where the CPU has AVX2 and FMA (or AVX-512), both run the forward's register-blocked panels (dense_panel_avx2.h,
+// dense_panel_avx512.h), one chain per element in a fixed order:
 //   dL/dW^T[i, o] = +0, then fma(x[i, b], dz[o, b], .) for b = 0, 1, .., B - 1
 //   dL/dx[i, b]   = +0, then fma(W[o, i], dz[o, b], .) for o = 0, 1, .., out - 1
-// On such a CPU Eigen's 8-wide GEMM ran these shapes at 50-60 GFLOP/s, packing both operands on every call; the
-// panels, which need no packing, ran the forward at 85 (README, "CPUs without AVX-512"). Elsewhere they are Eigen's
-// products (its own order, chunked by kBatchChunk): with AVX-512, Eigen's 16-wide GEMM is what was measured.
-// Either way the result depends on the shapes only, never on the thread count.
+// The order does not depend on the vector width, so AVX2 and AVX-512 hosts give the same bits. Eigen's GEMM, which
+// packs both operands on every call, ran these shapes at 50-60 GFLOP/s on an AVX2 CPU where the panels, which need
+// no packing, ran the forward at 85 (README, "CPUs without AVX-512"); with AVX-512 the panels are also faster than
+// Eigen's 16-wide GEMM (bench/dense_backward_benchmark.cc). Elsewhere (no AVX2) they are Eigen's products, in its
+// own order, chunked by kBatchChunk. Either way the result depends on the shapes only, never on the thread count.
 // Stateless; safe from any thread.
 #pragma once
 #include <cstddef>
 
 namespace gridppo::nn {
 
-// True where the products follow the fixed order above (AVX2 + FMA without AVX-512).
-#if defined(__AVX2__) && defined(__FMA__) && !defined(__AVX512F__)
+// True where the products follow the fixed order above (AVX-512, or AVX2 + FMA).
+#if defined(__AVX512F__) || (defined(__AVX2__) && defined(__FMA__))
 inline constexpr bool kDenseBackwardFixedOrder = true;
 #else
 inline constexpr bool kDenseBackwardFixedOrder = false;

@@ -1,6 +1,6 @@
 // Fixed-order dense forward; see dense_forward.h for the order every output follows.
-// Only explicit FMAs and adds appear in the products below and in dense_panel_avx2.h; there is no a * b + c for the
-// compiler to contract differently in different paths.
+// Only explicit FMAs and adds appear in the products (dense_panel_avx2.h, dense_panel_avx512.h) and in the portable
+// loop below; there is no a * b + c for the compiler to contract differently in different paths.
 #include "nn/dense_forward.h"
 
 #include <algorithm>
@@ -11,6 +11,7 @@
 #endif
 
 #include "nn/dense_panel_avx2.h"
+#include "nn/dense_panel_avx512.h"
 
 namespace gridppo::nn {
 
@@ -62,53 +63,6 @@ inline void Transpose16(const float* src, std::ptrdiff_t ls, int nr, int nc, flo
   }
 }
 
-// A panel: MV output vectors (16 outputs each, starting at the block's first output) x N columns. 4 x 6 keeps 24
-// accumulators, 4 weight vectors and a broadcast in the 32 registers: per k, 4 loads + 6 broadcasts feed 24 FMAs.
-template <int MV, int N>
-GRIDPPO_PANEL_UNCHECKED inline void Panel(const float* wp, std::ptrdiff_t ldw, const float* bp, int in,
-                                          const float* x, std::ptrdiff_t ldx, float* z, std::ptrdiff_t ldz,
-                                          __mmask16 last) {
-  __m512 acc[N][MV];
-  for (int n = 0; n < N; ++n) {
-    for (int v = 0; v < MV; ++v) acc[n][v] = _mm512_setzero_ps();
-  }
-  for (int k = 0; k < in; ++k) {
-    __m512 w[MV];
-    for (int v = 0; v < MV; ++v) w[v] = _mm512_loadu_ps(wp + k * ldw + 16 * v);
-    for (int n = 0; n < N; ++n) {
-      const __m512 xb = _mm512_set1_ps(x[k + n * ldx]);
-      for (int v = 0; v < MV; ++v) acc[n][v] = _mm512_fmadd_ps(w[v], xb, acc[n][v]);
-    }
-  }
-  for (int n = 0; n < N; ++n) {
-    for (int v = 0; v < MV; ++v) {
-      const __m512 r = _mm512_add_ps(acc[n][v], _mm512_loadu_ps(bp + 16 * v));
-      _mm512_mask_storeu_ps(z + n * ldz + 16 * v, v == MV - 1 ? last : static_cast<__mmask16>(0xFFFF), r);
-    }
-  }
-}
-
-constexpr int kPanelCols = 6;
-
-template <int MV>
-void Block(const float* wp, std::ptrdiff_t ldw, const float* bp, int in, const float* x, std::ptrdiff_t ldx,
-           int batch, float* z, std::ptrdiff_t ldz, __mmask16 last) {
-  int c = 0;
-  for (; c + kPanelCols <= batch; c += kPanelCols) {
-    Panel<MV, kPanelCols>(wp, ldw, bp, in, x + c * ldx, ldx, z + c * ldz, ldz, last);
-  }
-  const float* xc = x + c * ldx;
-  float* zc = z + c * ldz;
-  switch (batch - c) {
-    case 5: Panel<MV, 5>(wp, ldw, bp, in, xc, ldx, zc, ldz, last); break;
-    case 4: Panel<MV, 4>(wp, ldw, bp, in, xc, ldx, zc, ldz, last); break;
-    case 3: Panel<MV, 3>(wp, ldw, bp, in, xc, ldx, zc, ldz, last); break;
-    case 2: Panel<MV, 2>(wp, ldw, bp, in, xc, ldx, zc, ldz, last); break;
-    case 1: Panel<MV, 1>(wp, ldw, bp, in, xc, ldx, zc, ldz, last); break;
-    default: break;
-  }
-}
-
 }  // namespace
 
 void PackDense(const float* w, const float* b, int in, int out, float* packed) {
@@ -133,22 +87,9 @@ void PackDense(const float* w, const float* b, int in, int out, float* packed) {
 void DenseForward(const float* packed, int in, int out, const float* x, std::ptrdiff_t ldx, int batch, float* z,
                   std::ptrdiff_t ldz) {
   CheckRegions(packed, in, out, x, ldx, batch, z, ldz);
+  // The packed rows are padded to whole 16-float blocks, so the panels read them without masks.
   const std::ptrdiff_t ldw = PaddedWidth(out);
-  const float* bp = packed + in * ldw;
-  // Output blocks of 64 (4 vectors); the last block has 1-4 vectors, its last one masked to the real outputs.
-  for (int o = 0; o < out; o += 64) {
-    const int width = std::min(64, out - o);
-    const int mv = (width + 15) / 16;
-    const int tail = width - 16 * (mv - 1);
-    const auto last = static_cast<__mmask16>(tail == 16 ? 0xFFFFu : (1u << tail) - 1u);
-    const float* wp = packed + o;
-    switch (mv) {
-      case 4: Block<4>(wp, ldw, bp + o, in, x, ldx, batch, z + o, ldz, last); break;
-      case 3: Block<3>(wp, ldw, bp + o, in, x, ldx, batch, z + o, ldz, last); break;
-      case 2: Block<2>(wp, ldw, bp + o, in, x, ldx, batch, z + o, ldz, last); break;
-      default: Block<1>(wp, ldw, bp + o, in, x, ldx, batch, z + o, ldz, last); break;
-    }
-  }
+  detail::Product16<false>(packed, ldw, packed + in * ldw, out, in, x, 1, ldx, batch, z, ldz);
 }
 
 #else  // Without AVX-512: the packing by 8 x 8 tiles where AVX2 has them; the products follow below.

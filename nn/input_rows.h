@@ -10,7 +10,8 @@
 // bit, and the skipped rows of x dz^T are the +0 that the full chains would give. (One corner: a first product
 // smaller than 2^-149 in magnitude rounds to -0, and a skipped term would then have made that +0: a sign of zero,
 // only while every product so far has underflowed.) That holds where the backward keeps the fixed order
-// (kInputRowsExact); Eigen's GEMM picks its kernel by row index, so a compacted dW can round differently there.
+// (kInputRowsExact: AVX2 or AVX-512); Eigen's GEMM, the backward of portable builds, picks its kernel by row index,
+// so a compacted dW can round differently there.
 // The study's observations leave a third of the rows at zero in every sample (the state channel of every cell, and
 // the colour of the agent's own cell), and the first layers are about 60% of a pass's multiply-adds.
 //

@@ -1,6 +1,6 @@
-// DenseGradWeight and DenseGradInput: where they run the fixed order (AVX2 without AVX-512), every element bitwise
-// equal to its fma chain, for shapes that exercise every panel width (1-6 columns, a last single column over
-// 1-8 vectors), whole and masked row vectors and strided operands; on every path, the products to float rounding,
+// DenseGradWeight and DenseGradInput: where they run the fixed order (AVX2 or AVX-512), every element bitwise
+// equal to its fma chain, for shapes that exercise every panel width (1-6 columns; with AVX2 a last single column
+// over 1-8 vectors, with AVX-512 row blocks of 1-4 vectors), whole and masked row vectors and strided operands; on every path, the products to float rounding,
 // nothing written past the result, and a zero gradient for an empty batch.
 #include "nn/dense_backward.h"
 
@@ -18,7 +18,7 @@ using testing::SameBits;
 
 TEST(DenseBackwardTest, EveryElementFollowsTheFixedOrderBitwise) {
   if (!kDenseBackwardFixedOrder) GTEST_SKIP() << "this build runs Eigen's products (dense_backward.h)";
-  for (int in : {1, 3, 8, 9, 15, 16, 17, 64, 65, 147}) {
+  for (int in : {1, 3, 8, 9, 15, 16, 17, 40, 63, 64, 65, 147}) {
     for (int out : {1, 3, 6, 7, 8, 13, 64}) {
       const int ldx = in + 3, lddz = out + 2, lddx = in + 4;  // row blocks of taller matrices
       const Matrix x = RandomMatrix(ldx, 14, static_cast<std::uint32_t>(in * 100 + out));

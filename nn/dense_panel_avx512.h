@@ -1,0 +1,121 @@
+// The AVX-512 register-blocked product that dense_forward.cc (the forward) and dense_backward.cc (the two backward
+// products) run where the CPU has AVX-512: the contract of dense_panel_avx2.h's Product8, 16 rows per vector.
+//
+//   z[r + c * ldz] = (bias[r] +) s,  s = +0; for k = 0, 1, .., depth - 1 (ascending): s = fma(a[r + k * lda], b_kc, s)
+//   with b_kc = b[k * sk + c * sc], for r < rows, c < cols.
+//
+// Each output is one chain in that order whatever the vector width, so this path, Product8 and the portable loops
+// give the same bits: a run trains to the same checkpoint on AVX2 and AVX-512 hosts. Internal to nn.
+// Stateless; safe from any thread.
+#pragma once
+#include <algorithm>
+#include <cstddef>
+
+#include "nn/dense_panel_avx2.h"  // GRIDPPO_PANEL_UNCHECKED, CheckColumns
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
+namespace gridppo::nn::detail {
+
+#if defined(__AVX512F__)
+
+// Lanes below `tail` (1..16) set.
+inline __mmask16 TailMask16(int tail) { return static_cast<__mmask16>(tail >= 16 ? 0xFFFFu : (1u << tail) - 1u); }
+
+// A panel of MV <= 4 row vectors x N <= 6 columns: 24 accumulators, 4 vectors of `a` and a broadcast fit the 32
+// registers, so per k, MV loads and N broadcasts feed MV * N FMAs. The last row vector is stored through `last`;
+// with kMaskedLoad it is also read through it (masked loads do not fault past the mask), for an `a` whose columns
+// end at `rows` (the backward's x and W^T; the forward's packed W is padded instead).
+template <int MV, int N, bool kMaskedLoad>
+GRIDPPO_PANEL_UNCHECKED inline void Panel16(const float* a, std::ptrdiff_t lda, const float* bias, int depth,
+                                            const float* b, std::ptrdiff_t sk, std::ptrdiff_t sc, float* z,
+                                            std::ptrdiff_t ldz, __mmask16 last) {
+  __m512 acc[N][MV];
+#pragma GCC unroll 8
+  for (int n = 0; n < N; ++n) {
+#pragma GCC unroll 8
+    for (int v = 0; v < MV; ++v) acc[n][v] = _mm512_setzero_ps();
+  }
+  for (int k = 0; k < depth; ++k) {
+    __m512 w[MV];
+#pragma GCC unroll 8
+    for (int v = 0; v < MV; ++v) {
+      const float* p = a + k * lda + 16 * v;
+      w[v] = kMaskedLoad && v == MV - 1 ? _mm512_maskz_loadu_ps(last, p) : _mm512_loadu_ps(p);
+    }
+#pragma GCC unroll 8
+    for (int n = 0; n < N; ++n) {
+      const __m512 xb = _mm512_set1_ps(b[k * sk + n * sc]);
+#pragma GCC unroll 8
+      for (int v = 0; v < MV; ++v) acc[n][v] = _mm512_fmadd_ps(w[v], xb, acc[n][v]);
+    }
+  }
+#pragma GCC unroll 8
+  for (int n = 0; n < N; ++n) {
+#pragma GCC unroll 8
+    for (int v = 0; v < MV; ++v) {
+      const __m512 r = bias != nullptr ? _mm512_add_ps(acc[n][v], _mm512_loadu_ps(bias + 16 * v)) : acc[n][v];
+      _mm512_mask_storeu_ps(z + n * ldz + 16 * v, v == MV - 1 ? last : static_cast<__mmask16>(0xFFFF), r);
+    }
+  }
+}
+
+inline constexpr int kPanelCols16 = 6;
+
+// One block of MV row vectors over every column: panels of 6, then one of 1-5.
+template <int MV, bool kMaskedLoad>
+void Block16(const float* a, std::ptrdiff_t lda, const float* bias, int depth, const float* b, std::ptrdiff_t sk,
+             std::ptrdiff_t sc, int cols, float* z, std::ptrdiff_t ldz, __mmask16 last) {
+  int c = 0;
+  for (; c + kPanelCols16 <= cols; c += kPanelCols16) {
+    Panel16<MV, kPanelCols16, kMaskedLoad>(a, lda, bias, depth, b + c * sc, sk, sc, z + c * ldz, ldz, last);
+  }
+  const float* bc = b + c * sc;
+  float* zc = z + c * ldz;
+  switch (cols - c) {
+    case 5: Panel16<MV, 5, kMaskedLoad>(a, lda, bias, depth, bc, sk, sc, zc, ldz, last); break;
+    case 4: Panel16<MV, 4, kMaskedLoad>(a, lda, bias, depth, bc, sk, sc, zc, ldz, last); break;
+    case 3: Panel16<MV, 3, kMaskedLoad>(a, lda, bias, depth, bc, sk, sc, zc, ldz, last); break;
+    case 2: Panel16<MV, 2, kMaskedLoad>(a, lda, bias, depth, bc, sk, sc, zc, ldz, last); break;
+    case 1: Panel16<MV, 1, kMaskedLoad>(a, lda, bias, depth, bc, sk, sc, zc, ldz, last); break;
+    default: break;
+  }
+}
+
+template <int MV>
+void Block16Masked(bool masked, const float* a, std::ptrdiff_t lda, const float* bias, int depth, const float* b,
+                   std::ptrdiff_t sk, std::ptrdiff_t sc, int cols, float* z, std::ptrdiff_t ldz, __mmask16 last) {
+  if (masked) {
+    Block16<MV, true>(a, lda, bias, depth, b, sk, sc, cols, z, ldz, last);
+  } else {
+    Block16<MV, false>(a, lda, bias, depth, b, sk, sc, cols, z, ldz, last);
+  }
+}
+
+// The product of the header comment. kMaskedLoads: `a`'s columns end at `rows` (nothing past them may be read);
+// otherwise they are readable up to whole 16-float blocks. bias may be null (z = the sum).
+template <bool kMaskedLoads>
+void Product16(const float* a, std::ptrdiff_t lda, const float* bias, int rows, int depth, const float* b,
+               std::ptrdiff_t sk, std::ptrdiff_t sc, int cols, float* z, std::ptrdiff_t ldz) {
+  // Row blocks of 64 (four vectors); the last block has 1-4 vectors, its last one masked to the real rows.
+  for (int r = 0; r < rows; r += 64) {
+    const int width = std::min(64, rows - r);
+    const int mv = (width + 15) / 16;
+    const int tail = width - 16 * (mv - 1);
+    const __mmask16 last = TailMask16(tail);
+    const bool masked = kMaskedLoads && tail < 16;
+    const float* br = bias != nullptr ? bias + r : nullptr;
+    switch (mv) {
+      case 4: Block16Masked<4>(masked, a + r, lda, br, depth, b, sk, sc, cols, z + r, ldz, last); break;
+      case 3: Block16Masked<3>(masked, a + r, lda, br, depth, b, sk, sc, cols, z + r, ldz, last); break;
+      case 2: Block16Masked<2>(masked, a + r, lda, br, depth, b, sk, sc, cols, z + r, ldz, last); break;
+      default: Block16Masked<1>(masked, a + r, lda, br, depth, b, sk, sc, cols, z + r, ldz, last); break;
+    }
+  }
+}
+
+#endif  // __AVX512F__
+
+}  // namespace gridppo::nn::detail
