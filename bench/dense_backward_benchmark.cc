@@ -1,6 +1,6 @@
 // Measures nn/dense_backward.h: dL/dW^T = x dz^T and dL/dx = W^T dz at the actor-critic's shapes (147 -> 64 and
 // 64 -> 64 per shard of 32 or a minibatch of 64, and the 7-action head), against the Eigen products the same
-// functions ran before (and still run where the CPU has AVX-512), in the same run and under the same load. GFLOP/s
+// functions ran before (and still run without AVX2), in the same run and under the same load. GFLOP/s
 // counts 2 * in * out * batch per product.
 #include <benchmark/benchmark.h>
 

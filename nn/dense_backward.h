@@ -5,11 +5,12 @@
 // dense_panel_avx512.h), one chain per element in a fixed order:
 //   dL/dW^T[i, o] = +0, then fma(x[i, b], dz[o, b], .) for b = 0, 1, .., B - 1
 //   dL/dx[i, b]   = +0, then fma(W[o, i], dz[o, b], .) for o = 0, 1, .., out - 1
-// The order does not depend on the vector width, so AVX2 and AVX-512 hosts give the same bits. Eigen's GEMM, which
-// packs both operands on every call, ran these shapes at 50-60 GFLOP/s on an AVX2 CPU where the panels, which need
-// no packing, ran the forward at 85 (README, "CPUs without AVX-512"); with AVX-512 the panels are also faster than
-// Eigen's 16-wide GEMM (bench/dense_backward_benchmark.cc). Elsewhere (no AVX2) they are Eigen's products, in its
-// own order, chunked by kBatchChunk. Either way the result depends on the shapes only, never on the thread count.
+// The order does not depend on the vector width, so AVX2 and AVX-512 hosts give these products the same bits.
+// Eigen's GEMM, which packs both operands on every call, ran these shapes at 50-60 GFLOP/s on an AVX2 CPU where the
+// panels, which need no packing, ran the forward at 85 (README, "CPUs without AVX-512"); with AVX-512 the panels
+// are faster than Eigen's 16-wide GEMM too (bench/dense_backward_benchmark.cc). Without AVX2 they are Eigen's
+// products, in its own order, chunked by kBatchChunk. Either way the result depends on the shapes only, never on
+// the thread count.
 // Stateless; safe from any thread.
 #pragma once
 #include <cstddef>

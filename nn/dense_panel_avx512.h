@@ -5,7 +5,8 @@
 //   with b_kc = b[k * sk + c * sc], for r < rows, c < cols.
 //
 // Each output is one chain in that order whatever the vector width, so this path, Product8 and the portable loops
-// give the same bits: a run trains to the same checkpoint on AVX2 and AVX-512 hosts. Internal to nn.
+// give the same bits for the same operands. (Whole runs still differ between AVX2 and AVX-512 builds: other steps
+// of the update, Eigen's reductions among them, sum in an order that follows the vector width.) Internal to nn.
 // Stateless; safe from any thread.
 #pragma once
 #include <algorithm>

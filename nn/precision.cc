@@ -1,6 +1,8 @@
 // Precision names and the run-time CPU check; see precision.h.
 #include "nn/precision.h"
 
+#include <cpuid.h>
+
 #include <atomic>
 #include <stdexcept>
 
@@ -31,6 +33,20 @@ bool CpuHasBf16() {
   // The kernels use vdpbf16ps / vcvtne2ps2bf16 (AVX512_BF16) and a 16-bit permute (AVX512BW).
   static const bool has = __builtin_cpu_supports("avx512bf16") && __builtin_cpu_supports("avx512bw");
   return has;
+}
+
+Precision FasterPrecision(bool has_bf16, bool amd, unsigned family) {
+  return has_bf16 && amd && family == 0x19 ? Precision::kBf16 : Precision::kFloat32;
+}
+
+Precision FasterPrecision() {
+  unsigned eax = 0, ebx = 0, ecx = 0, edx = 0;
+  if (__get_cpuid(0, &eax, &ebx, &ecx, &edx) == 0) return Precision::kFloat32;
+  const bool amd = ebx == 0x68747541u && edx == 0x69746e65u && ecx == 0x444d4163u;  // "AuthenticAMD"
+  if (__get_cpuid(1, &eax, &ebx, &ecx, &edx) == 0) return Precision::kFloat32;
+  const unsigned base = (eax >> 8) & 0xFu;  // the displayed family: base, plus the extended field when base is 0xF
+  const unsigned family = base == 0xFu ? base + ((eax >> 20) & 0xFFu) : base;
+  return FasterPrecision(CpuHasBf16(), amd, family);
 }
 
 void CheckPrecisionSupported(Precision precision) {

@@ -7,10 +7,10 @@
 // phase3/phase4), literal (phase3-literal/phase4-literal) and published (phase3-published/phase4-published). The
 // theory reading also trains phase4-long, shown beside the study's phase 4.
 //
-// Precision (--precision, README "bf16 arithmetic"): auto, the default, trains in bf16 where the CPU has
-// AVX512_BF16 and in float32 (SB3's arithmetic) where it lacks it; the table's first line and results.json say which
-// ran. Over 10 seeds per phase the two give the same learning distributions as far as the seeds resolve, and bf16
-// brings the main job under 20 s on two cores.
+// Precision (--precision, README "bf16 arithmetic"): auto, the default, trains in bf16 where that is faster
+// (nn::FasterPrecision: AVX512_BF16 on a CPU whose 512-bit FMA runs at half rate) and in float32 (SB3's arithmetic)
+// elsewhere; the table's first line and results.json say which ran. Over 10 seeds per phase the two give the same
+// learning distributions as far as the seeds resolve.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -72,9 +72,9 @@ struct ReproduceOptions : SweepOptions {
   std::string precision = "auto";
 };
 
-// --precision -> the nn.precision every run gets: auto is bf16 where this CPU runs the bf16 kernels.
+// --precision -> the nn.precision every run gets: auto is the one that trains faster on this CPU.
 std::string ResolvePrecision(const std::string& precision) {
-  if (precision == "auto") return nn::CpuHasBf16() ? "bf16" : "float32";
+  if (precision == "auto") return std::string(nn::ToString(nn::FasterPrecision()));
   if (precision == "float32" || precision == "bf16") return precision;
   throw std::invalid_argument(fmt::format("--precision must be one of auto, float32, bf16 (got \"{}\")", precision));
 }
@@ -293,8 +293,9 @@ void RegisterReproduce(CLI::App& app, int& exit_code) {
                 "With the theory reading, also train phase4-long (1.2M steps); on unless --no-long");
   opts->AddTo(*cmd, "Seeds per phase (1..N)", "Evaluation episodes per run and protocol");
   cmd->add_option("--precision", opts->precision,
-                  "Arithmetic of the network's products in every run: auto (bf16 where the CPU has AVX512_BF16, "
-                  "else float32), float32 (SB3's), or bf16 (refused on a CPU without AVX512_BF16)")
+                  "Arithmetic of the network's products in every run: auto (bf16 where it is the faster, i.e. "
+                  "AVX512_BF16 on AMD Zen 4, else float32), float32 (SB3's), or bf16 (refused on a CPU without "
+                  "AVX512_BF16)")
       ->capture_default_str();
   cmd->add_option("--task", opts->task,
                   "Run the phases on this Minigrid task (env.task: MiniGrid-Empty-8x8-v0, MiniGrid-FourRooms-v0, "

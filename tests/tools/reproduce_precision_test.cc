@@ -1,5 +1,5 @@
 // `gridppo reproduce --precision auto|float32|bf16` -> the nn.precision of every run's config, and the table's first
-// line and results.json saying which ran. auto is bf16 exactly where this CPU runs the bf16 kernels.
+// line and results.json saying which ran. auto is the precision nn::FasterPrecision picks for this CPU.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -36,8 +36,8 @@ std::string RanPrecision(const std::string& flags) {
   return json;
 }
 
-TEST(ReproducePrecision, AutoIsBf16ExactlyWhereTheCpuRunsIt) {
-  EXPECT_EQ(RanPrecision(""), gridppo::nn::CpuHasBf16() ? "bf16" : "float32");
+TEST(ReproducePrecision, AutoIsTheFasterPrecisionOfThisCpu) {
+  EXPECT_EQ(RanPrecision(""), gridppo::nn::ToString(gridppo::nn::FasterPrecision()));
   EXPECT_EQ(RanPrecision("--precision float32"), "float32");
   // A --set comes after the flag and wins, as everywhere else.
   EXPECT_EQ(RanPrecision("--precision auto --set nn.precision=float32"), "float32");
