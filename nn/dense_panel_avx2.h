@@ -11,6 +11,8 @@
 #pragma once
 #include <algorithm>
 #include <cstddef>
+#include <type_traits>
+#include <utility>
 
 #if defined(__AVX2__) && defined(__FMA__)
 #include <immintrin.h>
@@ -40,6 +42,20 @@ inline void CheckColumns([[maybe_unused]] const float* p, [[maybe_unused]] int c
     }
   }
 #endif
+}
+
+// The columns of a product in panels of kCols, then one panel of the 1..kCols-1 left (of 2.. when kLastColumnApart:
+// a last single column is then the caller's). panel(std::integral_constant<int, N>{}, c) runs the N columns from c;
+// N is a constant, so each panel width is its own kernel. Both vector widths (Block8, Block16) walk with it.
+template <int kCols, bool kLastColumnApart, typename Panel>
+inline void ForEachPanel(int cols, Panel&& panel) {
+  int c = 0;
+  for (; c + kCols <= cols; c += kCols) panel(std::integral_constant<int, kCols>{}, c);
+  [&]<int... N>(std::integer_sequence<int, N...>) {
+    // One comparison per width: the remainder is one of them, so exactly one panel runs (or none).
+    ((cols - c == N + 1 && (!kLastColumnApart || N > 0) ? panel(std::integral_constant<int, N + 1>{}, c) : void()),
+     ...);
+  }(std::make_integer_sequence<int, kCols - 1>{});
 }
 
 #if defined(__AVX2__) && defined(__FMA__)
@@ -109,19 +125,9 @@ inline constexpr int kPanelCols8 = 6;
 template <int MV, bool kMaskedLoad>
 void Block8(const float* a, std::ptrdiff_t lda, const float* bias, int depth, const float* b, std::ptrdiff_t sk,
             std::ptrdiff_t sc, int cols, float* z, std::ptrdiff_t ldz, int tail) {
-  int c = 0;
-  for (; c + kPanelCols8 <= cols; c += kPanelCols8) {
-    Panel8<MV, kPanelCols8, kMaskedLoad>(a, lda, bias, depth, b + c * sc, sk, sc, z + c * ldz, ldz, tail);
-  }
-  const float* bc = b + c * sc;
-  float* zc = z + c * ldz;
-  switch (cols - c) {
-    case 5: Panel8<MV, 5, kMaskedLoad>(a, lda, bias, depth, bc, sk, sc, zc, ldz, tail); break;
-    case 4: Panel8<MV, 4, kMaskedLoad>(a, lda, bias, depth, bc, sk, sc, zc, ldz, tail); break;
-    case 3: Panel8<MV, 3, kMaskedLoad>(a, lda, bias, depth, bc, sk, sc, zc, ldz, tail); break;
-    case 2: Panel8<MV, 2, kMaskedLoad>(a, lda, bias, depth, bc, sk, sc, zc, ldz, tail); break;
-    default: break;
-  }
+  ForEachPanel<kPanelCols8, true>(cols, [&](auto n, int c) {
+    Panel8<MV, decltype(n)::value, kMaskedLoad>(a, lda, bias, depth, b + c * sc, sk, sc, z + c * ldz, ldz, tail);
+  });
 }
 
 // The last single column over one block of up to 64 rows: mv (1-8) vectors, as Panel8<mv, 1>.

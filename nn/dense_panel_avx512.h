@@ -69,20 +69,9 @@ inline constexpr int kPanelCols16 = 6;
 template <int MV, bool kMaskedLoad>
 void Block16(const float* a, std::ptrdiff_t lda, const float* bias, int depth, const float* b, std::ptrdiff_t sk,
              std::ptrdiff_t sc, int cols, float* z, std::ptrdiff_t ldz, __mmask16 last) {
-  int c = 0;
-  for (; c + kPanelCols16 <= cols; c += kPanelCols16) {
-    Panel16<MV, kPanelCols16, kMaskedLoad>(a, lda, bias, depth, b + c * sc, sk, sc, z + c * ldz, ldz, last);
-  }
-  const float* bc = b + c * sc;
-  float* zc = z + c * ldz;
-  switch (cols - c) {
-    case 5: Panel16<MV, 5, kMaskedLoad>(a, lda, bias, depth, bc, sk, sc, zc, ldz, last); break;
-    case 4: Panel16<MV, 4, kMaskedLoad>(a, lda, bias, depth, bc, sk, sc, zc, ldz, last); break;
-    case 3: Panel16<MV, 3, kMaskedLoad>(a, lda, bias, depth, bc, sk, sc, zc, ldz, last); break;
-    case 2: Panel16<MV, 2, kMaskedLoad>(a, lda, bias, depth, bc, sk, sc, zc, ldz, last); break;
-    case 1: Panel16<MV, 1, kMaskedLoad>(a, lda, bias, depth, bc, sk, sc, zc, ldz, last); break;
-    default: break;
-  }
+  ForEachPanel<kPanelCols16, false>(cols, [&](auto n, int c) {
+    Panel16<MV, decltype(n)::value, kMaskedLoad>(a, lda, bias, depth, b + c * sc, sk, sc, z + c * ldz, ldz, last);
+  });
 }
 
 template <int MV>
