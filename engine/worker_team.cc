@@ -145,8 +145,12 @@ void WorkerTeam::HelperLoop(int self) {
       generation_.wait(seen, std::memory_order_seq_cst);
       sleepers_.fetch_sub(1, std::memory_order_relaxed);
     }
-    if (stop_.load(std::memory_order_relaxed)) return;
+    // The generation first, then stop_: read the other way round, the destructor's bump could land in between and be
+    // taken for a new loop, and the helper would sleep through the shutdown. Read this way, a bump that is seen
+    // brings the store to stop_ before it with it (release / acquire).
     seen = generation_.load(std::memory_order_acquire);
+    if (void (*hook)() = test_after_wake.load(std::memory_order_relaxed)) hook();
+    if (stop_.load(std::memory_order_relaxed)) return;
     Drain(self, seen);
   }
 }

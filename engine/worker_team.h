@@ -47,6 +47,10 @@ class WorkerTeam {
 
   int threads() const { return static_cast<int>(helpers_.size()) + 1; }
 
+  // Test seam: when set, every helper calls it after each wake-up, between reading the generation it will act on
+  // and checking for shutdown, the window a shutdown must not fall through. Set and clear it while no team exists.
+  static inline std::atomic<void (*)()> test_after_wake{nullptr};
+
   template <typename F>
   void Run(int n, F&& f) {
     using Body = std::remove_reference_t<F>;

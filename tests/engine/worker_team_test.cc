@@ -12,6 +12,8 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
+#include <future>
 #include <memory>
 #include <mutex>
 #include <set>
@@ -72,6 +74,44 @@ TEST(WorkerTeamTest, LoopsCompleteWhenTheHelpersSleepBetweenThem) {
     ASSERT_EQ(std::count(calls.begin(), calls.end(), 1), 64) << "loop " << loop;
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
+}
+
+// A helper that wakes for a loop the owner has already run alone, while the owner destroys the team, must still see
+// the shutdown. It once checked for shutdown before reading the generation, took the destructor's bump for a new
+// loop and slept through it, so the destructor's join never returned (a CI run hung there). The seam holds the
+// helper in that window until the destructor has bumped; a watchdog turns a hang into a failure.
+std::atomic<bool> g_helper_held{false}, g_team_destroying{false};
+void HoldUntilTheTeamIsDestroyed() {
+  g_helper_held.store(true);
+  while (!g_team_destroying.load()) std::this_thread::yield();
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));  // the destructor stores stop_ and bumps meanwhile
+}
+
+TEST(WorkerTeamTest, DestroyingTheTeamAsAHelperWakesLateReturns) {
+  std::promise<void> done;
+  std::future<void> finished = done.get_future();
+  WorkerTeam::test_after_wake.store(&HoldUntilTheTeamIsDestroyed);
+  std::thread owner([&] {
+    for (int round = 0; round < 3; ++round) {
+      g_helper_held.store(false);
+      g_team_destroying.store(false);
+      auto team = std::make_unique<WorkerTeam>(2, std::chrono::microseconds(0));
+      std::atomic<int> ran{0};
+      // The helper wakes for this loop and is held in the seam, so the owner runs both indices.
+      team->Run(2, [&](int) { ran.fetch_add(1, std::memory_order_relaxed); });
+      EXPECT_EQ(ran.load(), 2);
+      while (!g_helper_held.load()) std::this_thread::yield();
+      g_team_destroying.store(true);
+      team.reset();
+    }
+    done.set_value();
+  });
+  if (finished.wait_for(std::chrono::seconds(60)) != std::future_status::ready) {
+    ADD_FAILURE() << "a team's destructor did not return within 60 s: its helper slept through the shutdown";
+    std::_Exit(1);  // the stuck join cannot be undone; end the program so that the suite goes on
+  }
+  owner.join();
+  WorkerTeam::test_after_wake.store(nullptr);
 }
 
 TEST(WorkerTeamTest, RethrowsABodysExceptionOnTheCallerAndStaysUsable) {
