@@ -13,6 +13,10 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 # CLI11 2.1 is header-only with no compiled mode: parsing it costs about 6 s per translation unit at -O3, paid by
 # every command's file in each of CI's builds. One precompiled header pays it once per build.
 target_precompile_headers(gridppo_tools PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <fmt/format.h>)
+# The front-end's files also compile in batches (one translation unit per batch) in every build, as the sanitizer
+# builds compile everything: the header-only libraries' inline code they share is then compiled once per batch, not
+# once per file (its 22 files took 186 of the Release build's 542 compile-seconds one file at a time).
+set_target_properties(gridppo_tools PROPERTIES UNITY_BUILD ON)
 target_link_libraries(gridppo_tools PUBLIC gridppo::ppo gridppo::engine gridppo::nn CLI11::CLI11 fmt::fmt
   nlohmann_json::nlohmann_json PNG::PNG GIF::GIF PRIVATE PkgConfig::CAIRO gridppo_flags)
 # The one definition of the version string: project(VERSION) in the top-level CMakeLists.txt, passed on to every
