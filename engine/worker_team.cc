@@ -149,7 +149,7 @@ void WorkerTeam::HelperLoop(int self) {
     // taken for a new loop, and the helper would sleep through the shutdown. Read this way, a bump that is seen
     // brings the store to stop_ before it with it (release / acquire).
     seen = generation_.load(std::memory_order_acquire);
-    if (void (*hook)() = test_after_wake.load(std::memory_order_relaxed)) hook();
+    if (auto* hook = test_after_wake.load(std::memory_order_relaxed)) hook(generation_);
     if (stop_.load(std::memory_order_relaxed)) return;
     Drain(self, seen);
   }

@@ -47,9 +47,10 @@ class WorkerTeam {
 
   int threads() const { return static_cast<int>(helpers_.size()) + 1; }
 
-  // Test seam: when set, every helper calls it after each wake-up, between reading the generation it will act on
-  // and checking for shutdown, the window a shutdown must not fall through. Set and clear it while no team exists.
-  static inline std::atomic<void (*)()> test_after_wake{nullptr};
+  // Test seam: when set, every helper calls it with the team's generation counter after each wake-up, between
+  // reading the generation it will act on and checking for shutdown, the window a shutdown must not fall through.
+  // Set and clear it while no team exists.
+  static inline std::atomic<void (*)(const std::atomic<uint32_t>& generation)> test_after_wake{nullptr};
 
   template <typename F>
   void Run(int n, F&& f) {

@@ -85,7 +85,8 @@ void Block16Masked(bool masked, const float* a, std::ptrdiff_t lda, const float*
 }
 
 // The product of the header comment. kMaskedLoads: `a`'s columns end at `rows` (nothing past them may be read);
-// otherwise they are readable up to whole 16-float blocks. bias may be null (z = the sum).
+// otherwise they are readable up to whole 16-float blocks. bias may be null (z = the sum); when given, it is read in
+// whole 16-float vectors, so it must be padded to them (the forward's packed bias row is).
 template <bool kMaskedLoads>
 void Product16(const float* a, std::ptrdiff_t lda, const float* bias, int rows, int depth, const float* b,
                std::ptrdiff_t sk, std::ptrdiff_t sc, int cols, float* z, std::ptrdiff_t ldz) {

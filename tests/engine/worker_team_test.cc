@@ -80,28 +80,27 @@ TEST(WorkerTeamTest, LoopsCompleteWhenTheHelpersSleepBetweenThem) {
 // the shutdown. It once checked for shutdown before reading the generation, took the destructor's bump for a new
 // loop and slept through it, so the destructor's join never returned (a CI run hung there). The seam holds the
 // helper in that window until the destructor has bumped; a watchdog turns a hang into a failure.
-std::atomic<bool> g_helper_held{false}, g_team_destroying{false};
-void HoldUntilTheTeamIsDestroyed() {
+std::atomic<bool> g_helper_held{false};
+void HoldUntilTheDestructorBumps(const std::atomic<uint32_t>& generation) {
   g_helper_held.store(true);
-  while (!g_team_destroying.load()) std::this_thread::yield();
-  std::this_thread::sleep_for(std::chrono::milliseconds(20));  // the destructor stores stop_ and bumps meanwhile
+  // A new team's generation is 0, the one loop below makes it 1, and the destructor's bump makes it 2 (after its
+  // store to stop_).
+  while (generation.load(std::memory_order_acquire) < 2) std::this_thread::yield();
 }
 
 TEST(WorkerTeamTest, DestroyingTheTeamAsAHelperWakesLateReturns) {
   std::promise<void> done;
   std::future<void> finished = done.get_future();
-  WorkerTeam::test_after_wake.store(&HoldUntilTheTeamIsDestroyed);
+  WorkerTeam::test_after_wake.store(&HoldUntilTheDestructorBumps);
   std::thread owner([&] {
     for (int round = 0; round < 3; ++round) {
       g_helper_held.store(false);
-      g_team_destroying.store(false);
       auto team = std::make_unique<WorkerTeam>(2, std::chrono::microseconds(0));
       std::atomic<int> ran{0};
       // The helper wakes for this loop and is held in the seam, so the owner runs both indices.
       team->Run(2, [&](int) { ran.fetch_add(1, std::memory_order_relaxed); });
       EXPECT_EQ(ran.load(), 2);
       while (!g_helper_held.load()) std::this_thread::yield();
-      g_team_destroying.store(true);
       team.reset();
     }
     done.set_value();
