@@ -10,6 +10,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "nn/dense_panel_avx512.h"  // TailMask16
+
 namespace gridppo::nn {
 
 float RoundToBf16(float f) {
@@ -50,14 +52,14 @@ void ConvertColumns(const float* a, std::ptrdiff_t lda, int rows, int cols, std:
     std::uint32_t* out = dst + c * ldd;
     for (int r = 0; r < 2 * ldd; r += 32) {
       const int left = std::max(0, rows - r);
-      const auto lo_mask = static_cast<__mmask16>(left >= 16 ? 0xFFFFu : (1u << left) - 1u);
+      const auto lo_mask = detail::TailMask16(left);
       const int left_hi = std::max(0, left - 16);
-      const auto hi_mask = static_cast<__mmask16>(left_hi >= 16 ? 0xFFFFu : (1u << left_hi) - 1u);
+      const auto hi_mask = detail::TailMask16(left_hi);
       const __m512 lo = _mm512_maskz_loadu_ps(lo_mask, src + r);
       const __m512 hi = _mm512_maskz_loadu_ps(hi_mask, src + r + 16);
       const __m512bh v = _mm512_cvtne2ps_pbh(hi, lo);  // low 16 bf16 from `lo`
       const int words = std::min<std::ptrdiff_t>(16, ldd - r / 2);
-      const auto store_mask = static_cast<__mmask16>(words >= 16 ? 0xFFFFu : (1u << words) - 1u);
+      const auto store_mask = detail::TailMask16(words);
       _mm512_mask_storeu_epi32(out + r / 2, store_mask, reinterpret_cast<const __m512i&>(v));
     }
   }
@@ -77,7 +79,7 @@ void PairColumns(const float* a, std::ptrdiff_t lda, int rows, int cols, std::ui
     const bool has_c1 = 2 * p + 1 < cols;
     for (int r = 0; r < ldd; r += 16) {
       const int left = std::max(0, rows - r);
-      const auto mask = static_cast<__mmask16>(left >= 16 ? 0xFFFFu : (1u << left) - 1u);
+      const auto mask = detail::TailMask16(left);
       const __m512 lo = _mm512_maskz_loadu_ps(mask, c0 + r);
       const __m512 hi = has_c1 ? _mm512_maskz_loadu_ps(mask, c1 + r) : _mm512_setzero_ps();
       const __m512bh v = _mm512_cvtne2ps_pbh(hi, lo);
@@ -140,7 +142,7 @@ void Product(const std::uint32_t* wp, std::ptrdiff_t ldw, const float* bias, int
     const int width = std::min(64, rows - o);
     const int mv = (width + 15) / 16;
     const int tail = width - 16 * (mv - 1);
-    const auto last = static_cast<__mmask16>(tail == 16 ? 0xFFFFu : (1u << tail) - 1u);
+    const auto last = detail::TailMask16(tail);
     const float* bo = bias != nullptr ? bias + o : nullptr;
     switch (mv) {
       case 4: Block<4>(wp + o, ldw, bo, npairs, xp, sp, sc, cols, z + o, ldz, last); break;

@@ -11,8 +11,9 @@
 #pragma once
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 
-#include "nn/dense_panel_avx2.h"  // GRIDPPO_PANEL_UNCHECKED, CheckColumns
+#include "nn/dense_panel_avx2.h"  // GRIDPPO_PANEL_UNCHECKED, CheckColumns, ForEachPanel
 
 #if defined(__AVX512F__)
 #include <immintrin.h>
@@ -20,10 +21,13 @@
 
 namespace gridppo::nn::detail {
 
-#if defined(__AVX512F__)
+// A 16-lane mask (an __mmask16) with the lanes below `tail` (>= 0) set: all of them from 16 up. Outside the AVX-512
+// guard, for the bf16 kernels too, which carry their own target attribute in every build.
+constexpr std::uint16_t TailMask16(int tail) {
+  return tail >= 16 ? std::uint16_t{0xFFFF} : static_cast<std::uint16_t>((1u << tail) - 1u);
+}
 
-// Lanes below `tail` (1..16) set.
-inline __mmask16 TailMask16(int tail) { return static_cast<__mmask16>(tail >= 16 ? 0xFFFFu : (1u << tail) - 1u); }
+#if defined(__AVX512F__)
 
 // A panel of MV <= 4 row vectors x N <= 6 columns: 24 accumulators, 4 vectors of `a` and a broadcast fit the 32
 // registers, so per k, MV loads and N broadcasts feed MV * N FMAs. The last row vector is stored through `last`;

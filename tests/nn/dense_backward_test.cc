@@ -1,7 +1,8 @@
 // DenseGradWeight and DenseGradInput: where they run the fixed order (AVX2 or AVX-512), every element bitwise
 // equal to its fma chain, for shapes that exercise every panel width (1-6 columns; with AVX2 a last single column
-// over 1-8 vectors, with AVX-512 row blocks of 1-4 vectors), whole and masked row vectors and strided operands; on every path, the products to float rounding,
-// nothing written past the result, and a zero gradient for an empty batch.
+// over 1-8 vectors, with AVX-512 row blocks of 1-4 vectors), whole and masked row vectors and strided operands; on
+// every path, the products to float rounding, nothing written past the result, and a zero gradient for an empty
+// batch.
 #include "nn/dense_backward.h"
 
 #include <gtest/gtest.h>
