@@ -1,7 +1,7 @@
 // Adam with torch 1.13 semantics; see adam.h.
 // The update runs 16 parameters per AVX-512 instruction (8 per AVX2 one); the FMAs are written out and contraction
-// is off, so the vector body and the scalar tail round identically (sqrt and division are correctly rounded in
-// both). The pragma is pushed and popped so that it ends with this file in a unity build, too.
+// is off, so the vector body and the scalar tail round identically (sqrt, division and FixedDivisor are correctly
+// rounded in both). The pragma is pushed and popped so that it ends with this file in a unity build, too.
 #pragma GCC push_options
 #pragma GCC optimize("fp-contract=off")
 
@@ -32,7 +32,7 @@ AdamStepScalars Adam::BeginStep(double lr) {
           .one_minus_b1 = static_cast<float>(1.0 - options_.beta1),
           .b2 = static_cast<float>(options_.beta2),
           .one_minus_b2 = static_cast<float>(1.0 - options_.beta2),
-          .bc2_sqrt = static_cast<float>(std::sqrt(bc2)),
+          .bc2_sqrt = FixedDivisor(static_cast<float>(std::sqrt(bc2))),
           .eps = static_cast<float>(options_.eps),
           .neg_step_size = static_cast<float>(-(lr / bc1))};
 }
@@ -47,14 +47,14 @@ void Adam::StepRange(const AdamStepScalars& k, std::span<float> params, std::spa
   std::size_t i = begin;
 #if defined(__AVX512F__)
   const __m512 vb1 = _mm512_set1_ps(k.b1), vomb1 = _mm512_set1_ps(k.one_minus_b1), vb2 = _mm512_set1_ps(k.b2),
-               vomb2 = _mm512_set1_ps(k.one_minus_b2), vbc2 = _mm512_set1_ps(k.bc2_sqrt),
+               vomb2 = _mm512_set1_ps(k.one_minus_b2),
                veps = _mm512_set1_ps(k.eps), vstep = _mm512_set1_ps(k.neg_step_size),
                vscale = _mm512_set1_ps(grad_scale);
   for (; i + 16 <= end; i += 16) {
     const __m512 gi = _mm512_mul_ps(_mm512_loadu_ps(g + i), vscale);
     const __m512 mi = _mm512_fmadd_ps(_mm512_loadu_ps(m + i), vb1, _mm512_mul_ps(vomb1, gi));
     const __m512 vi = _mm512_fmadd_ps(_mm512_loadu_ps(v + i), vb2, _mm512_mul_ps(_mm512_mul_ps(vomb2, gi), gi));
-    const __m512 denom = _mm512_add_ps(_mm512_div_ps(_mm512_sqrt_ps(vi), vbc2), veps);
+    const __m512 denom = _mm512_add_ps(k.bc2_sqrt.Divide(_mm512_sqrt_ps(vi)), veps);
     _mm512_storeu_ps(m + i, mi);
     _mm512_storeu_ps(v + i, vi);
     _mm512_storeu_ps(p + i, _mm512_fmadd_ps(vstep, _mm512_div_ps(mi, denom), _mm512_loadu_ps(p + i)));
@@ -62,14 +62,14 @@ void Adam::StepRange(const AdamStepScalars& k, std::span<float> params, std::spa
 #elif defined(__AVX2__) && defined(__FMA__)
   // The same operations 8 at a time. The scalar loop alone does not vectorize: std::sqrt may set errno.
   const __m256 vb1 = _mm256_set1_ps(k.b1), vomb1 = _mm256_set1_ps(k.one_minus_b1), vb2 = _mm256_set1_ps(k.b2),
-               vomb2 = _mm256_set1_ps(k.one_minus_b2), vbc2 = _mm256_set1_ps(k.bc2_sqrt),
+               vomb2 = _mm256_set1_ps(k.one_minus_b2),
                veps = _mm256_set1_ps(k.eps), vstep = _mm256_set1_ps(k.neg_step_size),
                vscale = _mm256_set1_ps(grad_scale);
   for (; i + 8 <= end; i += 8) {
     const __m256 gi = _mm256_mul_ps(_mm256_loadu_ps(g + i), vscale);
     const __m256 mi = _mm256_fmadd_ps(_mm256_loadu_ps(m + i), vb1, _mm256_mul_ps(vomb1, gi));
     const __m256 vi = _mm256_fmadd_ps(_mm256_loadu_ps(v + i), vb2, _mm256_mul_ps(_mm256_mul_ps(vomb2, gi), gi));
-    const __m256 denom = _mm256_add_ps(_mm256_div_ps(_mm256_sqrt_ps(vi), vbc2), veps);
+    const __m256 denom = _mm256_add_ps(k.bc2_sqrt.Divide(_mm256_sqrt_ps(vi)), veps);
     _mm256_storeu_ps(m + i, mi);
     _mm256_storeu_ps(v + i, vi);
     _mm256_storeu_ps(p + i, _mm256_fmadd_ps(vstep, _mm256_div_ps(mi, denom), _mm256_loadu_ps(p + i)));
@@ -79,7 +79,7 @@ void Adam::StepRange(const AdamStepScalars& k, std::span<float> params, std::spa
     const float gi = g[i] * grad_scale;
     m[i] = std::fma(m[i], k.b1, k.one_minus_b1 * gi);
     v[i] = std::fma(v[i], k.b2, k.one_minus_b2 * gi * gi);
-    const float denom = std::sqrt(v[i]) / k.bc2_sqrt + k.eps;
+    const float denom = k.bc2_sqrt.Divide(std::sqrt(v[i])) + k.eps;
     p[i] = std::fma(k.neg_step_size, m[i] / denom, p[i]);
   }
 }

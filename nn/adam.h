@@ -12,6 +12,8 @@
 #include <span>
 #include <vector>
 
+#include "nn/fixed_divisor.h"
+
 namespace gridppo::nn {
 
 struct AdamOptions {
@@ -21,8 +23,12 @@ struct AdamOptions {
 };
 
 // One step's scalars, every one rounded to float once (torch's tensor-scalar ops run in the tensor's dtype).
+// sqrt(bc2) divides by a multiply in double: the divider's time was a third of the step's, and the bits are the
+// division's (fixed_divisor.h).
 struct AdamStepScalars {
-  float b1, one_minus_b1, b2, one_minus_b2, bc2_sqrt, eps, neg_step_size;
+  float b1, one_minus_b1, b2, one_minus_b2;
+  FixedDivisor bc2_sqrt;
+  float eps, neg_step_size;
 };
 
 class Adam {

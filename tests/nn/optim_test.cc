@@ -109,6 +109,36 @@ TEST(AdamTest, StepRangeOverAnyCutGivesStepsBits) {
   }
 }
 
+// Every element gets the bits of torch's float32 operations in torch's order, the division by sqrt(bc2) included
+// (adam.cc multiplies by its reciprocal in double instead): gradients from 1e-30 to 1e3, over a run's worth of steps.
+TEST(AdamTest, StepHasTheBitsOfTorchsFloatOperations) {
+  const std::size_t n = 4096 + 5;  // a scalar tail after the vectors
+  std::vector<float> p(n), g(n);
+  for (std::size_t i = 0; i < n; ++i) p[i] = std::sin(0.77f * static_cast<float>(i));
+  Adam adam(n);
+  std::vector<float> ep = p, em(n, 0.0f), ev(n, 0.0f);
+  for (int t = 1; t <= 300; ++t) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const float scale = std::pow(10.0f, -30.0f + 33.0f * static_cast<float>((i * 37 + t * 11) % n) / n);
+      g[i] = std::cos(1.7f * static_cast<float>(i) + 0.3f * static_cast<float>(t)) * scale;
+    }
+    const double lr = 3e-4 * (1.0 - t / 600.0);
+    adam.Step(p, g, lr);
+    const float bc2_sqrt = static_cast<float>(std::sqrt(1.0 - std::pow(0.999, t)));
+    const float step_size = static_cast<float>(-(lr / (1.0 - std::pow(0.9, t))));
+    for (std::size_t i = 0; i < n; ++i) {
+      em[i] = std::fma(em[i], 0.9f, 0.1f * g[i]);
+      ev[i] = std::fma(ev[i], 0.999f, 0.001f * g[i] * g[i]);
+      const float denom = std::sqrt(ev[i]) / bc2_sqrt + 1e-5f;
+      ep[i] = std::fma(step_size, em[i] / denom, ep[i]);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      ASSERT_EQ(p[i], ep[i]) << "step " << t << " element " << i;
+      ASSERT_EQ(adam.exp_avg_sq()[i], ev[i]) << "step " << t << " element " << i;
+    }
+  }
+}
+
 // grad_scale in StepRange is the same as scaling the gradient first (ScaleGrads) and stepping on it.
 TEST(AdamTest, StepRangesGradScaleIsScalingTheGradientFirst) {
   const std::size_t n = 100 + 3;

@@ -28,7 +28,9 @@ TEST(PrecisionTest, Bf16IsTheFasterOnlyWithTheFeatureOnAHalfRateFmaCpu) {
 }
 
 TEST(PrecisionTest, ThisCpuGetsBf16OnlyWhereItRunsTheKernels) {
-  if (FasterPrecision() == Precision::kBf16) EXPECT_TRUE(CpuHasBf16());
+  if (FasterPrecision() == Precision::kBf16) {
+    EXPECT_TRUE(CpuHasBf16());
+  }
   const ScopedCpuBf16Override lacks(false);
   EXPECT_EQ(FasterPrecision(), Precision::kFloat32);
 }
