@@ -3,6 +3,9 @@
 #pragma once
 #include <array>
 #include <cstring>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 #include "engine/obs_encoder.h"
 
@@ -163,64 +166,103 @@ template <int N>
   if constexpr (N % kChunk != 0) one(N - kChunk);
 }
 
-// The encoder core takes only scalars and the env's mask pointers: obs bytes are uint8_t stores, which may alias
-// anything, so reading GridBatch fields inside the loop would force the compiler to reload them after every store.
-// goal = size - 2 (the goal's x and y).
-// Every step is branch-free in the direction and in the walls: random directions and layouts would mispredict any
-// branch on them. A column is one vector load from the table, one AND with its visibility mask (occlusion only)
-// and one vector store; the last column is stored exactly, so nothing past the obs is touched. Always inlined, so
-// that each step loop gets its own copy with its occlusion setting folded in (GCC 12 otherwise calls it per env).
+// The direction's view geometry, shared by both encoders below. Which mask holds view column i, and where its bits
+// start (derivation in grid_batch.h's mask layout):
+//   dir 0: row mask ay + i,            bits from ax + V - 1, reversed
+//   dir 1: column mask ax + 2kH - i,   bits from ay + V - 1, reversed
+//   dir 2: row mask ay + 2kH - i,      bits from ax,         forward
+//   dir 3: column mask ax + i,         bits from ay,         forward
+// The V masks are consecutive from `first` either way; the mirrored directions take them last to first, so view
+// column i is in mask t = (mirrored ? V-1-i : i), and its view row j at bit k = (reversed ? V-1-j : j) >> shift.
 template <int V>
-[[gnu::always_inline]] inline void EncodeObsCore(const uint64_t* rows, const uint64_t* cols, int ax, int ay, int dir,
-                                                 int goal, bool see_through_walls, uint8_t* out) {
+struct ViewGeometry {
+  bool odd, mirrored, reversed;
+  const uint64_t* first;
+  int shift;
+  ViewGeometry(const uint64_t* rows, const uint64_t* cols, int ax, int ay, int dir)
+      : odd(dir & 1), mirrored(dir == 1 || dir == 2), reversed(dir < 2) {
+    const int along = odd ? ay : ax, across = odd ? ax : ay;
+    first = (odd ? cols : rows) + across;
+    shift = along + (reversed ? V - 1 : 0);
+  }
+};
+
+// Occlusion: the visible bits of each view row, bit k of row_visible[j] = view column k (dirs 0 and 3) or V-1-k
+// (dirs 1 and 2). View row j (f = V-1-j cells ahead) lies along one mask of the other family:
+//   dir 0: column mask ax + kH + f, dir 1: row mask ay + kH + f, dir 2: column mask ax + kH - f,
+//   dir 3: row mask ay + kH - f; bits from (the other coordinate) + kH. The closure is mirror-symmetric around kH,
+// so it runs on bit k directly. Masks outside the stored range (far ahead of the agent) are all wall. The agent's
+// cell is always visible.
+template <int V>
+[[gnu::always_inline]] inline void VisibleRows(const uint64_t* rows, const uint64_t* cols, int ax, int ay, int dir,
+                                               uint32_t (&row_visible)[V]) {
+  constexpr int kH = V / 2;
+  constexpr uint32_t kMask = (1u << V) - 1;
+  const bool odd = dir & 1;
+  const int along = odd ? ay : ax, across = odd ? ax : ay;
+  const int mask_count = static_cast<int>(cols - rows);
+  const uint64_t* perp = odd ? rows : cols;
+  const int perp_base = along + kH;
+  const int ahead = dir < 2 ? 1 : -1;
+  const int perp_shift = across + kH;
+  uint32_t seeds = 1u << kH;
+  for (int j = V - 1; j >= 0; --j) {
+    const int idx = perp_base + ahead * (V - 1 - j);
+    const uint64_t word = static_cast<unsigned>(idx) < static_cast<unsigned>(mask_count) ? perp[idx] : ~uint64_t{0};
+    const uint32_t transparent = ~static_cast<uint32_t>(word >> perp_shift) & kMask;
+    row_visible[j] = VisibleRowFast<V>(transparent, seeds);
+  }
+}
+
+// The goal's view cell, where it is in view: world offset -> (forward f, right r) -> view (i, j) = (r + kH,
+// V - 1 - f). The agent's own cell is never the goal's here: it shows what the agent carries, nothing.
+template <int V>
+[[gnu::always_inline]] inline bool GoalInView(int ax, int ay, int dir, int goal, int& i, int& j) {
+  constexpr int kH = V / 2;
+  const int gx = goal - ax, gy = goal - ay;
+  const int dx = kDirDx[dir], dy = kDirDy[dir];
+  const int f = gx * dx + gy * dy, r = gy * dx - gx * dy;
+  i = r + kH, j = V - 1 - f;
+  return static_cast<unsigned>(f) < static_cast<unsigned>(V) && static_cast<unsigned>(i) < static_cast<unsigned>(V) &&
+         (f | r) != 0;
+}
+
+// The encoder cores take only scalars and the env's mask pointers: obs bytes are uint8_t stores, which may alias
+// anything, so reading GridBatch fields inside the loop would force the compiler to reload them after every store.
+// goal = size - 2 (the goal's x and y). Both are always inlined, so that each step loop gets its own copy with its
+// occlusion setting folded in (GCC 12 otherwise calls them per env), and both are branch-free in the direction and
+// in the walls: random directions and layouts would mispredict any branch on them.
+//
+// The table encoder, for every view size and CPU: a column is one vector load from the table, one AND with its
+// visibility mask (occlusion only) and one vector store; the last column is stored exactly, so nothing past the obs
+// is touched.
+template <int V>
+[[gnu::always_inline]] inline void EncodeObsCoreTable(const uint64_t* rows, const uint64_t* cols, int ax, int ay,
+                                                      int dir, int goal, bool see_through_walls, uint8_t* out) {
   constexpr int kH = V / 2;
   constexpr uint32_t kMask = (1u << V) - 1;
   constexpr int kColBytes = 3 * V;
   constexpr int kWide = ColumnTable<V>::kStride;
   typedef uint8_t Column __attribute__((vector_size(kWide)));
-  // Which mask holds view column i, and where its bits start (derivation in grid_batch.h's mask layout):
-  //   dir 0: row mask ay + i,            bits from ax + V - 1, reversed
-  //   dir 1: column mask ax + 2kH - i,   bits from ay + V - 1, reversed
-  //   dir 2: row mask ay + 2kH - i,      bits from ax,         forward
-  //   dir 3: column mask ax + i,         bits from ay,         forward
-  const bool odd = dir & 1, mirrored = dir == 1 || dir == 2, reversed = dir < 2;
-  const int along = odd ? ay : ax, across = odd ? ax : ay;
-  // The V masks are consecutive from `first` either way; the mirrored directions take them last to first. Loads at
-  // fixed offsets and a select per column keep the walk off the stack (a signed stride cost a register per column).
-  const uint64_t* first = (odd ? cols : rows) + across;
-  const int shift = along + (reversed ? V - 1 : 0);
-  const auto& patterns = kColumnTable<V>.patterns[reversed];
+  const ViewGeometry<V> g(rows, cols, ax, ay, dir);
+  // Loads at fixed offsets and a select per column keep the walk off the stack (a signed stride cost a register per
+  // column).
+  const auto& patterns = kColumnTable<V>.patterns[g.reversed];
   uint32_t mask_bits[V];
-  for (int t = 0; t < V; ++t) mask_bits[t] = static_cast<uint32_t>(first[t] >> shift) & kMask;
+  for (int t = 0; t < V; ++t) mask_bits[t] = static_cast<uint32_t>(g.first[t] >> g.shift) & kMask;
   // column_bits[i] bit k is view row k (forward) or V-1-k (reversed). The agent's own cell (view row V-1 of column
   // kH) reads empty whatever is stored there: it shows what the agent carries, nothing, even on the goal.
   // The select is an XOR under a mask: GCC 12 turned the ternary into a branch on the direction, which random
   // directions mispredict half the time.
-  const uint32_t swap = 0u - static_cast<uint32_t>(mirrored);
+  const uint32_t swap = 0u - static_cast<uint32_t>(g.mirrored);
   uint32_t column_bits[V];
   for (int i = 0; i < V; ++i) column_bits[i] = mask_bits[i] ^ ((mask_bits[i] ^ mask_bits[V - 1 - i]) & swap);
-  column_bits[kH] &= ~(reversed ? 1u : 1u << (V - 1));
-  // Occlusion: view row j (f = V-1-j cells ahead) lies along one mask of the other family:
-  //   dir 0: column mask ax + kH + f, dir 1: row mask ay + kH + f, dir 2: column mask ax + kH - f,
-  //   dir 3: row mask ay + kH - f; bits from (the other coordinate) + kH; bit k is view column k for dirs 0 and 3
-  // and V-1-k for dirs 1 and 2. The closure is mirror-symmetric around kH, so it runs on bit k directly.
-  // Masks outside the stored range (far ahead of the agent) are all wall. The agent's cell is always visible.
+  column_bits[kH] &= ~(g.reversed ? 1u : 1u << (V - 1));
   uint32_t visible[V];
   if (!see_through_walls) {
-    const int mask_count = static_cast<int>(cols - rows);
-    const uint64_t* perp = odd ? rows : cols;
-    const int perp_base = along + kH;
-    const int ahead = dir < 2 ? 1 : -1;
-    const int perp_shift = across + kH;
     uint32_t row_visible[V];
-    uint32_t seeds = 1u << kH;
-    for (int j = V - 1; j >= 0; --j) {
-      const int idx = perp_base + ahead * (V - 1 - j);
-      const uint64_t word = static_cast<unsigned>(idx) < static_cast<unsigned>(mask_count) ? perp[idx] : ~uint64_t{0};
-      const uint32_t transparent = ~static_cast<uint32_t>(word >> perp_shift) & kMask;
-      row_visible[j] = VisibleRowFast<V>(transparent, seeds);
-    }
-    VisibleColumns<V>(row_visible, mirrored, visible);
+    VisibleRows<V>(rows, cols, ax, ay, dir, row_visible);
+    VisibleColumns<V>(row_visible, g.mirrored, visible);
   }
   // Columns 0..V-2 are stored whole in increasing order where the padding fits in the obs (each overrun is
   // overwritten by the next column). The last one is copied exactly, from the tables rather than from a vector
@@ -242,16 +284,113 @@ template <int V>
     }
   }
   AndCopy<kColBytes>(out + (V - 1) * kColBytes, patterns[column_bits[V - 1]].data(), keep_of(V - 1));
-  // Goal patch, where it is seen: world offset -> (forward f, right r) -> view (i, j) = (r + kH, V - 1 - f). The
-  // agent's own cell is left empty (see above).
-  const int gx = goal - ax, gy = goal - ay;
-  const int dx = kDirDx[dir], dy = kDirDy[dir];
-  const int f = gx * dx + gy * dy, r = gy * dx - gx * dy;
-  const bool in_view = static_cast<unsigned>(f) < static_cast<unsigned>(V) &&
-                       static_cast<unsigned>(r + kH) < static_cast<unsigned>(V) && (f | r) != 0;
-  if (in_view && (see_through_walls || ((visible[r + kH] >> (V - 1 - f)) & 1))) {
-    std::memcpy(out + ((r + kH) * V + (V - 1 - f)) * 3, kGoalCell, 3);
+  int gi, gj;
+  if (GoalInView<V>(ax, ay, dir, goal, gi, gj) && (see_through_walls || ((visible[gi] >> gj) & 1))) {
+    std::memcpy(out + (gi * V + gj) * 3, kGoalCell, 3);
   }
+}
+
+#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512BITALG__)
+#define GRIDPPO_OBS_ENCODER_BITS 1
+inline constexpr bool kObsEncoderBits = true;
+
+// The bit-shuffle encoder, for views up to 7 x 7 on CPUs with AVX-512 BITALG (Ice Lake and later, Zen 4): the
+// view's V masks go through one vector shift into the bytes of a 64-bit word w (byte t = mask t's V bits), and
+// vpshufbitqmb picks, for each of the obs's 3V^2 bytes, the wall bit of its cell from w into a 64-bit mask; a
+// masked blend of the empty and wall triples' bytes then gives 64 obs bytes at a time. The direction's mirror and
+// bit order are in the index tables, so no per-column work is left: on an Intel Xeon the table encoder's seven
+// column lookups were more than half of a step.
+template <int V>
+struct BitShuffleTables {
+  static constexpr int kBytes = 3 * V * V;
+  static constexpr int kVectors = (kBytes + 63) / 64;
+  // [dir][q][b]: obs byte 64 q + b -> the bit of w that says whether its cell is a wall; bit 7 (never set: masks
+  // have V <= 7 bits) for the agent's own cell and for bytes past the obs.
+  alignas(64) uint8_t wall_bit[4][kVectors][64];
+  // [dir][q][b]: obs byte 64 q + b -> its cell's bit in the transposed visibility word (byte t = mask t's view
+  // column, bit j = view row j).
+  alignas(64) uint8_t visible_bit[4][kVectors][64];
+  alignas(64) uint8_t empty[kVectors][64], wall[kVectors][64];  // the triples' bytes at every obs byte
+};
+template <int V>
+constexpr BitShuffleTables<V> MakeBitShuffleTables() {
+  static_assert(V <= 7, "a mask's V bits and bit 7 must fit in one byte of w");
+  using T = BitShuffleTables<V>;
+  T t{};
+  constexpr int kH = V / 2;
+  for (int dir = 0; dir < 4; ++dir) {
+    const bool mirrored = dir == 1 || dir == 2, reversed = dir < 2;
+    for (int q = 0; q < T::kVectors; ++q) {
+      for (int b = 0; b < 64; ++b) {
+        const int byte = 64 * q + b, cell = byte / 3, i = cell / V, j = cell % V;
+        const int mask = mirrored ? V - 1 - i : i, bit = reversed ? V - 1 - j : j;
+        const bool inside = byte < T::kBytes, own = i == kH && j == V - 1;
+        t.wall_bit[dir][q][b] = static_cast<uint8_t>(inside && !own ? 8 * mask + bit : 7);
+        t.visible_bit[dir][q][b] = static_cast<uint8_t>(inside ? 8 * mask + j : 0);
+      }
+    }
+  }
+  for (int q = 0; q < T::kVectors; ++q) {
+    for (int b = 0; b < 64; ++b) {
+      t.empty[q][b] = kEmptyCell[(64 * q + b) % 3];
+      t.wall[q][b] = kWallCell[(64 * q + b) % 3];
+    }
+  }
+  return t;
+}
+template <int V>
+inline constexpr BitShuffleTables<V> kBitShuffleTables = MakeBitShuffleTables<V>();
+
+template <int V>
+[[gnu::always_inline]] inline void EncodeObsCoreBits(const uint64_t* rows, const uint64_t* cols, int ax, int ay,
+                                                     int dir, int goal, bool see_through_walls, uint8_t* out) {
+  using T = BitShuffleTables<V>;
+  const T& t = kBitShuffleTables<V>;
+  const ViewGeometry<V> g(rows, cols, ax, ay, dir);
+  const __m512i masks = _mm512_maskz_loadu_epi64(static_cast<__mmask8>((1u << V) - 1), g.first);
+  const __m512i bits = _mm512_and_si512(_mm512_srl_epi64(masks, _mm_cvtsi32_si128(g.shift)),
+                                        _mm512_set1_epi64((1u << V) - 1));
+  const __m512i w = _mm512_broadcastq_epi64(_mm512_cvtepi64_epi8(bits));
+  uint64_t visible = 0;
+  if (!see_through_walls) {
+    uint32_t row_visible[V];
+    VisibleRows<V>(rows, cols, ax, ay, dir, row_visible);
+    for (int j = 0; j < V; ++j) visible |= static_cast<uint64_t>(row_visible[j]) << (8 * j);
+    visible = TransposeBits8(visible);  // byte k = view column k (or V-1-k), bit j = view row j: mask t's column
+  }
+  const __m512i vis = _mm512_set1_epi64(static_cast<long long>(visible));
+  for (int q = 0; q < T::kVectors; ++q) {
+    const __mmask64 wall = _mm512_bitshuffle_epi64_mask(w, _mm512_load_si512(t.wall_bit[dir][q]));
+    __m512i bytes = _mm512_mask_blend_epi8(wall, _mm512_load_si512(t.empty[q]), _mm512_load_si512(t.wall[q]));
+    if (!see_through_walls) {
+      bytes = _mm512_maskz_mov_epi8(_mm512_bitshuffle_epi64_mask(vis, _mm512_load_si512(t.visible_bit[dir][q])),
+                                    bytes);
+    }
+    const int left = T::kBytes - 64 * q;
+    _mm512_mask_storeu_epi8(out + 64 * q, left >= 64 ? ~__mmask64{0} : (__mmask64{1} << left) - 1, bytes);
+  }
+  int gi, gj;
+  if (GoalInView<V>(ax, ay, dir, goal, gi, gj) &&
+      (see_through_walls || ((visible >> (8 * (g.mirrored ? V - 1 - gi : gi) + gj)) & 1))) {
+    std::memcpy(out + (gi * V + gj) * 3, kGoalCell, 3);
+  }
+}
+#else
+inline constexpr bool kObsEncoderBits = false;
+#endif
+
+// The encoder of this build for view size V: the bit-shuffle one where it is built and the view fits, else the
+// table one.
+template <int V>
+[[gnu::always_inline]] inline void EncodeObsCore(const uint64_t* rows, const uint64_t* cols, int ax, int ay, int dir,
+                                                 int goal, bool see_through_walls, uint8_t* out) {
+#if defined(GRIDPPO_OBS_ENCODER_BITS)
+  if constexpr (V <= 7) {
+    EncodeObsCoreBits<V>(rows, cols, ax, ay, dir, goal, see_through_walls, out);
+    return;
+  }
+#endif
+  EncodeObsCoreTable<V>(rows, cols, ax, ay, dir, goal, see_through_walls, out);
 }
 
 template <int V>

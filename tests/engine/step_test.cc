@@ -12,6 +12,7 @@
 #include "engine/batched_env.h"
 #include "engine/parallel_for.h"
 #include "engine/obs_encoder.h"
+#include "engine/obs_encoder_impl.h"
 #include "engine/shortest_path.h"
 
 namespace gridppo::engine {
@@ -301,8 +302,9 @@ TEST(ObsEncoder, FastEncoderMatchesReferenceEverywhere) {
 
 // Every pose, the goal cell and wall cells included (the terminal obs has the agent on the goal; the encoder takes
 // the agent's own cell out of the wall bits rather than patching it), in every direction, with and without occlusion.
-TEST(ObsEncoder, FastEncoderMatchesReferenceAtEveryPose) {
-  for (int view : {5, 7, 9}) {
+template <typename Encode>
+void ExpectMatchesReferenceAtEveryPose(Encode encode) {
+  for (int view : {3, 5, 7, 9}) {
     for (bool see_through : {true, false}) {
       EnvConfig c;
       c.view_size = view;
@@ -318,7 +320,7 @@ TEST(ObsEncoder, FastEncoderMatchesReferenceAtEveryPose) {
               b.agent_y[0] = static_cast<uint8_t>(y);
               b.agent_dir[0] = static_cast<uint8_t>(dir);
               std::vector<uint8_t> fast(c.ObsSize()), ref(c.ObsSize());
-              EncodeObs(b, 0, fast.data());
+              encode(b, fast.data());
               EncodeObsReference(b, 0, ref.data());
               ASSERT_EQ(fast, ref) << "view " << view << " see_through " << see_through << " layout " << layout
                                    << " pose " << x << "," << y << "," << dir;
@@ -328,6 +330,30 @@ TEST(ObsEncoder, FastEncoderMatchesReferenceAtEveryPose) {
       }
     }
   }
+}
+
+// EncodeObs: the bit-shuffle encoder for views up to 7 where the build has it, else the table one.
+TEST(ObsEncoder, FastEncoderMatchesReferenceAtEveryPose) {
+  ExpectMatchesReferenceAtEveryPose([](const GridBatch& b, uint8_t* out) { EncodeObs(b, 0, out); });
+}
+
+// The table encoder, which builds without AVX-512 BITALG run it, stays under test where EncodeObs does not use it.
+TEST(ObsEncoder, TableEncoderMatchesReferenceAtEveryPose) {
+  ExpectMatchesReferenceAtEveryPose([](const GridBatch& b, uint8_t* out) {
+    detail::DispatchViewSize(b.config.view_size, [&](auto v) {
+      detail::EncodeObsCoreTable<decltype(v)::value>(b.RowMasks(0), b.ColumnMasks(0), b.agent_x[0], b.agent_y[0],
+                                                     b.agent_dir[0], b.config.size - 2, b.config.see_through_walls,
+                                                     out);
+    });
+  });
+}
+
+TEST(ObsEncoder, ThisBuildEncodesWithBitShufflesWhereTheTargetHasThem) {
+#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512BITALG__)
+  EXPECT_TRUE(detail::kObsEncoderBits);
+#else
+  EXPECT_FALSE(detail::kObsEncoderBits);
+#endif
 }
 
 TEST(Memory, SixtyFiveThousandEnvsFitInSixtyFourMiB) {
