@@ -2,10 +2,11 @@
 // exactly as Minigrid's gen_obs (see FORMAT.md / OCCLUSION.md in the golden data).
 //
 // Fast path: for a fixed view column i, the view_size cells are consecutive bits of one padded row or column mask
-// (forward or reversed depending on the direction), and their bytes are contiguous in the obs, so one table lookup
-// writes a whole view column (one vector load and store); then the goal cell is patched where it is seen.
-// Occlusion runs the closure form of Grid.process_vis on view_size-bit row masks, transposes the visible bits to
-// columns, and ANDs each column with a byte mask from a second table: no branch on the walls.
+// (forward or reversed depending on the direction), and their bytes are contiguous in the obs. With AVX-512 BITALG
+// (views up to 7), the view's masks are shifted into one 64-bit word and each obs byte picks its cell's bit from it
+// (vpshufbitqmb), 64 bytes at a time; elsewhere one table lookup writes a whole view column. Then the goal cell is
+// patched where it is seen. Occlusion runs the closure form of Grid.process_vis on view_size-bit row masks and
+// transposes the visible bits to columns, which mask the bytes: no branch on the walls.
 #pragma once
 #include <cstdint>
 

@@ -1,5 +1,6 @@
-// nn/fixed_divisor.h: x * (1/d) in double, rounded to float, has the bits of the float division x / d, for every x of
-// whole binades and for divisors that Adam uses (sqrt of its bias correction) and others chosen to be awkward.
+// nn/fixed_divisor.h: x * (1/d) in double, rounded to float, has the bits of the float division x / d: for every x of
+// a whole binade over the divisors Adam uses (sqrt of its bias correction), and for random x of any exponent over
+// those and others chosen to be awkward.
 #include "nn/fixed_divisor.h"
 
 #include <gtest/gtest.h>
@@ -14,19 +15,24 @@
 namespace gridppo::nn {
 namespace {
 
-// The divisors: Adam's sqrt(1 - 0.999^t) (as adam.cc rounds it) at steps from the first to a long run's, the
-// binade's edges, significands of all ones or odd patterns, and (with_random) random normal floats of any exponent.
-std::vector<float> Divisors(bool with_random) {
+// Adam's divisors: sqrt(1 - 0.999^t), as adam.cc rounds it, at steps from the first to a long run's.
+std::vector<float> AdamDivisors() {
   std::vector<float> d;
   for (double t : {1.0, 2.0, 3.0, 7.0, 64.0, 640.0, 4736.0, 47360.0, 1e6}) {
     d.push_back(static_cast<float>(std::sqrt(1.0 - std::pow(0.999, t))));
   }
+  return d;
+}
+
+// Others: the binade's edges, significands of odd patterns, the extremes, and random normal floats of any exponent.
+std::vector<float> OtherDivisors() {
+  std::vector<float> d;
   for (float x : {1.0f, std::nextafter(1.0f, 2.0f), std::nextafter(2.0f, 1.0f), 3.0f, 0.1f, 1e-5f, 7.0f / 9.0f,
                   std::numeric_limits<float>::min(), std::numeric_limits<float>::max() / 4}) {
     d.push_back(x);
   }
   std::mt19937 rng(7);
-  for (int i = 0; with_random && i < 16; ++i) {
+  for (int i = 0; i < 16; ++i) {
     const uint32_t bits = (static_cast<uint32_t>(1 + rng() % 253) << 23) | (rng() & 0x7FFFFF);  // normal, positive
     d.push_back(std::bit_cast<float>(bits));
   }
@@ -67,10 +73,10 @@ std::ptrdiff_t FirstMismatch(const FixedDivisor& f, float d, const std::vector<f
   return -1;
 }
 
-TEST(FixedDivisorTest, EveryFloatOfABinadeGetsTheDivisionsBits) {
+TEST(FixedDivisorTest, EveryFloatOfABinadeOverAdamsDivisorsGetsTheDivisionsBits) {
   // The quotient's rounding depends on x's significand, not its exponent, while the quotient stays normal.
   const std::vector<float> x = Binade(1.0f);
-  for (float d : Divisors(false)) {
+  for (float d : AdamDivisors()) {
     const std::ptrdiff_t at = FirstMismatch(FixedDivisor(d), d, x);
     EXPECT_EQ(at, -1) << "d = " << d << ", x = " << (at >= 0 ? x[static_cast<std::size_t>(at)] : 0.0f);
   }
@@ -78,7 +84,9 @@ TEST(FixedDivisorTest, EveryFloatOfABinadeGetsTheDivisionsBits) {
 
 TEST(FixedDivisorTest, RandomFloatsWithNormalQuotientsGetTheDivisionsBits) {
   std::mt19937 rng(11);
-  for (float d : Divisors(true)) {
+  std::vector<float> divisors = AdamDivisors(), others = OtherDivisors();
+  divisors.insert(divisors.end(), others.begin(), others.end());
+  for (float d : divisors) {
     std::vector<float> x;
     while (x.size() < (1u << 16)) {
       const float v = std::bit_cast<float>(static_cast<uint32_t>(rng()));
