@@ -2,6 +2,7 @@
 // per-env encode inlines into the step loop. Internal to the engine.
 #pragma once
 #include <array>
+#include <cstddef>
 #include <cstring>
 #if defined(__AVX512F__)
 #include <immintrin.h>
@@ -179,11 +180,14 @@ struct ViewGeometry {
   bool odd, mirrored, reversed;
   const uint64_t* first;
   int shift;
+  // Selects by arithmetic on the direction's bits: GCC 12 made the ternaries one branch on dir & 1, which random
+  // directions mispredict half the time.
   ViewGeometry(const uint64_t* rows, const uint64_t* cols, int ax, int ay, int dir)
       : odd(dir & 1), mirrored(dir == 1 || dir == 2), reversed(dir < 2) {
-    const int along = odd ? ay : ax, across = odd ? ax : ay;
-    first = (odd ? cols : rows) + across;
-    shift = along + (reversed ? V - 1 : 0);
+    const int take_y = -(dir & 1), swap = (ax ^ ay) & take_y;
+    const int along = ax ^ swap, across = ay ^ swap;
+    first = rows + (static_cast<std::ptrdiff_t>(cols - rows) & take_y) + across;
+    shift = along + (V - 1) * static_cast<int>(reversed);
   }
 };
 
