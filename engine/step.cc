@@ -98,9 +98,15 @@ inline void Encode(const Columns& c, int e, Pose p, uint8_t* out) {
 template <int V, bool kSeeThrough>
 void StepRangeFixed(GridBatch& b, int begin, int end, const uint8_t* actions, const StepOutputs& out_ref) {
   constexpr int kObs = 3 * V * V;
+  constexpr int kAhead = 8;  // envs: some 250 ns of steps, more than a miss to L3 or memory takes
   const Columns c(b);
   const StepOutputs out = out_ref;
   for (int e = begin; e < end; ++e) {
+    // The wall masks of the env kAhead ahead, every line: which of them a step reads depends on the pose, so the
+    // hardware's stream prefetch missed some, and the two loads from them were a third of a step's profile once the
+    // state outgrew L2 (4096 envs are 2.4 MiB). The pointer stays inside the batch.
+    const uint64_t* ahead = c.walls + static_cast<size_t>(e + kAhead < end ? e + kAhead : e) * c.env_words;
+    for (int word = 0; word < c.env_words; word += 8) __builtin_prefetch(ahead + word);
     const StepResult t = StepState(c, e, actions[e]);
     Pose pose = t.pose;
     out.reward[e] = 0.0;
