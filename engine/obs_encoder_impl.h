@@ -174,16 +174,16 @@ template <int N>
 //   dir 2: row mask ay + 2kH - i,      bits from ax,         forward
 //   dir 3: column mask ax + i,         bits from ay,         forward
 // The V masks are consecutive from `first` either way; the mirrored directions take them last to first, so view
-// column i is in mask t = (mirrored ? V-1-i : i), and its view row j at bit k = (reversed ? V-1-j : j) >> shift.
+// column i is in mask t = (mirrored ? V-1-i : i), and its view row j is bit (reversed ? V-1-j : j) of mask t >> shift.
 template <int V>
 struct ViewGeometry {
-  bool odd, mirrored, reversed;
+  bool mirrored, reversed;
   const uint64_t* first;
   int shift;
   // Selects by arithmetic on the direction's bits: GCC 12 made the ternaries one branch on dir & 1, which random
   // directions mispredict half the time.
   ViewGeometry(const uint64_t* rows, const uint64_t* cols, int ax, int ay, int dir)
-      : odd(dir & 1), mirrored(dir == 1 || dir == 2), reversed(dir < 2) {
+      : mirrored(dir == 1 || dir == 2), reversed(dir < 2) {
     const int take_y = -(dir & 1), swap = (ax ^ ay) & take_y;
     const int along = ax ^ swap, across = ay ^ swap;
     first = rows + (static_cast<std::ptrdiff_t>(cols - rows) & take_y) + across;
@@ -296,7 +296,6 @@ template <int V>
 
 #if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512BITALG__)
 #define GRIDPPO_OBS_ENCODER_BITS 1
-inline constexpr bool kObsEncoderBits = true;
 
 // The bit-shuffle encoder, for views up to 7 x 7 on CPUs with AVX-512 BITALG (Ice Lake and later, Zen 4): the
 // view's V masks go through one vector shift into the bytes of a 64-bit word w (byte t = mask t's V bits), and
@@ -314,7 +313,8 @@ struct BitShuffleTables {
   // [dir][q][b]: obs byte 64 q + b -> its cell's bit in the transposed visibility word (byte t = mask t's view
   // column, bit j = view row j).
   alignas(64) uint8_t visible_bit[4][kVectors][64];
-  alignas(64) uint8_t empty[kVectors][64], wall[kVectors][64];  // the triples' bytes at every obs byte
+  // The empty and the wall triple repeated over the obs's bytes: a blend of the two under the wall bits is the obs.
+  alignas(64) uint8_t empty[kVectors][64], wall[kVectors][64];
 };
 template <int V>
 constexpr BitShuffleTables<V> MakeBitShuffleTables() {
@@ -370,6 +370,7 @@ template <int V>
       bytes = _mm512_maskz_mov_epi8(_mm512_bitshuffle_epi64_mask(vis, _mm512_load_si512(t.visible_bit[dir][q])),
                                     bytes);
     }
+    // The last store is masked to the obs's end: the next env's obs follows it, and its bytes are already written.
     const int left = T::kBytes - 64 * q;
     _mm512_mask_storeu_epi8(out + 64 * q, left >= 64 ? ~__mmask64{0} : (__mmask64{1} << left) - 1, bytes);
   }
@@ -379,8 +380,6 @@ template <int V>
     std::memcpy(out + (gi * V + gj) * 3, kGoalCell, 3);
   }
 }
-#else
-inline constexpr bool kObsEncoderBits = false;
 #endif
 
 // The encoder of this build for view size V: the bit-shuffle one where it is built and the view fits, else the
@@ -391,10 +390,12 @@ template <int V>
 #if defined(GRIDPPO_OBS_ENCODER_BITS)
   if constexpr (V <= 7) {
     EncodeObsCoreBits<V>(rows, cols, ax, ay, dir, goal, see_through_walls, out);
-    return;
+  } else {
+    EncodeObsCoreTable<V>(rows, cols, ax, ay, dir, goal, see_through_walls, out);
   }
-#endif
+#else
   EncodeObsCoreTable<V>(rows, cols, ax, ay, dir, goal, see_through_walls, out);
+#endif
 }
 
 template <int V>

@@ -104,9 +104,11 @@ void StepRangeFixed(GridBatch& b, int begin, int end, const uint8_t* actions, co
   for (int e = begin; e < end; ++e) {
     // The wall masks of the env kAhead ahead, every line: which of them a step reads depends on the pose, so the
     // hardware's stream prefetch missed some, and the two loads from them were a third of a step's profile once the
-    // state outgrew L2 (4096 envs are 2.4 MiB). The pointer stays inside the batch.
+    // state outgrew L2 (4096 envs are 2.4 MiB). The last word's line too: an env whose masks do not start on a line
+    // spans one more. The pointer stays inside the batch.
     const uint64_t* ahead = c.walls + static_cast<size_t>(e + kAhead < end ? e + kAhead : e) * c.env_words;
     for (int word = 0; word < c.env_words; word += 8) __builtin_prefetch(ahead + word);
+    __builtin_prefetch(ahead + c.env_words - 1);
     const StepResult t = StepState(c, e, actions[e]);
     Pose pose = t.pose;
     out.reward[e] = 0.0;

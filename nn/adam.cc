@@ -47,9 +47,8 @@ void Adam::StepRange(const AdamStepScalars& k, std::span<float> params, std::spa
   std::size_t i = begin;
 #if defined(__AVX512F__)
   const __m512 vb1 = _mm512_set1_ps(k.b1), vomb1 = _mm512_set1_ps(k.one_minus_b1), vb2 = _mm512_set1_ps(k.b2),
-               vomb2 = _mm512_set1_ps(k.one_minus_b2),
-               veps = _mm512_set1_ps(k.eps), vstep = _mm512_set1_ps(k.neg_step_size),
-               vscale = _mm512_set1_ps(grad_scale);
+               vomb2 = _mm512_set1_ps(k.one_minus_b2), veps = _mm512_set1_ps(k.eps),
+               vstep = _mm512_set1_ps(k.neg_step_size), vscale = _mm512_set1_ps(grad_scale);
   for (; i + 16 <= end; i += 16) {
     const __m512 gi = _mm512_mul_ps(_mm512_loadu_ps(g + i), vscale);
     const __m512 mi = _mm512_fmadd_ps(_mm512_loadu_ps(m + i), vb1, _mm512_mul_ps(vomb1, gi));
@@ -62,9 +61,8 @@ void Adam::StepRange(const AdamStepScalars& k, std::span<float> params, std::spa
 #elif defined(__AVX2__) && defined(__FMA__)
   // The same operations 8 at a time. The scalar loop alone does not vectorize: std::sqrt may set errno.
   const __m256 vb1 = _mm256_set1_ps(k.b1), vomb1 = _mm256_set1_ps(k.one_minus_b1), vb2 = _mm256_set1_ps(k.b2),
-               vomb2 = _mm256_set1_ps(k.one_minus_b2),
-               veps = _mm256_set1_ps(k.eps), vstep = _mm256_set1_ps(k.neg_step_size),
-               vscale = _mm256_set1_ps(grad_scale);
+               vomb2 = _mm256_set1_ps(k.one_minus_b2), veps = _mm256_set1_ps(k.eps),
+               vstep = _mm256_set1_ps(k.neg_step_size), vscale = _mm256_set1_ps(grad_scale);
   for (; i + 8 <= end; i += 8) {
     const __m256 gi = _mm256_mul_ps(_mm256_loadu_ps(g + i), vscale);
     const __m256 mi = _mm256_fmadd_ps(_mm256_loadu_ps(m + i), vb1, _mm256_mul_ps(vomb1, gi));

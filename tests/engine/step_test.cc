@@ -348,11 +348,22 @@ TEST(ObsEncoder, TableEncoderMatchesReferenceAtEveryPose) {
   });
 }
 
-TEST(ObsEncoder, ThisBuildEncodesWithBitShufflesWhereTheTargetHasThem) {
-#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512BITALG__)
-  EXPECT_TRUE(detail::kObsEncoderBits);
+// The bit-shuffle encoder by itself, so that a dispatch falling back to the table one cannot hide it.
+TEST(ObsEncoder, BitShuffleEncoderMatchesReferenceAtEveryPose) {
+#if defined(GRIDPPO_OBS_ENCODER_BITS)
+  ExpectMatchesReferenceAtEveryPose([](const GridBatch& b, uint8_t* out) {
+    detail::DispatchViewSize(b.config.view_size, [&](auto v) {
+      constexpr int kV = decltype(v)::value;
+      if constexpr (kV <= 7) {
+        detail::EncodeObsCoreBits<kV>(b.RowMasks(0), b.ColumnMasks(0), b.agent_x[0], b.agent_y[0], b.agent_dir[0],
+                                      b.config.size - 2, b.config.see_through_walls, out);
+      } else {
+        EncodeObsReference(b, 0, out);  // views 9 and 11 take the table encoder, tested above
+      }
+    });
+  });
 #else
-  EXPECT_FALSE(detail::kObsEncoderBits);
+  GTEST_SKIP() << "the bit-shuffle encoder is not built here (no AVX-512 BITALG target)";
 #endif
 }
 

@@ -15,10 +15,11 @@
 namespace gridppo::nn {
 namespace {
 
-// Adam's divisors: sqrt(1 - 0.999^t), as adam.cc rounds it, at steps from the first to a long run's.
+// Adam's divisors: sqrt(1 - 0.999^t), as adam.cc rounds it, at steps from the first to a long run's (from about step
+// 16628 on it rounds to 1, where the multiply is exact).
 std::vector<float> AdamDivisors() {
   std::vector<float> d;
-  for (double t : {1.0, 2.0, 3.0, 7.0, 64.0, 640.0, 4736.0, 47360.0, 1e6}) {
+  for (double t : {1.0, 2.0, 3.0, 7.0, 64.0, 640.0, 4736.0, 12000.0, 47360.0}) {
     d.push_back(static_cast<float>(std::sqrt(1.0 - std::pow(0.999, t))));
   }
   return d;
@@ -100,15 +101,28 @@ TEST(FixedDivisorTest, RandomFloatsWithNormalQuotientsGetTheDivisionsBits) {
 
 TEST(FixedDivisorTest, ZerosInfinitiesAndNaNsComeOutAsFromTheDivision) {
   const float inf = std::numeric_limits<float>::infinity();
-  const std::vector<float> x{0.0f, -0.0f, inf, -inf, std::numeric_limits<float>::quiet_NaN(), 1.0f, -1.0f, 2.0f};
+  std::vector<float> x{0.0f, -0.0f, inf, -inf, std::numeric_limits<float>::quiet_NaN(), 1.0f, -1.0f, 2.0f};
+  x.resize(16, 0.5f);  // one whole vector of either width
   for (float d : {0.7f, 3.0f}) {
     const FixedDivisor f(d);
-    for (float v : x) {
-      const float want = v / d, got = f.Divide(v);
-      if (std::isnan(want)) {
-        EXPECT_TRUE(std::isnan(got));
-      } else {
-        EXPECT_EQ(std::bit_cast<uint32_t>(got), std::bit_cast<uint32_t>(want)) << v << " / " << d;
+    std::vector<std::vector<float>> got{{}};
+    for (float v : x) got[0].push_back(f.Divide(v));
+#if defined(__AVX512F__)
+    got.emplace_back(16);
+    _mm512_storeu_ps(got.back().data(), f.Divide(_mm512_loadu_ps(x.data())));
+#endif
+#if defined(__AVX2__)
+    got.emplace_back(16);
+    for (int h = 0; h < 16; h += 8) _mm256_storeu_ps(got.back().data() + h, f.Divide(_mm256_loadu_ps(x.data() + h)));
+#endif
+    for (const std::vector<float>& path : got) {
+      for (std::size_t i = 0; i < x.size(); ++i) {
+        const float want = x[i] / d;
+        if (std::isnan(want)) {
+          EXPECT_TRUE(std::isnan(path[i]));
+        } else {
+          EXPECT_EQ(std::bit_cast<uint32_t>(path[i]), std::bit_cast<uint32_t>(want)) << x[i] << " / " << d;
+        }
       }
     }
   }
