@@ -167,6 +167,20 @@ template <int N>
   if constexpr (N % kChunk != 0) one(N - kChunk);
 }
 
+// Selects on the direction's parity by arithmetic: GCC 12 made such ternaries a branch on dir & 1, which random
+// directions mispredict half the time. (ax, ay), or (ay, ax) for the odd directions:
+struct AlongAcross {
+  int along, across;
+};
+inline AlongAcross AlongAcrossOf(int ax, int ay, int dir) {
+  const int swap = (ax ^ ay) & -(dir & 1);
+  return {ax ^ swap, ay ^ swap};
+}
+// even for the even directions, odd for the odd ones.
+inline const uint64_t* ByParity(int dir, const uint64_t* even, const uint64_t* odd) {
+  return even + ((odd - even) & -static_cast<std::ptrdiff_t>(dir & 1));
+}
+
 // The direction's view geometry, shared by both encoders below. Which mask holds view column i, and where its bits
 // start (derivation in grid_batch.h's mask layout):
 //   dir 0: row mask ay + i,            bits from ax + V - 1, reversed
@@ -180,14 +194,11 @@ struct ViewGeometry {
   bool mirrored, reversed;
   const uint64_t* first;
   int shift;
-  // Selects by arithmetic on the direction's bits: GCC 12 made the ternaries one branch on dir & 1, which random
-  // directions mispredict half the time.
   ViewGeometry(const uint64_t* rows, const uint64_t* cols, int ax, int ay, int dir)
       : mirrored(dir == 1 || dir == 2), reversed(dir < 2) {
-    const int take_y = -(dir & 1), swap = (ax ^ ay) & take_y;
-    const int along = ax ^ swap, across = ay ^ swap;
-    first = rows + (static_cast<std::ptrdiff_t>(cols - rows) & take_y) + across;
-    shift = along + (V - 1) * static_cast<int>(reversed);
+    const AlongAcross a = AlongAcrossOf(ax, ay, dir);
+    first = ByParity(dir, rows, cols) + a.across;
+    shift = a.along + (V - 1) * static_cast<int>(reversed);
   }
 };
 
@@ -202,13 +213,12 @@ template <int V>
                                                uint32_t (&row_visible)[V]) {
   constexpr int kH = V / 2;
   constexpr uint32_t kMask = (1u << V) - 1;
-  const bool odd = dir & 1;
-  const int along = odd ? ay : ax, across = odd ? ax : ay;
+  const AlongAcross a = AlongAcrossOf(ax, ay, dir);
   const int mask_count = static_cast<int>(cols - rows);
-  const uint64_t* perp = odd ? rows : cols;
-  const int perp_base = along + kH;
-  const int ahead = dir < 2 ? 1 : -1;
-  const int perp_shift = across + kH;
+  const uint64_t* perp = ByParity(dir, cols, rows);
+  const int perp_base = a.along + kH;
+  const int ahead = 1 - 2 * (dir >> 1);
+  const int perp_shift = a.across + kH;
   uint32_t seeds = 1u << kH;
   for (int j = V - 1; j >= 0; --j) {
     const int idx = perp_base + ahead * (V - 1 - j);
