@@ -398,8 +398,7 @@ inline void EncodeCellsVbmi(const uint8_t* plane, int size, int ax, int ay, int 
     const __m512i cell = _mm512_permutexvar_epi8(Load64(t.cell_of[q]), code);
     const __m512i bytes = _mm512_permutex2var_epi8(triple_lo, _mm512_or_si512(cell, Load64(t.expand[q])), triple_hi);
     const int left = kBytes - 64 * q;
-    const __mmask64 keep = left >= 64 ? ~uint64_t{0} : (uint64_t{1} << left) - 1;
-    _mm512_mask_storeu_epi8(out + 64 * q, keep, bytes);
+    _mm512_mask_storeu_epi8(out + 64 * q, TailMask64(left), bytes);
   }
 }
 

@@ -112,12 +112,19 @@ inline uint64_t TransposeBits8(uint64_t m) {
 // The view's visible cells by column: rows[j] bit k is view row j's cell k (k = i, or V-1-i where mirrored);
 // returns bit j of view column i in columns[i]. Up to 8 x 8 it is one bit-matrix transpose (byte j = row j); wider
 // views take the cells one by one. Neither branches on the bits.
+// rows[j] (V <= 8 bits each) as bytes j of one word, transposed: byte k, bit j = bit k of rows[j].
+template <int V>
+inline uint64_t TransposedRows(const uint32_t (&rows)[V]) {
+  static_assert(V <= 8);
+  uint64_t m = 0;
+  for (int j = 0; j < V; ++j) m |= static_cast<uint64_t>(rows[j]) << (8 * j);
+  return TransposeBits8(m);
+}
+
 template <int V>
 inline void VisibleColumns(const uint32_t (&rows)[V], bool mirrored, uint32_t (&columns)[V]) {
   if constexpr (V <= 8) {
-    uint64_t m = 0;
-    for (int j = 0; j < V; ++j) m |= static_cast<uint64_t>(rows[j]) << (8 * j);
-    m = TransposeBits8(m);
+    const uint64_t m = TransposedRows<V>(rows);
     for (int i = 0; i < V; ++i) columns[i] = static_cast<uint32_t>(m >> (8 * (mirrored ? V - 1 - i : i))) & 0xFF;
   } else {
     for (int i = 0; i < V; ++i) {
@@ -167,6 +174,14 @@ template <int N>
   if constexpr (N % kChunk != 0) one(N - kChunk);
 }
 
+// The lanes below `left` of a 64-byte vector, all of them from 64 up: the store mask of a buffer's last vector.
+inline uint64_t TailMask64(int left) { return left >= 64 ? ~uint64_t{0} : (uint64_t{1} << left) - 1; }
+
+// Whether a direction's view takes its masks last to first (mirrored) and their bits high to low (reversed); see
+// ViewGeometry.
+constexpr bool IsMirrored(int dir) { return dir == 1 || dir == 2; }
+constexpr bool IsReversed(int dir) { return dir < 2; }
+
 // Selects on the direction's parity by arithmetic: GCC 12 made such ternaries a branch on dir & 1, which random
 // directions mispredict half the time. (ax, ay), or (ay, ax) for the odd directions:
 struct AlongAcross {
@@ -195,7 +210,7 @@ struct ViewGeometry {
   const uint64_t* first;
   int shift;
   ViewGeometry(const uint64_t* rows, const uint64_t* cols, int ax, int ay, int dir)
-      : mirrored(dir == 1 || dir == 2), reversed(dir < 2) {
+      : mirrored(IsMirrored(dir)), reversed(IsReversed(dir)) {
     const AlongAcross a = AlongAcrossOf(ax, ay, dir);
     first = ByParity(dir, rows, cols) + a.across;
     shift = a.along + (V - 1) * static_cast<int>(reversed);
@@ -333,7 +348,7 @@ constexpr BitShuffleTables<V> MakeBitShuffleTables() {
   T t{};
   constexpr int kH = V / 2;
   for (int dir = 0; dir < 4; ++dir) {
-    const bool mirrored = dir == 1 || dir == 2, reversed = dir < 2;
+    const bool mirrored = IsMirrored(dir), reversed = IsReversed(dir);
     for (int q = 0; q < T::kVectors; ++q) {
       for (int b = 0; b < 64; ++b) {
         const int byte = 64 * q + b, cell = byte / 3, i = cell / V, j = cell % V;
@@ -369,8 +384,7 @@ template <int V>
   if (!see_through_walls) {
     uint32_t row_visible[V];
     VisibleRows<V>(rows, cols, ax, ay, dir, row_visible);
-    for (int j = 0; j < V; ++j) visible |= static_cast<uint64_t>(row_visible[j]) << (8 * j);
-    visible = TransposeBits8(visible);  // byte k = view column k (or V-1-k), bit j = view row j: mask t's column
+    visible = TransposedRows<V>(row_visible);  // byte t = view column t (V-1-t mirrored), bit j = view row j
   }
   const __m512i vis = _mm512_set1_epi64(static_cast<long long>(visible));
   for (int q = 0; q < T::kVectors; ++q) {
@@ -382,7 +396,7 @@ template <int V>
     }
     // The last store is masked to the obs's end: the next env's obs follows it, and its bytes are already written.
     const int left = T::kBytes - 64 * q;
-    _mm512_mask_storeu_epi8(out + 64 * q, left >= 64 ? ~__mmask64{0} : (__mmask64{1} << left) - 1, bytes);
+    _mm512_mask_storeu_epi8(out + 64 * q, TailMask64(left), bytes);
   }
   int gi, gj;
   if (GoalInView<V>(ax, ay, dir, goal, gi, gj) &&
