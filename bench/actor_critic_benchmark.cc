@@ -41,6 +41,13 @@ double MnkPerSample(const ActorCriticConfig& c) {
 }
 
 // range(1) -> the network's precision; false (with the benchmark marked skipped) where this CPU cannot run it.
+// The rows the study's obs hold at zero in every sample: the state channel of every cell, and the colour of the
+// agent's own cell (nn/input_rows.h).
+void ZeroTheStudysDeadRows(Matrix& obs) {
+  for (Eigen::Index i = 2; i < obs.rows(); i += 3) obs.row(i).setZero();
+  obs.row(3 * (6 * 7 + 3) + 1).setZero();
+}
+
 bool PickPrecision(benchmark::State& state, ActorCriticConfig& cfg) {
   cfg.precision = state.range(1) == 1 ? Precision::kBf16 : Precision::kFloat32;
   state.SetLabel(std::string(ToString(cfg.precision)));
@@ -101,8 +108,7 @@ void BM_ForwardBackwardSkippingRows(benchmark::State& state) {
   const ActorCriticConfig cfg;
   ActorCritic net(cfg, 1);
   Matrix obs = RandomMatrix(cfg.obs_dim, batch, 3);
-  for (int i = 2; i < cfg.obs_dim; i += 3) obs.row(i).setZero();
-  obs.row(3 * (6 * 7 + 3) + 1).setZero();
+  ZeroTheStudysDeadRows(obs);
   InputRows rows;
   rows.Reset(cfg.obs_dim);
   rows.Observe(obs.data(), static_cast<std::size_t>(batch));
@@ -114,12 +120,15 @@ void BM_ForwardBackwardSkippingRows(benchmark::State& state) {
 }
 BENCHMARK(BM_ForwardBackwardSkippingRows)->Arg(64)->Arg(512);
 
+// Third argument 1: the obs have the study's rows at zero, which one column's forward skips (dense_forward.h);
+// 0: no zeros, for the same pass over every input in the same run.
 void BM_Infer(benchmark::State& state) {
   const int batch = static_cast<int>(state.range(0));
   ActorCriticConfig cfg;
   if (!PickPrecision(state, cfg)) return;
   const ActorCritic net(cfg, 1);
-  const Matrix obs = RandomMatrix(cfg.obs_dim, batch, 6);
+  Matrix obs = RandomMatrix(cfg.obs_dim, batch, 6);
+  if (state.range(2) != 0) ZeroTheStudysDeadRows(obs);
   Matrix logits(cfg.n_actions, batch), values(1, batch);
   InferenceWorkspace ws;
   PackedPolicy packed;
@@ -132,7 +141,7 @@ void BM_Infer(benchmark::State& state) {
   }
   state.counters["samples/s"] = benchmark::Counter(batch, benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_Infer)->ArgsProduct({{1, 16, 4096}, {0, 1}});
+BENCHMARK(BM_Infer)->ArgsProduct({{1, 16, 4096}, {0, 1}, {0, 1}});
 
 // One minibatch's optimizer work on the default network (27,528 parameters): clip to global norm, then Adam.
 void BM_ClipAndAdamStep(benchmark::State& state) {

@@ -63,6 +63,65 @@ inline void Transpose16(const float* src, std::ptrdiff_t ls, int nr, int nc, flo
   }
 }
 
+
+// One column (the rollout's batch of one env): each output's chain over the inputs that are not +-0 only, and the
+// rows of W^T whose input is zero are never loaded. A skipped term would add w * (+-0) = +-0 to a chain that is not
+// -0, which leaves it as it is (nn/input_rows.h gives the argument, and its one corner of underflowed products), so
+// every bit is Product16's. The study's obs hold a third of their inputs at zero (the state channel), and the first
+// layer is two thirds of a batch-one pass; one column is bound by the loads of W^T and its FMA chain's latency,
+// which both shrink with the inputs skipped.
+constexpr int kSkipDepth = 512;  // inputs per list; deeper layers take the panels (the lists live on the stack)
+
+// The inputs among x[0..in) that are not +-0 (NaN included): their indices and values, ascending; returns how many.
+inline int LiveInputs(const float* x, int in, int* index, float* value) {
+  int n = 0;
+  const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  for (int k = 0; k < in; k += 16) {
+    const __mmask16 valid = detail::TailMask16(in - k);
+    const __m512 xs = _mm512_maskz_loadu_ps(valid, x + k);
+    const __mmask16 live = _mm512_mask_cmp_ps_mask(valid, xs, _mm512_setzero_ps(), _CMP_NEQ_UQ);
+    _mm512_mask_compressstoreu_epi32(index + n, live, _mm512_add_epi32(lane, _mm512_set1_epi32(k)));
+    _mm512_mask_compressstoreu_ps(value + n, live, xs);
+    n += __builtin_popcount(live);
+  }
+  return n;
+}
+
+template <int MV>
+void OneColumnBlock(const float* w, std::ptrdiff_t ldw, const float* bias, const int* index, const float* value,
+                    int n, float* z, __mmask16 last) {
+  __m512 acc[MV];
+  for (int v = 0; v < MV; ++v) acc[v] = _mm512_setzero_ps();
+  for (int i = 0; i < n; ++i) {
+    const float* row = w + static_cast<std::ptrdiff_t>(index[i]) * ldw;
+    const __m512 xb = _mm512_set1_ps(value[i]);
+    for (int v = 0; v < MV; ++v) acc[v] = _mm512_fmadd_ps(_mm512_loadu_ps(row + 16 * v), xb, acc[v]);
+  }
+  for (int v = 0; v < MV; ++v) {
+    const __m512 r = _mm512_add_ps(acc[v], _mm512_loadu_ps(bias + 16 * v));
+    _mm512_mask_storeu_ps(z + 16 * v, v == MV - 1 ? last : static_cast<__mmask16>(0xFFFF), r);
+  }
+}
+
+// DenseForward of one column with in <= kSkipDepth.
+void OneColumnSkippingZeros(const float* packed, std::ptrdiff_t ldw, int in, int out, const float* x, float* z) {
+  alignas(64) int index[kSkipDepth];
+  alignas(64) float value[kSkipDepth];
+  const int n = LiveInputs(x, in, index, value);
+  const float* bias = packed + in * ldw;
+  for (int r = 0; r < out; r += 64) {
+    const int width = std::min(64, out - r);
+    const int mv = (width + 15) / 16;
+    const __mmask16 last = detail::TailMask16(width - 16 * (mv - 1));
+    switch (mv) {
+      case 4: OneColumnBlock<4>(packed + r, ldw, bias + r, index, value, n, z + r, last); break;
+      case 3: OneColumnBlock<3>(packed + r, ldw, bias + r, index, value, n, z + r, last); break;
+      case 2: OneColumnBlock<2>(packed + r, ldw, bias + r, index, value, n, z + r, last); break;
+      default: OneColumnBlock<1>(packed + r, ldw, bias + r, index, value, n, z + r, last); break;
+    }
+  }
+}
+
 }  // namespace
 
 void PackDense(const float* w, const float* b, int in, int out, float* packed) {
@@ -89,6 +148,10 @@ void DenseForward(const float* packed, int in, int out, const float* x, std::ptr
   CheckRegions(packed, in, out, x, ldx, batch, z, ldz);
   // The packed rows are padded to whole 16-float blocks, so the panels read them without masks.
   const std::ptrdiff_t ldw = PaddedWidth(out);
+  if (batch == 1 && in <= kSkipDepth) {
+    OneColumnSkippingZeros(packed, ldw, in, out, x, z);
+    return;
+  }
   detail::Product16<false>(packed, ldw, packed + in * ldw, out, in, x, 1, ldx, batch, z, ldz);
 }
 

@@ -44,6 +44,41 @@ TEST(DenseForwardTest, EveryOutputFollowsTheSpecifiedOrderBitwise) {
   }
 }
 
+// One column skips its inputs that are +-0 (dense_forward.cc): the same bits as the same column in a batch, which
+// runs every input, and as the specification, with a third of the inputs at +0 or -0, for depths past one list of
+// them (the panels then), and with NaN and infinite inputs, which are kept.
+TEST(DenseForwardTest, OneColumnSkippingZeroInputsGivesTheBatchsBits) {
+  for (int in : {1, 15, 17, 147, 363, 600}) {
+    for (int out : {1, 7, 16, 64, 65, 130}) {
+      const Matrix w = RandomMatrix(in, out, static_cast<std::uint32_t>(in * 31 + out));
+      const Matrix b = RandomMatrix(out, 1, 9);
+      std::vector<float> packed(PackedDenseSize(in, out));
+      PackDense(w.data(), b.data(), in, out, packed.data());
+      Matrix x = RandomMatrix(in, 6, 10);
+      for (int k = 0; k < in; ++k) {
+        if (k % 3 == 2) x.row(k).setZero();
+        if (k % 9 == 5) x.row(k).setConstant(-0.0f);
+      }
+      x(in / 2, 3) = std::numeric_limits<float>::infinity();
+      x(in - 1, 4) = std::numeric_limits<float>::quiet_NaN();
+      x.col(5).setZero();
+      Matrix batched(out, 6);
+      DenseForward(packed.data(), in, out, x.data(), in, 6, batched.data(), out);
+      for (int c = 0; c < 6; ++c) {
+        std::vector<float> z(static_cast<std::size_t>(out) + 1, -7.0f);
+        DenseForward(packed.data(), in, out, x.data() + c * in, in, 1, z.data(), out);
+        for (int o = 0; o < out; ++o) {
+          const float want = DenseForwardReference(w.data() + o * in, b(o), in, x.data() + c * in);
+          ASSERT_TRUE(SameBits(z[o], batched(o, c)) && SameBits(z[o], want))
+              << "in " << in << " out " << out << " column " << c << " output " << o << ": " << z[o] << " vs "
+              << batched(o, c) << " in the batch, " << want << " by the specification";
+        }
+        EXPECT_EQ(z[out], -7.0f) << "wrote past the output rows";
+      }
+    }
+  }
+}
+
 TEST(DenseForwardTest, MatchesTheProductToFloatRounding) {
   const Matrix wt = RandomMatrix(147, 64, 1);  // W^T [in x out] == W row-major
   const Matrix b = RandomMatrix(64, 1, 2);
