@@ -102,7 +102,10 @@ void RunningMeanStd::UpdateImpl(const T* batch, int rows, std::vector<T>& scratc
       const T* row = batch + static_cast<size_t>(r) * dim;
       for (int d = 0; d < dim; ++d) bm[d] = static_cast<T>(bm[d] + row[d]);
     }
-    for (int d = 0; d < dim; ++d) bm[d] = static_cast<T>(bm[d] / n);
+    // x / 1 is x, so one row (the study's single env, every rollout step) skips the two divisions by the count.
+    if (rows > 1) {
+      for (int d = 0; d < dim; ++d) bm[d] = static_cast<T>(bm[d] / n);
+    }
     for (int d = 0; d < dim; ++d) {
       const T dev = static_cast<T>(batch[d] - bm[d]);
       bv[d] = static_cast<T>(dev * dev);
@@ -114,7 +117,9 @@ void RunningMeanStd::UpdateImpl(const T* batch, int rows, std::vector<T>& scratc
         bv[d] = static_cast<T>(bv[d] + static_cast<T>(dev * dev));
       }
     }
-    for (int d = 0; d < dim; ++d) bv[d] = static_cast<T>(bv[d] / n);
+    if (rows > 1) {
+      for (int d = 0; d < dim; ++d) bv[d] = static_cast<T>(bv[d] / n);
+    }
     // update_from_moments for every column at once (the same operations as MergeColumn).
     double* __restrict mean = mean_.data();
     double* __restrict var = var_.data();

@@ -50,6 +50,28 @@ TEST(RunningMeanStdTest, SeveralColumnsAreSummedRowByRow) {
   EXPECT_EQ(rms.mean()[1], 0.0 + (1.0 - 0.0) * 9.0 / (1e-4 + 9.0));
 }
 
+TEST(RunningMeanStdTest, OneRowMergesItsValuesWithZeroVariance) {
+  // numpy's moments of one row are the row itself (divided by 1) and 0: the one-row update must be that merge, bit
+  // for bit, step after step (the study's single env updates its obs statistics so on every rollout step).
+  RunningMeanStd one(5), merged(5);
+  for (int step = 0; step < 40; ++step) {
+    float row[5];
+    double mean[5], var[5];
+    for (int d = 0; d < 5; ++d) {
+      row[d] = d == 2 ? 0.0f : static_cast<float>(step % 7) / 3.0f - static_cast<float>(d) * 1.7f;
+      mean[d] = static_cast<double>(row[d]);
+      var[d] = 0.0;
+    }
+    one.Update(row, 1, 5);
+    merged.UpdateFromMoments(mean, var, 1.0);
+    for (int d = 0; d < 5; ++d) {
+      ASSERT_EQ(one.mean()[d], merged.mean()[d]) << "step " << step << " dim " << d;
+      ASSERT_EQ(one.var()[d], merged.var()[d]) << "step " << step << " dim " << d;
+    }
+    ASSERT_EQ(one.count(), merged.count());
+  }
+}
+
 TEST(RunningMeanStdTest, SetStateChecksSizes) {
   RunningMeanStd rms(2);
   const double mean[2] = {1, 2}, var[2] = {3, 4};
