@@ -73,6 +73,7 @@ inline void Transpose16(const float* src, std::ptrdiff_t ls, int nr, int nc, flo
 constexpr int kSkipDepth = 512;  // inputs per list; deeper layers take the panels (the lists live on the stack)
 
 // The inputs among x[0..in) that are not +-0 (NaN included): their indices and values, ascending; returns how many.
+// index and value have room for in + 15 entries.
 inline int LiveInputs(const float* x, int in, int* index, float* value) {
   int n = 0;
   const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
@@ -80,8 +81,10 @@ inline int LiveInputs(const float* x, int in, int* index, float* value) {
     const __mmask16 valid = detail::TailMask16(in - k);
     const __m512 xs = _mm512_maskz_loadu_ps(valid, x + k);
     const __mmask16 live = _mm512_mask_cmp_ps_mask(valid, xs, _mm512_setzero_ps(), _CMP_NEQ_UQ);
-    _mm512_mask_compressstoreu_epi32(index + n, live, _mm512_add_epi32(lane, _mm512_set1_epi32(k)));
-    _mm512_mask_compressstoreu_ps(value + n, live, xs);
+    // Compressed in a register and stored whole (the lists have room for the overhang): a compress straight to
+    // memory is many times slower on Intel cores.
+    _mm512_storeu_si512(index + n, _mm512_maskz_compress_epi32(live, _mm512_add_epi32(lane, _mm512_set1_epi32(k))));
+    _mm512_storeu_ps(value + n, _mm512_maskz_compress_ps(live, xs));
     n += __builtin_popcount(live);
   }
   return n;
@@ -103,11 +106,13 @@ void OneColumnBlock(const float* w, std::ptrdiff_t ldw, const float* bias, const
   }
 }
 
-// DenseForward of one column with in <= kSkipDepth.
-void OneColumnSkippingZeros(const float* packed, std::ptrdiff_t ldw, int in, int out, const float* x, float* z) {
-  alignas(64) int index[kSkipDepth];
-  alignas(64) float value[kSkipDepth];
+// DenseForward of one column with in <= kSkipDepth, where some input is zero; false (nothing written) where none
+// is: the panel's plain run over every input is then faster than the list.
+bool OneColumnSkippingZeros(const float* packed, std::ptrdiff_t ldw, int in, int out, const float* x, float* z) {
+  alignas(64) int index[kSkipDepth + 16];
+  alignas(64) float value[kSkipDepth + 16];
   const int n = LiveInputs(x, in, index, value);
+  if (n == in) return false;
   const float* bias = packed + in * ldw;
   for (int r = 0; r < out; r += 64) {
     const int width = std::min(64, out - r);
@@ -120,6 +125,7 @@ void OneColumnSkippingZeros(const float* packed, std::ptrdiff_t ldw, int in, int
       default: OneColumnBlock<1>(packed + r, ldw, bias + r, index, value, n, z + r, last); break;
     }
   }
+  return true;
 }
 
 }  // namespace
@@ -148,10 +154,7 @@ void DenseForward(const float* packed, int in, int out, const float* x, std::ptr
   CheckRegions(packed, in, out, x, ldx, batch, z, ldz);
   // The packed rows are padded to whole 16-float blocks, so the panels read them without masks.
   const std::ptrdiff_t ldw = PaddedWidth(out);
-  if (batch == 1 && in <= kSkipDepth) {
-    OneColumnSkippingZeros(packed, ldw, in, out, x, z);
-    return;
-  }
+  if (batch == 1 && in <= kSkipDepth && OneColumnSkippingZeros(packed, ldw, in, out, x, z)) return;
   detail::Product16<false>(packed, ldw, packed + in * ldw, out, in, x, 1, ldx, batch, z, ldz);
 }
 
