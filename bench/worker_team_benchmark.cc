@@ -5,9 +5,9 @@
 // ratio of BM_TeamFmaOnly/threads:2 over threads:1 is measured under the same load.
 #include <benchmark/benchmark.h>
 
+#if defined(__AVX2__) || defined(__AVX512F__)
 #include <immintrin.h>
-
-#include <memory>
+#endif
 
 #include "engine/worker_team.h"
 
