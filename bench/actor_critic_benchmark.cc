@@ -120,7 +120,7 @@ void BM_ForwardBackwardSkippingRows(benchmark::State& state) {
 }
 BENCHMARK(BM_ForwardBackwardSkippingRows)->Arg(64)->Arg(512);
 
-// Third argument 1: the obs have the study's rows at zero, which one column's forward skips (dense_forward.h);
+// Third argument 1: the obs have the study's rows at zero, which one column's forward skips (dense_forward.cc);
 // 0: no zeros, for the same pass over every input in the same run.
 void BM_Infer(benchmark::State& state) {
   const int batch = static_cast<int>(state.range(0));

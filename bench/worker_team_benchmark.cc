@@ -1,8 +1,9 @@
 // Measures engine/worker_team.h on this host: what one fork-join of a two-thread team costs, and how much a second
-// thread adds to work that only computes (register-only FMAs, no memory traffic). The second is the ceiling for
-// every two-thread speedup here (the env step's, the update's): on a host whose two CPUs share a core's pipelines
-// or power budget it is well below 2, and no code change gets a loop past it. Run both in the same run, so the
-// ratio of BM_TeamFmaOnly/threads:2 over threads:1 is measured under the same load.
+// thread adds to work that only computes (register-only FMAs, no memory traffic). The second bounds the two-thread
+// speedup of FMA-bound loops (the update's products) on this host: where its two CPUs share a core's pipelines or
+// power budget it is well below 2. Other work (the env step's loads and byte shuffles) can scale differently, but a
+// ratio well below 2 here says the host, not the code, takes the second thread's share. Both run in the same run,
+// so the ratio of BM_TeamFmaOnly/threads:2 over threads:1 is measured under the same load. FMAs count lanes.
 #include <benchmark/benchmark.h>
 
 #if defined(__AVX2__) || defined(__AVX512F__)
@@ -78,9 +79,12 @@ BENCHMARK(BM_TeamFmaOnly)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Mi
 // every parallel step (the learner takes two per minibatch, the env one per vector step).
 void BM_TeamForkJoin(benchmark::State& state) {
   WorkerTeam team(2);
-  int hits[2] = {};
+  struct alignas(64) Hits {
+    int n = 0;
+  };
+  Hits hits[2];  // a line each, so the bodies' writes add no traffic of their own
   for (auto _ : state) {
-    team.Run(2, [&](int i) { ++hits[i]; });
+    team.Run(2, [&](int i) { ++hits[i].n; });
     benchmark::DoNotOptimize(hits);
   }
 }

@@ -65,9 +65,10 @@ inline void Transpose16(const float* src, std::ptrdiff_t ls, int nr, int nc, flo
 
 
 // One column (the rollout's batch of one env): each output's chain over the inputs that are not +-0 only, and the
-// rows of W^T whose input is zero are never loaded. A skipped term would add w * (+-0) = +-0 to a chain that is not
-// -0, which leaves it as it is (nn/input_rows.h gives the argument, and its one corner of underflowed products), so
-// every bit is Product16's. The study's obs hold a third of their inputs at zero (the state channel), and the first
+// rows of W^T whose input is zero are never loaded. With finite weights a skipped term would add w * (+-0) = +-0 to
+// a chain that is not -0, which leaves it as it is (nn/input_rows.h gives the argument, and its one corner of
+// underflowed products: a sign of zero), so every bit is Product16's. An infinite or NaN weight facing a zero input
+// would make the full chain NaN and not this one; the learner stops on non-finite parameters before they are used. The study's obs hold a third of their inputs at zero (the state channel), and the first
 // layer is two thirds of a batch-one pass; one column is bound by the loads of W^T and its FMA chain's latency,
 // which both shrink with the inputs skipped.
 constexpr int kSkipDepth = 512;  // inputs per list; deeper layers take the panels (the lists live on the stack)

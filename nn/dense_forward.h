@@ -13,7 +13,10 @@
 // columns. It needs W's columns contiguous, i.e. W transposed from PyTorch's row-major [out, in]: PackDense does that
 // once per parameter version (ActorCritic::Pack), not once per call.
 // Paths: AVX-512 (16 outputs per vector), AVX2 + FMA (8 per vector, as on CPUs without AVX-512) and portable C++;
-// all three give the same bits, since the order above fixes each output.
+// all three give the same bits, since the order above fixes each output. With AVX-512, one column (batch 1, in <=
+// 512) whose x has zeros runs each chain over the nonzero x[k] only: with finite weights a skipped term adds +-0 to a
+// chain that is not -0, so the bits are the same (the argument and its one corner, a sign of zero when every
+// product underflows, are in input_rows.h).
 // Stateless; safe from any thread.
 #pragma once
 #include <cstddef>

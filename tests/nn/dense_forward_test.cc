@@ -45,11 +45,12 @@ TEST(DenseForwardTest, EveryOutputFollowsTheSpecifiedOrderBitwise) {
 }
 
 // One column skips its inputs that are +-0 (dense_forward.cc): the same bits as the same column in a batch, which
-// runs every input, and as the specification, with a third of the inputs at +0 or -0, for depths past one list of
-// them (the panels then), and with NaN and infinite inputs, which are kept.
+// runs every input, and as the specification, with a third of the inputs at +0 or -0, for 1-4 output vectors and
+// blocks past 64, depths at and past one list of them (the panels then), and with NaN and infinite inputs, which
+// are kept. The rows past the output must stay untouched.
 TEST(DenseForwardTest, OneColumnSkippingZeroInputsGivesTheBatchsBits) {
-  for (int in : {1, 15, 17, 147, 363, 600}) {
-    for (int out : {1, 7, 16, 64, 65, 130}) {
+  for (int in : {1, 15, 16, 17, 147, 363, 512, 513, 600}) {
+    for (int out : {1, 7, 16, 17, 33, 64, 65, 130}) {
       const Matrix w = RandomMatrix(in, out, static_cast<std::uint32_t>(in * 31 + out));
       const Matrix b = RandomMatrix(out, 1, 9);
       std::vector<float> packed(PackedDenseSize(in, out));

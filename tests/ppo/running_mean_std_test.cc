@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace gridppo::ppo {
@@ -51,22 +54,32 @@ TEST(RunningMeanStdTest, SeveralColumnsAreSummedRowByRow) {
 }
 
 TEST(RunningMeanStdTest, OneRowMergesItsValuesWithZeroVariance) {
-  // numpy's moments of one row are the row itself (divided by 1) and 0: the one-row update must be that merge, bit
-  // for bit, step after step (the study's single env updates its obs statistics so on every rollout step).
-  RunningMeanStd one(5), merged(5);
+  // numpy's moments of one row in its float32 dtype: the mean is the row divided by 1 (the row itself), the variance
+  // (x - mean)^2 divided by 1 (0, or NaN where x is infinite or NaN). The one-row update must be the merge of those,
+  // bit for bit, step after step (the study's single env updates its obs statistics so on every rollout step),
+  // with -0, infinite and NaN values too.
+  constexpr int kDim = 8;
+  RunningMeanStd one(kDim), merged(kDim);
+  const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
   for (int step = 0; step < 40; ++step) {
-    float row[5];
-    double mean[5], var[5];
-    for (int d = 0; d < 5; ++d) {
-      row[d] = d == 2 ? 0.0f : static_cast<float>(step % 7) / 3.0f - static_cast<float>(d) * 1.7f;
-      mean[d] = static_cast<double>(row[d]);
-      var[d] = 0.0;
+    float row[kDim];
+    double mean[kDim], var[kDim];
+    for (int d = 0; d < kDim; ++d) {
+      row[d] = static_cast<float>(step % 7) / 3.0f - static_cast<float>(d) * 1.7f;
     }
-    one.Update(row, 1, 5);
+    row[2] = step % 2 == 0 ? 0.0f : -0.0f;
+    if (step == 30) row[5] = std::numeric_limits<float>::infinity();
+    if (step == 35) row[6] = std::numeric_limits<float>::quiet_NaN();
+    for (int d = 0; d < kDim; ++d) {
+      const float m = row[d] / 1.0f, dev = row[d] - m;
+      mean[d] = static_cast<double>(m);
+      var[d] = static_cast<double>(dev * dev / 1.0f);
+    }
+    one.Update(row, 1, kDim);
     merged.UpdateFromMoments(mean, var, 1.0);
-    for (int d = 0; d < 5; ++d) {
-      ASSERT_EQ(one.mean()[d], merged.mean()[d]) << "step " << step << " dim " << d;
-      ASSERT_EQ(one.var()[d], merged.var()[d]) << "step " << step << " dim " << d;
+    for (int d = 0; d < kDim; ++d) {
+      ASSERT_EQ(bits(one.mean()[d]), bits(merged.mean()[d])) << "step " << step << " dim " << d;
+      ASSERT_EQ(bits(one.var()[d]), bits(merged.var()[d])) << "step " << step << " dim " << d;
     }
     ASSERT_EQ(one.count(), merged.count());
   }
