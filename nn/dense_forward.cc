@@ -73,6 +73,18 @@ inline void Transpose16(const float* src, std::ptrdiff_t ls, int nr, int nc, flo
 // which both shrink with the inputs skipped.
 constexpr int kSkipDepth = 512;  // inputs per list; deeper layers take the panels (the lists live on the stack)
 
+// Whether some input among x[0..in) is +-0: a compare per 16 inputs, so the layers without zeros (the study's
+// hidden layers) pay little before they take the panel.
+inline bool AnyZeroInput(const float* x, int in) {
+  for (int k = 0; k < in; k += 16) {
+    const __mmask16 valid = detail::TailMask16(in - k);
+    if (_mm512_mask_cmp_ps_mask(valid, _mm512_maskz_loadu_ps(valid, x + k), _mm512_setzero_ps(), _CMP_EQ_OQ) != 0) {
+      return true;
+    }
+  }
+  return false;
+}
+
 // The inputs among x[0..in) that are not +-0 (NaN included): their indices and values, ascending; returns how many.
 // index and value have room for in + 15 entries.
 inline int LiveInputs(const float* x, int in, int* index, float* value) {
@@ -110,10 +122,10 @@ void OneColumnBlock(const float* w, std::ptrdiff_t ldw, const float* bias, const
 // DenseForward of one column with in <= kSkipDepth, where some input is zero; false (nothing written) where none
 // is: the panel's plain run over every input is then faster than the list.
 bool OneColumnSkippingZeros(const float* packed, std::ptrdiff_t ldw, int in, int out, const float* x, float* z) {
+  if (!AnyZeroInput(x, in)) return false;
   alignas(64) int index[kSkipDepth + 16];
   alignas(64) float value[kSkipDepth + 16];
   const int n = LiveInputs(x, in, index, value);
-  if (n == in) return false;
   const float* bias = packed + in * ldw;
   for (int r = 0; r < out; r += 64) {
     const int width = std::min(64, out - r);
