@@ -40,7 +40,6 @@ double MnkPerSample(const ActorCriticConfig& c) {
   return fwd + fwd + dx;  // forward, dW, dX
 }
 
-// range(1) -> the network's precision; false (with the benchmark marked skipped) where this CPU cannot run it.
 // The rows the study's obs hold at zero in every sample: the state channel of every cell, and the colour of the
 // agent's own cell (nn/input_rows.h).
 void ZeroTheStudysDeadRows(Matrix& obs) {
@@ -48,6 +47,7 @@ void ZeroTheStudysDeadRows(Matrix& obs) {
   obs.row(3 * (6 * 7 + 3) + 1).setZero();
 }
 
+// range(1) -> the network's precision; false (with the benchmark marked skipped) where this CPU cannot run it.
 bool PickPrecision(benchmark::State& state, ActorCriticConfig& cfg) {
   cfg.precision = state.range(1) == 1 ? Precision::kBf16 : Precision::kFloat32;
   state.SetLabel(std::string(ToString(cfg.precision)));

@@ -109,9 +109,6 @@ inline uint64_t TransposeBits8(uint64_t m) {
   return (m & 0xF0F0F0F00F0F0F0Full) | ((m & 0x00000000F0F0F0F0ull) << 28) | ((m >> 28) & 0x00000000F0F0F0F0ull);
 }
 
-// The view's visible cells by column: rows[j] bit k is view row j's cell k (k = i, or V-1-i where mirrored);
-// returns bit j of view column i in columns[i]. Up to 8 x 8 it is one bit-matrix transpose (byte j = row j); wider
-// views take the cells one by one. Neither branches on the bits.
 // rows[j] (V <= 8 bits each) as bytes j of one word, transposed: byte k, bit j = bit k of rows[j].
 template <int V>
 inline uint64_t TransposedRows(const uint32_t (&rows)[V]) {
@@ -121,6 +118,9 @@ inline uint64_t TransposedRows(const uint32_t (&rows)[V]) {
   return TransposeBits8(m);
 }
 
+// The view's visible cells by column: rows[j] bit k is view row j's cell k (k = i, or V-1-i where mirrored);
+// returns bit j of view column i in columns[i]. Up to 8 x 8 it is one bit-matrix transpose (byte j = row j); wider
+// views take the cells one by one. Neither branches on the bits.
 template <int V>
 inline void VisibleColumns(const uint32_t (&rows)[V], bool mirrored, uint32_t (&columns)[V]) {
   if constexpr (V <= 8) {

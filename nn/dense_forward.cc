@@ -63,14 +63,14 @@ inline void Transpose16(const float* src, std::ptrdiff_t ls, int nr, int nc, flo
   }
 }
 
-
 // One column (the rollout's batch of one env): each output's chain over the inputs that are not +-0 only, and the
 // rows of W^T whose input is zero are never loaded. With finite weights a skipped term would add w * (+-0) = +-0 to
 // a chain that is not -0, which leaves it as it is (nn/input_rows.h gives the argument, and its one corner of
 // underflowed products: a sign of zero), so every bit is Product16's. An infinite or NaN weight facing a zero input
-// would make the full chain NaN and not this one; the learner stops on non-finite parameters before they are used. The study's obs hold a third of their inputs at zero (the state channel), and the first
-// layer is two thirds of a batch-one pass; one column is bound by the loads of W^T and its FMA chain's latency,
-// which both shrink with the inputs skipped.
+// would make the full chain NaN and not this one; the learner stops on non-finite parameters before they are used.
+// The study's obs hold a third of their inputs at zero (the state channel), and the first layer is two thirds of a
+// batch-one pass; one column is bound by the loads of W^T and its FMA chain's latency, which both shrink with the
+// inputs skipped.
 constexpr int kSkipDepth = 512;  // inputs per list; deeper layers take the panels (the lists live on the stack)
 
 // Whether some input among x[0..in) is +-0: a compare per 16 inputs, so the layers without zeros (the study's
@@ -127,17 +127,9 @@ bool OneColumnSkippingZeros(const float* packed, std::ptrdiff_t ldw, int in, int
   alignas(64) float value[kSkipDepth + 16];
   const int n = LiveInputs(x, in, index, value);
   const float* bias = packed + in * ldw;
-  for (int r = 0; r < out; r += 64) {
-    const int width = std::min(64, out - r);
-    const int mv = (width + 15) / 16;
-    const __mmask16 last = detail::TailMask16(width - 16 * (mv - 1));
-    switch (mv) {
-      case 4: OneColumnBlock<4>(packed + r, ldw, bias + r, index, value, n, z + r, last); break;
-      case 3: OneColumnBlock<3>(packed + r, ldw, bias + r, index, value, n, z + r, last); break;
-      case 2: OneColumnBlock<2>(packed + r, ldw, bias + r, index, value, n, z + r, last); break;
-      default: OneColumnBlock<1>(packed + r, ldw, bias + r, index, value, n, z + r, last); break;
-    }
-  }
+  detail::ForEachRowBlock16(out, [&](auto mv, int r, __mmask16 last) {
+    OneColumnBlock<decltype(mv)::value>(packed + r, ldw, bias + r, index, value, n, z + r, last);
+  });
   return true;
 }
 

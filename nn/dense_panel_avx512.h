@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include "nn/dense_panel_avx2.h"  // GRIDPPO_PANEL_UNCHECKED, CheckColumns, ForEachPanel
 
@@ -91,24 +92,31 @@ void Block16Masked(bool masked, const float* a, std::ptrdiff_t lda, const float*
 // The product of the header comment. kMaskedLoads: `a`'s columns end at `rows` (nothing past them may be read);
 // otherwise they are readable up to whole 16-float blocks. bias may be null (z = the sum); when given, it is read in
 // whole 16-float vectors, so it must be padded to them (the forward's packed bias row is).
-template <bool kMaskedLoads>
-void Product16(const float* a, std::ptrdiff_t lda, const float* bias, int rows, int depth, const float* b,
-               std::ptrdiff_t sk, std::ptrdiff_t sc, int cols, float* z, std::ptrdiff_t ldz) {
-  // Row blocks of 64 (four vectors); the last block has 1-4 vectors, its last one masked to the real rows.
+// Row blocks of 64 (four vectors) over `rows`; the last block has 1-4 vectors, its last one masked to the real rows:
+// f(std::integral_constant<int, MV>, r, last) for each block starting at row r.
+template <typename F>
+void ForEachRowBlock16(int rows, F&& f) {
   for (int r = 0; r < rows; r += 64) {
     const int width = std::min(64, rows - r);
     const int mv = (width + 15) / 16;
-    const int tail = width - 16 * (mv - 1);
-    const __mmask16 last = TailMask16(tail);
-    const bool masked = kMaskedLoads && tail < 16;
-    const float* br = bias != nullptr ? bias + r : nullptr;
+    const __mmask16 last = TailMask16(width - 16 * (mv - 1));
     switch (mv) {
-      case 4: Block16Masked<4>(masked, a + r, lda, br, depth, b, sk, sc, cols, z + r, ldz, last); break;
-      case 3: Block16Masked<3>(masked, a + r, lda, br, depth, b, sk, sc, cols, z + r, ldz, last); break;
-      case 2: Block16Masked<2>(masked, a + r, lda, br, depth, b, sk, sc, cols, z + r, ldz, last); break;
-      default: Block16Masked<1>(masked, a + r, lda, br, depth, b, sk, sc, cols, z + r, ldz, last); break;
+      case 4: f(std::integral_constant<int, 4>{}, r, last); break;
+      case 3: f(std::integral_constant<int, 3>{}, r, last); break;
+      case 2: f(std::integral_constant<int, 2>{}, r, last); break;
+      default: f(std::integral_constant<int, 1>{}, r, last); break;
     }
   }
+}
+
+template <bool kMaskedLoads>
+void Product16(const float* a, std::ptrdiff_t lda, const float* bias, int rows, int depth, const float* b,
+               std::ptrdiff_t sk, std::ptrdiff_t sc, int cols, float* z, std::ptrdiff_t ldz) {
+  ForEachRowBlock16(rows, [&](auto mv, int r, __mmask16 last) {
+    const bool masked = kMaskedLoads && last != static_cast<__mmask16>(0xFFFF);
+    const float* br = bias != nullptr ? bias + r : nullptr;
+    Block16Masked<decltype(mv)::value>(masked, a + r, lda, br, depth, b, sk, sc, cols, z + r, ldz, last);
+  });
 }
 
 #endif  // __AVX512F__
