@@ -36,7 +36,7 @@ bool CpuHasBf16() {
 }
 
 Precision FasterPrecision(bool has_bf16, bool amd, unsigned family) {
-  return has_bf16 && amd && family == 0x19 ? Precision::kBf16 : Precision::kFloat32;
+  return has_bf16 && amd && (family == 0x19 || family == 0x1A) ? Precision::kBf16 : Precision::kFloat32;
 }
 
 Precision FasterPrecision() {

@@ -22,11 +22,13 @@ Precision ParsePrecision(std::string_view name);
 // Whether this CPU runs the bf16 kernels (AVX512_BF16 and AVX512BW), asked of cpuid once.
 bool CpuHasBf16();
 // The precision that trains faster on a CPU, for `reproduce --precision auto`: bf16 only where the CPU has
-// AVX512_BF16 and runs a 512-bit float32 FMA at half rate, so that a bf16 dot product (two multiply-adds per lane)
-// does twice an FMA's work per instruction. That is AMD's family 0x19 (Zen 4; Zen 3 of the same family lacks
-// AVX-512). Intel's Xeons with AVX512_BF16 issue two 512-bit FMAs per cycle but one vdpbf16ps, so bf16 gains
-// nothing there and its conversions make it slower (README, "bf16 arithmetic"); other CPUs are unmeasured and get
-// float32, SB3's arithmetic. A function of cpuid alone, so the same machine always makes the same choice.
+// AVX512_BF16 and issues a 512-bit vdpbf16ps (two multiply-adds per lane) as often as a 512-bit float32 FMA, so that
+// a bf16 dot product does twice an FMA's work per cycle. Measured on AMD's family 0x19 (Zen 4: one 512-bit FMA per
+// cycle, as a half-rate pair; Zen 3 of the same family lacks AVX-512) and 0x1A (Zen 5: two FMAs and two vdpbf16ps
+// per cycle; bench/precision_peak_benchmark.cc). Intel's Xeons with AVX512_BF16 issue two 512-bit FMAs per cycle
+// but one vdpbf16ps, so bf16 gains nothing there and its conversions make it slower (README, "bf16 arithmetic");
+// other CPUs are unmeasured and get float32, SB3's arithmetic. A function of cpuid alone, so the same machine
+// always makes the same choice.
 Precision FasterPrecision(bool has_bf16, bool amd, unsigned family);
 // The same for this CPU (CpuHasBf16 and its cpuid vendor and family).
 Precision FasterPrecision();

@@ -8,9 +8,9 @@
 // theory reading also trains phase4-long, shown beside the study's phase 4.
 //
 // Precision (--precision, README "bf16 arithmetic"): auto, the default, trains in bf16 where that is faster
-// (nn::FasterPrecision: AVX512_BF16 on a CPU whose 512-bit FMA runs at half rate) and in float32 (SB3's arithmetic)
-// elsewhere; the table's first line and results.json say which ran. Over 10 seeds per phase the two give the same
-// learning distributions as far as the seeds resolve.
+// (nn::FasterPrecision: AVX512_BF16 on AMD Zen 4 and Zen 5, which issue vdpbf16ps as often as an FMA) and in
+// float32 (SB3's arithmetic) elsewhere; the table's first line and results.json say which ran. Over 10 seeds per
+// phase the two give the same learning distributions as far as the seeds resolve.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -294,7 +294,7 @@ void RegisterReproduce(CLI::App& app, int& exit_code) {
   opts->AddTo(*cmd, "Seeds per phase (1..N)", "Evaluation episodes per run and protocol");
   cmd->add_option("--precision", opts->precision,
                   "Arithmetic of the network's products in every run: auto (bf16 where it is the faster, i.e. "
-                  "AVX512_BF16 on AMD Zen 4, else float32), float32 (SB3's), or bf16 (refused on a CPU without "
+                  "AVX512_BF16 on AMD Zen 4 and Zen 5, else float32), float32 (SB3's), or bf16 (refused on a CPU without "
                   "AVX512_BF16)")
       ->capture_default_str();
   cmd->add_option("--task", opts->task,

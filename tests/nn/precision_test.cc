@@ -1,5 +1,6 @@
 // nn/precision.h: the names, and the rule `reproduce --precision auto` follows (FasterPrecision): bf16 only on a CPU
-// with AVX512_BF16 whose 512-bit FMA runs at half rate (AMD family 0x19), float32 on every other CPU.
+// with AVX512_BF16 that issues vdpbf16ps as often as a float32 FMA (AMD families 0x19 and 0x1A), float32 on every
+// other CPU.
 #include "nn/precision.h"
 
 #include <gtest/gtest.h>
@@ -19,11 +20,14 @@ TEST(PrecisionTest, NamesRoundTripAndAnUnknownOneIsRefused) {
   }
 }
 
-TEST(PrecisionTest, Bf16IsTheFasterOnlyWithTheFeatureOnAHalfRateFmaCpu) {
+TEST(PrecisionTest, Bf16IsTheFasterOnlyWithTheFeatureOnTheMeasuredAmdFamilies) {
   EXPECT_EQ(FasterPrecision(true, true, 0x19), Precision::kBf16);       // AMD Zen 4
   EXPECT_EQ(FasterPrecision(false, true, 0x19), Precision::kFloat32);   // Zen 3: no AVX512_BF16
   EXPECT_EQ(FasterPrecision(true, false, 6), Precision::kFloat32);      // Intel Xeon: two 512-bit FMAs per cycle
-  EXPECT_EQ(FasterPrecision(true, true, 0x1A), Precision::kFloat32);    // Zen 5: full-width FMAs, unmeasured
+  EXPECT_EQ(FasterPrecision(true, true, 0x1A), Precision::kBf16);       // Zen 5: two vdpbf16ps per cycle
+  EXPECT_EQ(FasterPrecision(false, true, 0x1A), Precision::kFloat32);
+  EXPECT_EQ(FasterPrecision(true, true, 0x17), Precision::kFloat32);    // Zen 2: no AVX-512, unmeasured
+  EXPECT_EQ(FasterPrecision(true, true, 0x1B), Precision::kFloat32);    // later families: unmeasured
   EXPECT_EQ(FasterPrecision(false, false, 6), Precision::kFloat32);
 }
 
