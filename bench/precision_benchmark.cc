@@ -7,7 +7,7 @@
 // build, the bf16 case reports an error instead of a figure.
 #include <benchmark/benchmark.h>
 
-#include "register_chains.h"
+#include "engine/register_chains.h"
 
 namespace gridppo::nn {
 namespace {
@@ -21,7 +21,7 @@ void BM_PeakMultiplyAdds(benchmark::State& state) {
 #if defined(__AVX512F__)
     if (!bf16) {
       const __m512 m = _mm512_set1_ps(0.9999f), c = _mm512_set1_ps(1e-4f);
-      const auto chains = bench::RunTwelveChains<__m512>(
+      const auto chains = engine::RunTwelveChains<__m512>(
           kRounds, [](int i) { return _mm512_set1_ps(1.0f + 0.001f * static_cast<float>(i)); },
           [&](__m512 a) { return _mm512_fmadd_ps(a, m, c); });
       benchmark::DoNotOptimize(chains);
@@ -31,7 +31,7 @@ void BM_PeakMultiplyAdds(benchmark::State& state) {
 #endif
 #if defined(__AVX512BF16__)
     const __m512bh x = (__m512bh)_mm512_set1_epi16(0x3F7F), y = (__m512bh)_mm512_set1_epi16(0x3A83);  // ~1, ~1e-3
-    const auto chains = bench::RunTwelveChains<__m512>(
+    const auto chains = engine::RunTwelveChains<__m512>(
         kRounds, [](int i) { return _mm512_set1_ps(1.0f + 0.001f * static_cast<float>(i)); },
         [&](__m512 a) { return _mm512_dpbf16_ps(a, x, y); });
     benchmark::DoNotOptimize(chains);

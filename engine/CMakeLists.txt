@@ -3,7 +3,7 @@
 # Explicit sources: adding a file is a reviewed change to this list, not a side effect of a glob.
 add_library(gridppo_engine
   batched_env.cc cell_kernel.cc check.cc env_config.cc grid_batch.cc layout.cc obs_encoder.cc parallel_for.cc render.cc
-  shortest_path.cc state_check.cc step.cc slot_ring.cc task.cc task_layout.cc trace.cc worker_team.cc)
+  host_probe.cc shortest_path.cc state_check.cc step.cc slot_ring.cc task.cc task_layout.cc trace.cc worker_team.cc)
 add_library(gridppo::engine ALIAS gridppo_engine)
 target_include_directories(gridppo_engine PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -2,7 +2,8 @@
 // is stepped with obs written and auto-reset -> env steps/s per repeat -> median of the repeats, ns/step, JSON line.
 // --steps-per-join K lets each block take K steps on its own between two joins of the workers (the async pool's
 // way; sync mode joins after every step because VecNormalize needs every env's obs), which shows what the fork-join
-// per vector step costs.
+// per vector step costs. A probe of the host before and after (host_scaling.h) prints what a second thread added to
+// pure compute in the same minutes, since a shared host's two-thread ceiling moves between runs.
 #include <Random123/philox.h>
 #include <fmt/format.h>
 #include <sys/resource.h>
@@ -29,6 +30,7 @@
 #include "engine/worker_team.h"
 #include "ppo/config.h"
 #include "tools/commands.h"
+#include "tools/host_scaling.h"
 #include "tools/numeric_flags.h"
 
 namespace gridppo::tools {
@@ -102,6 +104,7 @@ void RunBenchEnv(const BenchEnvOptions& o) {
   const int threads = o.threads > 0 ? o.threads : tbb::info::default_concurrency();
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
   tbb::task_arena arena(threads);
+  const engine::HostScaling host_before = ProbeHost();
   std::vector<double> rates, cpu_rates, utilization;
   size_t memory = 0;
   long episodes = 0;
@@ -163,6 +166,7 @@ void RunBenchEnv(const BenchEnvOptions& o) {
     }
     for (int e = 0; e < n; ++e) episodes += static_cast<long>(env.episode_index(e));
   });
+  const engine::HostScaling host_after = ProbeHost();
   auto median_of = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
@@ -173,6 +177,7 @@ void RunBenchEnv(const BenchEnvOptions& o) {
              median / 1e6, ns, n_envs, threads);
   fmt::print("state + outputs: {:.2f} MiB   peak RSS: {:.2f} MiB   episodes finished: {}\n",
              memory / 1048576.0, PeakRssKiB() / 1024.0, episodes);
+  PrintHostLine(host_before, host_after);
   nlohmann::ordered_json j;
   j["steps_per_s"] = median;
   j["ns_per_step"] = ns;
@@ -188,6 +193,7 @@ void RunBenchEnv(const BenchEnvOptions& o) {
   j["peak_rss_kib"] = PeakRssKiB();
   j["steps_per_cpu_s"] = median_of(cpu_rates);
   j["cores_busy"] = median_of(utilization);
+  j["host"] = HostJson(host_before, host_after);
   fmt::print("{}\n", j.dump());
 }
 
@@ -235,8 +241,8 @@ void RegisterBench(CLI::App& app) {
                   "env.KEY=VALUE override after the flags, as train's --set (repeatable), e.g. --set "
                   "env.task=MiniGrid-FourRooms-v0");
   env->footer(
-      "Prints each repeat, the median steps/s and ns/step, then one JSON line with steps_per_s, ns_per_step, envs,\n"
-      "threads.\n\nExample:\n  gridppo bench env --envs 4096 --threads 1 --seconds 1");
+      "Prints each repeat, the median steps/s and ns/step, the host probe's FMA rates, then one JSON line with\n"
+      "steps_per_s, ns_per_step, envs, threads, host.\n\nExample:\n  gridppo bench env --envs 4096 --threads 1 --seconds 1");
   env->callback([o] { RunBenchEnv(*o); });
 }
 

@@ -1,7 +1,8 @@
 // `gridppo bench train`: a preset -> whole training runs without evaluation or files -> end-to-end env steps/s and
 // the time split (rollout, GAE, update), the cores kept busy ((user + sys CPU) / wall, 0..threads) and the mean policy
 // lag, median over repeats, then one JSON line. --compare-threads N times the same config on N threads too, in
-// alternating runs of the same invocation, and prints the speedup of the total and of the update.
+// alternating runs of the same invocation, and prints the speedup of the total and of the update. A probe of the
+// host before and after (host_scaling.h) prints what a second thread added to pure compute in the same minutes.
 #include <fmt/format.h>
 #include <sys/resource.h>
 
@@ -17,6 +18,7 @@
 #include "ppo/learner.h"
 #include "tools/commands.h"
 #include "tools/config_options.h"
+#include "tools/host_scaling.h"
 #include "tools/numeric_flags.h"
 #include "tools/progress_bar.h"
 
@@ -94,6 +96,7 @@ void RunBenchTrain(const BenchTrainOptions& o) {
   ppo::Config other = cfg;
   other.run.threads = o.compare_threads;
   std::vector<Sample> samples, other_samples;
+  const engine::HostScaling host_before = ProbeHost();
   for (int r = 0; r < o.repeats; ++r) {
     const auto title = [&](const ppo::Config& c) {
       return fmt::format("bench train {} {} threads ({}/{})", cfg.run.name, ThreadsText(c.run.threads), r + 1,
@@ -107,6 +110,7 @@ void RunBenchTrain(const BenchTrainOptions& o) {
       other_samples.push_back(TimeRun(other, o.max_updates, title(other), o.quiet));
     }
   }
+  const engine::HostScaling host_after = ProbeHost();
   const Sample m = Median(samples);
   std::cout << fmt::format(
       "bench train {}: {} timesteps, median of {}: {:.0f} env steps/s, total {:.3f} s "
@@ -144,6 +148,8 @@ void RunBenchTrain(const BenchTrainOptions& o) {
                     {"total_speedup", total_ratio},
                     {"update_speedup", update_ratio}};
   }
+  PrintHostLine(host_before, host_after);
+  j["host"] = HostJson(host_before, host_after);
   std::cout << j.dump() << "\n";
 }
 

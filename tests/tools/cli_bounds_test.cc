@@ -31,13 +31,13 @@ TEST(CliBounds, ThreadCountsShareOneBound) {
   // 0 is every core, as for run.threads.
   const Result r = RunCli("bench env --threads 0 --envs 64 --seconds 0.01 --repeats 1");
   ASSERT_EQ(r.code, 0) << r.err;
-  const auto j = nlohmann::json::parse(r.out.substr(r.out.rfind('{')));
+  const auto j = gridppo::testing_cli::LastJsonLine(r.out);
   EXPECT_GE(j["threads"].get<int>(), 1);
   EXPECT_EQ(j["steps_per_join"].get<int>(), 1);
   // K steps between two joins: the JSON line says which way it ran.
   const Result k = RunCli("bench env --threads 2 --envs 64 --steps-per-join 8 --seconds 0.01 --repeats 1");
   ASSERT_EQ(k.code, 0) << k.err;
-  EXPECT_EQ(nlohmann::json::parse(k.out.substr(k.out.rfind('{')))["steps_per_join"].get<int>(), 8);
+  EXPECT_EQ(gridppo::testing_cli::LastJsonLine(k.out)["steps_per_join"].get<int>(), 8);
 }
 
 // bench env takes train's env.* keys with --set (the issue's `bench env --set env.task=...`), after its own flags,
@@ -46,7 +46,7 @@ TEST(CliBounds, BenchEnvTakesTheConfigsEnvKeysWithSet) {
   const Result r = RunCli(
       "bench env --envs 64 --set env.task=MiniGrid-LavaGapS7-v0 --set env.n_envs=32 --seconds 0.01 --repeats 1");
   ASSERT_EQ(r.code, 0) << r.err;
-  const auto j = nlohmann::json::parse(r.out.substr(r.out.rfind('{')));
+  const auto j = gridppo::testing_cli::LastJsonLine(r.out);
   EXPECT_EQ(j["task"].get<std::string>(), "MiniGrid-LavaGapS7-v0");
   EXPECT_EQ(j["envs"].get<int>(), 32);
   EXPECT_FALSE(j["see_through_walls"].get<bool>()) << "the task's own occlusion";

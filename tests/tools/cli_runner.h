@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "temp_path.h"
 
 namespace gridppo::testing_cli {
@@ -36,6 +38,13 @@ inline Result RunShell(const std::string& line, const std::string& log_base) {
   const std::string out = log_base + ".out", err = log_base + ".err";
   const int status = std::system((line + " >'" + out + "' 2>'" + err + "'").c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(out), Slurp(err)};
+}
+
+// The last line of a command's stdout, parsed: the JSON line `gridppo bench` ends with.
+inline nlohmann::json LastJsonLine(const std::string& out) {
+  const std::size_t end = out.find_last_not_of('\n');
+  const std::size_t begin = end == std::string::npos ? 0 : out.rfind('\n', end);
+  return nlohmann::json::parse(out.substr(begin == std::string::npos ? 0 : begin + 1));
 }
 
 inline Result RunCli(const std::string& args) {

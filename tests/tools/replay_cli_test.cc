@@ -124,12 +124,19 @@ TEST(Cli, RenderWritesAPng) {
 TEST(Cli, BenchEnvPrintsAJsonLine) {
   const Result r = RunCli("bench env --envs 64 --threads 1 --seconds 0.02 --repeats 3");
   ASSERT_EQ(r.code, 0) << r.err;
-  const std::string last = r.out.substr(r.out.rfind('{'));
-  const auto j = nlohmann::json::parse(last);
+  const auto j = gridppo::testing_cli::LastJsonLine(r.out);
   EXPECT_GT(j["steps_per_s"].get<double>(), 0);
   EXPECT_NEAR(j["ns_per_step"].get<double>(), 1e9 / j["steps_per_s"].get<double>(), 1e-6);
   EXPECT_EQ(j["envs"], 64);
   EXPECT_EQ(j["threads"], 1);
+  // The host probe before and after the timed repeats, printed beside them (tools/host_scaling.h).
+  for (const char* when : {"before", "after"}) {
+    for (const char* key : {"fma_per_s_1_thread", "fma_per_s_2_threads", "two_thread_scaling",
+                            "read_bytes_per_s_1_thread", "read_bytes_per_s_2_threads"}) {
+      EXPECT_GT(j["host"][when][key].get<double>(), 0) << when << " " << key;
+    }
+  }
+  EXPECT_NE(r.out.find("host before / after: FMA-only loop 1 thread "), std::string::npos) << r.out;
 }
 
 }  // namespace

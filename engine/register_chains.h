@@ -1,27 +1,29 @@
 // Twelve independent chains of one vector instruction, kept in registers: the peak rate of that instruction on this
-// core, with no memory traffic. Twelve fill two pipelines at up to six cycles' latency. The benchmarks of the
-// host's two-thread ceiling (worker_team_benchmark) and of each precision's multiply-adds (precision_benchmark)
-// time their instruction through this one loop.
+// core, with no memory traffic. Twelve fill two pipelines at up to six cycles' latency. The host probe
+// (host_probe.h: what a second thread adds to pure compute) and the benchmark of each precision's multiply-adds
+// (bench/precision_benchmark.cc) time their instruction through this one loop. Header-only, no state: any thread.
 #pragma once
-#include <benchmark/benchmark.h>
-
 #include <array>
 
 #if defined(__AVX2__) || defined(__AVX512F__)
 #include <immintrin.h>
 #endif
 
-namespace gridppo::bench {
+namespace gridppo::engine {
 
-// Hides v's value from the compiler without a trip through memory: benchmark::DoNotOptimize makes a vector wider
-// than a pointer a memory operand, and the loop would time store-to-load forwarding instead.
+// Hides v's value from the compiler without a trip through memory (benchmark::DoNotOptimize makes a vector wider
+// than a pointer a memory operand, and the loop would time store-to-load forwarding instead).
 #if defined(__AVX512F__)
 inline void KeepInRegister(__m512& v) { asm volatile("" : "+v"(v)); }
 #endif
 #if defined(__AVX__)
 inline void KeepInRegister(__m256& v) { asm volatile("" : "+x"(v)); }
 #endif
-inline void KeepInRegister(float& v) { benchmark::DoNotOptimize(v); }
+#if defined(__SSE__)
+inline void KeepInRegister(float& v) { asm volatile("" : "+x"(v)); }
+#else
+inline void KeepInRegister(float& v) { asm volatile("" : "+g"(v)); }
+#endif
 
 // Runs `rounds` rounds of v = step(v) on twelve chains started at start(0..11); returns the chains' last values.
 // Named variables rather than an array: GCC keeps an array that an asm statement reads in memory.
@@ -40,4 +42,4 @@ std::array<Lanes, 12> RunTwelveChains(long rounds, Start start, Step step) {
   return {a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11};
 }
 
-}  // namespace gridppo::bench
+}  // namespace gridppo::engine

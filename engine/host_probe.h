@@ -1,0 +1,48 @@
+// What this host gives right now to pure compute and to reads from the shared last-level cache, on one thread and
+// on two threads of a WorkerTeam, alternating:
+//   - FMA-only work (twelve register chains, no memory traffic) -> FMAs per second each way and their ratio. It
+//     bounds the two-thread speedup of FMA-bound loops (the update's products).
+//   - Reads of a buffer past the core's L2 and well inside a shared L3 (4 MiB per thread) -> bytes per second each
+//     way. The env's state and outputs (2.3 MiB at 4096 envs) live there, and other tenants' traffic slows it
+//     while the FMA rate stays put.
+// A shared host moves all of them within minutes (its clock when both cores are busy, other tenants on the same
+// cores and caches), so `gridppo bench env` and `bench train` probe before and after their timed runs and print
+// the figures beside their own: a figure can then be read against what the host allowed in the same minutes.
+//
+// Threading: RunFmaChains is safe from any thread; MeasureHostScaling drives `team` and so follows its owner rule.
+#pragma once
+
+#include <cstddef>
+
+#include "engine/worker_team.h"
+
+namespace gridppo::engine {
+
+// `rounds` rounds of twelve chains of the widest float FMA of the build (AVX-512, AVX2 or scalar).
+struct FmaChainsResult {
+  double fmas = 0;   // multiply-adds done, counted per float lane
+  float sink = 0;    // depends on every chain, so the work cannot be dropped
+};
+FmaChainsResult RunFmaChains(long rounds);
+
+// Sums `passes` passes over data[0, n / 16 * 16) into 16 partial sums (so the adds vectorize without
+// reassociation); sink is their sum in order.
+struct ReadsResult {
+  double bytes = 0;  // bytes read
+  float sink = 0;
+};
+ReadsResult ReadBuffer(const float* data, std::size_t n, int passes);
+
+struct HostScaling {
+  double fma_per_s_one = 0;    // one thread, median of the alternations
+  double fma_per_s_two = 0;    // two threads together
+  double ratio = 0;            // median of the alternations' two / one
+  double read_bytes_per_s_one = 0;  // ReadBuffer over 4 MiB, one thread
+  double read_bytes_per_s_two = 0;  // two threads together, a buffer each
+};
+// `alternations` times: RunFmaChains, then ReadBuffer, for about `seconds` each on the owner alone, then on two
+// indices of `team` (which must have two threads). Throws std::invalid_argument for a team of another size or a
+// non-positive argument.
+HostScaling MeasureHostScaling(WorkerTeam& team, double seconds, int alternations);
+
+}  // namespace gridppo::engine
