@@ -6,8 +6,6 @@
 // pure compute in the same minutes, since a shared host's two-thread ceiling moves between runs.
 #include <Random123/philox.h>
 #include <fmt/format.h>
-#include <sys/resource.h>
-#include <time.h>
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
 #include <tbb/info.h>
@@ -32,6 +30,7 @@
 #include "tools/commands.h"
 #include "tools/host_scaling.h"
 #include "tools/numeric_flags.h"
+#include "tools/process_usage.h"
 
 namespace gridppo::tools {
 namespace {
@@ -64,18 +63,6 @@ void FillActions(uint64_t seed, uint64_t t, int begin, int end, uint8_t* actions
     actions[e] = static_cast<uint8_t>(((z & 0xffffffffu) * engine::kNumActions) >> 32);
     if (e + 1 < end) actions[e + 1] = static_cast<uint8_t>(((z >> 32) * engine::kNumActions) >> 32);
   }
-}
-
-double ProcessCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-long PeakRssKiB() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return u.ru_maxrss;
 }
 
 void RunBenchEnv(const BenchEnvOptions& o) {

@@ -4,7 +4,6 @@
 // alternating runs of the same invocation, and prints the speedup of the total and of the update. A probe of the
 // host before and after (host_scaling.h) prints what a second thread added to pure compute in the same minutes.
 #include <fmt/format.h>
-#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
@@ -20,6 +19,7 @@
 #include "tools/config_options.h"
 #include "tools/host_scaling.h"
 #include "tools/numeric_flags.h"
+#include "tools/process_usage.h"
 #include "tools/progress_bar.h"
 
 namespace gridppo::tools {
@@ -42,21 +42,13 @@ struct Sample {
   double sps() const { return total > 0 ? steps / total : 0; }
 };
 
-// User + system CPU time of the whole process so far (every thread).
-double CpuSeconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  auto sec = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
-  return sec(u.ru_utime) + sec(u.ru_stime);
-}
-
 // One whole timed run of `cfg` on cfg.run.threads threads.
 Sample TimeRun(const ppo::Config& cfg, int64_t max_updates, const std::string& title, bool quiet) {
   ThreadLimit threads(cfg.run.threads);
   ppo::Learner learner(cfg);
   const int64_t updates = max_updates > 0 ? std::min(max_updates, learner.num_updates()) : learner.num_updates();
   ProgressBar bar(title, updates, "updates", quiet);
-  const double cpu0 = CpuSeconds();
+  const double cpu0 = ProcessCpuSeconds();
   const auto t0 = std::chrono::steady_clock::now();
   double lag_sum = 0;
   while (learner.update() < updates) {
@@ -66,7 +58,7 @@ Sample TimeRun(const ppo::Config& cfg, int64_t max_updates, const std::string& t
   }
   Sample s;
   s.total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  s.cpu_utilization = s.total > 0 ? (CpuSeconds() - cpu0) / s.total : 0;
+  s.cpu_utilization = s.total > 0 ? (ProcessCpuSeconds() - cpu0) / s.total : 0;
   s.policy_lag_mean = updates > 0 ? lag_sum / static_cast<double>(updates) : 0;
   s.split = learner.time_split();
   s.steps = learner.num_timesteps();
@@ -117,8 +109,6 @@ void RunBenchTrain(const BenchTrainOptions& o) {
       "(rollout {:.3f} s, GAE {:.4f} s, update {:.3f} s), {:.2f} cores busy, mean policy lag {:.2f}\n",
       cfg.run.name, m.steps, samples.size(), m.sps(), m.total, m.split.rollout, m.split.gae, m.split.update,
       m.cpu_utilization, m.policy_lag_mean);
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
   nlohmann::json j = {{"preset", cfg.run.name},      {"mode", cfg.run.mode == ppo::RunMode::kSync ? "sync" : "async"},
                       {"env_steps_per_s", m.sps()},  {"timesteps", m.steps},
                       {"total_s", m.total},          {"rollout_s", m.split.rollout},
@@ -127,7 +117,7 @@ void RunBenchTrain(const BenchTrainOptions& o) {
                       {"threads", cfg.run.threads},  {"shards", cfg.ppo.shards},
                       {"cpu_utilization", m.cpu_utilization},
                       {"policy_lag_mean", m.policy_lag_mean},
-                      {"peak_rss_kib", u.ru_maxrss}};
+                      {"peak_rss_kib", PeakRssKiB()}};
   if (o.compare_threads > 0) {
     const Sample c = Median(other_samples);
     const auto total = [](const Sample& s) { return s.total; };
