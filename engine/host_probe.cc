@@ -1,4 +1,4 @@
-// FMA chains on one and two threads; see host_probe.h.
+// FMA chains and buffer reads on one and two threads; see host_probe.h.
 #include "engine/host_probe.h"
 
 #if defined(__AVX2__) || defined(__AVX512F__)
@@ -52,15 +52,16 @@ FmaChainsResult RunFmaChains(long rounds) {
 }
 
 ReadsResult ReadBuffer(const float* data, std::size_t n, int passes) {
-  float acc[16] = {};
+  constexpr std::size_t kSums = 64;
+  float acc[kSums] = {};
   for (int p = 0; p < passes; ++p) {
-    for (std::size_t i = 0; i + 16 <= n; i += 16) {
-      for (int j = 0; j < 16; ++j) acc[j] += data[i + static_cast<std::size_t>(j)];
+    for (std::size_t i = 0; i + kSums <= n; i += kSums) {
+      for (std::size_t j = 0; j < kSums; ++j) acc[j] += data[i + j];
     }
   }
   ReadsResult r;
   for (const float a : acc) r.sink += a;
-  r.bytes = static_cast<double>(passes) * static_cast<double>(n / 16 * 16) * sizeof(float);
+  r.bytes = static_cast<double>(passes) * static_cast<double>(n / kSums * kSums) * sizeof(float);
   return r;
 }
 

@@ -25,8 +25,9 @@ struct FmaChainsResult {
 };
 FmaChainsResult RunFmaChains(long rounds);
 
-// Sums `passes` passes over data[0, n / 16 * 16) into 16 partial sums (so the adds vectorize without
-// reassociation); sink is their sum in order.
+// Sums `passes` passes over data[0, n / 64 * 64) into 64 partial sums: the adds vectorize without reassociation,
+// and four vectors of them keep enough loads in flight to time the cache, not one chain of adds. sink is their sum
+// in order.
 struct ReadsResult {
   double bytes = 0;  // bytes read
   float sink = 0;

@@ -27,12 +27,12 @@ TEST(HostProbeTest, FmaChainsAreTwelveIteratedFmasAndCountTheirLanes) {
   }
 }
 
-TEST(HostProbeTest, ReadsSumEveryWholeBlockOfSixteenAndCountItsBytes) {
-  std::vector<float> data(16 * 5 + 3);
-  for (std::size_t i = 0; i < data.size(); ++i) data[i] = static_cast<float>(i % 16 == 0 ? 2 : 1);
+TEST(HostProbeTest, ReadsSumEveryWholeBlockOfSixtyFourAndCountItsBytes) {
+  std::vector<float> data(64 * 5 + 3);
+  for (std::size_t i = 0; i < data.size(); ++i) data[i] = static_cast<float>(i % 64 == 0 ? 2 : 1);
   const ReadsResult r = ReadBuffer(data.data(), data.size(), 3);
-  EXPECT_EQ(r.bytes, 3.0 * 16 * 5 * sizeof(float));  // the 3 floats past the last whole block are not read
-  EXPECT_EQ(r.sink, 3.0f * (5 * 2 + 15 * 5));
+  EXPECT_EQ(r.bytes, 3.0 * 64 * 5 * sizeof(float));  // the 3 floats past the last whole block are not read
+  EXPECT_EQ(r.sink, 3.0f * (5 * 2 + 63 * 5));
 }
 
 TEST(HostProbeTest, MeasuresRatesOnATeamOfTwoAndRefusesOtherTeams) {
