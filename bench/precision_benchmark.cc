@@ -3,8 +3,9 @@
 // each at its peak (twelve register chains, no memory traffic), in the same run. bf16 products pay off where the
 // second rate is near twice the first (AMD Zen 4 and Zen 5), and not where vdpbf16ps issues at half the FMA's rate
 // (Intel's Xeons). The network's kernels are compared in actor_critic_benchmark (BM_ForwardBackward/N/0 against
-// N/1); this one says why they differ. Built for the compiling CPU (GRIDPPO_NATIVE): without AVX512_BF16 in the
-// build, the bf16 case reports an error instead of a figure.
+// N/1); this one says why they differ. Built for the compiling CPU (GRIDPPO_NATIVE): without AVX-512 in the build
+// (a portable build, or a CPU without it) both cases report an error instead of a figure, and without AVX512_BF16
+// the bf16 case does.
 #include <benchmark/benchmark.h>
 
 #include "engine/register_chains.h"

@@ -1,12 +1,14 @@
 // FMA chains and buffer reads on one and two threads; see host_probe.h.
 #include "engine/host_probe.h"
 
-#if defined(__AVX2__) || defined(__AVX512F__)
+#if defined(__AVX__) || defined(__AVX512F__)
 #include <immintrin.h>
 #endif
 
 #include <algorithm>
 #include <chrono>
+#include <climits>
+#include <cmath>
 #include <stdexcept>
 #include <vector>
 
@@ -26,9 +28,11 @@ inline Lanes Splat(float v) { return _mm256_set1_ps(v); }
 inline Lanes Fma(Lanes a, Lanes b, Lanes c) { return _mm256_fmadd_ps(a, b, c); }
 inline float First(Lanes v) { return _mm256_cvtss_f32(v); }
 #else
+// A build without FMA instructions: std::fma keeps the single rounding (through libm), so the chains compute the
+// same numbers everywhere, at whatever speed that costs.
 using Lanes = float;
 inline Lanes Splat(float v) { return v; }
-inline Lanes Fma(Lanes a, Lanes b, Lanes c) { return a * b + c; }
+inline Lanes Fma(Lanes a, Lanes b, Lanes c) { return std::fma(a, b, c); }
 inline float First(Lanes v) { return v; }
 #endif
 
@@ -39,6 +43,8 @@ double Median(std::vector<double> v) {
 
 }  // namespace
 
+int FmaLanes() { return static_cast<int>(sizeof(Lanes) / sizeof(float)); }
+
 FmaChainsResult RunFmaChains(long rounds) {
   const Lanes m = Splat(0.9999f), c = Splat(1e-4f);
   const auto chains = RunTwelveChains<Lanes>(
@@ -46,8 +52,7 @@ FmaChainsResult RunFmaChains(long rounds) {
       [&](Lanes a) { return Fma(a, m, c); });
   FmaChainsResult r;
   for (const Lanes& v : chains) r.sink += First(v);
-  r.fmas = static_cast<double>(rounds) * static_cast<double>(chains.size()) *
-           static_cast<double>(sizeof(Lanes) / sizeof(float));
+  r.fmas = static_cast<double>(rounds) * static_cast<double>(chains.size()) * FmaLanes();
   return r;
 }
 
@@ -67,17 +72,28 @@ ReadsResult ReadBuffer(const float* data, std::size_t n, int passes) {
 
 HostScaling MeasureHostScaling(WorkerTeam& team, double seconds, int alternations) {
   if (team.threads() != 2) throw std::invalid_argument("MeasureHostScaling needs a team of two threads");
-  if (!(seconds > 0) || alternations < 1) {
-    throw std::invalid_argument("MeasureHostScaling needs seconds > 0 and alternations >= 1");
+  if (!(seconds > 0 && seconds <= 3600) || alternations < 1) {
+    throw std::invalid_argument("MeasureHostScaling needs seconds in (0, 3600] and alternations >= 1");
   }
   using Clock = std::chrono::steady_clock;
-  const auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
-  // How many of `unit` make `seconds` on one thread, from one short calibration run; both sides then do that many
-  // per thread.
+  const auto since = [](Clock::time_point t) {
+    return std::max(std::chrono::duration<double>(Clock::now() - t).count(), 1e-9);
+  };
+  // How many of `unit` make `seconds` on one thread: doubled until a run takes a millisecond (or `seconds`), so one
+  // preemption cannot skew it much; both sides then do that many per thread. Clamped to an int's range.
   const auto calibrate = [&](long unit, auto run) {
-    const auto t0 = Clock::now();
-    run(unit);
-    return std::max(unit, static_cast<long>(static_cast<double>(unit) * seconds / std::max(since(t0), 1e-9)));
+    const double target = std::min(1e-3, seconds);
+    long n = unit;
+    for (;;) {
+      const auto t0 = Clock::now();
+      run(n);
+      const double took = since(t0);
+      if (took >= target || n > INT_MAX / 2) {
+        return std::clamp(static_cast<long>(std::min(static_cast<double>(n) * seconds / took, 1.0 * INT_MAX)), unit,
+                          static_cast<long>(INT_MAX));
+      }
+      n *= 2;
+    }
   };
   constexpr std::size_t kReadFloats = std::size_t{1} << 20;  // 4 MiB a thread
   std::vector<float> buffers[2] = {std::vector<float>(kReadFloats, 1.0f), std::vector<float>(kReadFloats, 2.0f)};

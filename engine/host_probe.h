@@ -18,7 +18,9 @@
 
 namespace gridppo::engine {
 
-// `rounds` rounds of twelve chains of the widest float FMA of the build (AVX-512, AVX2 or scalar).
+// `rounds` rounds of twelve chains of the widest float FMA of the build: AVX-512 (16 lanes), AVX2 + FMA (8), or
+// else std::fma (1).
+int FmaLanes();
 struct FmaChainsResult {
   double fmas = 0;   // multiply-adds done, counted per float lane
   float sink = 0;    // depends on every chain, so the work cannot be dropped
@@ -26,8 +28,8 @@ struct FmaChainsResult {
 FmaChainsResult RunFmaChains(long rounds);
 
 // Sums `passes` passes over data[0, n / 64 * 64) into 64 partial sums: the adds vectorize without reassociation,
-// and four vectors of them keep enough loads in flight to time the cache, not one chain of adds. sink is their sum
-// in order.
+// and four AVX-512 vectors (eight AVX2 ones) of them keep enough loads in flight to time the cache, not one chain
+// of adds. sink is their sum in order.
 struct ReadsResult {
   double bytes = 0;  // bytes read
   float sink = 0;
@@ -41,9 +43,9 @@ struct HostScaling {
   double read_bytes_per_s_one = 0;  // ReadBuffer over 4 MiB, one thread
   double read_bytes_per_s_two = 0;  // two threads together, a buffer each
 };
-// `alternations` times: RunFmaChains, then ReadBuffer, for about `seconds` each on the owner alone, then on two
-// indices of `team` (which must have two threads). Throws std::invalid_argument for a team of another size or a
-// non-positive argument.
+// `alternations` times: RunFmaChains for about `seconds` on the owner alone, then on two indices of `team` (which
+// must have two threads), then ReadBuffer the same two ways. Throws std::invalid_argument for a team of another
+// size, seconds outside (0, 3600] or alternations < 1.
 HostScaling MeasureHostScaling(WorkerTeam& team, double seconds, int alternations);
 
 }  // namespace gridppo::engine

@@ -25,7 +25,7 @@ bool CpuHasBf16();
 // AVX512_BF16 and issues a 512-bit vdpbf16ps (two multiply-adds per lane) as often as a 512-bit float32 FMA, so that
 // a bf16 dot product does twice an FMA's work per cycle. Measured on AMD's family 0x19 (Zen 4: one 512-bit FMA per
 // cycle, as a half-rate pair; Zen 3 of the same family lacks AVX-512) and 0x1A (Zen 5: two FMAs and two vdpbf16ps
-// per cycle; bench/precision_peak_benchmark.cc). Intel's Xeons with AVX512_BF16 issue two 512-bit FMAs per cycle
+// per cycle; bench/precision_benchmark.cc). Intel's Xeons with AVX512_BF16 issue two 512-bit FMAs per cycle
 // but one vdpbf16ps, so bf16 gains nothing there and its conversions make it slower (README, "bf16 arithmetic");
 // other CPUs are unmeasured and get float32, SB3's arithmetic. A function of cpuid alone, so the same machine
 // always makes the same choice.

@@ -94,7 +94,7 @@ void RunBenchEnv(const BenchEnvOptions& o) {
   const engine::HostScaling host_before = ProbeHost();
   std::vector<double> rates, cpu_rates, utilization;
   size_t memory = 0;
-  long episodes = 0;
+  long episodes = 0, rss_kib = 0;
   arena.execute([&] {
     engine::BatchedEnv env(c, n_envs, o.seed, o.block_size);
     memory = env.MemoryBytes();
@@ -152,6 +152,7 @@ void RunBenchEnv(const BenchEnvOptions& o) {
                  rates.back() / 1e6, cpu_rates.back() / 1e6, utilization.back());
     }
     for (int e = 0; e < n; ++e) episodes += static_cast<long>(env.episode_index(e));
+    rss_kib = CurrentRssKiB();  // with the env alive, and the probe's buffers long freed
   });
   const engine::HostScaling host_after = ProbeHost();
   auto median_of = [](std::vector<double> v) {
@@ -162,8 +163,9 @@ void RunBenchEnv(const BenchEnvOptions& o) {
   const double ns = 1e9 / median;
   fmt::print("steps/s (median of {}): {:.0f}  ({:.2f} M)   ns/step: {:.3f}   envs {}  threads {}\n", o.repeats, median,
              median / 1e6, ns, n_envs, threads);
-  fmt::print("state + outputs: {:.2f} MiB   peak RSS: {:.2f} MiB   episodes finished: {}\n",
-             memory / 1048576.0, PeakRssKiB() / 1024.0, episodes);
+  fmt::print("state + outputs: {:.2f} MiB   RSS after the timed runs: {:.2f} MiB (peak {:.2f} MiB, with the host "
+             "probe's 8 MiB)   episodes finished: {}\n",
+             memory / 1048576.0, rss_kib / 1024.0, PeakRssKiB() / 1024.0, episodes);
   PrintHostLine(host_before, host_after);
   nlohmann::ordered_json j;
   j["steps_per_s"] = median;
@@ -177,6 +179,7 @@ void RunBenchEnv(const BenchEnvOptions& o) {
   j["see_through_walls"] = c.see_through_walls;
   j["task"] = std::string(engine::TaskName(c.task));
   j["state_bytes"] = memory;
+  j["rss_kib"] = rss_kib;
   j["peak_rss_kib"] = PeakRssKiB();
   j["steps_per_cpu_s"] = median_of(cpu_rates);
   j["cores_busy"] = median_of(utilization);

@@ -39,6 +39,7 @@ struct Sample {
   int64_t steps = 0;
   double cpu_utilization = 0;
   double policy_lag_mean = 0;
+  long rss_kib = 0;  // the resident set at the end of the run, the learner alive
   double sps() const { return total > 0 ? steps / total : 0; }
 };
 
@@ -62,8 +63,18 @@ Sample TimeRun(const ppo::Config& cfg, int64_t max_updates, const std::string& t
   s.policy_lag_mean = updates > 0 ? lag_sum / static_cast<double>(updates) : 0;
   s.split = learner.time_split();
   s.steps = learner.num_timesteps();
+  s.rss_kib = CurrentRssKiB();
   bar.Finish(fmt::format("{:.0f} steps/s", s.sps()));
   return s;
+}
+
+// The largest resident set at the end of any run (the probe's buffers are freed by then; the peak counts them).
+long RssOfRuns(const std::vector<Sample>& a, const std::vector<Sample>& b) {
+  long rss = 0;
+  for (const auto* v : {&a, &b}) {
+    for (const Sample& s : *v) rss = std::max(rss, s.rss_kib);
+  }
+  return rss;
 }
 
 // The median run by throughput (the middle one; repeats are few and odd by default).
@@ -117,6 +128,7 @@ void RunBenchTrain(const BenchTrainOptions& o) {
                       {"threads", cfg.run.threads},  {"shards", cfg.ppo.shards},
                       {"cpu_utilization", m.cpu_utilization},
                       {"policy_lag_mean", m.policy_lag_mean},
+                      {"rss_kib", RssOfRuns(samples, other_samples)},
                       {"peak_rss_kib", PeakRssKiB()}};
   if (o.compare_threads > 0) {
     const Sample c = Median(other_samples);

@@ -6,7 +6,8 @@
 namespace gridppo::tools {
 
 engine::HostScaling ProbeHost() {
-  engine::WorkerTeam team(2);
+  // No spin after a loop: the helper would share the core with the one-thread side that follows.
+  engine::WorkerTeam team(2, std::chrono::microseconds{0});
   return engine::MeasureHostScaling(team, 0.025, 5);
 }
 

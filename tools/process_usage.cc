@@ -3,6 +3,9 @@
 
 #include <sys/resource.h>
 #include <time.h>
+#include <unistd.h>
+
+#include <fstream>
 
 namespace gridppo::tools {
 
@@ -16,6 +19,13 @@ long PeakRssKiB() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return u.ru_maxrss;
+}
+
+long CurrentRssKiB() {
+  std::ifstream statm("/proc/self/statm");
+  long size = 0, resident = 0;
+  if (!(statm >> size >> resident)) return 0;
+  return resident * (sysconf(_SC_PAGESIZE) / 1024);
 }
 
 }  // namespace gridppo::tools

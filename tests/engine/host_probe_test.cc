@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
@@ -13,6 +14,13 @@ namespace gridppo::engine {
 namespace {
 
 TEST(HostProbeTest, FmaChainsAreTwelveIteratedFmasAndCountTheirLanes) {
+#if defined(__AVX512F__)
+  EXPECT_EQ(FmaLanes(), 16);
+#elif defined(__AVX2__) && defined(__FMA__)
+  EXPECT_EQ(FmaLanes(), 8);
+#else
+  EXPECT_EQ(FmaLanes(), 1);
+#endif
   for (long rounds : {1L, 7L, 1000L}) {
     const FmaChainsResult r = RunFmaChains(rounds);
     float expect = 0.0f;
@@ -22,8 +30,7 @@ TEST(HostProbeTest, FmaChainsAreTwelveIteratedFmasAndCountTheirLanes) {
       expect += a;
     }
     EXPECT_EQ(r.sink, expect) << rounds;
-    const double per_round = r.fmas / static_cast<double>(rounds);
-    EXPECT_TRUE(per_round == 12 || per_round == 12 * 8 || per_round == 12 * 16) << per_round;
+    EXPECT_EQ(r.fmas, 12.0 * FmaLanes() * static_cast<double>(rounds));
   }
 }
 
@@ -45,6 +52,8 @@ TEST(HostProbeTest, MeasuresRatesOnATeamOfTwoAndRefusesOtherTeams) {
   EXPECT_THROW(MeasureHostScaling(one, 0.002, 2), std::invalid_argument);
   EXPECT_THROW(MeasureHostScaling(three, 0.002, 2), std::invalid_argument);
   EXPECT_THROW(MeasureHostScaling(two, 0.0, 2), std::invalid_argument);
+  EXPECT_THROW(MeasureHostScaling(two, std::numeric_limits<double>::infinity(), 2), std::invalid_argument);
+  EXPECT_THROW(MeasureHostScaling(two, std::nan(""), 2), std::invalid_argument);
   EXPECT_THROW(MeasureHostScaling(two, 0.002, 0), std::invalid_argument);
 }
 

@@ -137,6 +137,9 @@ TEST(Cli, BenchEnvPrintsAJsonLine) {
     }
   }
   EXPECT_NE(r.out.find("host before / after: FMA-only loop 1 thread "), std::string::npos) << r.out;
+  // The resident set with the env alive, which the probe's freed buffers do not inflate as they do the peak.
+  EXPECT_GT(j["rss_kib"].get<long>(), 0);
+  EXPECT_LE(j["rss_kib"].get<long>(), j["peak_rss_kib"].get<long>());
 }
 
 }  // namespace
