@@ -8,6 +8,7 @@
 // the bf16 case does.
 #include <benchmark/benchmark.h>
 
+#include "engine/host_probe.h"
 #include "engine/register_chains.h"
 
 namespace gridppo::nn {
@@ -20,13 +21,9 @@ void BM_PeakMultiplyAdds(benchmark::State& state) {
   double madds_per_instruction = 0;
   for (auto _ : state) {
 #if defined(__AVX512F__)
-    if (!bf16) {
-      const __m512 m = _mm512_set1_ps(0.9999f), c = _mm512_set1_ps(1e-4f);
-      const auto chains = engine::RunTwelveChains<__m512>(
-          kRounds, [](int i) { return _mm512_set1_ps(1.0f + 0.001f * static_cast<float>(i)); },
-          [&](__m512 a) { return _mm512_fmadd_ps(a, m, c); });
-      benchmark::DoNotOptimize(chains);
-      madds_per_instruction = 16;
+    if (!bf16) {  // the host probe's FMA chains, 512 bits wide in an AVX-512 build
+      benchmark::DoNotOptimize(engine::RunFmaChains(kRounds).sink);
+      madds_per_instruction = engine::FmaLanes();
       continue;
     }
 #endif

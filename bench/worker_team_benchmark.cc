@@ -21,15 +21,11 @@ void BM_TeamFmaOnly(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
   WorkerTeam team(threads);
   float sink[8] = {};
-  double fmas = 0;
   for (auto _ : state) {
-    team.Run(threads, [&](int i) {
-      const FmaChainsResult r = RunFmaChains(kRounds);
-      sink[i] = r.sink;
-      if (i == 0) fmas = threads * r.fmas;
-    });
+    team.Run(threads, [&](int i) { sink[i] = RunFmaChains(kRounds).sink; });
     benchmark::DoNotOptimize(sink);
   }
+  const double fmas = threads * 12.0 * kRounds * FmaLanes();
   state.counters["fma/s"] = benchmark::Counter(fmas, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["fma/s/thread"] = benchmark::Counter(fmas / threads, benchmark::Counter::kIsIterationInvariantRate);
 }

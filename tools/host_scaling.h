@@ -1,7 +1,8 @@
 // `gridppo bench`'s host probe: engine::MeasureHostScaling before and after a benchmark's timed runs -> one printed
 // line and the JSON object "host" {"before": {...}, "after": {...}}, each with the FMA-only rates on one and two
-// threads, their ratio, and the rates of reading a 4 MiB buffer (past L2) on one and two threads. So every bench figure carries what the host gave pure compute in the same minutes
-// (README, "Throughput"). Each probe takes about half a second.
+// threads, their ratio, and the rates of reading a 4 MiB buffer (past L2) on one and two threads. So every bench
+// figure carries what the host gave pure compute in the same minutes (README, "Throughput"). Each probe takes about
+// half a second.
 //
 // Threading: for the command's main thread, outside any parallel region of the benchmark.
 #pragma once

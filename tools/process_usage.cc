@@ -1,4 +1,4 @@
-// The process's CPU time and peak RSS; see process_usage.h.
+// The process's CPU time, current and peak RSS; see process_usage.h.
 #include "tools/process_usage.h"
 
 #include <sys/resource.h>
