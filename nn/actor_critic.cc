@@ -168,6 +168,16 @@ void ActorCritic::SetInputRows(const InputRows* rows) {
   input_rows_ = rows;
 }
 
+bool ActorCritic::CanPairObs() const {
+  return config_.precision == Precision::kBf16 && pi_.num_layers() > 0 &&
+         (config_.shared_trunk || vf_.num_layers() > 0);
+}
+
+void ActorCritic::SetPairedObs(bool on) {
+  assert(!on || CanPairObs());
+  training_form_ = on ? InputForm::kBf16Pairs : InputForm::kFloats;
+}
+
 void ActorCritic::Pack(const float* params, float* packed) const {
   ForEachLayer([&](const LinearSlot& s) { PackLayer(params, packed, s); });
 }
@@ -214,23 +224,26 @@ void ActorCritic::ReserveInference(InferenceWorkspace& ws, int max_batch) const 
 }
 
 void ActorCritic::ForwardBranchImpl(Branch b, const float* packed, const ConstMatrixRef& obs,
-                                    InferenceWorkspace& ws) const {
-  assert(obs.rows() == config_.obs_dim || (input_rows_ != nullptr && obs.rows() == input_rows_->count()));
+                                    InferenceWorkspace& ws, InputForm form) const {
+  assert(form == InputForm::kBf16Pairs ? obs.rows() == PairedRows(config_.obs_dim)
+                                       : obs.rows() == config_.obs_dim ||
+                                             (input_rows_ != nullptr && obs.rows() == input_rows_->count()));
   const auto batch = static_cast<int>(obs.cols());
   ReserveInference(ws, batch);
   const bool policy = b == Branch::kPolicy;
   const Mlp& trunk = policy ? pi_ : vf_chain();
   MlpWorkspace& trunk_ws = policy || config_.shared_trunk ? ws.pi : ws.vf;
-  trunk.Forward(packed, obs, trunk_ws);
+  trunk.Forward(packed, obs, trunk_ws, form);
   auto out = (policy ? ws.logits : ws.values).leftCols(batch);
   LinearForward(config_.precision, packed + (policy ? action_ : value_).packed_offset,
                 trunk.Output(obs, trunk_ws, batch), out);
 }
 
-void ActorCritic::ForwardImpl(const float* packed, const ConstMatrixRef& obs, InferenceWorkspace& ws) const {
-  ForwardBranchImpl(Branch::kPolicy, packed, obs, ws);
+void ActorCritic::ForwardImpl(const float* packed, const ConstMatrixRef& obs, InferenceWorkspace& ws,
+                              InputForm form) const {
+  ForwardBranchImpl(Branch::kPolicy, packed, obs, ws, form);
   if (!config_.shared_trunk) {
-    ForwardBranchImpl(Branch::kValue, packed, obs, ws);
+    ForwardBranchImpl(Branch::kValue, packed, obs, ws, form);
     return;
   }
   const auto batch = static_cast<int>(obs.cols());
@@ -251,9 +264,10 @@ void ActorCritic::InferImpl(const float* packed, const ConstMatrixRef& obs, Infe
     const Eigen::Index n = std::min<Eigen::Index>(kInferChunk, batch - c0);
     const ConstMatrixRef chunk = obs.middleCols(c0, n);
     if (both) {
-      ForwardImpl(packed, chunk, ws);
+      ForwardImpl(packed, chunk, ws, InputForm::kFloats);
     } else {
-      ForwardBranchImpl(logits_out != nullptr ? Branch::kPolicy : Branch::kValue, packed, chunk, ws);
+      ForwardBranchImpl(logits_out != nullptr ? Branch::kPolicy : Branch::kValue, packed, chunk, ws,
+                        InputForm::kFloats);
     }
     if (logits_out != nullptr) logits_out->middleCols(c0, n) = ws.logits.leftCols(n);
     if (values_out != nullptr) values_out->middleCols(c0, n) = ws.values.leftCols(n);
@@ -307,7 +321,7 @@ PackedParams ActorCritic::PackParams() {
 void ActorCritic::Forward(PackedParams packed, const ConstMatrixRef& obs, TrainingWorkspace& ws) const {
   assert(obs.rows() == TrainingObsRows());
   ReserveTraining(ws, static_cast<int>(obs.cols()));
-  ForwardImpl(packed.data, obs, ws.fwd);
+  ForwardImpl(packed.data, obs, ws.fwd, training_form_);
   ws.obs_data = obs.data();
   ws.obs_rows = obs.rows();
   ws.obs_stride = obs.outerStride();
@@ -318,7 +332,7 @@ void ActorCritic::ForwardBranch(Branch b, PackedParams packed, const ConstMatrix
                                 TrainingWorkspace& ws) const {
   assert(!config_.shared_trunk && obs.rows() == TrainingObsRows());
   ReserveTraining(ws, static_cast<int>(obs.cols()));
-  ForwardBranchImpl(b, packed.data, obs, ws.fwd);
+  ForwardBranchImpl(b, packed.data, obs, ws.fwd, training_form_);
   ws.obs_data = obs.data();
   ws.obs_rows = obs.rows();
   ws.obs_stride = obs.outerStride();
@@ -341,7 +355,7 @@ void ActorCritic::BackwardBranch(Branch b, TrainingWorkspace& ws, const ConstMat
   MatrixRef d_latent_ref(d_latent);
   LinearBackward(config_.precision, WeightT(p, head), trunk.Output(obs, trunk_ws, batch), d_out, WeightT(g, head),
                  Bias(g, head), &d_latent_ref);
-  trunk.Backward(p, obs, trunk_ws, d_latent, g, nullptr, input_rows_);
+  trunk.Backward(p, obs, trunk_ws, d_latent, g, nullptr, input_rows_, training_form_);
 }
 
 void ActorCritic::Forward(const ConstMatrixRef& obs) {
@@ -380,13 +394,13 @@ void ActorCritic::Backward(TrainingWorkspace& ws, const ConstMatrixRef& dlogits,
     LinearBackward(config_.precision, WeightT(p, value_), pi_.Output(obs, ws.fwd.pi, batch), dvalues,
                    WeightT(g, value_), Bias(g, value_), &dvf_ref);
     dpi += dvf;
-    pi_.Backward(p, obs, ws.fwd.pi, dpi, g, nullptr, input_rows_);
+    pi_.Backward(p, obs, ws.fwd.pi, dpi, g, nullptr, input_rows_, training_form_);
     return;
   }
   LinearBackward(config_.precision, WeightT(p, value_), vf_.Output(obs, ws.fwd.vf, batch), dvalues,
                  WeightT(g, value_), Bias(g, value_), &dvf_ref);
-  pi_.Backward(p, obs, ws.fwd.pi, dpi, g, nullptr, input_rows_);
-  vf_.Backward(p, obs, ws.fwd.vf, dvf, g, nullptr, input_rows_);
+  pi_.Backward(p, obs, ws.fwd.pi, dpi, g, nullptr, input_rows_, training_form_);
+  vf_.Backward(p, obs, ws.fwd.vf, dvf, g, nullptr, input_rows_, training_form_);
 }
 
 }  // namespace gridppo::nn

@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "nn/activation.h"
+#include "nn/dense_bf16.h"
 #include "nn/init.h"
 #include "nn/input_rows.h"
 #include "nn/mlp.h"
@@ -161,6 +162,16 @@ class ActorCritic {
   void SetInputRows(const InputRows* rows);
   const InputRows* input_rows() const { return input_rows_; }
 
+  // --- Training obs already in bf16 pair words (dense_bf16.h) ---
+  // Whether the training passes can take them: bf16 products, and trunks with layers (the first layers read them).
+  bool CanPairObs() const;
+  // Learner thread, between passes. On (CanPairObs), every training Forward / Backward (member, sharded and branch)
+  // takes obs as pair words, PairedRows(obs_dim) per column (ConvertToPairWords of each column, made once per
+  // update): the same numbers, bit for bit, as the float obs they came from, without converting them again in each
+  // pass. Pack and Infer are untouched.
+  void SetPairedObs(bool on);
+  bool paired_obs() const { return training_form_ == InputForm::kBf16Pairs; }
+
   // --- Sharded training path ---
   // Learner thread: packs the live parameters for the const Forward below (once per parameter version).
   PackedParams PackParams();
@@ -217,9 +228,10 @@ class ActorCritic {
                    MatrixRef* latent_out = nullptr) const;
 
  private:
-  void ForwardImpl(const float* packed, const ConstMatrixRef& obs, InferenceWorkspace& ws) const;
+  void ForwardImpl(const float* packed, const ConstMatrixRef& obs, InferenceWorkspace& ws, InputForm form) const;
   // One branch's trunk and head over the chunk `obs` into ws.logits or ws.values (Forward's and Infer's one pass).
-  void ForwardBranchImpl(Branch b, const float* packed, const ConstMatrixRef& obs, InferenceWorkspace& ws) const;
+  void ForwardBranchImpl(Branch b, const float* packed, const ConstMatrixRef& obs, InferenceWorkspace& ws,
+                         InputForm form) const;
   // Infer in chunks of kInferChunk; a null output is not computed, and its branch is skipped when it has its own trunk.
   void InferImpl(const float* packed, const ConstMatrixRef& obs, InferenceWorkspace& ws, MatrixRef* logits_out,
                  MatrixRef* values_out, MatrixRef* latent_out) const;
@@ -228,8 +240,11 @@ class ActorCritic {
   void PackLayer(const float* params, float* packed, const LinearSlot& s) const;
   // PackLayer from the live parameters for the training passes: a first layer compacted to the input rows if set.
   void PackTrainingLayer(float* packed, const LinearSlot& s) const;
-  // The obs rows a training pass takes: obs_dim, or the input rows' count.
-  int TrainingObsRows() const { return input_rows_ != nullptr ? input_rows_->count() : config_.obs_dim; }
+  // The obs rows a training pass takes: obs_dim, the input rows' count, or the pair words'.
+  int TrainingObsRows() const {
+    if (paired_obs()) return PairedRows(config_.obs_dim);
+    return input_rows_ != nullptr ? input_rows_->count() : config_.obs_dim;
+  }
   static std::size_t LayerBegin(const LinearSlot& s) { return s.w_offset; }
   static std::size_t LayerEnd(const LinearSlot& s) { return s.b_offset + static_cast<std::size_t>(s.out); }
   // f(slot) for every layer: the trunks' in order, then the two heads.
@@ -253,6 +268,7 @@ class ActorCritic {
   std::vector<float> packed_;  // Forward's packed copy of params_, refreshed on every Forward
 
   const InputRows* input_rows_ = nullptr;  // SetInputRows
+  InputForm training_form_ = InputForm::kFloats;  // SetPairedObs
 
   // Training state of the member-workspace path.
   TrainingWorkspace ws_;

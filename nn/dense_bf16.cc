@@ -44,6 +44,10 @@ namespace {
 
 inline __m512bh AsBh(__m512i v) { return reinterpret_cast<__m512bh&>(v); }
 
+// A product's input words: read through a type that may alias, because pair words in float storage
+// (ConvertToPairWords) are written as floats by the copies that gather them.
+typedef std::uint32_t __attribute__((__may_alias__)) InputWord;
+
 // Columns -> pair words: dst[p + c * ldd] = (bf16 a[2p, c], bf16 a[2p+1, c]) for p < ldd, zero past `rows`.
 // A column's floats are contiguous, so converting them in order lays the pairs out directly.
 void ConvertColumns(const float* a, std::ptrdiff_t lda, int rows, int cols, std::uint32_t* dst, std::ptrdiff_t ldd) {
@@ -88,10 +92,30 @@ void PairColumns(const float* a, std::ptrdiff_t lda, int rows, int cols, std::ui
   }
 }
 
+// Pair-word columns -> rows of words over pairs of samples, as PairColumns makes them from the floats:
+// dst[p * ldd + r] = (x[r, 2p], x[r, 2p+1]) for r < ldd (a multiple of 16), zero past `rows`; an odd `cols` pairs
+// its last column with zeros. Element r of a column is its r-th 16-bit half-word, so the pairs are re-zipped
+// without converting anything again.
+void PairSampleWords(const float* xw, std::ptrdiff_t ldxw, int rows, int cols, std::uint32_t* dst,
+                     std::ptrdiff_t ldd) {
+  for (int p = 0; 2 * p < cols; ++p) {
+    const auto* c0 = reinterpret_cast<const char*>(xw + 2 * p * ldxw);
+    const auto* c1 = c0 + ldxw * static_cast<std::ptrdiff_t>(sizeof(float));
+    const bool has_c1 = 2 * p + 1 < cols;
+    for (int r = 0; r < ldd; r += 16) {
+      const auto mask = detail::TailMask16(std::max(0, rows - r));
+      const __m512i lo = _mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(mask, c0 + 2 * r));
+      const __m512i hi = has_c1 ? _mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(mask, c1 + 2 * r))
+                                : _mm512_setzero_si512();
+      _mm512_storeu_si512(dst + p * ldd + r, _mm512_or_si512(lo, _mm512_slli_epi32(hi, 16)));
+    }
+  }
+}
+
 // A panel: MV output vectors (16 outputs each) x N columns, as dense_forward.cc's Panel, one pair of k per step.
 // wp: pair words [npairs][ldw]; the column n's pair p is xp[p * sp + n * sc]. bias may be null (z = the sum).
 template <int MV, int N>
-inline void Panel(const std::uint32_t* wp, std::ptrdiff_t ldw, const float* bias, int npairs, const std::uint32_t* xp,
+inline void Panel(const std::uint32_t* wp, std::ptrdiff_t ldw, const float* bias, int npairs, const InputWord* xp,
                   std::ptrdiff_t sp, std::ptrdiff_t sc, float* z, std::ptrdiff_t ldz, __mmask16 last) {
   __m512 acc[N][MV];
   for (int n = 0; n < N; ++n) {
@@ -116,13 +140,13 @@ inline void Panel(const std::uint32_t* wp, std::ptrdiff_t ldw, const float* bias
 constexpr int kPanelCols = 6;
 
 template <int MV>
-void Block(const std::uint32_t* wp, std::ptrdiff_t ldw, const float* bias, int npairs, const std::uint32_t* xp,
+void Block(const std::uint32_t* wp, std::ptrdiff_t ldw, const float* bias, int npairs, const InputWord* xp,
            std::ptrdiff_t sp, std::ptrdiff_t sc, int cols, float* z, std::ptrdiff_t ldz, __mmask16 last) {
   int c = 0;
   for (; c + kPanelCols <= cols; c += kPanelCols) {
     Panel<MV, kPanelCols>(wp, ldw, bias, npairs, xp + c * sc, sp, sc, z + c * ldz, ldz, last);
   }
-  const std::uint32_t* xc = xp + c * sc;
+  const InputWord* xc = xp + c * sc;
   float* zc = z + c * ldz;
   switch (cols - c) {
     case 5: Panel<MV, 5>(wp, ldw, bias, npairs, xc, sp, sc, zc, ldz, last); break;
@@ -136,7 +160,7 @@ void Block(const std::uint32_t* wp, std::ptrdiff_t ldw, const float* bias, int n
 
 // z[o + c * ldz] = (bias[o] +) sum_p dot(wp[p][o], x pair p of column c), o < rows, c < cols.
 void Product(const std::uint32_t* wp, std::ptrdiff_t ldw, const float* bias, int npairs, int rows,
-             const std::uint32_t* xp, std::ptrdiff_t sp, std::ptrdiff_t sc, int cols, float* z, std::ptrdiff_t ldz) {
+             const InputWord* xp, std::ptrdiff_t sp, std::ptrdiff_t sc, int cols, float* z, std::ptrdiff_t ldz) {
   // Output blocks of 64 (4 vectors); the last block has 1-4 vectors, its last one masked to the real outputs.
   for (int o = 0; o < rows; o += 64) {
     const int width = std::min(64, rows - o);
@@ -156,40 +180,65 @@ void Product(const std::uint32_t* wp, std::ptrdiff_t ldw, const float* bias, int
 }  // namespace
 
 void PackDenseBf16(const float* w, const float* b, int in, int out, float* packed) {
-  // The float32 packed layout (W^T rows of PaddedWidth(out), dense_forward.h) read as a column-major
-  // [ldw x in] matrix has W[o, k] at (o, k): pairing its columns gives the bf16 layout.
+  // W's rows [out, in] converted to pair words (row o is W^T's column o, contiguous) make a row-major [out, npairs]
+  // matrix of words. PackDense moves 32-bit elements without arithmetic, so packing that matrix as if it held
+  // float32 weights lays out the bf16 block: its rows of words over PaddedWidth(out), then b at row npairs.
+  const int npairs = PairedRows(in);
+  thread_local std::vector<float> words;  // float storage, because PackDense reads it as floats
+  const auto size = static_cast<std::size_t>(out) * static_cast<std::size_t>(npairs);
+  if (words.size() < size) words.resize(size);
+  ConvertToPairWords(w, in, in, out, words.data(), npairs);
+  PackDense(words.data(), b, npairs, out, packed);
+}
+
+void ConvertToPairWords(const float* x, std::ptrdiff_t ldx, int rows, int cols, float* words, std::ptrdiff_t ldw) {
+  ConvertColumns(x, ldx, rows, cols, reinterpret_cast<std::uint32_t*>(words), ldw);
+}
+
+void DenseForwardBf16Paired(const float* packed, int in, int out, const float* xw, std::ptrdiff_t ldxw, int batch,
+                            float* z, std::ptrdiff_t ldz) {
   const int ldw = PaddedWidth(out);
-  thread_local std::vector<float> transposed;
-  if (transposed.size() < PackedDenseSize(in, out)) transposed.resize(PackedDenseSize(in, out));
-  PackDense(w, b, in, out, transposed.data());
-  const int npairs = (in + 1) / 2;
-  PairColumns(transposed.data(), ldw, ldw, in, reinterpret_cast<std::uint32_t*>(packed), ldw);
-  std::copy(transposed.data() + static_cast<std::ptrdiff_t>(in) * ldw,
-            transposed.data() + static_cast<std::ptrdiff_t>(in + 1) * ldw, packed + npairs * ldw);
+  const int npairs = PairedRows(in);
+  Product(reinterpret_cast<const std::uint32_t*>(packed), ldw, packed + npairs * ldw, npairs, out,
+          reinterpret_cast<const InputWord*>(xw), 1, ldxw, batch, z, ldz);
 }
 
 void DenseForwardBf16(const float* packed, int in, int out, const float* x, std::ptrdiff_t ldx, int batch, float* z,
                       std::ptrdiff_t ldz) {
-  const int ldw = PaddedWidth(out);
-  const int npairs = (in + 1) / 2;
+  const int npairs = PairedRows(in);
   std::uint32_t* xp = Grow(ThreadScratch().a, static_cast<std::size_t>(npairs) * static_cast<std::size_t>(batch));
   ConvertColumns(x, ldx, in, batch, xp, npairs);
-  Product(reinterpret_cast<const std::uint32_t*>(packed), ldw, packed + npairs * ldw, npairs, out, xp, 1, npairs,
-          batch, z, ldz);
+  DenseForwardBf16Paired(packed, in, out, reinterpret_cast<const float*>(xp), npairs, batch, z, ldz);
 }
 
-void DenseGradWeightBf16(const float* x, std::ptrdiff_t ldx, int in, const float* dz, std::ptrdiff_t lddz, int out,
-                         int batch, float* grad_wt) {
-  // dL/dW^T [in x out]: output rows k, columns o, summed over pairs of samples. x plays the packed weight
-  // (pairs of samples, k contiguous), dz the input (pairs of samples for each o, o contiguous).
+namespace {
+
+// dL/dW^T [in x out]: output rows k, columns o, summed over pairs of samples. x plays the packed weight (pairs of
+// samples, k contiguous: `pair_x` fills them), dz the input (pairs of samples for each o, o contiguous).
+template <typename PairX>
+void GradWeight(PairX&& pair_x, int in, const float* dz, std::ptrdiff_t lddz, int out, int batch, float* grad_wt) {
   const int ldx_pairs = PaddedWidth(in), ldz_pairs = PaddedWidth(out);
   const int npairs = (batch + 1) / 2;
   Scratch& s = ThreadScratch();
   std::uint32_t* xw = Grow(s.a, static_cast<std::size_t>(npairs) * static_cast<std::size_t>(ldx_pairs));
   std::uint32_t* zw = Grow(s.b, static_cast<std::size_t>(npairs) * static_cast<std::size_t>(ldz_pairs));
-  PairColumns(x, ldx, in, batch, xw, ldx_pairs);
+  pair_x(xw, ldx_pairs);
   PairColumns(dz, lddz, out, batch, zw, ldz_pairs);
   Product(xw, ldx_pairs, nullptr, npairs, in, zw, ldz_pairs, 1, out, grad_wt, in);
+}
+
+}  // namespace
+
+void DenseGradWeightBf16(const float* x, std::ptrdiff_t ldx, int in, const float* dz, std::ptrdiff_t lddz, int out,
+                         int batch, float* grad_wt) {
+  GradWeight([&](std::uint32_t* xw, int ld) { PairColumns(x, ldx, in, batch, xw, ld); }, in, dz, lddz, out, batch,
+             grad_wt);
+}
+
+void DenseGradWeightBf16Paired(const float* xw, std::ptrdiff_t ldxw, int in, const float* dz, std::ptrdiff_t lddz,
+                               int out, int batch, float* grad_wt) {
+  GradWeight([&](std::uint32_t* dst, int ld) { PairSampleWords(xw, ldxw, in, batch, dst, ld); }, in, dz, lddz, out,
+             batch, grad_wt);
 }
 
 void DenseGradInputBf16(const float* w, int in, int out, const float* dz, std::ptrdiff_t lddz, int batch, float* dx,

@@ -5,7 +5,8 @@
 //             dL/dx   = W^T dz             [in x B]
 //
 // Where the conversions happen: W is converted once per parameter version (PackDenseBf16 in ActorCritic::Pack for
-// the forward; once per Backward, i.e. per optimizer step, for W^T dz), every activation once per product. Each
+// the forward; once per Backward, i.e. per optimizer step, for W^T dz), every activation once per product, and the
+// training obs once per update (ConvertToPairWords, below; the products then take the words as they are). Each
 // product then runs the register-blocked panel of dense_forward.h on 32-bit words that hold a pair of bf16, so
 // one vdpbf16ps does the work of two FMAs.
 //
@@ -50,6 +51,22 @@ void DenseGradWeightBf16(const float* x, std::ptrdiff_t ldx, int in, const float
 // w: row-major [out, in] (the flat parameters). dx[k + c * lddx] = sum_o bf16(W[o, k]) * bf16(dz[o, c]).
 void DenseGradInputBf16(const float* w, int in, int out, const float* dz, std::ptrdiff_t lddz, int batch, float* dx,
                         std::ptrdiff_t lddx);
+
+// Pair words held in float storage: an input column already rounded and paired, word p = (bf16 x[2p], bf16 x[2p+1])
+// in its low and high halves (zero past `rows`), PairedRows(rows) words per column, each in one float's 4 bytes.
+// The training passes take their obs in this form when the learner has converted them once per update
+// (ActorCritic::SetPairedObs): the minibatch gather then copies half the bytes, and neither the forward nor dW
+// converts the obs again, with the same bits (the rounding is the same per element, wherever it happens). These
+// floats are only ever copied bitwise (memcpy, std::copy) and read back as words, never computed on.
+constexpr int PairedRows(int rows) { return (rows + 1) / 2; }
+// x [rows x cols] (column stride ldx) -> words [ldw x cols], ldw >= PairedRows(rows), zero past PairedRows(rows).
+void ConvertToPairWords(const float* x, std::ptrdiff_t ldx, int rows, int cols, float* words, std::ptrdiff_t ldw);
+// DenseForwardBf16 and DenseGradWeightBf16 on an input in pair words (xw: PairedRows(in) words per column, column
+// stride ldxw): the same bits as on the floats it was converted from.
+void DenseForwardBf16Paired(const float* packed, int in, int out, const float* xw, std::ptrdiff_t ldxw, int batch,
+                            float* z, std::ptrdiff_t ldz);
+void DenseGradWeightBf16Paired(const float* xw, std::ptrdiff_t ldxw, int in, const float* dz, std::ptrdiff_t lddz,
+                               int out, int batch, float* grad_wt);
 
 // The bf16 value nearest to f (ties to even), widened back to float: the rounding the kernels apply to their inputs,
 // element by element in plain C++, for the tests' reference products.

@@ -53,14 +53,15 @@ void Mlp::Pack(const float* params, float* packed) const {
   }
 }
 
-void Mlp::Forward(const float* packed, const ConstMatrixRef& x, MlpWorkspace& ws) const {
+void Mlp::Forward(const float* packed, const ConstMatrixRef& x, MlpWorkspace& ws, InputForm form) const {
   const Eigen::Index batch = x.cols();
   assert(ws.capacity() >= batch && static_cast<int>(ws.h.size()) == num_layers());
+  assert(form == InputForm::kFloats || num_layers() > 0);
   for (int i = 0; i < num_layers(); ++i) {
     const LinearSlot& s = layers_[static_cast<std::size_t>(i)];
     auto out = ws.h[static_cast<std::size_t>(i)].leftCols(batch);
     if (i == 0) {
-      LinearForward(precision_, packed + s.packed_offset, x, out);
+      LinearForward(precision_, packed + s.packed_offset, x, out, form);
     } else {
       LinearForward(precision_, packed + s.packed_offset, ws.h[static_cast<std::size_t>(i - 1)].leftCols(batch), out);
     }
@@ -69,7 +70,7 @@ void Mlp::Forward(const float* packed, const ConstMatrixRef& x, MlpWorkspace& ws
 }
 
 void Mlp::Backward(const float* params, const ConstMatrixRef& x, MlpWorkspace& ws, MatrixRef dh_top, float* grads,
-                   MatrixRef* dx, const InputRows* rows) const {
+                   MatrixRef* dx, const InputRows* rows, InputForm form) const {
   const Eigen::Index batch = x.cols();
   if (layers_.empty()) {
     if (dx != nullptr) *dx = dh_top;
@@ -92,12 +93,12 @@ void Mlp::Backward(const float* params, const ConstMatrixRef& x, MlpWorkspace& w
       new (&dz) MatrixMap(scratch[next], s.in, batch);
       next ^= 1;
     } else if (rows != nullptr) {
-      assert(dx == nullptr && x.rows() == rows->count() && rows->dim() == s.in);
+      assert(dx == nullptr && form == InputForm::kFloats && x.rows() == rows->count() && rows->dim() == s.in);
       MatrixMap live(ws.dw_live.data(), rows->count(), s.out);
       LinearBackward(precision_, WeightT(params, s), x, dz, live, Bias(grads, s), nullptr);
       rows->Expand(live.data(), s.out, grads + s.w_offset);
     } else {
-      LinearBackward(precision_, WeightT(params, s), x, dz, WeightT(grads, s), Bias(grads, s), dx);
+      LinearBackward(precision_, WeightT(params, s), x, dz, WeightT(grads, s), Bias(grads, s), dx, form);
     }
   }
 }

@@ -11,6 +11,7 @@
 
 #include "nn/activation.h"
 #include "nn/input_rows.h"
+#include "nn/linear.h"
 #include "nn/types.h"
 
 namespace gridppo::nn {
@@ -66,16 +67,19 @@ class Mlp {
   void Pack(const float* params, float* packed) const;
   // ws.h[i].leftCols(B) = f(W_i h_{i-1} + b_i), h_0 = x, from the packed vector. Requires ws reserved for >= B
   // columns. x may hold only the live rows of the input (InputRows) when the first layer's packed block was
-  // compacted to them (InputRows::CompactPacked): its rows are the product's depth.
-  void Forward(const float* packed, const ConstMatrixRef& x, MlpWorkspace& ws) const;
+  // compacted to them (InputRows::CompactPacked): its rows are the product's depth. With kBf16Pairs, x holds the
+  // input in pair words (dense_bf16.h: PairedRows(in_dim()) per column) and the chain has layers.
+  void Forward(const float* packed, const ConstMatrixRef& x, MlpWorkspace& ws,
+               InputForm form = InputForm::kFloats) const;
 
   // Backward from dL/dh_k (`dh_top`, [out_dim x B], overwritten as scratch). Overwrites this chain's slice of
   // `grads`. If dx is non-null it receives dL/dx (skipped otherwise: the first layer's input is the observation,
   // whose gradient nobody needs, and W_1^T dz is the second-largest product of the pass).
   // With `rows` (non-null, dx null), x holds only rows->rows() of the input, as in Forward: the first layer's
-  // dL/dW^T is computed over them and spread to its full tensor by InputRows::Expand.
+  // dL/dW^T is computed over them and spread to its full tensor by InputRows::Expand. `form` is Forward's (dx null
+  // with kBf16Pairs).
   void Backward(const float* params, const ConstMatrixRef& x, MlpWorkspace& ws, MatrixRef dh_top, float* grads,
-                MatrixRef* dx, const InputRows* rows = nullptr) const;
+                MatrixRef* dx, const InputRows* rows = nullptr, InputForm form = InputForm::kFloats) const;
 
   // Output of the chain after Forward (x itself if the chain is empty).
   ConstMatrixRef Output(const ConstMatrixRef& x, const MlpWorkspace& ws, int batch) const;

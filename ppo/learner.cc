@@ -15,6 +15,7 @@
 
 #include "engine/rng_domains.h"
 #include "nn/clip_grad_norm.h"
+#include "nn/dense_bf16.h"
 #include "ppo/gae.h"
 #include "ppo/memory_budget.h"
 #include "ppo/random_stream.h"
@@ -142,7 +143,9 @@ Learner::Learner(const Config& cfg, Communicator* comm)
   loss_.Reserve(net_, b);
   for (MinibatchColumns& c : mb_) c.Resize(cfg_.env.ObsSize(), b);
   input_rows_ = nn::InputRows(cfg_.env.ObsSize());
-  if (SkipsInputRows()) live_obs_.reserve(local_samples_ * static_cast<size_t>(cfg_.env.ObsSize()));
+  train_obs_rows_ = cfg_.env.ObsSize();
+  const int live_rows = SkipsInputRows() ? cfg_.env.ObsSize() : PairsObs() ? nn::PairedRows(cfg_.env.ObsSize()) : 0;
+  live_obs_.reserve(local_samples_ * static_cast<size_t>(live_rows));
   gather_next_ = [this] { GatherMinibatch(next_indices_, cfg_.ppo.batch_size, mb_[next_buffer_]); };
   rollout_.Reset();
   start_time_ = std::chrono::steady_clock::now();
@@ -220,10 +223,10 @@ void Learner::GatherMinibatch(const int32_t* indices, int n, MinibatchColumns& o
     if (e < first || e >= first + n_local) return kNotMine;
     return k * per_slab + (i / n_global) * n_local + (e - first);
   };
-  // Each column's obs: the slab's, or live_obs_'s when the update skips rows (`live` floats either way).
-  const auto live = static_cast<size_t>(input_rows_.count());
+  // Each column's obs: the slab's, or live_obs_'s when the update skips rows or pairs them (`live` floats either way).
+  const auto live = static_cast<size_t>(train_obs_rows_);
   const auto obs_of = [&](size_t s) {
-    return input_rows_.all() ? cur_[s / per_slab]->obs.data() + (s % per_slab) * obs_size : live_obs_.data() + s * live;
+    return obs_from_live_ ? live_obs_.data() + s * live : cur_[s / per_slab]->obs.data() + (s % per_slab) * obs_size;
   };
   // The columns are scattered over megabytes (past L2): each one's cache lines are requested this many columns
   // ahead, so that their misses overlap instead of stalling the copies one after another.
@@ -252,7 +255,7 @@ void Learner::GatherMinibatch(const int32_t* indices, int n, MinibatchColumns& o
     ++j;
   }
   out.m = j;
-  out.obs_rows = input_rows_.count();
+  out.obs_rows = train_obs_rows_;
 }
 
 PpoLossStats Learner::ComputeAcrossRanks(const PpoMinibatch& mine, int b) {
@@ -282,13 +285,30 @@ PpoLossStats Learner::ComputeAcrossRanks(const PpoMinibatch& mine, int b) {
   return loss_.Combine({&total, 1}, b);
 }
 
-void Learner::FindInputRows() {
-  if (!SkipsInputRows()) return;  // input_rows_ keeps every row (the constructor's)
+void Learner::PrepareTrainingObs() {
   const int obs_size = cfg_.env.ObsSize();
+  train_obs_rows_ = obs_size;
+  obs_from_live_ = false;
+  if (PairsObs()) {
+    const int words = nn::PairedRows(obs_size);
+    live_obs_.resize(local_samples_ * static_cast<size_t>(words));  // within the capacity reserved at construction
+    float* dst = live_obs_.data();
+    for (const TrajectorySlab* slab : cur_) {
+      const auto n = static_cast<int>(slab->obs.size() / static_cast<size_t>(obs_size));
+      nn::ConvertToPairWords(slab->obs.data(), obs_size, obs_size, n, dst, words);
+      dst += static_cast<size_t>(n) * static_cast<size_t>(words);
+    }
+    train_obs_rows_ = words;
+    obs_from_live_ = true;
+    return;
+  }
+  if (!SkipsInputRows()) return;  // input_rows_ keeps every row (the constructor's)
   input_rows_.Reset(obs_size);
   for (const TrajectorySlab* slab : cur_) input_rows_.Observe(slab->obs.data(), slab->obs.size() / obs_size);
   if (input_rows_.all()) return;
   const auto live = static_cast<size_t>(input_rows_.count());
+  train_obs_rows_ = input_rows_.count();
+  obs_from_live_ = true;
   live_obs_.resize(local_samples_ * live);  // within the capacity reserved at construction
   float* dst = live_obs_.data();
   for (const TrajectorySlab* slab : cur_) {
@@ -302,13 +322,18 @@ void Learner::TrainEpochs(double lr) {
   const int b = cfg_.ppo.batch_size;
   const int n_batches = static_cast<int>(samples_ / b);
   pg_losses_.clear(), value_losses_.clear(), entropy_losses_.clear(), clip_fractions_.clear();
-  // The net skips the rows that are zero in all of this update's obs, and only while it trains on them.
-  FindInputRows();
+  // The net skips the rows that are zero in all of this update's obs, or takes them in pair words, and only while
+  // it trains on them.
+  PrepareTrainingObs();
   net_.SetInputRows(input_rows_.all() ? nullptr : &input_rows_);
-  struct ClearRows {
+  net_.SetPairedObs(PairsObs());
+  struct ClearForm {
     nn::ActorCritic& net;
-    ~ClearRows() { net.SetInputRows(nullptr); }
-  } clear_rows{net_};
+    ~ClearForm() {
+      net.SetInputRows(nullptr);
+      net.SetPairedObs(false);
+    }
+  } clear_form{net_};
   bool continue_training = true;
   bool packed_current = false;  // the net's packed copy is of its current parameters (packed in the last step)
   for (int epoch = 0; epoch < cfg_.ppo.n_epochs && continue_training; ++epoch) {

@@ -166,15 +166,18 @@ class Learner {
   void RecordSlabStats();
   void ComputeAdvantages();
   void TrainEpochs(double lr);
-  // input_rows_ of the K slabs in cur_ (every row when the net cannot skip any), and live_obs_ when it skips some.
-  void FindInputRows();
+  // The update's obs in the form the net trains on, from the K slabs in cur_: input_rows_ (every row when the net
+  // cannot skip any), and live_obs_ when it skips some or takes pair words; train_obs_rows_ either way.
+  void PrepareTrainingObs();
   // Only where skipping leaves every bit as it was (nn::kInputRowsExact): results never depend on it.
   bool SkipsInputRows() const { return net_.CanSkipInputRows() && nn::kInputRowsExact; }
+  // bf16: the obs are rounded and paired once per update instead of in every pass over them (the same bits).
+  bool PairsObs() const { return net_.CanPairObs(); }
   // One minibatch's columns, gathered from the slabs. There are two: while the policy branch's loss terms run, the
   // value branch's thread gathers the next minibatch into the other one (PpoLoss's side task).
   struct MinibatchColumns {
     nn::Matrix obs;     // [obs_size x b] of storage; the first m columns of obs_rows floats each, contiguous
-    int obs_rows = 0;   // the update's live input rows (input_rows_.count())
+    int obs_rows = 0;   // floats per column: train_obs_rows_
     std::vector<int32_t> actions;
     std::vector<float> old_log_prob, old_values, advantages, returns;
     int m = 0;  // columns gathered
@@ -227,10 +230,14 @@ class Learner {
   // The input rows that are nonzero somewhere in the update's obs (cur_'s slabs): the minibatches hold those rows
   // only, and the net's training passes skip the others (nn/input_rows.h), with the same bits (SkipsInputRows).
   nn::InputRows input_rows_;
-  // [local samples][input_rows_.count()]: the update's obs over the live rows, in sample order (FindInputRows).
-  // The minibatches gather from it: a random column is then one contiguous copy of the live rows, against scalar
-  // picks over the slab's whole column, whose cache misses dominated the gather.
+  // [local samples][train_obs_rows_]: the update's obs over the live rows, or in bf16 pair words
+  // (nn::ConvertToPairWords), in sample order (PrepareTrainingObs). The minibatches gather from it: a random column
+  // is then one contiguous copy of the live rows, against scalar picks over the slab's whole column, whose cache
+  // misses dominated the gather; pair words halve the bytes, and the passes no longer convert the obs (10 epochs
+  // each converted every obs twice per branch, in the forward and in dW).
   std::vector<float> live_obs_;
+  int train_obs_rows_ = 0;        // floats per training obs column: obs_size, the live rows' count, or the pairs'
+  bool obs_from_live_ = false;  // the minibatches gather from live_obs_, not from the slabs
   // Minibatch gather buffers: the current one, and the next one the side task fills.
   MinibatchColumns mb_[2];
   std::function<void()> gather_next_;  // gathers next_indices_ into mb_[next_buffer_]

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <string>
 
+#include "nn/dense_bf16.h"
 #include "nn/input_rows.h"
 
 namespace gridppo::ppo {
@@ -21,10 +22,12 @@ std::uint64_t RolloutBufferBytes(const Config& cfg) {
   const std::uint64_t slab = transitions * per_transition + static_cast<std::uint64_t>(cfg.env.n_envs) * per_env_end;
   const std::uint64_t ring = cfg.run.mode == RunMode::kAsync ? static_cast<std::uint64_t>(cfg.run.max_policy_lag) + 1 : 1;
   const std::uint64_t slabs = static_cast<std::uint64_t>(cfg.oppo.multi_batch) * ring;
-  // The learner's rewards, advantages, returns (float) and permutation (int32) over the whole update, and in
-  // float32 its copy of the obs over their live rows (reserved for all of them).
+  // The learner's rewards, advantages, returns (float) and permutation (int32) over the whole update, and its copy
+  // of the obs: over their live rows in float32 (reserved for all of them), in pair words in bf16.
   const bool skips = cfg.nn.precision == Precision::kFloat32 && nn::kInputRowsExact;  // Learner::SkipsInputRows
-  const std::uint64_t live_obs = skips ? obs * sizeof(float) : 0;
+  const bool pairs = cfg.nn.precision == Precision::kBf16;  // Learner::PairsObs (or an upper bound: no trunk layers)
+  const std::uint64_t pair_words = static_cast<std::uint64_t>(nn::PairedRows(cfg.env.ObsSize()));
+  const std::uint64_t live_obs = (skips ? obs : pairs ? pair_words : 0) * sizeof(float);
   const std::uint64_t per_sample = 3 * sizeof(float) + sizeof(std::int32_t) + live_obs;
   return slabs * slab + transitions * cfg.oppo.multi_batch * per_sample;
 }

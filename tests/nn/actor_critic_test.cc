@@ -447,6 +447,71 @@ TEST(ActorCriticTest, SkippingZeroInputRowsGivesTheFullPassBitForBit) {
   }
 }
 
+// A bf16 net on obs already in pair words (SetPairedObs, ConvertToPairWords of each column) gives the pass on the
+// float obs bit for bit: the member pass and the branches, with separate and with shared trunks. Infer keeps
+// taking floats meanwhile.
+TEST(ActorCriticTest, PairedObsGiveTheFloatObsPassBitForBit) {
+  if (!CpuHasBf16()) GTEST_SKIP() << "this CPU lacks AVX512_BF16: the bf16 kernels cannot run here";
+  for (const bool shared : {false, true}) {
+    ActorCriticConfig cfg;
+    cfg.shared_trunk = shared;
+    cfg.precision = Precision::kBf16;
+    cfg.init = Init::kDefault;
+    ActorCritic floats(cfg, 5), paired(cfg, 5);
+    ASSERT_TRUE(paired.CanPairObs());
+    const int batch = 45, words = PairedRows(147);
+    const Matrix obs = RandomMatrix(147, batch, 7);
+    Matrix obs_words(words, batch);
+    ConvertToPairWords(obs.data(), 147, 147, batch, obs_words.data(), words);
+    const Matrix dl = RandomMatrix(7, batch, 8, 1.0f / batch), dv = RandomMatrix(1, batch, 9, 1.0f / batch);
+
+    floats.Forward(obs);
+    floats.Backward(dl, dv);
+    paired.SetPairedObs(true);
+    paired.Forward(obs_words);
+    paired.Backward(dl, dv);
+    const auto expect_same = [&](std::span<const float> got, const std::string& what) {
+      for (std::size_t i = 0; i < got.size(); ++i) {
+        ASSERT_TRUE(testing::SameBits(got[i], floats.grads()[i])) << what << ", parameter " << i << ", " << shared;
+      }
+    };
+    EXPECT_TRUE(paired.logits() == floats.logits()) << shared;
+    EXPECT_TRUE(paired.values() == floats.values()) << shared;
+    expect_same(paired.grads(), "member pass");
+
+    InferenceWorkspace iws;
+    Matrix logits(7, batch), values(1, batch);
+    paired.Infer(paired.PackedCurrent(), obs, iws, logits, values);
+    EXPECT_TRUE(logits == floats.logits() && values == floats.values()) << "Infer takes floats";
+
+    if (shared) continue;
+    const PackedParams packed = paired.PackParams();
+    Vector parts = Vector::Constant(static_cast<Eigen::Index>(paired.num_params()), std::nanf(""));
+    TrainingWorkspace ws[2];
+    for (const int b : {0, 1}) {
+      const auto branch = b == 0 ? ActorCritic::Branch::kPolicy : ActorCritic::Branch::kValue;
+      paired.ForwardBranch(branch, packed, obs_words, ws[b]);
+      paired.BackwardBranch(branch, ws[b], b == 0 ? ConstMatrixRef(dl) : ConstMatrixRef(dv),
+                            {parts.data(), paired.num_params()});
+    }
+    EXPECT_TRUE(ws[0].logits() == floats.logits());
+    EXPECT_TRUE(ws[1].values() == floats.values());
+    expect_same({parts.data(), paired.num_params()}, "branches");
+  }
+}
+
+TEST(ActorCriticTest, OnlyBf16NetsWithTrunksPairObs) {
+  ActorCriticConfig cfg;
+  EXPECT_FALSE(ActorCritic(cfg, 1).CanPairObs()) << "float32 has no pairs";
+  if (!CpuHasBf16()) return;
+  cfg.precision = Precision::kBf16;
+  EXPECT_TRUE(ActorCritic(cfg, 1).CanPairObs());
+  cfg.vf_widths = {};
+  EXPECT_FALSE(ActorCritic(cfg, 1).CanPairObs()) << "the value head reads the obs itself";
+  cfg.shared_trunk = true;
+  EXPECT_TRUE(ActorCritic(cfg, 1).CanPairObs());
+}
+
 TEST(ActorCriticTest, OnlyFloat32NetsWithTrunksSkipInputRows) {
   ActorCriticConfig cfg;
   EXPECT_TRUE(ActorCritic(cfg, 1).CanSkipInputRows());

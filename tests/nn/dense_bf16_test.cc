@@ -8,7 +8,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
+#include <string>
 #include <vector>
 
 #include "nn/precision.h"
@@ -144,6 +146,51 @@ TEST(DenseBf16Test, GradientProductsAreTheBf16ProductsWithinTheirBound) {
           }
           EXPECT_EQ(dx(in, c), 9.0f) << "wrote past the rows of dx";
         }
+      }
+    }
+  }
+}
+
+// Pair words (ConvertToPairWords) hold each input's bf16 rounding, paired in order, zero past the rows; the
+// products on them give the products on the floats bit for bit, with odd and even depths and batches, and column
+// strides wider than the pairs.
+TEST(DenseBf16Test, ProductsOnPairWordsAreTheProductsOnTheFloats) {
+  REQUIRE_BF16();
+  const auto bits = [](float f) {
+    std::uint32_t u;
+    std::memcpy(&u, &f, sizeof u);
+    return u;
+  };
+  for (int in : {1, 2, 17, 32, 33, 147}) {
+    for (int batch : {1, 2, 7, 64, 65}) {
+      const std::string shape = "in " + std::to_string(in) + " batch " + std::to_string(batch);
+      const int ldx = in + 3, words = PairedRows(in), ldw = words + 2;
+      const Matrix x = RandomMatrix(ldx, batch, static_cast<std::uint32_t>(in * 100 + batch));
+      Matrix xw = Matrix::Constant(ldw, batch, 9.0f);
+      ConvertToPairWords(x.data(), ldx, in, batch, xw.data(), ldw);
+      for (int c = 0; c < batch; ++c) {
+        for (int p = 0; p < ldw; ++p) {
+          const float lo = 2 * p < in ? RoundToBf16(x(2 * p, c)) : 0.0f;
+          const float hi = 2 * p + 1 < in ? RoundToBf16(x(2 * p + 1, c)) : 0.0f;
+          ASSERT_EQ(bits(xw(p, c)), (bits(lo) >> 16) | (bits(hi) & 0xFFFF0000u)) << shape << " word " << p;
+        }
+      }
+      for (int out : {1, 16, 33, 64}) {
+        const std::string where = shape + " out " + std::to_string(out);
+        const Matrix w = RandomMatrix(out, in, static_cast<std::uint32_t>(out + 3));  // row-major [out, in]
+        const Vector b = RandomMatrix(out, 1, 4);
+        std::vector<float> packed(PackedDenseBf16Size(in, out));
+        PackDenseBf16(w.data(), b.data(), in, out, packed.data());
+        Matrix z(out, batch), zw(out, batch);
+        DenseForwardBf16(packed.data(), in, out, x.data(), ldx, batch, z.data(), out);
+        DenseForwardBf16Paired(packed.data(), in, out, xw.data(), ldw, batch, zw.data(), out);
+        for (Eigen::Index i = 0; i < z.size(); ++i) ASSERT_TRUE(SameBits(z(i), zw(i))) << "forward " << where;
+
+        const Matrix dz = RandomMatrix(out, batch, 5, 0.1f);
+        Matrix g(in, out), gw(in, out);
+        DenseGradWeightBf16(x.data(), ldx, in, dz.data(), out, out, batch, g.data());
+        DenseGradWeightBf16Paired(xw.data(), ldw, in, dz.data(), out, out, batch, gw.data());
+        for (Eigen::Index i = 0; i < g.size(); ++i) ASSERT_TRUE(SameBits(g(i), gw(i))) << "dW " << where;
       }
     }
   }

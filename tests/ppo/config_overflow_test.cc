@@ -70,10 +70,14 @@ TEST(ConfigOverflow, EvalSeedAndTypedOutOfRangeIntegers) {
 TEST(MemoryBudget, RolloutStorageIsCountedFromTheSlabColumns) {
   Config c = LoadConfig("", std::nullopt, {"env.n_envs=4", "ppo.n_steps=8", "ppo.batch_size=32"});
   const std::uint64_t obs = static_cast<std::uint64_t>(c.env.ObsSize());  // 147 for the 7x7 view
-  // per_sample: the learner's columns, and its copy of the obs over their live rows where it skips the others.
+  // per_sample: the learner's columns, and its copy of the obs over their live rows where it skips the others (in
+  // float32; in bf16 in pair words).
   const std::uint64_t per_transition = 5 * obs + 44, per_env_end = 5 * obs + 5,
                       per_sample = 16 + (nn::kInputRowsExact ? 4 * obs : 0);
   EXPECT_EQ(RolloutBufferBytes(c), 32 * per_transition + 4 * per_env_end + 32 * per_sample);
+  Config pairs = c;
+  pairs.nn.precision = nn::Precision::kBf16;  // the obs copy in pair words: ceil(147 / 2) = 74 per sample
+  EXPECT_EQ(RolloutBufferBytes(pairs), 32 * per_transition + 4 * per_env_end + 32 * (16 + 4 * 74));
   c.oppo.multi_batch = 3;
   EXPECT_EQ(RolloutBufferBytes(c), 3 * (32 * per_transition + 4 * per_env_end) + 96 * per_sample);
   c.run.mode = RunMode::kAsync;
