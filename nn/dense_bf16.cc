@@ -44,8 +44,8 @@ namespace {
 
 inline __m512bh AsBh(__m512i v) { return reinterpret_cast<__m512bh&>(v); }
 
-// A product's input words: read through a type that may alias, because pair words in float storage
-// (ConvertToPairWords) are written as floats by the copies that gather them.
+// A product's input words: read through a type that may alias, because pair words live in float storage
+// (ConvertToPairWords), where the learner's gather copies them (std::copy_n of floats, a memmove).
 typedef std::uint32_t __attribute__((__may_alias__)) InputWord;
 
 // Columns -> pair words: dst[p + c * ldd] = (bf16 a[2p, c], bf16 a[2p+1, c]) for p < ldd, zero past `rows`.

@@ -24,7 +24,7 @@ void PackLinear(Precision precision, const float* w, const float* b, int in, int
 void LinearForward(Precision precision, const float* packed, const ConstMatrixRef& x, MatrixRef z, InputForm form) {
   assert(z.cols() == x.cols() && (form == InputForm::kFloats || precision == Precision::kBf16));
   if (form == InputForm::kBf16Pairs) {
-    // 2 * pairs stands for `in`: the packed layout depends on the pairs' count alone.
+    // 2 * pairs stands for `in` (one more than it when `in` is odd): the forward depends on the pairs' count alone.
     DenseForwardBf16Paired(packed, 2 * static_cast<int>(x.rows()), static_cast<int>(z.rows()), x.data(),
                            x.outerStride(), static_cast<int>(x.cols()), z.data(), z.outerStride());
     return;

@@ -27,7 +27,7 @@ void PackLinear(Precision precision, const float* w, const float* b, int in, int
 // z = W x + b, by DenseForward (dense_forward.h) from the layer's packed copy (PackDense of W and b): every
 // column's result is bitwise the same whatever the batch it is computed in, which is what lets the rollout's
 // batch-1 inference and the update's minibatches agree exactly (in bf16 too, by DenseForwardBf16). in = x.rows()
-// (its pairs, with kBf16Pairs), out = z.rows().
+// (with kBf16Pairs x.rows() is PairedRows(in), which is all the forward needs), out = z.rows().
 void LinearForward(Precision precision, const float* packed, const ConstMatrixRef& x, MatrixRef z,
                    InputForm form = InputForm::kFloats);
 

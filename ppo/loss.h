@@ -53,7 +53,8 @@ struct PpoLossConfig {
   int shards = 1;                         // fixed column blocks of a minibatch, each its own forward/backward
 };
 
-// One minibatch; all spans have B entries, obs is [obs_dim x B] contiguous and must outlive Compute().
+// One minibatch; all spans have B entries, obs is [rows x B] contiguous and must outlive Compute(), in the form the
+// net's training passes take (the learner's train_obs_rows_: obs_dim, the live input rows, or bf16 pair words).
 struct PpoMinibatch {
   nn::ConstMatrixMap obs{nullptr, 0, 0};
   std::span<const std::int32_t> actions;

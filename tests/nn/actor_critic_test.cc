@@ -503,13 +503,15 @@ TEST(ActorCriticTest, PairedObsGiveTheFloatObsPassBitForBit) {
 TEST(ActorCriticTest, OnlyBf16NetsWithTrunksPairObs) {
   ActorCriticConfig cfg;
   EXPECT_FALSE(ActorCritic(cfg, 1).CanPairObs()) << "float32 has no pairs";
-  if (!CpuHasBf16()) return;
+  if (!CpuHasBf16()) GTEST_SKIP() << "this CPU lacks AVX512_BF16: no bf16 net can be built here";
   cfg.precision = Precision::kBf16;
   EXPECT_TRUE(ActorCritic(cfg, 1).CanPairObs());
   cfg.vf_widths = {};
   EXPECT_FALSE(ActorCritic(cfg, 1).CanPairObs()) << "the value head reads the obs itself";
   cfg.shared_trunk = true;
   EXPECT_TRUE(ActorCritic(cfg, 1).CanPairObs());
+  cfg.pi_widths = {};
+  EXPECT_FALSE(ActorCritic(cfg, 1).CanPairObs()) << "both heads read the obs themselves";
 }
 
 TEST(ActorCriticTest, OnlyFloat32NetsWithTrunksSkipInputRows) {

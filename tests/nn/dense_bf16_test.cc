@@ -151,6 +151,37 @@ TEST(DenseBf16Test, GradientProductsAreTheBf16ProductsWithinTheirBound) {
   }
 }
 
+// The packed bf16 layer (PackDenseBf16) is the layout dense_bf16.h states: row p, word o holds bf16 W[o, 2p] in its
+// low half and W[o, 2p+1] in its high half, zero past `out` and past `in`; then b over PaddedWidth(out), zero past
+// `out`.
+TEST(DenseBf16Test, PackedLayerIsTheDocumentedLayout) {
+  REQUIRE_BF16();
+  const auto bits = [](float f) {
+    std::uint32_t u;
+    std::memcpy(&u, &f, sizeof u);
+    return u;
+  };
+  for (int in : {1, 2, 15, 16, 17, 33, 147}) {
+    for (int out : {1, 7, 16, 17, 64, 65}) {
+      const Matrix w = RandomMatrix(out, in, static_cast<std::uint32_t>(in * 7 + out));  // row-major [out, in]
+      const Vector b = RandomMatrix(out, 1, 3);
+      const int ldw = PaddedWidth(out), npairs = PairedRows(in);
+      std::vector<float> packed(PackedDenseBf16Size(in, out), std::nanf(""));
+      PackDenseBf16(w.data(), b.data(), in, out, packed.data());
+      const auto weight = [&](int o, int k) { return o < out && k < in ? RoundToBf16(w.data()[o * in + k]) : 0.0f; };
+      for (int p = 0; p < npairs; ++p) {
+        for (int o = 0; o < ldw; ++o) {
+          const std::uint32_t want = (bits(weight(o, 2 * p)) >> 16) | (bits(weight(o, 2 * p + 1)) & 0xFFFF0000u);
+          ASSERT_EQ(bits(packed[p * ldw + o]), want) << "in " << in << " out " << out << " pair " << p << " o " << o;
+        }
+      }
+      for (int o = 0; o < ldw; ++o) {
+        ASSERT_EQ(bits(packed[npairs * ldw + o]), bits(o < out ? b[o] : 0.0f)) << "bias " << o;
+      }
+    }
+  }
+}
+
 // Pair words (ConvertToPairWords) hold each input's bf16 rounding, paired in order, zero past the rows; the
 // products on them give the products on the floats bit for bit, with odd and even depths and batches, and column
 // strides wider than the pairs.
@@ -166,7 +197,8 @@ TEST(DenseBf16Test, ProductsOnPairWordsAreTheProductsOnTheFloats) {
       const std::string shape = "in " + std::to_string(in) + " batch " + std::to_string(batch);
       const int ldx = in + 3, words = PairedRows(in), ldw = words + 2;
       const Matrix x = RandomMatrix(ldx, batch, static_cast<std::uint32_t>(in * 100 + batch));
-      Matrix xw = Matrix::Constant(ldw, batch, 9.0f);
+      // One column more than the batch: a product that read past its columns would meet NaN there.
+      Matrix xw = Matrix::Constant(ldw, batch + 1, 9.0f);
       ConvertToPairWords(x.data(), ldx, in, batch, xw.data(), ldw);
       for (int c = 0; c < batch; ++c) {
         for (int p = 0; p < ldw; ++p) {
@@ -175,6 +207,10 @@ TEST(DenseBf16Test, ProductsOnPairWordsAreTheProductsOnTheFloats) {
           ASSERT_EQ(bits(xw(p, c)), (bits(lo) >> 16) | (bits(hi) & 0xFFFF0000u)) << shape << " word " << p;
         }
       }
+      EXPECT_EQ(xw(0, batch), 9.0f) << "wrote past the columns";
+      // The products read the words alone: NaN in the padding words and past the batch changes nothing.
+      xw.bottomRows(ldw - words).setConstant(std::nanf(""));
+      xw.col(batch).setConstant(std::nanf(""));
       for (int out : {1, 16, 33, 64}) {
         const std::string where = shape + " out " + std::to_string(out);
         const Matrix w = RandomMatrix(out, in, static_cast<std::uint32_t>(out + 3));  // row-major [out, in]

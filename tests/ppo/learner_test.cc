@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include "nn/precision.h"
 #include "ppo/checkpoint.h"
 #include "ppo/evaluate.h"
 
@@ -83,6 +84,23 @@ TEST(LearnerTest, RatioIsExactlyOneWhenTheSlabsOfAnUpdateSeeDifferentRows) {
   }
   EXPECT_EQ(skipping, learner.update()) << "every update skips the rows no slab uses";
   EXPECT_GT(counts.size(), 1u) << "the live rows should change between updates in this config";
+}
+
+// In bf16 the learner converts the update's obs to pair words once (PrepareTrainingObs) and the minibatches gather
+// those: the first minibatch's ratio is exactly 1 only if every gathered column holds the words of the very obs the
+// rollout's Infer acted on (floats, converted inside the product), over K slabs of several envs each.
+TEST(LearnerTest, Bf16RatioIsExactlyOneOnObsPairedOncePerUpdate) {
+  if (!nn::CpuHasBf16()) GTEST_SKIP() << "this CPU lacks AVX512_BF16: bf16 training cannot run here";
+  Config cfg = LoadConfig("phase3", std::nullopt,
+                          std::vector<std::string>{"env.n_envs=3", "ppo.n_steps=16", "ppo.batch_size=24",
+                                                   "nn.precision=bf16", "run.total_timesteps=1920", "run.seed=5"});
+  ASSERT_GT(cfg.oppo.multi_batch, 1);
+  Learner learner(cfg);
+  while (!learner.Done()) {
+    learner.RunUpdate();
+    EXPECT_EQ(learner.first_minibatch_ratio_deviation(), 0.0) << "update " << learner.update();
+  }
+  EXPECT_EQ(learner.update(), 10);
 }
 
 TEST(LearnerTest, SameSeedGivesIdenticalCheckpointBytesWithOneAndTwoThreads) {
