@@ -26,6 +26,12 @@ using testing::SameBits;
   if (!CpuHasBf16()) GTEST_SKIP() << "this CPU lacks AVX512_BF16: the bf16 kernels cannot run here"
 
 
+std::uint32_t Bits(float f) {
+  std::uint32_t u;
+  std::memcpy(&u, &f, sizeof u);
+  return u;
+}
+
 constexpr double kU = 1.0 / 256;  // bf16's unit roundoff, 2^-8
 
 // One output of a product of n terms a_i b_i: `got` must be within float32 summation error (n + 2) 2^-24 sum|.| of
@@ -156,11 +162,6 @@ TEST(DenseBf16Test, GradientProductsAreTheBf16ProductsWithinTheirBound) {
 // `out`.
 TEST(DenseBf16Test, PackedLayerIsTheDocumentedLayout) {
   REQUIRE_BF16();
-  const auto bits = [](float f) {
-    std::uint32_t u;
-    std::memcpy(&u, &f, sizeof u);
-    return u;
-  };
   for (int in : {1, 2, 15, 16, 17, 33, 147}) {
     for (int out : {1, 7, 16, 17, 64, 65}) {
       const Matrix w = RandomMatrix(out, in, static_cast<std::uint32_t>(in * 7 + out));  // row-major [out, in]
@@ -171,12 +172,12 @@ TEST(DenseBf16Test, PackedLayerIsTheDocumentedLayout) {
       const auto weight = [&](int o, int k) { return o < out && k < in ? RoundToBf16(w.data()[o * in + k]) : 0.0f; };
       for (int p = 0; p < npairs; ++p) {
         for (int o = 0; o < ldw; ++o) {
-          const std::uint32_t want = (bits(weight(o, 2 * p)) >> 16) | (bits(weight(o, 2 * p + 1)) & 0xFFFF0000u);
-          ASSERT_EQ(bits(packed[p * ldw + o]), want) << "in " << in << " out " << out << " pair " << p << " o " << o;
+          const std::uint32_t want = (Bits(weight(o, 2 * p)) >> 16) | (Bits(weight(o, 2 * p + 1)) & 0xFFFF0000u);
+          ASSERT_EQ(Bits(packed[p * ldw + o]), want) << "in " << in << " out " << out << " pair " << p << " o " << o;
         }
       }
       for (int o = 0; o < ldw; ++o) {
-        ASSERT_EQ(bits(packed[npairs * ldw + o]), bits(o < out ? b[o] : 0.0f)) << "bias " << o;
+        ASSERT_EQ(Bits(packed[npairs * ldw + o]), Bits(o < out ? b[o] : 0.0f)) << "bias " << o;
       }
     }
   }
@@ -187,11 +188,6 @@ TEST(DenseBf16Test, PackedLayerIsTheDocumentedLayout) {
 // strides wider than the pairs.
 TEST(DenseBf16Test, ProductsOnPairWordsAreTheProductsOnTheFloats) {
   REQUIRE_BF16();
-  const auto bits = [](float f) {
-    std::uint32_t u;
-    std::memcpy(&u, &f, sizeof u);
-    return u;
-  };
   for (int in : {1, 2, 17, 32, 33, 147}) {
     for (int batch : {1, 2, 7, 64, 65}) {
       const std::string shape = "in " + std::to_string(in) + " batch " + std::to_string(batch);
@@ -204,7 +200,7 @@ TEST(DenseBf16Test, ProductsOnPairWordsAreTheProductsOnTheFloats) {
         for (int p = 0; p < ldw; ++p) {
           const float lo = 2 * p < in ? RoundToBf16(x(2 * p, c)) : 0.0f;
           const float hi = 2 * p + 1 < in ? RoundToBf16(x(2 * p + 1, c)) : 0.0f;
-          ASSERT_EQ(bits(xw(p, c)), (bits(lo) >> 16) | (bits(hi) & 0xFFFF0000u)) << shape << " word " << p;
+          ASSERT_EQ(Bits(xw(p, c)), (Bits(lo) >> 16) | (Bits(hi) & 0xFFFF0000u)) << shape << " word " << p;
         }
       }
       EXPECT_EQ(xw(0, batch), 9.0f) << "wrote past the columns";
