@@ -2,6 +2,9 @@
 // a per-sample loss c_lp * log_prob + c_ent * entropy to dlogits. Matches torch.distributions.Categorical:
 //   logp = z - logsumexp(z) (max-shifted, so +-1e30 or -inf entries are fine as long as one entry is finite)
 //   entropy = -sum_j clamp(logp_j, min = float_min) * p_j   (the clamp keeps 0 * -inf out of the sum)
+// With AVX-512 the training path's functions (LogSoftmax, EntropyAndProbs, ProbabilityRatio) run 16 columns at a
+// time, each lane following its column's scalar steps with glibc's expf and logf bits (lane_math.h): a column's
+// numbers do not depend on the columns around it or on the build's vector width.
 // Stateless free functions; safe from any thread.
 #pragma once
 #include <cstdint>
@@ -33,6 +36,9 @@ void EntropyAndProbs(const ConstMatrixRef& logp, std::span<float> entropy, Matri
 void CategoricalBackward(const ConstMatrixRef& logp, const ConstMatrixRef& probs, std::span<const float> entropy,
                          std::span<const std::int32_t> actions, std::span<const float> c_logp,
                          std::span<const float> c_entropy, MatrixRef dlogits);
+
+// PPO's probability ratio: ratio[i] = exp(logp[i] - old_logp[i]), with std::exp's bits.
+void ProbabilityRatio(std::span<const float> logp, std::span<const float> old_logp, std::span<float> ratio);
 
 // Inverse-CDF sample from one column of logits: the smallest a with u < sum_{j<=a} p_j, u in [0, 1) supplied by
 // the caller from a counter-based stream (so the result does not depend on which thread runs it). Entries with

@@ -110,13 +110,14 @@ PpoShardSums PpoLoss::PolicyTerms(const PpoMinibatch& mb, const nn::ConstMatrixR
   nn::LogProb(logp, actions, {log_prob_.data() + cols, count});
   auto probs = probs_.middleCols(begin, n);
   nn::EntropyAndProbs(logp, {entropy_.data() + cols, count}, probs);
+  nn::ProbabilityRatio({log_prob_.data() + cols, count}, mb.old_log_prob.subspan(cols, count),
+                       {ratio_.data() + cols, count});  // l.226
   const float c = config_.clip_range;
   PpoShardSums sums;
   for (int j = 0; j < n; ++j) {
     const auto i = cols + static_cast<std::size_t>(j);
     const float log_ratio = log_prob_[i] - mb.old_log_prob[i];
-    const float r = std::exp(log_ratio);  // l.226
-    ratio_[i] = r;
+    const float r = ratio_[i];
     const float a = adv_[i];
     const float r_clamped = std::clamp(r, 1.0f - c, 1.0f + c);
     const float l1 = a * r, l2 = a * r_clamped;  // l.229-230
