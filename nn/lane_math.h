@@ -24,7 +24,9 @@
 namespace gridppo::nn::lanes {
 namespace detail {
 
-inline __m512d Double(std::uint64_t bits) { return _mm512_castsi512_pd(_mm512_set1_epi64(static_cast<long long>(bits))); }
+inline __m512d Double(std::uint64_t bits) {
+  return _mm512_castsi512_pd(_mm512_set1_epi64(static_cast<long long>(bits)));
+}
 
 // expf: T[i] = bits of 2^(i/32), minus i << 47 (the part of the exponent that the index brings back).
 alignas(64) inline constexpr std::uint64_t kExp2Table[32] = {
@@ -118,7 +120,8 @@ inline __m512 Exp(__m512 x) {
   const __m512i ix = _mm512_castps_si512(x);
   const __m512i abstop = _mm512_and_si512(_mm512_srli_epi32(ix, 20), _mm512_set1_epi32(0x7ff));
   const __mmask16 special = _mm512_cmpgt_epu32_mask(abstop, _mm512_set1_epi32(0x42a));
-  const __m512 y = detail::Join(detail::ExpHalf(_mm512_castps512_ps256(x)), detail::ExpHalf(_mm512_extractf32x8_ps(x, 1)));
+  const __m512 y =
+      detail::Join(detail::ExpHalf(_mm512_castps512_ps256(x)), detail::ExpHalf(_mm512_extractf32x8_ps(x, 1)));
   if (special == 0) return y;
   return detail::Scalar(x, y, special, [](float v) { return std::exp(v); });
 }
@@ -129,7 +132,8 @@ inline __m512 Log(__m512 x) {
   const __mmask16 special =
       _mm512_cmpeq_epi32_mask(ix, _mm512_set1_epi32(0x3f800000)) |
       _mm512_cmpgt_epu32_mask(_mm512_sub_epi32(ix, _mm512_set1_epi32(0x00800000)), _mm512_set1_epi32(0x7effffff));
-  const __m512 y = detail::Join(detail::LogHalf(_mm512_castsi512_si256(ix)), detail::LogHalf(_mm512_extracti64x4_epi64(ix, 1)));
+  const __m512 y =
+      detail::Join(detail::LogHalf(_mm512_castsi512_si256(ix)), detail::LogHalf(_mm512_extracti64x4_epi64(ix, 1)));
   if (special == 0) return y;
   return detail::Scalar(x, y, special, [](float v) { return std::log(v); });
 }
