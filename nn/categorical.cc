@@ -109,7 +109,9 @@ float ColumnProbsAndEntropy(const ConstMatrixRef& logp, Eigen::Index c, float* p
   constexpr float kMin = std::numeric_limits<float>::lowest();
   Probs(logp.col(c), p);
   float h = 0.0f;
-  for (Eigen::Index j = 0; j < logp.rows(); ++j) h -= std::max(logp(j, c), kMin) * p[j];
+  // One fused step per row, written out: left as h -= a * p, the compiler vectorizes the products of the first 8
+  // or 16 rows and fuses only the rest, so the rounding would depend on the action count and on the build.
+  for (Eigen::Index j = 0; j < logp.rows(); ++j) h = std::fma(-std::max(logp(j, c), kMin), p[j], h);
   return h;
 }
 
@@ -171,7 +173,7 @@ void EntropyAndProbs(const ConstMatrixRef& logp, std::span<float> entropy, Matri
         }
         continue;
       }
-      // Probs, then the entropy, as ColumnProbsAndEntropy: h -= clamp(l) * p is one fused step there too.
+      // Probs, then the entropy, as ColumnProbsAndEntropy, whose h = fma(-clamp(l), p, h) is this fnmadd.
       __m512 m = l[0];
       for (Eigen::Index j = 1; j < n; ++j) m = _mm512_max_ps(m, l[j]);
       __m512 sum = _mm512_setzero_ps();

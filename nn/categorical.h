@@ -3,8 +3,8 @@
 //   logp = z - logsumexp(z) (max-shifted, so +-1e30 or -inf entries are fine as long as one entry is finite)
 //   entropy = -sum_j clamp(logp_j, min = float_min) * p_j   (the clamp keeps 0 * -inf out of the sum)
 // With AVX-512 the training path's functions (LogSoftmax, EntropyAndProbs, ProbabilityRatio) run 16 columns at a
-// time, each lane following its column's scalar steps with glibc's expf and logf bits (lane_math.h): a column's
-// numbers do not depend on the columns around it or on the build's vector width.
+// time, each lane following its column's scalar steps with glibc's expf and logf bits (lane_math.h), for heads of
+// up to 32 actions (wider ones take the scalar loop): a column's numbers do not depend on the columns around it.
 // Stateless free functions; safe from any thread.
 #pragma once
 #include <cstdint>

@@ -2,9 +2,11 @@
 //
 // The categorical head (categorical.cc) takes seven exponentials and a logarithm per sample, and glibc's scalar
 // calls were a tenth of a bf16 update. A vector version that rounded otherwise would move every learning figure, so
-// these follow glibc's own algorithms (2.27 and later; Szabolcs Nagy's, table-driven, evaluated in double) operation
-// for operation in the build that glibc's ifunc runs on every CPU with AVX-512, the FMA one (`__expf_fma`,
-// `__logf_fma`): the same tables and coefficients, the same fused and unfused steps, the same final rounding. The
+// these follow glibc's own algorithms (Szabolcs Nagy's, table-driven, evaluated in double; in glibc since 2.27,
+// checked against Debian 12's 2.36) operation for operation in the build that glibc's ifunc runs on a CPU with
+// AVX-512 (FMA and AVX2), `__expf_fma` and `__logf_fma`: the same tables and coefficients, the same fused and
+// unfused steps, the same final rounding. (A tunable that masks AVX2 from the ifunc, or another libm, gives
+// std::exp other bits; lane_math_test then fails, which is how it would show.) The
 // figures below are glibc's (`__exp2f_data`, `__logf_data`). Lanes outside the main path (expf: |x| >= 88 or not
 // finite; logf: 1, zero, subnormal, negative, infinite, NaN) are handed to std::exp / std::log themselves, so every
 // lane is glibc's result. lane_math_test checks that bit for bit against std::exp and std::log over a sweep of the

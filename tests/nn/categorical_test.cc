@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "test_util.h"
@@ -96,38 +97,47 @@ TEST(CategoricalTest, FusedEntropyAndBackwardGiveTheSameBits) {
 
 // The training path's functions give every column the numbers it gets alone (one column runs the scalar loop; 16
 // or more run in lanes where the build has AVX-512), bit for bit: 1027 columns, so 64 blocks of 16 and a tail, with
-// extreme but finite logits in two blocks and an infinite one in another (which falls back to the scalar loop).
+// extreme but finite logits in two blocks and an infinite one in another (which falls back to the scalar loop); for
+// 7 actions (Minigrid's), for 8, 16 and 32 (the widest head in lanes) and for 33 (the scalar loop), with the logits
+// as a block of a taller matrix (an outer stride past the rows), and LogSoftmax in place.
 TEST(CategoricalTest, EveryColumnGetsTheNumbersItGetsAlone) {
   const int cols = 1027;
-  Matrix z = testing::RandomMatrix(7, cols, 21, 6.0f);
-  z(2, 3) = -1e30f;
-  z(5, 9) = 1e30f;
-  z(0, 40) = -std::numeric_limits<float>::infinity();
-  z.col(50).setConstant(-3e38f);
-  const Vector old = testing::RandomMatrix(cols, 1, 22, 2.0f);
-  Matrix logp(7, cols), probs(7, cols);
-  std::vector<float> h(cols), ratio(cols), lp(cols);
-  LogSoftmax(z, logp);
-  EntropyAndProbs(logp, h, probs);
-  for (int c = 0; c < cols; ++c) lp[static_cast<std::size_t>(c)] = logp(c % 7, c);
-  ProbabilityRatio(lp, {old.data(), static_cast<std::size_t>(cols)}, ratio);
-  for (int c = 0; c < cols; ++c) {
-    Matrix logp1(7, 1), probs1(7, 1);
-    float h1 = 0, r1 = 0;
-    LogSoftmax(z.col(c), logp1);
-    EntropyAndProbs(logp1, {&h1, 1}, probs1);
-    const float lp1 = logp1(c % 7, 0);
-    ProbabilityRatio({&lp1, 1}, {old.data() + c, 1}, {&r1, 1});
-    for (int j = 0; j < 7; ++j) {
-      ASSERT_TRUE(testing::SameBits(logp(j, c), logp1(j, 0))) << "logp column " << c << " row " << j;
-      ASSERT_TRUE(testing::SameBits(probs(j, c), probs1(j, 0))) << "probs column " << c << " row " << j;
+  for (const int actions : {7, 8, 16, 32, 33}) {
+    const std::string shape = std::to_string(actions) + " actions";
+    Matrix tall = testing::RandomMatrix(actions + 3, cols, static_cast<std::uint32_t>(21 + actions), 6.0f);
+    auto z = tall.topRows(actions);
+    z(2, 3) = -1e30f;
+    z(5, 9) = 1e30f;
+    z(0, 40) = -std::numeric_limits<float>::infinity();
+    z.col(50).setConstant(-3e38f);
+    const Vector old = testing::RandomMatrix(cols, 1, 22, 2.0f);
+    Matrix logp(actions, cols), probs(actions, cols);
+    std::vector<float> h(cols), ratio(cols), lp(cols);
+    LogSoftmax(z, logp);
+    EntropyAndProbs(logp, h, probs);
+    for (int c = 0; c < cols; ++c) lp[static_cast<std::size_t>(c)] = logp(c % actions, c);
+    ProbabilityRatio(lp, {old.data(), static_cast<std::size_t>(cols)}, ratio);
+    for (int c = 0; c < cols; ++c) {
+      Matrix logp1(actions, 1), probs1(actions, 1);
+      float h1 = 0, r1 = 0;
+      LogSoftmax(z.col(c), logp1);
+      EntropyAndProbs(logp1, {&h1, 1}, probs1);
+      const float lp1 = logp1(c % actions, 0);
+      ProbabilityRatio({&lp1, 1}, {old.data() + c, 1}, {&r1, 1});
+      for (int j = 0; j < actions; ++j) {
+        ASSERT_TRUE(testing::SameBits(logp(j, c), logp1(j, 0))) << shape << ", logp column " << c << " row " << j;
+        ASSERT_TRUE(testing::SameBits(probs(j, c), probs1(j, 0))) << shape << ", probs column " << c << " row " << j;
+      }
+      ASSERT_TRUE(testing::SameBits(h[static_cast<std::size_t>(c)], h1)) << shape << ", entropy column " << c;
+      ASSERT_TRUE(testing::SameBits(ratio[static_cast<std::size_t>(c)], r1)) << shape << ", ratio column " << c;
     }
-    ASSERT_TRUE(testing::SameBits(h[static_cast<std::size_t>(c)], h1)) << "entropy column " << c;
-    ASSERT_TRUE(testing::SameBits(ratio[static_cast<std::size_t>(c)], r1)) << "ratio column " << c;
+    std::vector<float> h_plain(cols);
+    Entropy(logp, h_plain);  // always the scalar loop
+    EXPECT_TRUE(h_plain == h) << shape;
+    Matrix in_place = z;
+    LogSoftmax(in_place, in_place);
+    EXPECT_TRUE(in_place == logp) << shape << ": in place";
   }
-  std::vector<float> h_plain(cols);
-  Entropy(logp, h_plain);  // always the scalar loop
-  EXPECT_TRUE(h_plain == h);
 }
 
 TEST(CategoricalTest, SampleInvertsTheCdf) {
