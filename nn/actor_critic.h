@@ -171,6 +171,12 @@ class ActorCritic {
   // pass. Pack and Infer are untouched.
   void SetPairedObs(bool on);
   bool paired_obs() const { return training_form_ == InputForm::kBf16Pairs; }
+  // The floats per obs column a training pass takes, in the form set above: obs_dim, the input rows' count, or the
+  // pair words'.
+  int TrainingObsRows() const {
+    if (paired_obs()) return PairedRows(config_.obs_dim);
+    return input_rows_ != nullptr ? input_rows_->count() : config_.obs_dim;
+  }
 
   // --- Sharded training path ---
   // Learner thread: packs the live parameters for the const Forward below (once per parameter version).
@@ -240,11 +246,6 @@ class ActorCritic {
   void PackLayer(const float* params, float* packed, const LinearSlot& s) const;
   // PackLayer from the live parameters for the training passes: a first layer compacted to the input rows if set.
   void PackTrainingLayer(float* packed, const LinearSlot& s) const;
-  // The obs rows a training pass takes: obs_dim, the input rows' count, or the pair words'.
-  int TrainingObsRows() const {
-    if (paired_obs()) return PairedRows(config_.obs_dim);
-    return input_rows_ != nullptr ? input_rows_->count() : config_.obs_dim;
-  }
   static std::size_t LayerBegin(const LinearSlot& s) { return s.w_offset; }
   static std::size_t LayerEnd(const LinearSlot& s) { return s.b_offset + static_cast<std::size_t>(s.out); }
   // f(slot) for every layer: the trunks' in order, then the two heads.

@@ -143,7 +143,6 @@ Learner::Learner(const Config& cfg, Communicator* comm)
   loss_.Reserve(net_, b);
   for (MinibatchColumns& c : mb_) c.Resize(cfg_.env.ObsSize(), b);
   input_rows_ = nn::InputRows(cfg_.env.ObsSize());
-  train_obs_rows_ = cfg_.env.ObsSize();
   const int live_rows = SkipsInputRows() ? cfg_.env.ObsSize() : PairsObs() ? nn::PairedRows(cfg_.env.ObsSize()) : 0;
   live_obs_.reserve(local_samples_ * static_cast<size_t>(live_rows));
   gather_next_ = [this] { GatherMinibatch(next_indices_, cfg_.ppo.batch_size, mb_[next_buffer_]); };
@@ -223,10 +222,12 @@ void Learner::GatherMinibatch(const int32_t* indices, int n, MinibatchColumns& o
     if (e < first || e >= first + n_local) return kNotMine;
     return k * per_slab + (i / n_global) * n_local + (e - first);
   };
-  // Each column's obs: the slab's, or live_obs_'s when the update skips rows or pairs them (`live` floats either way).
-  const auto live = static_cast<size_t>(train_obs_rows_);
+  // Each column's obs: the slab's, or live_obs_'s when the update skips rows or pairs them (the net's training
+  // form, set from PrepareTrainingObs; `live` floats either way).
+  const auto live = static_cast<size_t>(net_.TrainingObsRows());
+  const bool from_live = net_.paired_obs() || net_.input_rows() != nullptr;
   const auto obs_of = [&](size_t s) {
-    return obs_from_live_ ? live_obs_.data() + s * live : cur_[s / per_slab]->obs.data() + (s % per_slab) * obs_size;
+    return from_live ? live_obs_.data() + s * live : cur_[s / per_slab]->obs.data() + (s % per_slab) * obs_size;
   };
   // The columns are scattered over megabytes (past L2): each one's cache lines are requested this many columns
   // ahead, so that their misses overlap instead of stalling the copies one after another.
@@ -255,7 +256,7 @@ void Learner::GatherMinibatch(const int32_t* indices, int n, MinibatchColumns& o
     ++j;
   }
   out.m = j;
-  out.obs_rows = train_obs_rows_;
+  out.obs_rows = net_.TrainingObsRows();
 }
 
 PpoLossStats Learner::ComputeAcrossRanks(const PpoMinibatch& mine, int b) {
@@ -287,8 +288,6 @@ PpoLossStats Learner::ComputeAcrossRanks(const PpoMinibatch& mine, int b) {
 
 void Learner::PrepareTrainingObs() {
   const int obs_size = cfg_.env.ObsSize();
-  train_obs_rows_ = obs_size;
-  obs_from_live_ = false;
   if (PairsObs()) {
     const int words = nn::PairedRows(obs_size);
     live_obs_.resize(local_samples_ * static_cast<size_t>(words));  // within the capacity reserved at construction
@@ -298,8 +297,6 @@ void Learner::PrepareTrainingObs() {
       nn::ConvertToPairWords(slab->obs.data(), obs_size, obs_size, n, dst, words);
       dst += static_cast<size_t>(n) * static_cast<size_t>(words);
     }
-    train_obs_rows_ = words;
-    obs_from_live_ = true;
     return;
   }
   if (!SkipsInputRows()) return;  // input_rows_ keeps every row (the constructor's)
@@ -307,8 +304,6 @@ void Learner::PrepareTrainingObs() {
   for (const TrajectorySlab* slab : cur_) input_rows_.Observe(slab->obs.data(), slab->obs.size() / obs_size);
   if (input_rows_.all()) return;
   const auto live = static_cast<size_t>(input_rows_.count());
-  train_obs_rows_ = input_rows_.count();
-  obs_from_live_ = true;
   live_obs_.resize(local_samples_ * live);  // within the capacity reserved at construction
   float* dst = live_obs_.data();
   for (const TrajectorySlab* slab : cur_) {

@@ -167,7 +167,7 @@ class Learner {
   void ComputeAdvantages();
   void TrainEpochs(double lr);
   // The update's obs in the form the net trains on, from the K slabs in cur_: input_rows_ (every row when the net
-  // cannot skip any), and live_obs_ when it skips some or takes pair words; train_obs_rows_ either way.
+  // cannot skip any), and live_obs_ when it skips some or takes pair words.
   void PrepareTrainingObs();
   // Only where skipping leaves every bit as it was (nn::kInputRowsExact): results never depend on it.
   bool SkipsInputRows() const { return net_.CanSkipInputRows() && nn::kInputRowsExact; }
@@ -177,7 +177,7 @@ class Learner {
   // value branch's thread gathers the next minibatch into the other one (PpoLoss's side task).
   struct MinibatchColumns {
     nn::Matrix obs;     // [obs_size x b] of storage; the first m columns of obs_rows floats each, contiguous
-    int obs_rows = 0;   // floats per column: train_obs_rows_
+    int obs_rows = 0;   // floats per column: the net's TrainingObsRows()
     std::vector<int32_t> actions;
     std::vector<float> old_log_prob, old_values, advantages, returns;
     int m = 0;  // columns gathered
@@ -230,14 +230,12 @@ class Learner {
   // The input rows that are nonzero somewhere in the update's obs (cur_'s slabs): the minibatches hold those rows
   // only, and the net's training passes skip the others (nn/input_rows.h), with the same bits (SkipsInputRows).
   nn::InputRows input_rows_;
-  // [local samples][train_obs_rows_]: the update's obs over the live rows, or in bf16 pair words
+  // [local samples][net_.TrainingObsRows()]: the update's obs over the live rows, or in bf16 pair words
   // (nn::ConvertToPairWords), in sample order (PrepareTrainingObs). The minibatches gather from it: a random column
   // is then one contiguous copy of the live rows, against scalar picks over the slab's whole column, whose cache
   // misses dominated the gather; pair words halve the bytes, and the passes no longer convert the obs (10 epochs
   // each converted every obs twice per branch, in the forward and in dW).
   std::vector<float> live_obs_;
-  int train_obs_rows_ = 0;        // floats per training obs column: obs_size, the live rows' count, or the pairs'
-  bool obs_from_live_ = false;  // the minibatches gather from live_obs_, not from the slabs
   // Minibatch gather buffers: the current one, and the next one the side task fills.
   MinibatchColumns mb_[2];
   std::function<void()> gather_next_;  // gathers next_indices_ into mb_[next_buffer_]

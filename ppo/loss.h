@@ -54,7 +54,7 @@ struct PpoLossConfig {
 };
 
 // One minibatch; all spans have B entries, obs is [rows x B] contiguous and must outlive Compute(), in the form the
-// net's training passes take (the learner's train_obs_rows_: obs_dim, the live input rows, or bf16 pair words).
+// net's training passes take (ActorCritic::TrainingObsRows: obs_dim, the live input rows, or bf16 pair words).
 struct PpoMinibatch {
   nn::ConstMatrixMap obs{nullptr, 0, 0};
   std::span<const std::int32_t> actions;
