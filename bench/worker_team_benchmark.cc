@@ -20,12 +20,13 @@ constexpr long kRounds = 200000;  // 2.4 M vector FMAs per index: far longer tha
 void BM_TeamFmaOnly(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
   WorkerTeam team(threads);
-  float sink[8] = {};
+  FmaChainsResult runs[8] = {};
   for (auto _ : state) {
-    team.Run(threads, [&](int i) { sink[i] = RunFmaChains(kRounds).sink; });
-    benchmark::DoNotOptimize(sink);
+    team.Run(threads, [&](int i) { runs[i] = RunFmaChains(kRounds); });
+    benchmark::DoNotOptimize(runs);
   }
-  const double fmas = threads * 12.0 * kRounds * FmaLanes();
+  double fmas = 0;  // per iteration, as RunFmaChains counts them
+  for (int i = 0; i < threads; ++i) fmas += runs[i].fmas;
   state.counters["fma/s"] = benchmark::Counter(fmas, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["fma/s/thread"] = benchmark::Counter(fmas / threads, benchmark::Counter::kIsIterationInvariantRate);
 }
