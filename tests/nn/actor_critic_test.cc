@@ -385,6 +385,19 @@ TEST(ActorCriticTest, BranchesGiveTheWholePassBitForBit) {
   }
 }
 
+// The two branches' passes (policy into ws[0], value into ws[1]) on one gradient vector, NaN where no branch wrote.
+Vector BranchGradients(const ActorCritic& net, PackedParams packed, const Matrix& obs, const Matrix& dl,
+                       const Matrix& dv, TrainingWorkspace (&ws)[2]) {
+  Vector parts = Vector::Constant(static_cast<Eigen::Index>(net.num_params()), std::nanf(""));
+  for (const int b : {0, 1}) {
+    const auto branch = b == 0 ? ActorCritic::Branch::kPolicy : ActorCritic::Branch::kValue;
+    net.ForwardBranch(branch, packed, obs, ws[b]);
+    net.BackwardBranch(branch, ws[b], b == 0 ? ConstMatrixRef(dl) : ConstMatrixRef(dv),
+                       {parts.data(), net.num_params()});
+  }
+  return parts;
+}
+
 // A net that skips the input rows which are zero in every column (SetInputRows, on obs holding the live rows only)
 // gives the full pass's logits, values and gradient bit for bit: the member pass, the branches on a PackRange'd
 // buffer, with separate and with shared trunks. Pack() for actors keeps every row meanwhile. (dW to rounding
@@ -433,14 +446,8 @@ TEST(ActorCriticTest, SkippingZeroInputRowsGivesTheFullPassBitForBit) {
 
     if (shared) continue;
     skip.PackRange(skip.packed_buffer(), 0, skip.num_params());
-    Vector parts = Vector::Constant(static_cast<Eigen::Index>(skip.num_params()), std::nanf(""));
     TrainingWorkspace ws[2];
-    for (const int b : {0, 1}) {
-      const auto branch = b == 0 ? ActorCritic::Branch::kPolicy : ActorCritic::Branch::kValue;
-      skip.ForwardBranch(branch, skip.PackedCurrent(), live, ws[b]);
-      skip.BackwardBranch(branch, ws[b], b == 0 ? ConstMatrixRef(dl) : ConstMatrixRef(dv),
-                          {parts.data(), skip.num_params()});
-    }
+    const Vector parts = BranchGradients(skip, skip.PackedCurrent(), live, dl, dv, ws);
     EXPECT_TRUE(ws[0].logits() == full.logits());
     EXPECT_TRUE(ws[1].values() == full.values());
     expect_same({parts.data(), skip.num_params()}, "branches");
@@ -486,14 +493,8 @@ TEST(ActorCriticTest, PairedObsGiveTheFloatObsPassBitForBit) {
 
     if (shared) continue;
     const PackedParams packed = paired.PackParams();
-    Vector parts = Vector::Constant(static_cast<Eigen::Index>(paired.num_params()), std::nanf(""));
     TrainingWorkspace ws[2];
-    for (const int b : {0, 1}) {
-      const auto branch = b == 0 ? ActorCritic::Branch::kPolicy : ActorCritic::Branch::kValue;
-      paired.ForwardBranch(branch, packed, obs_words, ws[b]);
-      paired.BackwardBranch(branch, ws[b], b == 0 ? ConstMatrixRef(dl) : ConstMatrixRef(dv),
-                            {parts.data(), paired.num_params()});
-    }
+    const Vector parts = BranchGradients(paired, packed, obs_words, dl, dv, ws);
     EXPECT_TRUE(ws[0].logits() == floats.logits());
     EXPECT_TRUE(ws[1].values() == floats.values());
     expect_same({parts.data(), paired.num_params()}, "branches");
