@@ -244,7 +244,9 @@ template <int V>
 }
 
 // The goal's view cell, where it is in view: world offset -> (forward f, right r) -> view (i, j) = (r + kH,
-// V - 1 - f). The agent's own cell is never the goal's here: it shows what the agent carries, nothing.
+// V - 1 - f). The agent's own cell is never the goal's here: it shows what the agent carries, nothing. Bitwise &
+// rather than &&: the answer depends on the pose, which a random walk makes a coin toss for a branch. i and j are
+// set either way, and may lie outside the view.
 template <int V>
 [[gnu::always_inline]] inline bool GoalInView(int ax, int ay, int dir, int goal, int& i, int& j) {
   constexpr int kH = V / 2;
@@ -252,8 +254,23 @@ template <int V>
   const int dx = kDirDx[dir], dy = kDirDy[dir];
   const int f = gx * dx + gy * dy, r = gy * dx - gx * dy;
   i = r + kH, j = V - 1 - f;
-  return static_cast<unsigned>(f) < static_cast<unsigned>(V) && static_cast<unsigned>(i) < static_cast<unsigned>(V) &&
-         (f | r) != 0;
+  return (static_cast<unsigned>(f) < static_cast<unsigned>(V)) & (static_cast<unsigned>(i) < static_cast<unsigned>(V)) &
+         ((f | r) != 0);
+}
+
+// Writes the goal into view cell (i, j) where `shown`, without a branch: otherwise the same store rewrites the
+// agent's own cell with the empty cell it already holds. Only the type and colour bytes are stored: the state byte
+// is 0 in the goal, the empty and the wall cell alike, so the encoders have written it already. A branch here,
+// taken in about a fifth of the steps at random, was the step loop's one mispredicted branch.
+template <int V>
+[[gnu::always_inline]] inline void StoreGoalCell(uint8_t* out, bool shown, int i, int j) {
+  static_assert(kGoalCell[2] == 0 && kEmptyCell[2] == 0 && kWallCell[2] == 0);
+  constexpr int kOwn = (V / 2 * V + V - 1) * 3;
+  constexpr uint32_t kGoal = kGoalCell[0] | kGoalCell[1] << 8, kEmpty = kEmptyCell[0] | kEmptyCell[1] << 8;
+  const int keep = -static_cast<int>(shown);
+  const int at = kOwn + (((i * V + j) * 3 - kOwn) & keep);
+  const uint16_t bytes = static_cast<uint16_t>(kEmpty ^ ((kEmpty ^ kGoal) & static_cast<uint32_t>(keep)));
+  std::memcpy(out + at, &bytes, 2);
 }
 
 // The encoder cores take only scalars and the env's mask pointers: obs bytes are uint8_t stores, which may alias
@@ -314,9 +331,10 @@ template <int V>
   }
   AndCopy<kColBytes>(out + (V - 1) * kColBytes, patterns[column_bits[V - 1]].data(), keep_of(V - 1));
   int gi, gj;
-  if (GoalInView<V>(ax, ay, dir, goal, gi, gj) && (see_through_walls || ((visible[gi] >> gj) & 1))) {
-    std::memcpy(out + (gi * V + gj) * 3, kGoalCell, 3);
-  }
+  const bool in_view = GoalInView<V>(ax, ay, dir, goal, gi, gj);
+  // Clamped so that a goal out of view reads a defined bit: the answer is masked by in_view anyway.
+  const uint32_t goal_visible = see_through_walls ? 1u : (visible[in_view ? gi : 0] >> (gj & 31)) & 1u;
+  StoreGoalCell<V>(out, in_view & (goal_visible != 0), gi, gj);
 }
 
 #if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512BITALG__)
@@ -399,10 +417,11 @@ template <int V>
     _mm512_mask_storeu_epi8(out + 64 * q, TailMask64(left), bytes);
   }
   int gi, gj;
-  if (GoalInView<V>(ax, ay, dir, goal, gi, gj) &&
-      (see_through_walls || ((visible >> (8 * (g.mirrored ? V - 1 - gi : gi) + gj)) & 1))) {
-    std::memcpy(out + (gi * V + gj) * 3, kGoalCell, 3);
-  }
+  const bool in_view = GoalInView<V>(ax, ay, dir, goal, gi, gj);
+  // The shift is kept in range for a goal out of view, whose bit in_view masks anyway.
+  const uint64_t goal_visible =
+      see_through_walls ? 1u : (visible >> ((8 * (g.mirrored ? V - 1 - gi : gi) + gj) & 63)) & 1u;
+  StoreGoalCell<V>(out, in_view & (goal_visible != 0), gi, gj);
 }
 #endif
 
