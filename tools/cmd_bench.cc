@@ -3,7 +3,8 @@
 // --steps-per-join K lets each block take K steps on its own between two joins of the workers (the async pool's
 // way; sync mode joins after every step because VecNormalize needs every env's obs), which shows what the fork-join
 // per vector step costs. A probe of the host before and after (host_scaling.h) prints what a second thread added to
-// pure compute in the same minutes, since a shared host's two-thread ceiling moves between runs.
+// pure compute in the same minutes, since a shared host's two-thread ceiling moves between runs. --compare-threads N
+// times the same env on N threads too, in alternating repeats, for a thread ratio from one run.
 #include <Random123/philox.h>
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
@@ -48,6 +49,7 @@ struct BenchEnvOptions {
   bool occluded = false;
   std::string task = "RobotToExit";
   std::vector<std::string> sets;  // env.KEY=VALUE, as train's --set, applied after the flags
+  int compare_threads = 0;        // 0: off; else the same env is also timed on this many threads, alternating
 };
 
 // Uniform actions in 0..6 for envs [begin, end) at step t: one Philox draw seeds a splitmix64 walk per block.
@@ -88,81 +90,106 @@ void RunBenchEnv(const BenchEnvOptions& o) {
   }
   c = c.Resolved();  // a Minigrid task's own occlusion, so the JSON line reports the mode that ran
   // --threads is bounded by its flag check; 0 takes every core, as run.threads does.
-  const int threads = o.threads > 0 ? o.threads : tbb::info::default_concurrency();
-  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
-  tbb::task_arena arena(threads);
+  const int all_cores = tbb::info::default_concurrency();
+  const int threads = o.threads > 0 ? o.threads : all_cores;
+  const int other_threads = o.compare_threads > 0 ? o.compare_threads : 0;
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                            static_cast<size_t>(std::max(threads, other_threads)));
+  // One side per thread count: its arena, its worker team (kept across repeats, so no repeat pays for a new team)
+  // and its figures. Both step the same env, whose results do not depend on the thread count.
+  struct Side {
+    explicit Side(int n) : threads(n), arena(n) {}
+    int threads;
+    tbb::task_arena arena;
+    std::unique_ptr<engine::WorkerTeam> team;
+    std::vector<double> rates, cpu_rates, utilization;
+  };
+  Side main_side(threads);
+  std::unique_ptr<Side> other_side = other_threads > 0 ? std::make_unique<Side>(other_threads) : nullptr;
   const engine::HostScaling host_before = ProbeHost();
-  std::vector<double> rates, cpu_rates, utilization;
   size_t memory = 0;
   long episodes = 0, rss_kib = 0;
-  arena.execute([&] {
-    engine::BatchedEnv env(c, n_envs, o.seed, o.block_size);
-    memory = env.MemoryBytes();
-    engine::EnvColumn<uint8_t> actions(static_cast<size_t>(n_envs));  // its own cache lines, as the env's columns
-    const engine::StepOutputs out = env.outputs();
-    const int n = n_envs, bs = o.block_size, blocks = (n + bs - 1) / bs;
-    uint64_t t = 0;
-    const auto block = [&](int b) {
-      const int begin = b * bs, end = std::min(n, begin + bs);
-      for (int k = 0; k < o.steps_per_join; ++k) {
-        FillActions(o.seed, t + static_cast<uint64_t>(k), begin, end, actions.data());
-        env.StepBlock(begin, end, actions.data(), out);
-      }
-    };
-    // BatchedEnv::Step's way (its team) or, for the comparison, a TBB fork and join per vector step.
-    std::unique_ptr<engine::WorkerTeam> team;
-    const bool on_team = o.join == "team";
-    auto step = [&] {
-      if (on_team) {
-        engine::RunOnTeam(team, blocks, block);
-      } else {
-        tbb::parallel_for(
-            tbb::blocked_range<int>(0, blocks, 1),
-            [&](const tbb::blocked_range<int>& r) {
-              for (int b = r.begin(); b < r.end(); ++b) block(b);
-            },
-            tbb::simple_partitioner());
-      }
-      t += static_cast<uint64_t>(o.steps_per_join);
-    };
-    using Clock = std::chrono::steady_clock;
-    // Returns env steps per wall second; also records steps per CPU second and CPU seconds per wall second, which
-    // show when other processes hold the cores (utilization well below the thread count).
-    auto run_for = [&](double seconds) {
+  std::unique_ptr<engine::BatchedEnv> env;
+  main_side.arena.execute([&] { env = std::make_unique<engine::BatchedEnv>(c, n_envs, o.seed, o.block_size); });
+  memory = env->MemoryBytes();
+  engine::EnvColumn<uint8_t> actions(static_cast<size_t>(n_envs));  // its own cache lines, as the env's columns
+  const engine::StepOutputs out = env->outputs();
+  const int n = n_envs, bs = o.block_size, blocks = (n + bs - 1) / bs;
+  uint64_t t = 0;
+  const auto block = [&](int b) {
+    const int begin = b * bs, end = std::min(n, begin + bs);
+    for (int k = 0; k < o.steps_per_join; ++k) {
+      FillActions(o.seed, t + static_cast<uint64_t>(k), begin, end, actions.data());
+      env->StepBlock(begin, end, actions.data(), out);
+    }
+  };
+  // BatchedEnv::Step's way (the side's team) or, for the comparison, a TBB fork and join per vector step.
+  const bool on_team = o.join == "team";
+  auto step = [&](Side& side) {
+    if (on_team) {
+      engine::RunOnTeam(side.team, blocks, block);
+    } else {
+      tbb::parallel_for(
+          tbb::blocked_range<int>(0, blocks, 1),
+          [&](const tbb::blocked_range<int>& r) {
+            for (int b = r.begin(); b < r.end(); ++b) block(b);
+          },
+          tbb::simple_partitioner());
+    }
+    t += static_cast<uint64_t>(o.steps_per_join);
+  };
+  using Clock = std::chrono::steady_clock;
+  // Steps for `seconds` in the side's arena; records env steps per wall second, per CPU second, and CPU seconds per
+  // wall second, which shows when other processes hold the cores (utilization well below the thread count).
+  auto run_for = [&](Side& side, double seconds, bool record) {
+    side.arena.execute([&] {
       const auto start = Clock::now();
       const double cpu_start = ProcessCpuSeconds();
       long steps = 0;
       double elapsed = 0;
       do {
-        for (int k = 0; k < 16; ++k) step();
+        for (int k = 0; k < 16; ++k) step(side);
         steps += 16L * o.steps_per_join;
         elapsed = std::chrono::duration<double>(Clock::now() - start).count();
       } while (elapsed < seconds);
       const double cpu = ProcessCpuSeconds() - cpu_start;
-      cpu_rates.push_back(static_cast<double>(steps) * n / cpu);
-      utilization.push_back(cpu / elapsed);
-      return static_cast<double>(steps) * n / elapsed;
-    };
-    run_for(std::min(0.3, o.seconds));  // warm caches and the TBB workers
-    cpu_rates.clear();
-    utilization.clear();
-    for (int r = 0; r < o.repeats; ++r) {
-      rates.push_back(run_for(o.seconds));
-      fmt::print("repeat {}: {:.2f} M env steps/s  ({:.2f} M per CPU second, {:.2f} cores busy)\n", r + 1,
-                 rates.back() / 1e6, cpu_rates.back() / 1e6, utilization.back());
-    }
-    for (int e = 0; e < n; ++e) episodes += static_cast<long>(env.episode_index(e));
-    rss_kib = CurrentRssKiB();  // with the env alive, and the probe's buffers long freed
-  });
+      if (!record) return;
+      side.cpu_rates.push_back(static_cast<double>(steps) * n / cpu);
+      side.utilization.push_back(cpu / elapsed);
+      side.rates.push_back(static_cast<double>(steps) * n / elapsed);
+      fmt::print("repeat {} on {} threads: {:.2f} M env steps/s  ({:.2f} M per CPU second, {:.2f} cores busy)\n",
+                 side.rates.size(), side.threads, side.rates.back() / 1e6, side.cpu_rates.back() / 1e6,
+                 side.utilization.back());
+    });
+  };
+  // Warms caches and each side's workers.
+  run_for(main_side, std::min(0.3, o.seconds), false);
+  if (other_side) run_for(*other_side, std::min(0.3, o.seconds), false);
+  for (int r = 0; r < o.repeats; ++r) {
+    // Alternating which side goes first spreads a drift of the host's load over both.
+    const bool other_first = other_side && r % 2 == 1;
+    if (other_first) run_for(*other_side, o.seconds, true);
+    run_for(main_side, o.seconds, true);
+    if (other_side && !other_first) run_for(*other_side, o.seconds, true);
+  }
+  for (int e = 0; e < n; ++e) episodes += static_cast<long>(env->episode_index(e));
+  rss_kib = CurrentRssKiB();  // with the env alive, and the probe's buffers long freed
   const engine::HostScaling host_after = ProbeHost();
   auto median_of = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
   };
-  const double median = median_of(rates);
+  const double median = median_of(main_side.rates);
   const double ns = 1e9 / median;
   fmt::print("steps/s (median of {}): {:.0f}  ({:.2f} M)   ns/step: {:.3f}   envs {}  threads {}\n", o.repeats, median,
              median / 1e6, ns, n_envs, threads);
+  double other_median = 0;
+  if (other_side) {
+    other_median = median_of(other_side->rates);
+    fmt::print("  on {} threads: {:.2f} M steps/s (median of {}); {} threads / {} threads: {:.2f}x (medians of the "
+               "same alternating repeats)\n",
+               other_threads, other_median / 1e6, o.repeats, threads, other_threads, median / other_median);
+  }
   fmt::print("state + outputs: {:.2f} MiB   RSS after the timed runs: {:.2f} MiB (peak {:.2f} MiB, with the host "
              "probe's 8 MiB)   episodes finished: {}\n",
              memory / 1048576.0, rss_kib / 1024.0, PeakRssKiB() / 1024.0, episodes);
@@ -175,14 +202,22 @@ void RunBenchEnv(const BenchEnvOptions& o) {
   j["block_size"] = o.block_size;
   j["steps_per_join"] = o.steps_per_join;
   j["join"] = o.join;
-  j["repeats"] = rates;
+  j["repeats"] = main_side.rates;
   j["see_through_walls"] = c.see_through_walls;
   j["task"] = std::string(engine::TaskName(c.task));
   j["state_bytes"] = memory;
   j["rss_kib"] = rss_kib;
   j["peak_rss_kib"] = PeakRssKiB();
-  j["steps_per_cpu_s"] = median_of(cpu_rates);
-  j["cores_busy"] = median_of(utilization);
+  j["steps_per_cpu_s"] = median_of(main_side.cpu_rates);
+  j["cores_busy"] = median_of(main_side.utilization);
+  if (other_side) {
+    j["compare"] = {{"threads", other_threads},
+                    {"steps_per_s", other_median},
+                    {"repeats", other_side->rates},
+                    {"steps_per_cpu_s", median_of(other_side->cpu_rates)},
+                    {"cores_busy", median_of(other_side->utilization)},
+                    {"speedup", median / other_median}};
+  }
   j["host"] = HostJson(host_before, host_after);
   fmt::print("{}\n", j.dump());
 }
@@ -220,6 +255,11 @@ void RegisterBench(CLI::App& app) {
                   "BatchedEnv::Step) or tbb (a TBB fork and join per step)")
       ->capture_default_str()
       ->check(CLI::IsMember({"team", "tbb"}));
+  env->add_option("--compare-threads", o->compare_threads,
+                  "Also time the same env on N threads, in alternating repeats, and print the ratio of the medians "
+                  "(0: off)")
+      ->capture_default_str()
+      ->check(IntegerIn(0, ppo::kMaxThreads));
   env->add_option("--seed", o->seed, "Layout and action seed")->capture_default_str()->check(UnsignedUpTo());
   env->add_option("--wall-prob", o->env.wall_prob, "Wall probability of an inner cell")
       ->capture_default_str()
@@ -232,7 +272,9 @@ void RegisterBench(CLI::App& app) {
                   "env.task=MiniGrid-FourRooms-v0");
   env->footer(
       "Prints each repeat, the median steps/s and ns/step, the host probe's FMA rates, then one JSON line with\n"
-      "steps_per_s, ns_per_step, envs, threads, host.\n\nExample:\n  gridppo bench env --envs 4096 --threads 1 --seconds 1");
+      "steps_per_s, ns_per_step, envs, threads, host (and compare, with --compare-threads).\n\nExamples:\n"
+      "  gridppo bench env --envs 4096 --threads 1 --seconds 1\n"
+      "  gridppo bench env --envs 4096 --threads 2 --compare-threads 1");
   env->callback([o] { RunBenchEnv(*o); });
 }
 

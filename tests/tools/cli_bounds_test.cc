@@ -22,6 +22,7 @@ TEST(CliBounds, ThreadCountsShareOneBound) {
   ExpectErrors({
       {"bench env --threads 100000", "--threads: must be an integer in [0, 1024] (got 100000)"},
       {"bench env --threads -1", "--threads: must be an integer in [0, 1024] (got -1)"},
+      {"bench env --compare-threads 1025", "--compare-threads: must be an integer in [0, 1024] (got 1025)"},
       {"train --threads 1025 --print-config", "--threads: must be an integer in [0, 1024] (got 1025)"},
       {"bench train --threads 5000", "--threads: must be an integer in [0, 1024] (got 5000)"},
       {"train --set run.threads=1025 --print-config", "run.threads must be in [0, 1024] (got 1025)"},
@@ -38,6 +39,25 @@ TEST(CliBounds, ThreadCountsShareOneBound) {
   const Result k = RunCli("bench env --threads 2 --envs 64 --steps-per-join 8 --seconds 0.01 --repeats 1");
   ASSERT_EQ(k.code, 0) << k.err;
   EXPECT_EQ(gridppo::testing_cli::LastJsonLine(k.out)["steps_per_join"].get<int>(), 8);
+}
+
+// --compare-threads times a second thread count in the same run, one repeat of each per round, and the ratio in
+// the JSON line is the one of the two medians it reports.
+TEST(CliBounds, BenchEnvComparesThreadCountsInOneRun) {
+  const Result r = RunCli("bench env --threads 2 --compare-threads 1 --envs 64 --seconds 0.01 --repeats 3");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = gridppo::testing_cli::LastJsonLine(r.out);
+  ASSERT_TRUE(j.contains("compare")) << r.out;
+  EXPECT_EQ(j["threads"].get<int>(), 2);
+  EXPECT_EQ(j["compare"]["threads"].get<int>(), 1);
+  EXPECT_EQ(j["repeats"].size(), 3u);
+  EXPECT_EQ(j["compare"]["repeats"].size(), 3u);
+  EXPECT_DOUBLE_EQ(j["compare"]["speedup"].get<double>(),
+                   j["steps_per_s"].get<double>() / j["compare"]["steps_per_s"].get<double>());
+  EXPECT_NE(r.out.find("2 threads / 1 threads:"), std::string::npos) << r.out;
+  const Result plain = RunCli("bench env --envs 64 --seconds 0.01 --repeats 1");
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  EXPECT_FALSE(gridppo::testing_cli::LastJsonLine(plain.out).contains("compare"));
 }
 
 // bench env takes train's env.* keys with --set (the issue's `bench env --set env.task=...`), after its own flags,
