@@ -71,18 +71,21 @@ constexpr uint32_t VisibleRow(uint32_t transparent, uint32_t& seeds) {
   return vis;
 }
 
-// process_vis for one view row as one load: VisibleRow's visible bits for every (transparent, seeds) pair of 7-bit
-// masks, 16 KiB. The rows depend on each other through the seeds, so the row loop is a chain; the table turns each
-// link's two dozen shifts and ors into an index, a load and the next seeds' four ops.
+// process_vis for one view row as one load: VisibleRow's visible bits and the next row's seeds for every
+// (transparent, seeds) pair of 7-bit masks, 32 KiB. The rows depend on each other through the seeds, so the row
+// loop is a chain; the table turns each link's two dozen shifts and ors into an or and a load. (With the visible
+// bits alone in the table, NextSeeds' four ops stayed in every link, and the occluded step was latency-bound on
+// the chain.)
 struct VisibleRowTable {
-  uint8_t visible[1 << 14];  // [transparent << 7 | seeds]
+  uint16_t entry[1 << 14];  // [transparent << 7 | seeds]: visible bits | next seeds << 8
 };
 constexpr VisibleRowTable MakeVisibleRowTable() {
   VisibleRowTable t{};
   for (uint32_t transparent = 0; transparent < 128; ++transparent) {
     for (uint32_t seeds = 0; seeds < 128; ++seeds) {
       uint32_t next = seeds;
-      t.visible[transparent << 7 | seeds] = static_cast<uint8_t>(VisibleRow<7>(transparent, next));
+      const uint32_t visible = VisibleRow<7>(transparent, next);
+      t.entry[transparent << 7 | seeds] = static_cast<uint16_t>(visible | next << 8);
     }
   }
   return t;
@@ -93,9 +96,9 @@ inline constexpr VisibleRowTable kVisibleRowTable = MakeVisibleRowTable();
 template <int V>
 inline uint32_t VisibleRowFast(uint32_t transparent, uint32_t& seeds) {
   if constexpr (V == 7) {
-    const uint32_t visible = kVisibleRowTable.visible[transparent << 7 | seeds];
-    seeds = NextSeeds<V>(visible, transparent);
-    return visible;
+    const uint32_t entry = kVisibleRowTable.entry[transparent << 7 | seeds];
+    seeds = entry >> 8;
+    return entry & 0xFF;
   } else {
     return VisibleRow<V>(transparent, seeds);
   }
