@@ -5,6 +5,8 @@
 #include <Random123/philox.h>
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cassert>
 
 #include "engine/rng_domains.h"
@@ -52,13 +54,29 @@ struct Cell {
   int x, y;
 };
 Cell PlaceUniform(const TaskLayout& l, Draws& d, int x0, int y0, int x1, int y1, int skip_x = -1, int skip_y = -1) {
-  std::array<Cell, kPlaneCells> free{};
+  // The eligible cells in the order of Minigrid's scan (x outer, y inner), kept as one bit mask per column, bit y:
+  // the masks are built a row at a time (contiguous bytes, which the compiler vectorizes), the pick is the k-th set
+  // bit. Listing the cells one by one was a tenth of a FourRooms step.
+  static_assert(kPlaneSide <= 32);
+  std::array<uint32_t, kPlaneSide> columns{};
+  for (int y = y0; y < y1; ++y) {
+    const uint8_t* row = l.cells.data() + y * kPlaneSide;
+    for (int x = x0; x < x1; ++x) columns[x] |= static_cast<uint32_t>(row[x] == kCellEmpty) << y;
+  }
+  if (skip_x >= x0 && skip_x < x1 && skip_y >= y0 && skip_y < y1) columns[skip_x] &= ~(1u << skip_y);
   int n = 0;
-  for (int x = x0; x < x1; ++x)
-    for (int y = y0; y < y1; ++y)
-      if (l.At(x, y) == kCellEmpty && !(x == skip_x && y == skip_y)) free[n++] = {x, y};
+  for (int x = x0; x < x1; ++x) n += std::popcount(columns[x]);
   assert(n > 0);
-  return free[d.Int(0, n)];
+  int k = d.Int(0, n);
+  for (int x = x0;; ++x) {
+    uint32_t m = columns[x];
+    const int count = std::popcount(m);
+    if (k < count) {
+      for (; k > 0; --k) m &= m - 1;
+      return {x, std::countr_zero(m)};
+    }
+    k -= count;
+  }
 }
 
 TaskLayout Empty8() {
