@@ -263,8 +263,8 @@ template <int V>
 
 // Writes the goal into view cell (i, j) where `shown`, without a branch: otherwise the same store rewrites the
 // agent's own cell with the empty cell it already holds. Only the type and colour bytes are stored: the state byte
-// is 0 in the goal, the empty and the wall cell alike, so the encoders have written it already. A branch here,
-// taken in about a fifth of the steps at random, was the step loop's one mispredicted branch.
+// is 0 in the goal, the empty and the wall cell alike, so the encoders have written it already. As a branch, taken
+// or not at random from one step to the next, it cost a sixth of a step (`bench env` runs 1.2x faster without it).
 template <int V>
 [[gnu::always_inline]] inline void StoreGoalCell(uint8_t* out, bool shown, int i, int j) {
   static_assert(kGoalCell[2] == 0 && kEmptyCell[2] == 0 && kWallCell[2] == 0);
