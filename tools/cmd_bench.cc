@@ -90,9 +90,8 @@ void RunBenchEnv(const BenchEnvOptions& o) {
   }
   c = c.Resolved();  // a Minigrid task's own occlusion, so the JSON line reports the mode that ran
   // --threads is bounded by its flag check; 0 takes every core, as run.threads does.
-  const int all_cores = tbb::info::default_concurrency();
-  const int threads = o.threads > 0 ? o.threads : all_cores;
-  const int other_threads = o.compare_threads > 0 ? o.compare_threads : 0;
+  const int threads = o.threads > 0 ? o.threads : tbb::info::default_concurrency();
+  const int other_threads = o.compare_threads;  // 0: no comparison
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
                             static_cast<size_t>(std::max(threads, other_threads)));
   // One side per thread count: its arena, its worker team (kept across repeats, so no repeat pays for a new team)
@@ -107,11 +106,9 @@ void RunBenchEnv(const BenchEnvOptions& o) {
   Side main_side(threads);
   std::unique_ptr<Side> other_side = other_threads > 0 ? std::make_unique<Side>(other_threads) : nullptr;
   const engine::HostScaling host_before = ProbeHost();
-  size_t memory = 0;
-  long episodes = 0, rss_kib = 0;
   std::unique_ptr<engine::BatchedEnv> env;
   main_side.arena.execute([&] { env = std::make_unique<engine::BatchedEnv>(c, n_envs, o.seed, o.block_size); });
-  memory = env->MemoryBytes();
+  const size_t memory = env->MemoryBytes();
   engine::EnvColumn<uint8_t> actions(static_cast<size_t>(n_envs));  // its own cache lines, as the env's columns
   const engine::StepOutputs out = env->outputs();
   const int n = n_envs, bs = o.block_size, blocks = (n + bs - 1) / bs;
@@ -172,8 +169,9 @@ void RunBenchEnv(const BenchEnvOptions& o) {
     run_for(main_side, o.seconds, true);
     if (other_side && !other_first) run_for(*other_side, o.seconds, true);
   }
+  long episodes = 0;
   for (int e = 0; e < n; ++e) episodes += static_cast<long>(env->episode_index(e));
-  rss_kib = CurrentRssKiB();  // with the env alive, and the probe's buffers long freed
+  const long rss_kib = CurrentRssKiB();  // with the env alive, and the probe's buffers long freed
   const engine::HostScaling host_after = ProbeHost();
   auto median_of = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
