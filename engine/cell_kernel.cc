@@ -39,9 +39,12 @@ struct CellColumns {
         seed(b.seed),
         first_env(static_cast<uint64_t>(b.first_env)),
         see_through_walls(b.config.see_through_walls),
-        mission_obs(b.config.mission_obs) {}
+        mission_obs(b.config.mission_obs),
+        prefetch(static_cast<size_t>(b.num_envs) * b.plane_bytes > kPrefetchAbove) {}
 
-  CellEnv Env(int e) const {
+  // Inlined, so that the CellEnv lives in registers and its unused fields cost nothing (out of line, GCC 12 built
+  // and returned the whole struct through memory at every step).
+  [[gnu::always_inline]] CellEnv Env(int e) const {
     return CellEnv{cells + static_cast<size_t>(e) * plane_bytes,
                    stride,
                    width,
@@ -72,6 +75,10 @@ struct CellColumns {
   double max_steps_real;
   uint64_t seed, first_env;
   bool see_through_walls, mission_obs;
+  // Whether the planes outgrow what L2 holds anyway (a quarter of a 2 MiB L2, the others' columns beside them);
+  // below that the prefetches are instructions for nothing (Empty-8x8: 22 a step).
+  static constexpr size_t kPrefetchAbove = size_t{512} << 10;
+  bool prefetch;
 };
 
 // The task's env.step for one env: step_count += 1, the family's hooks around MiniGridEnv.step, the step limit.
@@ -117,9 +124,11 @@ void StepCellRangeFixed(GridBatch& b, int begin, int end, const uint8_t* actions
     // The plane of the env kAhead ahead, every line: which rows a step reads depends on the pose, so the hardware's
     // stream prefetch misses some once the planes outgrow L2 (4096 FourRooms planes are 1.4 MiB, MultiRoom's
     // 2.4 MiB). The pointer stays inside the batch.
-    const uint8_t* ahead = c.cells + static_cast<size_t>(e + kAhead < end ? e + kAhead : e) * c.plane_bytes;
-    for (int at = 0; at < c.plane_bytes; at += 64) __builtin_prefetch(ahead + at);
-    __builtin_prefetch(ahead + c.plane_bytes - 1);
+    if (c.prefetch) {
+      const uint8_t* ahead = c.cells + static_cast<size_t>(e + kAhead < end ? e + kAhead : e) * c.plane_bytes;
+      for (int at = 0; at < c.plane_bytes; at += 64) __builtin_prefetch(ahead + at);
+      __builtin_prefetch(ahead + c.plane_bytes - 1);
+    }
     const Transition t = StepOne<Rules>(c, e, actions[e], nullptr);
     out.reward[e] = t.reward;
     out.terminated[e] = t.terminated;

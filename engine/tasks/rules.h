@@ -53,20 +53,21 @@ struct CellEnv {
 // can) reads a wall there, which no action changes.
 template <bool kTracksTarget>
 [[gnu::always_inline]] inline Transition MiniGridStep(const CellEnv& e, uint8_t action) {
-  const int dir = *e.dir;
-  const int fx = *e.x + kDirDx[dir], fy = *e.y + kDirDy[dir];
+  // The pose and the hands in locals, stored back once: the plane's byte stores may alias anything a CellEnv points
+  // at, so reading them through the pointers after a store would reload them.
+  const int dir = *e.dir, x = *e.x, y = *e.y;
+  uint8_t carrying = *e.carrying;
+  int new_dir = dir, nx = x, ny = y;
+  const int fx = x + kDirDx[dir], fy = y + kDirDy[dir];
   uint8_t outside = kCellWall;
   uint8_t& front = e.Inside(fx, fy) ? e.Cell(fx, fy) : outside;
   const uint8_t fc = front;
   Transition t{0.0, false, false};
   switch (action) {
-    case kLeft: *e.dir = static_cast<uint8_t>((dir + 3) & 3); break;
-    case kRight: *e.dir = static_cast<uint8_t>((dir + 1) & 3); break;
+    case kLeft: new_dir = (dir + 3) & 3; break;
+    case kRight: new_dir = (dir + 1) & 3; break;
     case kForward:
-      if (kCellTable[fc].overlap) {
-        *e.x = static_cast<uint8_t>(fx);
-        *e.y = static_cast<uint8_t>(fy);
-      }
+      if (kCellTable[fc].overlap) nx = fx, ny = fy;
       if (fc == kCellGoal) {
         t.terminated = true;
         t.reward = e.GoalReward();
@@ -74,8 +75,8 @@ template <bool kTracksTarget>
       t.terminated |= fc == kCellLava;  // lava ends the episode with reward 0, the agent on the lava
       break;
     case kPickup:  // a key, ball or box, and only with empty hands
-      if (kCellTable[fc].pickup && *e.carrying == kCellEmpty) {
-        *e.carrying = fc;
+      if (kCellTable[fc].pickup && carrying == kCellEmpty) {
+        carrying = fc;
         front = kCellEmpty;
         if constexpr (kTracksTarget) {
           if (e.state->target_x == fx && e.state->target_y == fy) e.state->target_x = kTargetCarried;
@@ -83,9 +84,9 @@ template <bool kTracksTarget>
       }
       break;
     case kDrop:  // only onto an empty cell
-      if (fc == kCellEmpty && *e.carrying != kCellEmpty) {
-        front = *e.carrying;
-        *e.carrying = kCellEmpty;
+      if (fc == kCellEmpty && carrying != kCellEmpty) {
+        front = carrying;
+        carrying = kCellEmpty;
         if constexpr (kTracksTarget) {
           if (e.state->target_x == kTargetCarried) {
             e.state->target_x = static_cast<uint8_t>(fx);
@@ -99,8 +100,7 @@ template <bool kTracksTarget>
         const int color = CellColor(fc), state = DoorState(fc);
         if (state == kDoorLocked) {
           // Door.toggle: a key of the door's colour unlocks and opens in one toggle, and stays in hand.
-          const uint8_t held = *e.carrying;
-          if (IsKeyCell(held) && CellColor(held) == color) front = DoorCell(color, kDoorOpen);
+          if (IsKeyCell(carrying) && CellColor(carrying) == color) front = DoorCell(color, kDoorOpen);
         } else {
           front = DoorCell(color, state == kDoorOpen ? kDoorClosed : kDoorOpen);
         }
@@ -114,6 +114,10 @@ template <bool kTracksTarget>
       break;
     default: break;  // done: a step that changes nothing
   }
+  *e.dir = static_cast<uint8_t>(new_dir);
+  *e.x = static_cast<uint8_t>(nx);
+  *e.y = static_cast<uint8_t>(ny);
+  *e.carrying = carrying;
   return t;
 }
 
