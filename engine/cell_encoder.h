@@ -372,6 +372,13 @@ inline constexpr VbmiTables<V> kVbmiTables = MakeVbmiTables<V>();
 
 inline __m512i Load64(const void* p) { return _mm512_load_si512(p); }
 
+// vpermb: byte k of the result is table[index[k] & 63]. GCC 12's _mm512_permutexvar_epi8 passes an uninitialized
+// vector as its unused merge source, which -Wuninitialized reports wherever it inlines; the zero-masked form with
+// every lane kept compiles to the same instruction.
+inline __m512i PermuteBytes(__m512i index, __m512i table) {
+  return _mm512_maskz_permutexvar_epi8(~__mmask64{0}, index, table);
+}
+
 // Bytes [begin, begin + 64) of the plane's [0, plane_bytes), as a load mask.
 inline __mmask64 PlaneBytes(int begin, int plane_bytes) {
   const int lo = begin < 0 ? -begin : 0, hi = plane_bytes - begin;
@@ -408,7 +415,7 @@ template <int V>
   code = _mm512_mask_add_epi8(code, _mm512_movepi8_mask(code),
                               _mm512_and_si512(code, _mm512_set1_epi8(7)), _mm512_set1_epi8(kAppearanceBox0));
   if (!see_through_walls) {
-    const __m512i opaque = _mm512_permutexvar_epi8(code, Load64(t.opaque));
+    const __m512i opaque = PermuteBytes(code, Load64(t.opaque));
     const uint64_t transparent = _mm512_testn_epi8_mask(opaque, opaque);
     uint64_t visible = 0;
     uint32_t seeds = 1u << kH;
@@ -421,7 +428,7 @@ template <int V>
   code = _mm512_mask_set1_epi8(code, uint64_t{1} << (kH * V + V - 1), static_cast<char>(Appearance(carrying)));
   const __m512i triple_lo = Load64(t.triple), triple_hi = Load64(t.triple + 64);
   for (int q = 0; 64 * q < kBytes; ++q) {
-    const __m512i cell = _mm512_permutexvar_epi8(Load64(t.cell_of[q]), code);
+    const __m512i cell = PermuteBytes(Load64(t.cell_of[q]), code);
     const __m512i index = _mm512_add_epi8(cell, Load64(t.part_of[q]));
     const __m512i bytes = _mm512_permutex2var_epi8(triple_lo, index, triple_hi);
     const int left = kBytes - 64 * q;

@@ -7,7 +7,9 @@
 namespace gridppo::engine {
 
 struct MemoryRules : PlainRules {
-  static uint8_t BeforeStep(const CellEnv&, uint8_t action, Before&) { return action == kPickup ? kToggle : action; }
+  static uint8_t BeforeStep(const CellEnv&, uint8_t action, Before&) {
+    return action == kPickup ? static_cast<uint8_t>(kToggle) : action;
+  }
   static void AfterStep(const CellEnv& e, uint8_t, const Before&, Transition& t) {
     if (*e.x == e.state->target_x && *e.y == e.state->target_y) {
       t.reward = e.GoalReward();
