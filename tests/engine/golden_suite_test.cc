@@ -74,30 +74,7 @@ TEST(GoldenSuite, BatchedEnvMatchesTracesWithAutoReset) {
     for (const Trace& t : ReadGoldenTraces(path)) {
       if (FamilyOf(*t.task) == Family::kDynamicObstacles) continue;
       SCOPED_TRACE(t.id + " " + id);
-      BatchedEnv env(TraceConfig(t), 1, 7);
-      env.SetTaskLayout(0, t.initial);
-      ASSERT_EQ(std::vector<uint8_t>(env.obs().begin(), env.obs().end()), t.steps[0].obs);
-      for (size_t k = 0; k < t.actions.size(); ++k) {
-        const uint8_t a = t.actions[k];
-        env.Step(std::span<const uint8_t>(&a, 1));
-        const TraceStep& want = t.steps[k + 1];
-        ASSERT_EQ(env.terminated()[0], want.terminated) << k;
-        ASSERT_EQ(env.truncated()[0], want.truncated) << k;
-        ASSERT_EQ(env.reward()[0], want.reward) << k;
-        if (!(want.terminated || want.truncated)) {
-          ASSERT_EQ(std::vector<uint8_t>(env.obs().begin(), env.obs().end()), want.obs) << k;
-          ASSERT_EQ(env.agent_x(0), want.x);
-          ASSERT_EQ(env.agent_y(0), want.y);
-          ASSERT_EQ(env.agent_dir(0), want.dir);
-        } else {
-          ASSERT_EQ(k + 1, t.actions.size());
-          ASSERT_EQ(std::vector<uint8_t>(env.terminal_obs().begin(), env.terminal_obs().end()), want.obs);
-          EXPECT_EQ(env.episode_return()[0], want.reward);
-          EXPECT_EQ(env.episode_length()[0], static_cast<int>(k + 1));
-          EXPECT_EQ(env.episode_index(0), 1u);
-          EXPECT_EQ(env.task_layout(0), GenerateTaskLayout(*t.task, 7, 0, 1));
-        }
-      }
+      ExpectFacadeReplays(t);
     }
   }
 }

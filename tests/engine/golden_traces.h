@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "engine/batched_env.h"
+#include "engine/task_layout.h"
 #include "engine/trace.h"
 
 namespace gridppo::engine {
@@ -58,6 +60,38 @@ inline void ExpectStepsMatch(const Trace& t, const std::vector<TraceStep>& got) 
     EXPECT_EQ(got[k].carries_box, want.carries_box);
     EXPECT_EQ(got[k].carrying_contains, want.carrying_contains);
     EXPECT_EQ(got[k].obstacles, want.obstacles);
+  }
+}
+
+// The facade (BatchedEnv::Step, auto-reset) on a trace's actions from its initial layout: every step's obs, pose,
+// carried flag, reward and flags as recorded, then on the last step the terminal obs, the episode's stats and the
+// next episode's generated layout (episode 1 of env 0, seed 7).
+inline void ExpectFacadeReplays(const Trace& t) {
+  BatchedEnv env(TraceConfig(t), 1, 7);
+  env.SetTaskLayout(0, t.initial);
+  ASSERT_EQ(std::vector<uint8_t>(env.obs().begin(), env.obs().end()), t.steps[0].obs);
+  for (size_t k = 0; k < t.actions.size(); ++k) {
+    const uint8_t a = t.actions[k];
+    env.Step(std::span<const uint8_t>(&a, 1));
+    const TraceStep& want = t.steps[k + 1];
+    ASSERT_EQ(env.terminated()[0], want.terminated) << k;
+    ASSERT_EQ(env.truncated()[0], want.truncated) << k;
+    ASSERT_EQ(env.reward()[0], want.reward) << k;
+    if (!(want.terminated || want.truncated)) {
+      ASSERT_EQ(std::vector<uint8_t>(env.obs().begin(), env.obs().end()), want.obs) << k;
+      ASSERT_EQ(env.agent_x(0), want.x);
+      ASSERT_EQ(env.agent_y(0), want.y);
+      ASSERT_EQ(env.agent_dir(0), want.dir);
+      ASSERT_EQ(env.carrying(0) != kCellEmpty, want.carrying.has_value());
+    } else {
+      ASSERT_EQ(k + 1, t.actions.size());
+      ASSERT_EQ(std::vector<uint8_t>(env.terminal_obs().begin(), env.terminal_obs().end()), want.obs);
+      EXPECT_EQ(env.episode_return()[0], want.reward);
+      EXPECT_EQ(env.episode_length()[0], static_cast<int>(k + 1));
+      EXPECT_EQ(env.episode_index(0), 1u);
+      EXPECT_EQ(env.carrying(0), kCellEmpty);
+      EXPECT_EQ(env.task_layout(0), GenerateTaskLayout(*t.task, 7, 0, 1));
+    }
   }
 }
 
