@@ -6,7 +6,7 @@ add_library(gridppo_engine
   parallel_for.cc render.cc host_probe.cc shortest_path.cc state_check.cc step.cc slot_ring.cc task.cc task_layout.cc
   trace.cc worker_team.cc
   # The task families (tasks/README.md): one layout generator per family, one header of rules per overridden step.
-  tasks/blocked_unlock_pickup.cc tasks/crossing.cc tasks/dist_shift.cc tasks/door_key.cc tasks/dynamic_obstacles.cc
+  tasks/crossing.cc tasks/dist_shift.cc tasks/door_key.cc tasks/dynamic_obstacles.cc
   tasks/empty.cc tasks/fetch.cc tasks/four_rooms.cc tasks/go_to_door.cc tasks/go_to_object.cc tasks/key_corridor.cc
   tasks/lava_gap.cc tasks/locked_room.cc tasks/memory.cc tasks/multi_room.cc tasks/obstructed_maze.cc
   tasks/playground.cc tasks/put_near.cc tasks/red_blue_doors.cc tasks/room_grid.cc tasks/unlock.cc tasks/unlock_pickup.cc)

@@ -26,7 +26,7 @@ TaskLayout GenerateLockedRoom(const TaskSpec& spec, Draws& d);        // locked_
 TaskLayout GenerateKeyCorridor(const TaskSpec& spec, Draws& d);       // key_corridor.cc
 TaskLayout GenerateUnlock(const TaskSpec& spec, Draws& d);            // unlock.cc
 TaskLayout GenerateUnlockPickup(const TaskSpec& spec, Draws& d);      // unlock_pickup.cc
-TaskLayout GenerateBlockedUnlockPickup(const TaskSpec& spec, Draws& d);  // blocked_unlock_pickup.cc
+TaskLayout GenerateBlockedUnlockPickup(const TaskSpec& spec, Draws& d);  // unlock_pickup.cc
 TaskLayout GenerateObstructedMaze(const TaskSpec& spec, Draws& d);    // obstructed_maze.cc
 TaskLayout GeneratePlayground(const TaskSpec& spec, Draws& d);        // playground.cc
 
