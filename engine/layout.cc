@@ -3,6 +3,7 @@
 #include "engine/layout.h"
 
 #include <Random123/philox.h>
+#include <fmt/format.h>
 
 #include <bit>
 #include <cmath>
@@ -17,6 +18,14 @@ int Layout::CountInnerWalls() const {
   for (int y = 1; y < size - 1; ++y)
     for (int x = 1; x < size - 1; ++x) n += IsWall(x, y);
   return n;
+}
+
+std::string InnerWallError(int size, int64_t x, int64_t y) {
+  const int64_t lo = 1, hi = size - 2;
+  if (x < lo || x > hi || y < lo || y > hi) return fmt::format("[{}, {}] is outside {}..{}", x, y, lo, hi);
+  if (x == 1 && y == 1) return fmt::format("[{}, {}] is on the start", x, y);
+  if (x == hi && y == hi) return fmt::format("[{}, {}] is on the goal", x, y);
+  return {};
 }
 
 Layout EmptyLayout(int size) {

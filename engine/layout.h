@@ -4,6 +4,7 @@
 #include <array>
 #include <cassert>
 #include <cstdint>
+#include <string>
 
 #include "engine/env_config.h"
 
@@ -32,6 +33,11 @@ struct Layout {
 
 // A grid of the given size with only the border ring walled.
 Layout EmptyLayout(int size);
+
+// Why a user's inner wall at (x, y) cannot stand in a layout of this size, or "" when it can: outside the inner
+// cells, on the start (1, 1) or on the goal (size - 2, size - 2). Every loader of user walls asks this one question
+// (trace files, Python's set_layout), so a layout one accepts the other accepts too.
+std::string InnerWallError(int size, int64_t x, int64_t y);
 
 // The study's layout: border walls; each inner cell except start (1,1) and goal (size-2, size-2) is a wall with
 // probability config.wall_prob, cells visited x-major (x outer, y inner). Pure: depends only on the arguments.

@@ -109,12 +109,6 @@ TraceStep ParseStep(const Json& s, int k, int line, int obs_size, bool with_carr
   return step;
 }
 
-std::pair<int, int> PairAt(const Json& obj, const char* name, int line) {
-  const Json& v = Field(obj, name, line);
-  if (!v.is_array() || v.size() != 2) Fail(line, fmt::format("{} must be [x, y]", name));
-  return {IntAt(v[0], fmt::format("{}[0]", name), line), IntAt(v[1], fmt::format("{}[1]", name), line)};
-}
-
 // The code of an object a state names, or a message for one the engine does not model.
 uint8_t CodeOf(const Triple& t, const std::string& where, int line) {
   const auto code = CellFromTriple(t[0], t[1], t[2]);
@@ -598,7 +592,6 @@ Trace ParseTraceLine(std::string_view text, int line, const EnvConfig& config) {
     t.see_through_walls = it->get<bool>();
   }
   if (j.contains("env_id")) return ParseTaskTrace(j, line, std::move(t));
-  const int lo = 1, hi = config.size - 2;
   const Json& walls = Field(j, "walls", line);
   if (!walls.is_array()) Fail(line, "walls must be an array of [x, y] pairs");
   for (size_t k = 0; k < walls.size(); ++k) {
@@ -607,11 +600,9 @@ Trace ParseTraceLine(std::string_view text, int line, const EnvConfig& config) {
       Fail(line, fmt::format("walls[{}] = {} must be a pair of integers [x, y]", k, w.dump()));
     }
     const int64_t x = w[0].get<int64_t>(), y = w[1].get<int64_t>();
-    if (x < lo || x > hi || y < lo || y > hi) {
-      Fail(line, fmt::format("walls[{}] = [{}, {}] is outside {}..{}", k, x, y, lo, hi));
+    if (const std::string why = InnerWallError(config.size, x, y); !why.empty()) {
+      Fail(line, fmt::format("walls[{}] = {}", k, why));
     }
-    if (x == 1 && y == 1) Fail(line, fmt::format("walls[{}] = [{}, {}] is on the start", k, x, y));
-    if (x == hi && y == hi) Fail(line, fmt::format("walls[{}] = [{}, {}] is on the goal", k, x, y));
     t.walls.emplace_back(static_cast<int>(x), static_cast<int>(y));
   }
   t.actions = ParseActions(j, line);

@@ -5,7 +5,7 @@ pybind11_add_module(_gridppo NO_EXTRAS module.cc training.cc vector_env.cc)
 target_link_libraries(_gridppo PRIVATE gridppo::tools gridppo_flags)
 set_target_properties(_gridppo PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/gridppo)
 
-set(GRIDPPO_PY_SOURCES __init__.py overrides.py sb3.py spaces.py training.py vector_env.py)
+set(GRIDPPO_PY_SOURCES __init__.py env_errors.py overrides.py sb3.py sb3_vec_env.py spaces.py training.py vector_env.py)
 foreach(f ${GRIDPPO_PY_SOURCES})
   configure_file(gridppo/${f} ${CMAKE_CURRENT_BINARY_DIR}/gridppo/${f} COPYONLY)
 endforeach()

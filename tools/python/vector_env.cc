@@ -1,6 +1,6 @@
 // _VectorEnv: Python actions -> checked into a uint8 buffer -> engine::BatchedEnv::Step (GIL released, in the env's
-// own TBB arena) -> the engine's obs, flags and terminal obs exposed as read-only numpy views; rewards widened to
-// float32 once per step. The Python wrapper (gridppo/vector_env.py) copies them or hands the views out.
+// own TBB arena) -> the engine's obs, rewards (float64, Minigrid's), flags and terminal obs exposed as read-only
+// numpy views. The Python wrapper (gridppo/vector_env.py) copies them or hands the views out.
 //
 // Bad actions are rejected before anything moves, so a failed step leaves every env exactly where it was.
 //
@@ -53,13 +53,25 @@ class NativeVectorEnv {
     Build(num_envs, seed);
   }
 
-  // gymnasium's reset(seed=...): a new seed restarts every env's layout stream from episode 0.
+  // gymnasium's reset(seed=...): a new seed restarts every env's layout stream from episode 0. Without a seed,
+  // the first reset after a build gives episode 0 (the construction seed's), and every later one starts each env's
+  // next episode of its stream, as a seedless Minigrid reset draws a new layout.
   void Reset(std::optional<uint64_t> seed) {
     if (seed) {
       Build(env_->num_envs(), *seed);
-      return;
+    } else if (!started_) {
+      Run([&] { env_->Reset(); });
+    } else {
+      std::vector<int> all(static_cast<size_t>(env_->num_envs()));
+      for (int e = 0; e < env_->num_envs(); ++e) all[static_cast<size_t>(e)] = e;
+      Run([&] { env_->ResetEnvs(all); });
     }
-    Run([&] { env_->Reset(); });
+    started_ = true;
+  }
+  // The listed envs start their next episode (SB3's env_method("reset", indices=...)); the others go on.
+  void ResetEnvs(const std::vector<int>& indices) {
+    for (int i : indices) CheckIndex(i);
+    Run([&] { env_->ResetEnvs(indices); });
   }
 
   // Returns whether any episode ended in this step (so the wrapper builds final_observation only then).
@@ -87,13 +99,9 @@ class NativeVectorEnv {
     }
     py::gil_scoped_release release;
     Run([&] { env_->Step(actions_); });
-    const auto reward = env_->reward();
     const auto terminated = env_->terminated(), truncated = env_->truncated();
     uint8_t any_done = 0;
-    for (int e = 0; e < n; ++e) {
-      reward_f32_[e] = static_cast<float>(reward[e]);
-      any_done |= terminated[e] | truncated[e];
-    }
+    for (int e = 0; e < n; ++e) any_done |= terminated[e] | truncated[e];
     return any_done != 0;
   }
 
@@ -158,7 +166,9 @@ class NativeVectorEnv {
     if (!env_->config().IsCellTask()) throw py::value_error("get_state reads a Minigrid task's state");
     return engine::FormatTaskState(env_->config().task, env_->task_layout(index));
   }
-  py::array Reward(py::handle self) { return View(py::dtype::of<float>(), {env_->num_envs()}, reward_f32_.data(), self); }
+  py::array Reward(py::handle self) {
+    return View(py::dtype::of<double>(), {env_->num_envs()}, env_->reward().data(), self);
+  }
   // The engine's 0/1 bytes, read as numpy bool (same size, same values).
   py::array Terminated(py::handle self) {
     return View(py::dtype::of<bool>(), {env_->num_envs()}, env_->terminated().data(), self);
@@ -185,9 +195,10 @@ class NativeVectorEnv {
     CheckIndex(index);
     if (env_->config().IsCellTask()) throw py::value_error("set_layout replays RobotToExit walls only");
     engine::Layout layout = engine::EmptyLayout(config_.size);
-    for (auto [x, y] : walls) {
-      if (x < 1 || y < 1 || x > config_.size - 2 || y > config_.size - 2) {
-        throw py::value_error(fmt::format("wall ({}, {}) is outside the inner cells 1..{}", x, y, config_.size - 2));
+    for (size_t k = 0; k < walls.size(); ++k) {
+      const auto [x, y] = walls[k];
+      if (const std::string why = engine::InnerWallError(config_.size, x, y); !why.empty()) {
+        throw py::value_error(fmt::format("walls[{}] = {}", k, why));
       }
       layout.SetWall(x, y, true);
     }
@@ -209,7 +220,7 @@ class NativeVectorEnv {
   void Build(int num_envs, uint64_t seed) {
     env_ = std::make_unique<engine::BatchedEnv>(config_, num_envs, seed);
     actions_.assign(num_envs, 0);
-    reward_f32_.assign(num_envs, 0.f);
+    started_ = false;
   }
   // Copies the caller's actions into actions_, or throws naming the first bad one (nothing is stepped then). The
   // common case is one branch-free pass the compiler vectorizes; only a failure looks for the culprit.
@@ -233,8 +244,8 @@ class NativeVectorEnv {
     if (!any_bad) return;
     for (py::ssize_t e = 0; e < n; ++e) {
       if (bad(v[e])) {
-        throw py::value_error(fmt::format("actions[{}] = {} is not an action (0..{})", e, static_cast<int64_t>(v[e]),
-                                          engine::kNumActions - 1));
+        // In the caller's own type: a uint64 2^64 - 1 is that, not -1.
+        throw py::value_error(fmt::format("actions[{}] = {} is not an action (0..{})", e, +v[e], engine::kNumActions - 1));
       }
     }
   }
@@ -269,7 +280,7 @@ class NativeVectorEnv {
   std::unique_ptr<tbb::task_arena> arena_;
   std::unique_ptr<engine::BatchedEnv> env_;
   std::vector<uint8_t> actions_;
-  std::vector<float> reward_f32_;
+  bool started_ = false;  // whether a reset has run since the last build
 };
 
 }  // namespace
@@ -279,6 +290,7 @@ void RegisterVectorEnv(py::module_& m) {
       .def(py::init<int, uint64_t, int, const std::vector<std::string>&>(), py::arg("num_envs"), py::arg("seed"),
            py::arg("threads"), py::arg("overrides"))
       .def("reset", &NativeVectorEnv::Reset, py::arg("seed") = py::none())
+      .def("reset_envs", &NativeVectorEnv::ResetEnvs, py::arg("indices"))
       .def("step", &NativeVectorEnv::Step, py::arg("actions"))
       .def_property_readonly("obs", [](py::object self) { return self.cast<NativeVectorEnv&>().Obs(self); })
       .def_property_readonly("terminal_obs",

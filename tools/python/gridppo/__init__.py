@@ -11,12 +11,15 @@ PPO/OPPO+ trainer, evaluator and checkpoints.
 
 Errors: ValueError for a bad argument, key or value (the CLI's message, "did you mean" included);
 FileNotFoundError for a missing run or file; gridppo.FileError (an OSError) for a corrupt one; gridppo.WriteError
-for a file that cannot be written; gridppo.NonFiniteError for a diverged run; gridppo.Error is their root.
+for a file that cannot be written; gridppo.NonFiniteError for a diverged run; gridppo.ResetNeeded (step before
+reset) and gridppo.ClosedEnvironmentError (a call after close), also gymnasium's classes of those names where
+gymnasium is importable; gridppo.Error is their root.
 """
 from ._gridppo import Error, FileError, NonFiniteError, WriteError
+from .env_errors import ClosedEnvironmentError, ResetNeeded
 from .training import Policy, RunResult, evaluate, load_checkpoint, train
 from .vector_env import VectorEnv, tasks
 from . import sb3
 
 __all__ = ["VectorEnv", "tasks", "train", "evaluate", "load_checkpoint", "Policy", "RunResult", "Error", "FileError",
-           "WriteError", "NonFiniteError", "sb3"]
+           "WriteError", "NonFiniteError", "ResetNeeded", "ClosedEnvironmentError", "sb3"]

@@ -1,11 +1,16 @@
 """gridppo.VectorEnv: the C++ batched engine behind gymnasium 0.29's vector-env API.
 
     actions [N] int -> _VectorEnv.step (checked, GIL released) -> obs uint8 [N, 7, 7, 3] (Minigrid's "image"),
-    reward float32 [N], terminated / truncated bool [N], info (final_observation where an episode ended, the
-    mission where one began)
+    reward float64 [N] (Minigrid's), terminated / truncated bool [N], info (final_observation where an episode
+    ended, the mission where one began)
 
-Autoreset is gymnasium 0.29's: the step that ends an episode returns the next episode's first obs, and the ended
-episode's last obs is in info["final_observation"][i] (with info["_final_observation"][i] True).
+Autoreset is gymnasium 0.29's, "same step" in gymnasium 1.x's names: the step that ends an episode returns the next
+episode's first obs, and the ended episode's last obs is in info["final_observation"][i] (with
+info["_final_observation"][i] True).
+
+Seeds: VectorEnv(n, seed=s) and reset(seed=s) give env i the layout stream (s, i), as gymnasium's reset(seed=s)
+seeds env i with s + i; a seedless reset starts every env's next episode of its stream. The order is gymnasium's:
+step() before the first reset() raises ResetNeeded, and every call after close() ClosedEnvironmentError.
 
 Missions: info["mission"][i] is Minigrid's env.mission string of every env that began an episode (all of them on
 reset; info["_mission"] marks which), env.missions() gives them all, and env.mission_ints the compact encoding a
@@ -18,12 +23,30 @@ import numpy as np
 
 from . import _gridppo
 from . import spaces
+from .env_errors import ClosedEnvironmentError, ResetNeeded
 from .overrides import override_strings
 
 _gym = spaces.gymnasium()
 _Base = _gym.vector.VectorEnv if _gym else object
 
+SEED_MAX = 2**63 - 1  # the CLI's --seed range
+# The methods that act on one env, by its index first: call() and SB3's env_method run them per env.
+PER_ENV_METHODS = ("render", "get_state", "set_state", "agent_state", "set_layout")
 
+
+def check_seed(value, name="seed"):
+    """An int in [0, SEED_MAX] (numpy integers too), or ValueError with the CLI's message."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{name} must be an integer in [0, {SEED_MAX}] (got {value!r})")
+    if not 0 <= int(value) <= SEED_MAX:
+        raise ValueError(f"{name} must be an integer in [0, {SEED_MAX}] (got {int(value)})")
+    return int(value)
+
+
+def _autoreset_mode():
+    """gymnasium 1.x's AutoresetMode.SAME_STEP where it exists, else its value."""
+    mode = getattr(getattr(_gym, "vector", None), "AutoresetMode", None)
+    return mode.SAME_STEP if mode is not None else "SameStep"
 
 
 class VectorEnv(_Base):
@@ -38,12 +61,16 @@ class VectorEnv(_Base):
     are valid until the next step() or reset() call, which overwrites them in place.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "autoreset_mode": "next_step"}
+    metadata = {"render_modes": ["rgb_array"], "autoreset_mode": _autoreset_mode()}
 
     def __init__(self, num_envs, *, seed=0, threads=0, copy=True, obs_mode="image", **env_config):
         if obs_mode not in ("image", "dict"):
             raise ValueError(f"obs_mode must be 'image' or 'dict' (got {obs_mode!r})")
-        self._env = _gridppo._VectorEnv(int(num_envs), int(seed), int(threads),
+        if isinstance(num_envs, (bool, np.bool_)) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs must be a positive integer (got {num_envs!r})")
+        if isinstance(threads, (bool, np.bool_)) or not isinstance(threads, (int, np.integer)):
+            raise ValueError(f"threads must be an integer (got {threads!r})")
+        self._env = _gridppo._VectorEnv(int(num_envs), check_seed(seed), int(threads),
                                         override_strings(env_config, "env."))
         self.num_envs = int(num_envs)
         self.copy = bool(copy)
@@ -68,6 +95,9 @@ class VectorEnv(_Base):
                                       spaces.box(0, 255, (self.num_envs, v, v, 3), np.uint8))
         self.action_space = spaces.multi_discrete([7] * self.num_envs)
         self.closed = False
+        self._needs_reset = True
+        self._pending_actions = None
+        self._pending_reset = None
         self._views()
 
     def _views(self):
@@ -95,16 +125,79 @@ class VectorEnv(_Base):
             missions[i] = m
         return {"mission": missions, "_mission": began.copy()}
 
-    def reset(self, *, seed=None, options=None):
-        """-> (obs, info). A seed restarts every env's layout stream from its first episode."""
-        self._env.reset(None if seed is None else int(seed))
+    def _open(self):
+        if self.closed:
+            raise ClosedEnvironmentError(f"{self!r} is closed: make a new env")
+        return self._env
+
+    def _batch_seed(self, seed):
+        """reset's seed as the batch's: None, an int, or gymnasium's per-env list, which gridppo takes where it is
+        [s, s + 1, ..., s + N - 1] (what reset(seed=s) gives) or all None."""
+        if seed is None:
+            return None
+        if not isinstance(seed, (list, tuple, np.ndarray)):
+            return check_seed(seed)
+        seeds = list(seed)
+        if len(seeds) != self.num_envs:
+            raise ValueError(f"seed must be an int or a list of {self.num_envs} seeds, one per env (got {len(seeds)})")
+        if all(v is None for v in seeds):
+            return None
+        first = check_seed(seeds[0], "seed[0]")
+        for i, v in enumerate(seeds):
+            if v is None or check_seed(v, f"seed[{i}]") != first + i:
+                raise ValueError(
+                    f"seed[{i}] = {v!r}: gridppo seeds the batch, so a seed list must be [s, s + 1, ..., "
+                    f"s + {self.num_envs - 1}] (env i then draws from (s, i), as gymnasium's reset(seed=s) seeds "
+                    f"env i with s + i); pass seed={first} for that")
+        return first
+
+    @staticmethod
+    def _check_options(options):
+        if options is None or (isinstance(options, dict) and not options):
+            return
+        if not isinstance(options, dict):
+            raise ValueError(f"options must be a dict or None (got {type(options).__name__})")
+        raise ValueError(f"reset options {sorted(map(str, options))} are not supported: a Minigrid env's reset "
+                         "takes none")
+
+    def reset_async(self, seed=None, options=None):
+        """gymnasium's first half of reset(): the arguments are checked here, before anything changes."""
+        self._open()
+        self._check_options(options)
+        self._pending_reset = (self._batch_seed(seed),)
+
+    def reset_wait(self, seed=None, options=None):
+        """-> (obs, info): the reset reset_async asked for."""
+        env = self._open()
+        if self._pending_reset is None:
+            raise RuntimeError("reset_wait() must follow reset_async()")
+        (batch_seed,), self._pending_reset = self._pending_reset, None
+        env.reset(batch_seed)
+        self._needs_reset = False
         self._views()
         return self._observation(), self._mission_info(np.ones(self.num_envs, dtype=bool))
 
-    def step(self, actions):
-        """actions: int array [num_envs] in 0..6 -> (obs, reward, terminated, truncated, info)."""
+    def reset(self, *, seed=None, options=None):
+        """-> (obs, info). A seed restarts every env's layout stream from its first episode; without one, every env
+        starts its next episode (the first reset gives episode 0 of the construction seed)."""
+        self.reset_async(seed=seed, options=options)
+        return self.reset_wait(seed=seed, options=options)
+
+    def step_async(self, actions):
+        """gymnasium's first half of step(): the actions wait for step_wait()."""
+        self._open()
+        if self._needs_reset:
+            raise ResetNeeded("Cannot call step() before calling reset()")
+        self._pending_actions = actions
+
+    def step_wait(self):
+        """-> (obs, reward, terminated, truncated, info) of the actions step_async took."""
+        env = self._open()
+        if self._pending_actions is None:
+            raise RuntimeError("step_wait() must follow step_async()")
+        actions, self._pending_actions = self._pending_actions, None
         info = {}
-        if self._env.step(actions):
+        if env.step(actions):
             done = self._terminated | self._truncated
             idx = done.nonzero()[0]
             final_obs = np.empty(self.num_envs, dtype=object)
@@ -119,9 +212,46 @@ class VectorEnv(_Base):
         return (self._observation(), self._out(self._reward), self._out(self._terminated),
                 self._out(self._truncated), info)
 
+    def step(self, actions):
+        """actions: int array [num_envs] in 0..6 -> (obs, reward, terminated, truncated, info)."""
+        self.step_async(actions)
+        return self.step_wait()
+
+    def reset_envs(self, indices):
+        """The listed envs start their next episode; the others go on. -> every env's obs."""
+        self._open().reset_envs([int(i) for i in indices])
+        return self._observation()
+
+    def call(self, name, *args, **kwargs):
+        """gymnasium's call: a tuple with one result per env. A per-env method (render, get_state, set_state,
+        agent_state, set_layout) runs with each env's index first; an attribute gives its value for every env."""
+        self._open()
+        attr = getattr(self, name)
+        if not callable(attr):
+            return tuple(attr for _ in range(self.num_envs))
+        if name not in PER_ENV_METHODS:
+            raise ValueError(f"call({name!r}): not a per-env method; those are {', '.join(PER_ENV_METHODS)}")
+        return tuple(attr(i, *args, **kwargs) for i in range(self.num_envs))
+
+    def get_attr(self, name):
+        """gymnasium's get_attr: the attribute's value for every env, as a tuple."""
+        return self.call(name)
+
+    def set_attr(self, name, values):
+        """gymnasium's set_attr: one value, or a list of one per env. gridppo's attributes are the batch's, so the
+        values must be equal."""
+        self._open()
+        if isinstance(values, (list, tuple)):
+            if len(values) != self.num_envs:
+                raise ValueError(f"set_attr({name!r}) takes one value or {self.num_envs} (got {len(values)})")
+            if any(v != values[0] for v in values):
+                raise ValueError(f"set_attr({name!r}): the envs share one value of each attribute (got {values!r})")
+            values = values[0]
+        setattr(self, name, values)
+
     def missions(self):
         """Minigrid's env.mission of every env, as a list of strings."""
-        return self._env.missions(list(range(self.num_envs)))
+        return self._open().missions(list(range(self.num_envs)))
 
     @property
     def mission_ints(self):
@@ -137,53 +267,60 @@ class VectorEnv(_Base):
         is then left as it was."""
         state = dict(state)
         step_count = int(state.pop("step_count", 0))
-        self._env.set_state(int(index), json.dumps(state, default=_jsonable), step_count)
+        self._open().set_state(int(index), json.dumps(state, default=_jsonable), step_count)
+        self._needs_reset = False
         return self._observation()
 
     def get_state(self, index):
         """Env `index`'s state in set_state's format (grid, objects, agent, carrying, mission, env_extras)."""
-        return json.loads(self._env.get_state(int(index)))
+        return json.loads(self._open().get_state(int(index)))
 
     def render(self, index=0):
         """An RGB uint8 [H, W, 3] frame of env `index`, as `gridppo render` draws it."""
-        return self._env.render(int(index))
+        return self._open().render(int(index))
 
     def set_layout(self, index, walls):
         """Replay: env `index` restarts its episode with these inner walls [(x, y), ...]; -> every env's obs."""
-        self._env.set_layout(int(index), [tuple(w) for w in walls])
+        self._open().set_layout(int(index), [tuple(w) for w in walls])
+        self._needs_reset = False
         return self._obs.copy()
 
     def agent_state(self, index):
         """((x, y), dir) of env `index`."""
-        return self._env.agent_state(int(index))
+        return self._open().agent_state(int(index))
 
     @property
     def max_steps(self):
         """The episode step limit in force (a Minigrid task's own unless env.max_steps overrides it)."""
-        return self._env.max_steps
+        return self._open().max_steps
 
     @property
     def size(self):
         """The grid's longer side, border included (RobotToExit's env.size)."""
-        return self._env.size
+        return self._open().size
 
     @property
     def width(self):
-        return self._env.width
+        return self._open().width
 
     @property
     def height(self):
-        return self._env.height
+        return self._open().height
 
     @property
     def task(self):
         """The task id."""
-        return self._env.task
+        return self._open().task
 
     def close(self, **kwargs):
-        self.closed = True
+        """Frees the engine; any later call raises ClosedEnvironmentError (views handed out stay readable)."""
+        if not self.closed:
+            self.closed = True
+            self._env = None
 
     def __repr__(self):
+        if self.closed:
+            return f"gridppo.VectorEnv({self.num_envs}, closed)"
         return f"gridppo.VectorEnv({self.num_envs}, task={self.task!r})"
 
 
