@@ -11,7 +11,9 @@ add_library(gridppo::ppo ALIAS gridppo_ppo)
 # Presets are TOML data files compiled into the library as strings (ppo/preset_registry.h); nothing is read from
 # disk at run time. The list travels '|'-separated because a ';' list would split into several arguments.
 set(GRIDPPO_PRESET_NAMES
-  crossing-ppo.toml doorkey8-ppo.toml empty8-ppo.toml fourrooms-ppo.toml lavagap-ppo.toml
+  crossing-ppo.toml doorkey-ppo.toml doorkey8-ppo.toml dynamic-obstacles-ppo.toml empty-ppo.toml empty8-ppo.toml
+  fourrooms-ppo.toml gotodoor-ppo.toml keycorridor-ppo.toml lavagap-ppo.toml multiroom-ppo.toml redbluedoors-ppo.toml
+  unlock-ppo.toml
   phase1-vanilla.toml phase1.toml phase2.toml phase3-literal.toml phase3-published.toml phase3.toml
   phase4-literal.toml phase4-long.toml phase4-published.toml phase4.toml)
 list(TRANSFORM GRIDPPO_PRESET_NAMES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/presets/ OUTPUT_VARIABLE GRIDPPO_PRESET_FILES)

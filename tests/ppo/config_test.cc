@@ -102,9 +102,10 @@ TEST(ConfigErrorTest, MalformedOverride) {
 
 TEST(ConfigErrorTest, UnknownPresetListsTheValidOnes) {
   EXPECT_EQ(LoadError("phase9", std::nullopt, {}),
-            "unknown preset 'phase9' (valid: crossing-ppo, doorkey8-ppo, empty8-ppo, fourrooms-ppo, lavagap-ppo, "
-            "phase1, phase1-vanilla, phase2, phase3, phase3-literal, phase3-published, phase4, phase4-literal, "
-            "phase4-long, phase4-published)");
+            "unknown preset 'phase9' (valid: crossing-ppo, doorkey-ppo, doorkey8-ppo, dynamic-obstacles-ppo, "
+            "empty-ppo, empty8-ppo, fourrooms-ppo, gotodoor-ppo, keycorridor-ppo, lavagap-ppo, multiroom-ppo, phase1, "
+            "phase1-vanilla, phase2, phase3, phase3-literal, phase3-published, phase4, phase4-literal, phase4-long, "
+            "phase4-published, redbluedoors-ppo, unlock-ppo)");
 }
 
 TEST(ConfigErrorTest, CrossFieldRules) {
@@ -389,7 +390,7 @@ TEST(PresetTest, Phase4LongIsPhase4OverFourTimesTheSteps) {
 }
 
 TEST(PresetTest, EveryPresetSetsEveryKeyAndCommentsEveryLine) {
-  ASSERT_EQ(PresetSources().size(), 15u);
+  ASSERT_EQ(PresetSources().size(), 23u);
   for (const PresetSource& p : PresetSources()) {
     std::istringstream lines{std::string(p.toml)};
     std::set<std::string> keys;

@@ -47,9 +47,10 @@ TEST(CliErrors, BadTypeAndOutOfRangeNameTheKey) {
       {"train --set ppo.n_epochs=abc --print-config", "ppo.n_epochs must be an integer (got \"abc\")"},
       {"train --set env.wall_prob=1.5 --print-config", "env.wall_prob must be in [0, 1] (got 1.5)"},
       {"train --preset phase9 --print-config",
-       "unknown preset 'phase9' (valid: crossing-ppo, doorkey8-ppo, empty8-ppo, fourrooms-ppo, lavagap-ppo, "
-       "phase1, phase1-vanilla, phase2, phase3, phase3-literal, phase3-published, phase4, phase4-literal, "
-       "phase4-long, phase4-published)"},
+       "unknown preset 'phase9' (valid: crossing-ppo, doorkey-ppo, doorkey8-ppo, dynamic-obstacles-ppo, "
+       "empty-ppo, empty8-ppo, fourrooms-ppo, gotodoor-ppo, keycorridor-ppo, lavagap-ppo, multiroom-ppo, phase1, "
+       "phase1-vanilla, phase2, phase3, phase3-literal, phase3-published, phase4, phase4-literal, phase4-long, "
+       "phase4-published, redbluedoors-ppo, unlock-ppo)"},
       {"render --seed 1 --tile-px 2", "--tile-px: must be an integer in [4, 256] (got 2)"},
       {"render --checkpoint x --episodes 0", "--episodes: must be an integer in [1, 100] (got 0)"},
       {"reproduce --seeds 0", "--seeds: must be an integer in [1, 1000] (got 0)"},
