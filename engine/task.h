@@ -89,6 +89,10 @@ std::string_view FamilyName(Family f);
 // door, key, ball, box.
 uint32_t TaskObjectTypes(Task task);
 
+// The size of the task's action space: Minigrid's Discrete(7), but Dynamic-Obstacles' Discrete(3) (left, right,
+// forward; its step maps the others to left, so an env still takes all 7). A policy acts over this many.
+inline int TaskActionCount(Task t) { return FamilyOf(t) == Family::kDynamicObstacles ? 3 : 7; }
+
 // Whether the family's episodes carry a TaskState (a mission with parameters, a target, obstacles): every family
 // but those whose step is MiniGridEnv.step's and whose mission is one fixed string.
 constexpr bool FamilyKeepsState(Family f) {

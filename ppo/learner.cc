@@ -13,6 +13,7 @@
 #include <string>
 #include <tuple>
 
+#include "engine/task.h"
 #include "engine/rng_domains.h"
 #include "nn/clip_grad_norm.h"
 #include "nn/dense_bf16.h"
@@ -40,7 +41,7 @@ const std::vector<std::string>& LearnerLogKeys() {
 nn::ActorCriticConfig PolicyConfig(const Config& cfg) {
   nn::ActorCriticConfig nc;
   nc.obs_dim = cfg.env.ObsSize();
-  nc.n_actions = 7;
+  nc.n_actions = engine::TaskActionCount(cfg.env.task);
   nc.pi_widths = cfg.policy.pi;
   nc.vf_widths = cfg.policy.vf;
   nc.activation = cfg.policy.activation;

@@ -24,8 +24,8 @@ std::vector<std::string> ObjectNames(engine::Task task) {
 void PrintTasks(bool json) {
   nlohmann::ordered_json rows = nlohmann::ordered_json::array();
   if (!json) {
-    fmt::print("{:<42} {:<19} {:>7} {:>9} {:>5}  {:<22} {}\n", "id", "family", "grid", "max_steps", "see", "objects",
-               "mission");
+    fmt::print("{:<42} {:<19} {:>7} {:>9} {:>7} {:>5}  {:<22} {}\n", "id", "family", "grid", "max_steps", "actions",
+               "see", "objects", "mission");
   }
   for (int i = 0; i < engine::kNumTasks; ++i) {
     const auto task = static_cast<engine::Task>(i);
@@ -40,12 +40,13 @@ void PrintTasks(bool json) {
                       {"width", s.width},
                       {"height", s.height},
                       {"max_steps", s.max_steps},
+                      {"actions", engine::TaskActionCount(task)},
                       {"see_through_walls", s.see_through_walls},
                       {"objects", objects},
                       {"mission", engine::MissionKind(s.family)}});
     } else {
-      fmt::print("{:<42} {:<19} {:>7} {:>9} {:>5}  {:<22} {}\n", s.name, engine::FamilyName(s.family), grid, steps,
-                 s.see_through_walls ? "yes" : "no", fmt::format("{}", fmt::join(objects, ",")),
+      fmt::print("{:<42} {:<19} {:>7} {:>9} {:>7} {:>5}  {:<22} {}\n", s.name, engine::FamilyName(s.family), grid,
+                 steps, engine::TaskActionCount(task), s.see_through_walls ? "yes" : "no", fmt::format("{}", fmt::join(objects, ",")),
                  engine::MissionKind(s.family));
     }
   }

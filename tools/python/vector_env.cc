@@ -318,6 +318,8 @@ void RegisterVectorEnv(py::module_& m) {
       .def("set_layout", &NativeVectorEnv::SetLayout, py::arg("index"), py::arg("walls"))
       .def("agent_state", &NativeVectorEnv::AgentState, py::arg("index"))
       .def_property_readonly("num_envs", &NativeVectorEnv::num_envs)
+      .def_property_readonly("num_actions",
+                             [](const NativeVectorEnv& e) { return engine::TaskActionCount(e.env_config().task); })
       .def_property_readonly("view_size", [](const NativeVectorEnv& e) { return e.env_config().view_size; })
       .def_property_readonly("max_steps", [](const NativeVectorEnv& e) { return e.env_config().MaxSteps(); })
       .def_property_readonly("size", [](const NativeVectorEnv& e) { return e.env_config().size; });
@@ -336,6 +338,7 @@ void RegisterVectorEnv(py::module_& m) {
       d["width"] = s.width;
       d["height"] = s.height;
       d["max_steps"] = s.max_steps;
+      d["actions"] = engine::TaskActionCount(task);
       d["see_through_walls"] = s.see_through_walls;
       d["objects"] = objects;
       d["mission"] = std::string(engine::MissionKind(s.family));

@@ -38,7 +38,7 @@ class VecEnv(_Base):
             observation_space = spaces.box(0, 255, (int(self._venv._obs_flat.shape[1]),), np.float32)
         else:
             observation_space = spaces.box(0, 255, (v, v, 3), np.uint8)
-        action_space = spaces.discrete(7)
+        action_space = spaces.discrete(self._venv._env.num_actions)
         n = int(num_envs)
         if _Base is object:
             # SB3 2.3.2 VecEnv.__init__'s fields.

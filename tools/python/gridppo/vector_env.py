@@ -88,12 +88,13 @@ class VectorEnv(_Base):
         else:
             self.single_observation_space = image
             self.observation_space = spaces.box(0, 255, (self.num_envs, v, v, 3), np.uint8)
-        self.single_action_space = spaces.discrete(7)
+        # Minigrid's action space: Discrete(7), Dynamic-Obstacles' Discrete(3); step() takes 0..6 on every task.
+        self.single_action_space = spaces.discrete(self._env.num_actions)
         if _gym is not None and _gym.__version__.startswith("0."):
             _Base.__init__(self, self.num_envs, self.single_observation_space, self.single_action_space)
             self.observation_space = (self.observation_space if obs_mode == "dict" else
                                       spaces.box(0, 255, (self.num_envs, v, v, 3), np.uint8))
-        self.action_space = spaces.multi_discrete([7] * self.num_envs)
+        self.action_space = spaces.multi_discrete([self._env.num_actions] * self.num_envs)
         self.closed = False
         self._needs_reset = True
         self._pending_actions = None
@@ -334,6 +335,7 @@ def _jsonable(value):
 
 
 def tasks():
-    """Every task id gridppo runs, each a dict: id, family, width, height, max_steps, see_through_walls, objects
-    (the object types its grids hold) and mission (what its mission ints carry)."""
+    """Every task id gridppo runs, each a dict: id, family, width, height, max_steps, actions (its action space's
+    size), see_through_walls, objects (the object types its grids hold) and mission (what its mission ints
+    carry)."""
     return _gridppo._tasks()
