@@ -69,15 +69,12 @@ if(GRIDPPO_SANITIZE STREQUAL "")
   set_tests_properties(InstallTest.ConsumerBuildsAgainstTheInstalledTree PROPERTIES LABELS install TIMEOUT 600)
 endif()
 
-# pytest for the Python binding (tests/python), one ctest entry per file, with the package from the build tree.
+# pytest for the Python binding (tests/python): one ctest entry, one pytest session, so the session fixtures (a
+# trained run) are made once; the package comes from the build tree.
 if(GRIDPPO_PYTHON)
-  set(GRIDPPO_PYTEST_FILES test_errors.py test_sb3.py test_suite.py test_training.py test_vector_env.py)
-  foreach(f ${GRIDPPO_PYTEST_FILES})
-    get_filename_component(name ${f} NAME_WE)
-    add_test(NAME python.${name}
-             COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/${f}
-             WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-    set_tests_properties(python.${name} PROPERTIES LABELS python ENVIRONMENT
-      "PYTHONPATH=${PROJECT_BINARY_DIR}/tools/python;GRIDPPO_CLI=$<TARGET_FILE:gridppo>;GRIDPPO_SHARED_DIR=${GRIDPPO_SHARED_DIR}")
-  endforeach()
+  add_test(NAME python
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python
+           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(python PROPERTIES LABELS python ENVIRONMENT
+    "PYTHONPATH=${PROJECT_BINARY_DIR}/tools/python;GRIDPPO_CLI=$<TARGET_FILE:gridppo>;GRIDPPO_SHARED_DIR=${GRIDPPO_SHARED_DIR}")
 endif()

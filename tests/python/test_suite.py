@@ -9,6 +9,7 @@ import pytest
 
 import gridppo
 from conftest import SHARED
+from trace_replay import replay_trace
 
 SUITE = sorted((SHARED / "golden_suite").glob("*_public.jsonl.gz"))
 MINIGRID_IDS = [t["id"] for t in gridppo.tasks() if t["id"] != "RobotToExit"]
@@ -49,20 +50,7 @@ def test_set_state_replays_the_recorded_minigrid_states(path):
         assert env.missions() == [trace["mission"]]
         if dynamic:
             continue
-        for t, action in enumerate(trace["actions"]):
-            want = steps[t + 1]
-            obs, reward, terminated, truncated, info = env.step(np.array([action]))
-            done = terminated[0] or truncated[0]
-            seen = info["final_observation"][0] if done else obs[0]
-            where = f"{trace['id']} step {t + 1}"
-            np.testing.assert_array_equal(seen.reshape(-1), want["obs"], err_msg=where)
-            assert reward[0] == np.float32(want["reward"]), where
-            assert (terminated[0], truncated[0]) == (want["terminated"], want["truncated"]), where
-            if not done:
-                assert env.agent_state(0) == (tuple(want["agent_pos"]), want["agent_dir"]), where
-            checked += 1
-            if done:
-                break
+        checked += replay_trace(env, trace)
     assert dynamic or checked > 50
 
 
@@ -154,10 +142,10 @@ def test_bad_states_are_refused_by_field_and_leave_the_env_unchanged(bad, messag
 def test_sb3_vecenv_runs_every_task(task):
     venv = gridppo.sb3.VecEnv(4, task=task, seed=1)
     obs = venv.reset()
-    assert obs.shape == (4, 147) and obs.dtype == np.float32
+    assert obs.shape == (4, 7, 7, 3) and obs.dtype == np.uint8
     for t in range(30):
-        venv.step_async(np.arange(4) % 7)
+        venv.step_async(np.arange(4) % venv.action_space.n)
         obs, rewards, dones, infos = venv.step_wait()
         for i in np.flatnonzero(dones):
-            assert infos[i]["terminal_observation"].shape == (147,)
-    assert gridppo.sb3.VecEnv(2, task=task, mission_obs=True).reset().shape == (2, 151)
+            assert infos[i]["terminal_observation"].shape == (7, 7, 3)
+    assert gridppo.sb3.VecEnv(2, task=task, mission_obs=True, flat=True).reset().shape == (2, 151)

@@ -11,6 +11,7 @@ import pytest
 
 import gridppo
 from conftest import SHARED
+from trace_replay import replay_trace
 
 
 def traces():
@@ -25,20 +26,7 @@ def test_golden_traces_step_for_step():
         obs = env.set_layout(0, trace["walls"])
         steps = trace["steps"]
         np.testing.assert_array_equal(obs[0].reshape(-1), steps[0]["obs"], err_msg=trace["id"])
-        for t, action in enumerate(trace["actions"]):
-            want = steps[t + 1]
-            obs, reward, terminated, truncated, info = env.step(np.array([action]))
-            done = terminated[0] or truncated[0]
-            seen = info["final_observation"][0] if done else obs[0]
-            where = f"{trace['id']} step {t + 1}"
-            np.testing.assert_array_equal(seen.reshape(-1), want["obs"], err_msg=where)
-            assert reward[0] == np.float32(want["reward"]), where
-            assert (terminated[0], truncated[0]) == (want["terminated"], want["truncated"]), where
-            if not done:
-                assert env.agent_state(0) == (tuple(want["agent_pos"]), want["agent_dir"]), where
-            checked += 1
-            if done:  # the trace goes on without autoreset; the vector env starts the next episode here
-                break
+        checked += replay_trace(env, trace)
     assert checked > 1000
 
 
@@ -60,7 +48,7 @@ def test_autoreset_returns_the_next_episodes_first_obs_and_the_final_one_in_info
         np.testing.assert_array_equal(info["final_observation"][i], twin_obs[i])
         assert env.agent_state(i) == ((1, 1), 0)  # the next episode's start
     assert obs.dtype == np.uint8 and obs.shape == (4, 7, 7, 3)
-    assert reward.dtype == np.float32 and terminated.dtype == np.bool_ and truncated.dtype == np.bool_
+    assert reward.dtype == np.float64 and terminated.dtype == np.bool_ and truncated.dtype == np.bool_
 
 
 def test_reset_with_a_seed_restarts_the_layout_stream():
@@ -109,6 +97,7 @@ def test_spaces_and_render():
     (np.zeros((2, 2), dtype=np.int64), "actions must have shape (4,) (got (2, 2))"),
     (np.array([0.0, 1.0, 2.0, 3.0]), "actions must be integers (got dtype float64)"),
     ([0, 1, 2, 9], "actions[3] = 9 is not an action (0..6)"),
+    (np.array([0, 2**64 - 1, 0, 0], dtype=np.uint64), "actions[1] = 18446744073709551615 is not an action (0..6)"),
 ])
 def test_bad_actions_raise_and_leave_the_state_unchanged(actions, message):
     env = gridppo.VectorEnv(4, seed=3)
@@ -212,7 +201,7 @@ def test_minigrid_tasks_step_and_render(task):
     rng = np.random.default_rng(0)
     for _ in range(50):
         obs, reward, terminated, truncated, info = env.step(rng.integers(0, 7, 16))
-    assert reward.dtype == np.float32
+    assert reward.dtype == np.float64
     frame = env.render(0)
     assert frame.ndim == 3 and frame.shape[0] == frame.shape[1] == 32 * env.size
     with pytest.raises(ValueError, match="RobotToExit"):

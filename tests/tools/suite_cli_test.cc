@@ -27,13 +27,17 @@ TEST(SuiteCli, TasksListsEveryIdWithItsSettings) {
     EXPECT_EQ(t["width"], 12);
     EXPECT_EQ(t["height"], 6);
     EXPECT_EQ(t["max_steps"], 720);
+    EXPECT_EQ(t["actions"], 7);
     EXPECT_EQ(t["see_through_walls"], false);
     EXPECT_EQ(t["objects"], nlohmann::json::array({"door"}));
   }
   EXPECT_TRUE(found);
+  for (const auto& t : tasks) {
+    EXPECT_EQ(t["actions"], std::string(t["family"]) == "DynamicObstacles" ? 3 : 7) << t["id"];
+  }
   const Result table = RunCli("tasks");
   ASSERT_EQ(table.code, 0) << table.err;
-  EXPECT_NE(table.out.find("MiniGrid-ObstructedMaze-Full-v1            ObstructedMaze        16x16      3600    no  door,key,ball,box"),
+  EXPECT_NE(table.out.find("MiniGrid-ObstructedMaze-Full-v1            ObstructedMaze        16x16      3600       7    no  door,key,ball,box"),
             std::string::npos)
       << table.out;
 }
