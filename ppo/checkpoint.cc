@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <exception>
 #include <map>
@@ -218,8 +219,10 @@ RunIdentity IdentityOf(const Config& cfg) {
   const Config defaults;
   c.run.threads = defaults.run.threads;
   c.run.total_timesteps = defaults.run.total_timesteps;
-  c.ppo.lr = defaults.ppo.lr;
-  c.ppo.lr_floor = defaults.ppo.lr_floor;
+  // A rollback halves the rates and counts it: the identity takes the rates before it (halving is exact).
+  c.ppo.lr = std::ldexp(cfg.ppo.lr, cfg.ppo.lr_rollbacks);
+  c.ppo.lr_floor = std::ldexp(cfg.ppo.lr_floor, cfg.ppo.lr_rollbacks);
+  c.ppo.lr_rollbacks = defaults.ppo.lr_rollbacks;
   const std::string toml = ToToml(c);
   return {Fnv1a64({reinterpret_cast<const unsigned char*>(toml.data()), toml.size()}), cfg.run.seed};
 }

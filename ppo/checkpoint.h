@@ -49,10 +49,10 @@ inline constexpr const char* kRanksMetadata = "data_parallel_ranks";
 // LoadCheckpoint reads it back. Build it right before use: value entries snapshot their state when written.
 StateRegistry LearnerState(Learner& learner);
 
-// Which run a checkpoint belongs to: a hash of its config (FNV-1a 64 of the TOML of every key but the four a
-// resumed run may differ in without being another run: run.threads, which does not change results,
-// run.total_timesteps, which a resume may raise to train on, and ppo.lr and ppo.lr_floor, which
-// --on-nonfinite=rollback halves) and its seed. Resume refuses a checkpoint whose identity is not its run
+// Which run a checkpoint belongs to: a hash of its config (FNV-1a 64 of the TOML of every key but the two a
+// resumed run may differ in without being another run: run.threads, which does not change results, and
+// run.total_timesteps, which a resume may raise to train on; ppo.lr and ppo.lr_floor enter as they were before the
+// ppo.lr_rollbacks halvings of --on-nonfinite=rollback) and its seed. Resume refuses a checkpoint whose identity is not its run
 // directory's config.toml's, or which is past the config's budget.
 struct RunIdentity {
   std::uint64_t config_hash = 0;

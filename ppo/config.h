@@ -64,6 +64,7 @@ struct PpoSection {
   double lr = 3e-4;
   LrSchedule lr_schedule = LrSchedule::kConstant;
   double lr_floor = 1e-5;
+  int lr_rollbacks = 0;  // how often --on-nonfinite=rollback halved lr and lr_floor in this run
   double gamma = 0.99;
   double gae_lambda = 0.95;
   double clip_range = 0.2;

@@ -139,6 +139,10 @@ std::vector<KeySpec> BuildRegistry() {
                                     "study max(lr0*(0.5+0.5p), lr_floor)",
                                     std::nullopt, std::nullopt, {"constant", "linear", "study"}),
       Key<&C::ppo, &P::lr_floor>("ppo.lr_floor", "lower bound of the study schedule (unused by the others)", Ge(0)),
+      Key<&C::ppo, &P::lr_rollbacks>("ppo.lr_rollbacks",
+                                     "how often --on-nonfinite=rollback halved ppo.lr and ppo.lr_floor in this run "
+                                     "(written by the run; its identity keeps the rates from before)",
+                                     Ge(0), Le(64)),
       Key<&C::ppo, &P::gamma>("ppo.gamma", "discount factor (also VecNormalize's return discount)", Ge(0), Le(1)),
       Key<&C::ppo, &P::gae_lambda>("ppo.gae_lambda", "GAE lambda", Ge(0), Le(1)),
       Key<&C::ppo, &P::clip_range>("ppo.clip_range", "PPO ratio clip epsilon", Gt(0)),

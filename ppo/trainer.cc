@@ -368,6 +368,7 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
         const double old_lr = cfg.ppo.lr;
         cfg.ppo.lr *= 0.5;
         cfg.ppo.lr_floor *= 0.5;
+        ++cfg.ppo.lr_rollbacks;
         logger.reset();
         learner = std::make_unique<Learner>(cfg, comm);
         LoadCheckpoint(latest.string(), *learner);

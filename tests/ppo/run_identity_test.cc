@@ -2,9 +2,13 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <set>
+#include <string_view>
+#include <variant>
 
 #include "nn/safetensors.h"
 #include "ppo/checkpoint.h"
+#include "ppo/config_keys.h"
 #include "temp_path.h"
 
 namespace gridppo::ppo {
@@ -16,11 +20,12 @@ Config Small(std::vector<std::string> extra = {}) {
   return LoadConfig("phase1", std::nullopt, sets);
 }
 
-TEST(RunIdentityTest, EveryKeyButThreadsTheBudgetAndTheRollbackRatesMakesAnotherRun) {
+TEST(RunIdentityTest, EveryKeyButThreadsAndTheBudgetMakesAnotherRun) {
   const RunIdentity base = IdentityOf(Small());
   EXPECT_EQ(base.seed, 0);  // phase1's seed
   EXPECT_EQ(IdentityOf(Small({"run.threads=1"})), base);
-  EXPECT_EQ(IdentityOf(Small({"ppo.lr=5e-5", "ppo.lr_floor=1e-6"})), base);
+  EXPECT_NE(IdentityOf(Small({"ppo.lr=5e-5"})), base);
+  EXPECT_NE(IdentityOf(Small({"ppo.lr_floor=1e-6"})), base);
   EXPECT_NE(IdentityOf(Small({"run.seed=2"})), base);
   EXPECT_EQ(IdentityOf(Small({"run.total_timesteps=256"})), base);  // a resume may train on to a new budget
   EXPECT_NE(IdentityOf(Small({"env.wall_prob=0.2"})).config_hash, base.config_hash);
@@ -28,6 +33,47 @@ TEST(RunIdentityTest, EveryKeyButThreadsTheBudgetAndTheRollbackRatesMakesAnother
   Config back;
   ApplyToml(back, ToToml(Small()), "config.toml");
   EXPECT_EQ(IdentityOf(back), base);
+}
+
+// Every registered key, changed from phase1's value, changes the identity, except the two a resume may change: a
+// key added to the registry is in the identity unless it is named here. (ppo.lr_rollbacks alone changes it too: the
+// same rates with one more halving counted were other rates before it.)
+TEST(RunIdentityTest, TheRegistryHasNoKeyOutsideTheIdentity) {
+  const Config base_cfg = Small();
+  const RunIdentity base = IdentityOf(base_cfg);
+  const std::set<std::string_view> exempt = {"run.threads", "run.total_timesteps"};
+  for (const KeySpec& spec : ConfigKeys()) {
+    SCOPED_TRACE(std::string(spec.key));
+    Config c = base_cfg;
+    KeyValue v = spec.get(c);
+    if (auto* b = std::get_if<bool>(&v)) {
+      *b = !*b;
+    } else if (auto* i = std::get_if<std::int64_t>(&v)) {  // an enum's value is its index into choices
+      const auto n = static_cast<std::int64_t>(spec.choices.size());
+      *i = spec.type == KeyType::kEnum ? (*i + 1) % n : (*i < spec.type_max ? *i + 1 : *i - 1);
+    } else if (auto* d = std::get_if<double>(&v)) {
+      *d = *d == 0 ? 0.5 : *d * 0.75;
+    } else if (auto* str = std::get_if<std::string>(&v)) {
+      *str += "x";
+    } else if (auto* list = std::get_if<std::vector<std::int64_t>>(&v)) {
+      list->push_back(8);
+    }
+    spec.set(c, v);
+    ASSERT_NE(FormatKeyValue(spec, spec.get(c)), FormatKeyValue(spec, spec.get(base_cfg))) << "not changed";
+    if (exempt.contains(spec.key)) {
+      EXPECT_EQ(IdentityOf(c), base);
+    } else {
+      EXPECT_NE(IdentityOf(c), base);
+    }
+  }
+}
+
+// A rollback's halved rates, counted in ppo.lr_rollbacks, are the same run; the same rates without the count are
+// another one (reproduce and resume then refuse them).
+TEST(RunIdentityTest, RollbackHalvingsAreTheSameRun) {
+  const Config c = Small({"ppo.lr=4e-4", "ppo.lr_floor=2e-5"});
+  EXPECT_EQ(IdentityOf(Small({"ppo.lr=1e-4", "ppo.lr_floor=5e-6", "ppo.lr_rollbacks=2"})), IdentityOf(c));
+  EXPECT_NE(IdentityOf(Small({"ppo.lr=1e-4", "ppo.lr_floor=5e-6"})), IdentityOf(c));
 }
 
 TEST(RunIdentityTest, ALearnerRefusesAnotherRunsCheckpointAndTheTimesComeBack) {
