@@ -39,13 +39,28 @@ std::string AllIn(const std::vector<T>& v, std::int64_t lo, std::int64_t hi) {
   return "";
 }
 
-// The per-layer tensors of a flat parameter layout (the weights, Adam's moments), under SB3's names + prefix.
-void AddLayout(StateRegistry& reg, const nn::ActorCritic& net, std::span<float> flat, const std::string& prefix) {
+// "" when every value is >= lo (> lo when strict), else which one is not.
+template <typename T>
+std::string AllAtLeast(const std::vector<T>& v, double lo, bool strict = false) {
+  for (size_t i = 0; i < v.size(); ++i) {
+    if (strict ? !(v[i] > lo) : !(v[i] >= lo)) {
+      return fmt::format("[{}] = {} must be {} {}", i, v[i], strict ? ">" : ">=", lo);
+    }
+  }
+  return "";
+}
+const auto kNonNegative = [](const auto& v) { return AllAtLeast(v, 0.0); };
+const auto kPositive = [](const auto& v) { return AllAtLeast(v, 0.0, true); };
+
+// The per-layer tensors of a flat parameter layout (the weights, Adam's moments), under SB3's names + prefix; each
+// value finite (the registry's rule) and, where given, passing `check`.
+void AddLayout(StateRegistry& reg, const nn::ActorCritic& net, std::span<float> flat, const std::string& prefix,
+               std::function<std::string(const std::vector<float>&)> check = {}) {
   for (const TensorToWrite& t : nn::LayoutTensors(net, flat, prefix)) {
     std::int64_t n = 1;
     for (std::int64_t d : t.shape) n *= d;
     const size_t offset = static_cast<size_t>(static_cast<const float*>(t.data) - flat.data());
-    reg.AddSpan<float>(t.name, t.shape, flat.subspan(offset, static_cast<size_t>(n)));
+    reg.AddSpan<float>(t.name, t.shape, flat.subspan(offset, static_cast<size_t>(n)), check);
   }
 }
 
@@ -57,11 +72,11 @@ void RegisterPolicy(StateRegistry& reg, nn::ActorCritic& net, VecNormalize& vn, 
   auto st = std::make_shared<VecNormalizeState>(vn.ExportState());
   const auto one = [](double& x) { return std::span<double>(&x, 1); };
   reg.AddSpan<double>("vecnorm.obs_mean", {obs}, st->obs_mean);
-  reg.AddSpan<double>("vecnorm.obs_var", {obs}, st->obs_var);
-  reg.AddSpan<double>("vecnorm.obs_count", {1}, one(st->obs_count));
+  reg.AddSpan<double>("vecnorm.obs_var", {obs}, st->obs_var, kNonNegative);
+  reg.AddSpan<double>("vecnorm.obs_count", {1}, one(st->obs_count), kPositive);
   reg.AddSpan<double>("vecnorm.ret_mean", {1}, one(st->ret_mean));
-  reg.AddSpan<double>("vecnorm.ret_var", {1}, one(st->ret_var));
-  reg.AddSpan<double>("vecnorm.ret_count", {1}, one(st->ret_count));
+  reg.AddSpan<double>("vecnorm.ret_var", {1}, one(st->ret_var), kNonNegative);
+  reg.AddSpan<double>("vecnorm.ret_count", {1}, one(st->ret_count), kPositive);
   reg.AddValues<double>(
       "vecnorm.returns", {n_envs}, [st] { return st->returns; },
       [&vn, st](const std::vector<double>& r) {
@@ -85,11 +100,13 @@ StateRegistry LearnerState(Learner& learner) {
   auto m1 = std::make_shared<std::vector<float>>(adam.exp_avg().begin(), adam.exp_avg().end());
   auto m2 = std::make_shared<std::vector<float>>(adam.exp_avg_sq().begin(), adam.exp_avg_sq().end());
   AddLayout(reg, net, *m1, "adam.exp_avg.");
-  AddLayout(reg, net, *m2, "adam.exp_avg_sq.");
+  AddLayout(reg, net, *m2, "adam.exp_avg_sq.", kNonNegative);
+  // The bias corrections raise beta to the step in double: past 2^53 steps the count is no longer exact (a run
+  // takes one step per minibatch, so no run gets near it).
   reg.AddValues<std::int64_t>(
       "adam.step", {1}, [&adam] { return std::vector<std::int64_t>{adam.step()}; },
       [&adam, m1, m2](const std::vector<std::int64_t>& s) { adam.SetState(s[0], *m1, *m2); },
-      [](const std::vector<std::int64_t>& s) { return AllIn<std::int64_t>(s, 0, kNoMax); });
+      [](const std::vector<std::int64_t>& s) { return AllIn<std::int64_t>(s, 0, std::int64_t{1} << 53); });
 
   // The rollout: the engine's own state columns (walls, agents, step counts, episode RNG, obs), mid-episode, and
   // the pending obs. Live in sync mode; in async mode the resume point the last trained update ended on.
@@ -147,7 +164,7 @@ StateRegistry LearnerState(Learner& learner) {
       [](const std::vector<std::int32_t>&) {},
       [lengths](const std::vector<std::int32_t>& l) {
         *lengths = l;
-        return std::string();
+        return AllIn<std::int32_t>(l, 0, kNoMax);
       });
   reg.AddValues<double>(
       "episodes.returns", {StateRegistry::kAnyLength},
@@ -181,7 +198,8 @@ StateRegistry LearnerState(Learner& learner) {
         const TimeSplit& t = learner.time_split();
         return std::vector<double>{learner.train_seconds(), t.rollout, t.gae, t.update};
       },
-      [&learner](const std::vector<double>& t) { learner.RestoreTimes(t[0], TimeSplit{t[1], t[2], t[3]}); });
+      [&learner](const std::vector<double>& t) { learner.RestoreTimes(t[0], TimeSplit{t[1], t[2], t[3]}); },
+      kNonNegative);
 
   // OPPO+ state: the reward scaler's statistics, q_reward, the elliptical bonus's inverses.
   RewardScaler& scaler = learner.reward_scaler_;
@@ -193,6 +211,10 @@ StateRegistry LearnerState(Learner& learner) {
       },
       [&scaler](const std::vector<double>& x) {
         scaler.mutable_rms().SetState(std::span<const double>(&x[0], 1), std::span<const double>(&x[1], 1), x[2]);
+      },
+      [](const std::vector<double>& x) {  // mean, var, count
+        return x[1] < 0 || x[2] < 0 ? fmt::format("[{}] = {} must be >= 0", x[1] < 0 ? 1 : 2, x[1] < 0 ? x[1] : x[2])
+                                    : std::string();
       });
   reg.AddSpan<float>("oppo.q_reward", {n_envs}, std::span<float>(learner.q_));
   reg.SplitOverRanks();

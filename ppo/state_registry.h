@@ -6,7 +6,8 @@
 //   reg.AddValues<double>("vecnorm.obs_count", {1}, get, set);                        // state behind accessors
 //   reg.Write(path, metadata);   reg.Read(file);
 //
-// Read is two-phase: every entry is read from the file and checked (dtype, shape, the entry's own rule) into a
+// Read is two-phase: every entry is read from the file and checked (dtype, shape, every floating-point value
+// finite, the entry's own rule) into a
 // staging copy first, and only when all of them passed are the components written, so a bad file never leaves a
 // half-restored run. Whole-state rules (AddCheck) run between the two phases. A shape dimension of kAnyLength accepts any length (the episode window).
 //
@@ -18,11 +19,13 @@
 // Threading: build, write and read from the thread that owns the components (the learner thread, while idle).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <map>
 #include <span>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "nn/safetensors.h"
@@ -43,11 +46,21 @@ class StateRegistry {
         [live](const std::vector<T>& v) { std::copy(v.begin(), v.end(), live.begin()); }, std::move(check));
   }
   // State behind accessors. `set` runs only after every entry was read; `check` (optional) rejects a read value
-  // with a message before anything is written.
+  // with a message before anything is written. A floating-point entry is refused first where any value is NaN or
+  // infinite: no state of a run holds one (the run stops or rolls back before it would write it), so a file that
+  // does is corrupt whatever its CRC says.
   template <typename T>
   void AddValues(std::string name, std::vector<std::int64_t> shape, std::function<std::vector<T>()> get,
                  std::function<void(const std::vector<T>&)> set,
                  std::function<std::string(const std::vector<T>&)> check = {}) {
+    if constexpr (std::is_floating_point_v<T>) {
+      check = [own = std::move(check)](const std::vector<T>& v) {
+        for (size_t i = 0; i < v.size(); ++i) {
+          if (!std::isfinite(v[i])) return "[" + std::to_string(i) + "] = " + std::to_string(v[i]) + " is not finite";
+        }
+        return own ? own(v) : std::string();
+      };
+    }
     Entry e;
     e.name = name;
     e.save = [name, shape, get](std::vector<std::vector<unsigned char>>& keep) {

@@ -1,6 +1,6 @@
 # ppo_tests: the tests/ppo/*_test.cc listed below (see gridppo_module_tests in tests/CMakeLists.txt).
 gridppo_module_tests(ppo gridppo::ppo
-  actor_pool_test.cc checkpoint_test.cc communicator_test.cc config_overflow_test.cc config_test.cc elliptical_bonus_test.cc errors_test.cc
+  actor_pool_test.cc checkpoint_domain_test.cc checkpoint_test.cc communicator_test.cc config_overflow_test.cc config_test.cc elliptical_bonus_test.cc errors_test.cc
   gae_test.cc learner_test.cc loss_test.cc policy_store_test.cc progress_csv_test.cc progress_logger_test.cc
   rank_moments_test.cc rank_slice_test.cc
   reward_scaling_test.cc reward_shaping_test.cc rng_domains_test.cc rollout_test.cc run_identity_test.cc
