@@ -74,8 +74,9 @@ class NativeVectorEnv {
     Run([&] { env_->ResetEnvs(indices); });
   }
 
-  // Returns whether any episode ended in this step (so the wrapper builds final_observation only then).
-  bool Step(const py::handle& actions_in) {
+  // Returns the indices of the envs whose episode ended in this step (int64, ascending; empty for most steps of a
+  // small batch), found in the same pass that fills the done column, so the wrapper touches only those envs.
+  py::array_t<int64_t> Step(const py::handle& actions_in) {
     const int n = env_->num_envs();
     py::array arr = py::array::ensure(actions_in);
     if (!arr) throw py::value_error("actions must be an array of integers");
@@ -97,12 +98,21 @@ class NativeVectorEnv {
       case 4: is_signed ? Check<int32_t>(arr) : Check<uint32_t>(arr); break;
       default: is_signed ? Check<int64_t>(arr) : Check<uint64_t>(arr); break;
     }
-    py::gil_scoped_release release;
-    Run([&] { env_->Step(actions_); });
-    const auto terminated = env_->terminated(), truncated = env_->truncated();
-    uint8_t any_done = 0;
-    for (int e = 0; e < n; ++e) any_done |= terminated[e] | truncated[e];
-    return any_done != 0;
+    size_t count = 0;
+    {
+      py::gil_scoped_release release;
+      Run([&] { env_->Step(actions_); });
+      const auto terminated = env_->terminated(), truncated = env_->truncated();
+      for (int e = 0; e < n; ++e) {
+        const uint8_t d = terminated[e] | truncated[e];
+        done_[static_cast<size_t>(e)] = d;
+        done_index_[count] = e;
+        count += d;
+      }
+    }
+    py::array_t<int64_t> out(static_cast<py::ssize_t>(count));
+    std::copy_n(done_index_.begin(), count, out.mutable_data());
+    return out;
   }
 
   // Read-only views into the engine's buffers, valid until the next reset with a seed (which rebuilds them). The
@@ -173,6 +183,8 @@ class NativeVectorEnv {
   py::array Terminated(py::handle self) {
     return View(py::dtype::of<bool>(), {env_->num_envs()}, env_->terminated().data(), self);
   }
+  // terminated | truncated of the last step.
+  py::array Done(py::handle self) { return View(py::dtype::of<bool>(), {env_->num_envs()}, done_.data(), self); }
   py::array Truncated(py::handle self) {
     return View(py::dtype::of<bool>(), {env_->num_envs()}, env_->truncated().data(), self);
   }
@@ -220,6 +232,8 @@ class NativeVectorEnv {
   void Build(int num_envs, uint64_t seed) {
     env_ = std::make_unique<engine::BatchedEnv>(config_, num_envs, seed);
     actions_.assign(num_envs, 0);
+    done_.assign(num_envs, 0);
+    done_index_.assign(num_envs, 0);
     started_ = false;
   }
   // Copies the caller's actions into actions_, or throws naming the first bad one (nothing is stepped then). The
@@ -280,6 +294,8 @@ class NativeVectorEnv {
   std::unique_ptr<tbb::task_arena> arena_;
   std::unique_ptr<engine::BatchedEnv> env_;
   std::vector<uint8_t> actions_;
+  std::vector<uint8_t> done_;        // the last step's terminated | truncated, read as numpy bool
+  std::vector<int64_t> done_index_;  // scratch of Step: the ended envs' indices
   bool started_ = false;  // whether a reset has run since the last build
 };
 
@@ -298,6 +314,7 @@ void RegisterVectorEnv(py::module_& m) {
       .def_property_readonly("reward", [](py::object self) { return self.cast<NativeVectorEnv&>().Reward(self); })
       .def_property_readonly("terminated",
                              [](py::object self) { return self.cast<NativeVectorEnv&>().Terminated(self); })
+      .def_property_readonly("done", [](py::object self) { return self.cast<NativeVectorEnv&>().Done(self); })
       .def_property_readonly("truncated",
                              [](py::object self) { return self.cast<NativeVectorEnv&>().Truncated(self); })
       .def_property_readonly("obs_flat", [](py::object self) { return self.cast<NativeVectorEnv&>().ObsFlat(self); })

@@ -107,7 +107,14 @@ class VectorEnv(_Base):
         self._obs, self._terminal = e.obs, e.terminal_obs
         self._obs_flat, self._terminal_flat = e.obs_flat, e.terminal_obs_flat
         self._reward, self._terminated, self._truncated = e.reward, e.terminated, e.truncated
+        self._done = e.done
         self._direction, self._mission_ints = e.direction, e.mission_ints
+        # copy=False hands out the info's object arrays too, valid until the next step like the views: made once,
+        # only the entries of the envs that ended are set and cleared (a fresh object array costs more than a
+        # 4096-env step's info otherwise).
+        n = self.num_envs
+        self._info_arrays = None if self.copy else tuple(np.empty(n, dtype=object) for _ in range(3))
+        self._info_set = np.empty(0, dtype=np.int64)
 
     def _out(self, a):
         return a.copy() if self.copy else a
@@ -118,13 +125,38 @@ class VectorEnv(_Base):
                     "mission": self._out(self._mission_ints)}
         return self._out(self._obs)
 
-    def _mission_info(self, began):
+    def _mission_info(self, began, missions=None):
         """info["mission"] / ["_mission"] for the envs that began an episode (bool mask)."""
-        missions = np.empty(self.num_envs, dtype=object)
+        if missions is None:
+            missions = np.empty(self.num_envs, dtype=object)
         idx = began.nonzero()[0]
         for i, m in zip(idx.tolist(), self._env.missions(idx.tolist())):
             missions[i] = m
         return {"mission": missions, "_mission": began.copy()}
+
+    def _ended_info(self, idx):
+        """gymnasium 0.29's info for the envs idx whose episode ended (and the missions of those that began)."""
+        if self._info_arrays is None:
+            final_obs, final_info, missions = (np.empty(self.num_envs, dtype=object) for _ in range(3))
+            terminal = self._terminal[idx]  # one gather; the object array holds views of the caller's copy
+        else:
+            final_obs, final_info, missions = self._info_arrays
+            old = self._info_set
+            final_obs[old] = None
+            final_info[old] = None
+            missions[old] = None
+            self._info_set = idx
+            terminal = self._terminal
+        rows = idx.tolist()
+        for k, i in enumerate(rows):
+            final_obs[i] = terminal[k] if self._info_arrays is None else terminal[i]
+            final_info[i] = {}
+        for i, m in zip(rows, self._env.missions(rows)):
+            missions[i] = m
+        done = self._out(self._done)
+        return {"final_observation": final_obs, "_final_observation": done,
+                "final_info": final_info, "_final_info": done.copy(),
+                "mission": missions, "_mission": done.copy()}
 
     def _open(self):
         if self.closed:
@@ -197,19 +229,8 @@ class VectorEnv(_Base):
         if self._pending_actions is None:
             raise RuntimeError("step_wait() must follow step_async()")
         actions, self._pending_actions = self._pending_actions, None
-        info = {}
-        if env.step(actions):
-            done = self._terminated | self._truncated
-            idx = done.nonzero()[0]
-            final_obs = np.empty(self.num_envs, dtype=object)
-            final_info = np.empty(self.num_envs, dtype=object)
-            # One gather copies every ended episode's last obs; the object array then holds views of that copy.
-            for i, o in zip(idx.tolist(), self._terminal[idx]):
-                final_obs[i] = o
-                final_info[i] = {}
-            info = {"final_observation": final_obs, "_final_observation": done,
-                    "final_info": final_info, "_final_info": done.copy()}
-            info.update(self._mission_info(done))
+        idx = env.step(actions)
+        info = self._ended_info(idx) if idx.size else {}
         return (self._observation(), self._out(self._reward), self._out(self._terminated),
                 self._out(self._truncated), info)
 
