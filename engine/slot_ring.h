@@ -48,7 +48,6 @@ class SlotRingProtocol {
 
  private:
   enum State : uint64_t { kFree = 0, kFilling = 1, kFull = 2, kInUse = 3 };
-  static constexpr uint64_t kStateMask = 3;
   static constexpr uint64_t kStopBit = 4;
   static constexpr int kSeqShift = 3;
   static constexpr uint64_t Word(uint64_t seq, State s) { return (seq << kSeqShift) | s; }
