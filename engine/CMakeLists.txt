@@ -5,11 +5,14 @@ add_library(gridppo_engine
   batched_env.cc cell_kernel.cc cell_view.cc check.cc env_config.cc grid_batch.cc layout.cc mission.cc obs_encoder.cc
   parallel_for.cc render.cc host_probe.cc shortest_path.cc state_check.cc step.cc slot_ring.cc task.cc task_layout.cc
   trace.cc worker_team.cc
-  # The task families (tasks/README.md): one layout generator per family, one header of rules per overridden step.
-  tasks/crossing.cc tasks/dist_shift.cc tasks/door_key.cc tasks/dynamic_obstacles.cc
-  tasks/empty.cc tasks/fetch.cc tasks/four_rooms.cc tasks/go_to_door.cc tasks/go_to_object.cc tasks/key_corridor.cc
-  tasks/lava_gap.cc tasks/locked_room.cc tasks/memory.cc tasks/multi_room.cc tasks/obstructed_maze.cc
-  tasks/playground.cc tasks/put_near.cc tasks/red_blue_doors.cc tasks/room_grid.cc tasks/unlock.cc tasks/unlock_pickup.cc)
+  # The task families (tasks/README.md): one layout generator per family (tasks/layouts, the RoomGrid ones in
+  # tasks/room_grid); the rules of the overridden steps are headers (tasks/rules).
+  tasks/layouts/crossing.cc tasks/layouts/dist_shift.cc tasks/layouts/door_key.cc tasks/layouts/dynamic_obstacles.cc
+  tasks/layouts/empty.cc tasks/layouts/fetch.cc tasks/layouts/four_rooms.cc tasks/layouts/go_to_door.cc
+  tasks/layouts/go_to_object.cc tasks/layouts/lava_gap.cc tasks/layouts/locked_room.cc tasks/layouts/memory.cc
+  tasks/layouts/multi_room.cc tasks/layouts/playground.cc tasks/layouts/put_near.cc tasks/layouts/red_blue_doors.cc
+  tasks/room_grid/key_corridor.cc tasks/room_grid/obstructed_maze.cc tasks/room_grid/room_grid.cc
+  tasks/room_grid/unlock.cc tasks/room_grid/unlock_pickup.cc)
 add_library(gridppo::engine ALIAS gridppo_engine)
 target_include_directories(gridppo_engine PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

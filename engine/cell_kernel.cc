@@ -1,5 +1,5 @@
 // Cell kernel: per block, the family's Rules type and the view size pick one instantiation of the step loop; per
-// env, the Rules' hooks around MiniGridStep (engine/tasks/rules.h), a rare done branch (terminal obs, episode
+// env, the Rules' hooks around MiniGridStep (engine/tasks/rules/rules.h), a rare done branch (terminal obs, episode
 // stats, reset), then the view encoder (cell_encoder.h) and, where asked, the mission ints.
 #include "engine/cell_kernel.h"
 
@@ -10,7 +10,7 @@
 #include "engine/cell.h"
 #include "engine/cell_encoder.h"
 #include "engine/obs_encoder_impl.h"
-#include "engine/tasks/family_rules.h"
+#include "engine/tasks/rules/family_rules.h"
 
 namespace gridppo::engine {
 namespace {

@@ -6,7 +6,7 @@
 // step.cc / obs_encoder_impl.h), untouched, so its speed and bits stay what they were. All Minigrid tasks share
 // this kernel over a byte-per-cell plane: every object rule is a table load on the cell code (cell.h), and the
 // families differ in their layout generator, a few numbers (grid, max_steps, see_through_walls) and, for the
-// families whose env class overrides step(), a Rules type (engine/tasks/rules.h). The block's step loop is
+// families whose env class overrides step(), a Rules type (engine/tasks/rules/rules.h). The block's step loop is
 // instantiated per Rules type and view size, so the family is chosen once per block, never per env.
 #pragma once
 #include <array>

@@ -18,7 +18,7 @@ inline constexpr uint64_t kRngNnInit = 4;
 inline constexpr uint64_t kRngShuffle = 5;
 // Minigrid task layouts (task_layout.cc): counter = {kRngTaskLayout, env index, episode index, block}.
 inline constexpr uint64_t kRngTaskLayout = 6;
-// Dynamic-Obstacles' moves inside a step (engine/tasks/dynamic_obstacles.h):
+// Dynamic-Obstacles' moves inside a step (engine/tasks/rules/dynamic_obstacles.h):
 // counter = {kRngObstacleMoves, env index, episode index, step << 8 | draw}.
 inline constexpr uint64_t kRngObstacleMoves = 7;
 

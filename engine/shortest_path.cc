@@ -18,7 +18,7 @@
 #include "engine/actions.h"
 #include "engine/cell.h"
 #include "engine/direction.h"
-#include "engine/tasks/family_rules.h"
+#include "engine/tasks/rules/family_rules.h"
 
 namespace gridppo::engine {
 
@@ -163,7 +163,7 @@ class WorldTable {
 
 // The pruning rules. Each removes actions (or states) that cannot lie on a shortest path to a rewarded end, so the
 // minimum is unchanged; ShortestPathOptions::prune = false turns them all off and the tests compare the two.
-// Facts they rest on (engine/tasks/rules.h and the family headers): a step changes at most the front cell, the
+// Facts they rest on (engine/tasks/rules/rules.h and the family headers): a step changes at most the front cell, the
 // pose, the carried object and the tracked target; no AfterStep reads the agent's direction; an action that
 // changes nothing (a no-op) can be cut from any path it does not end, so a shortest path holds no no-op except,
 // perhaps, as its rewarded last action. Where a no-op is skipped below, left (always tried) has its outcome.

@@ -1,11 +1,11 @@
 // Task layouts: blank and bordered grids, and the dispatch from a task's family to its generator
-// (engine/tasks/generators.h).
+// (engine/tasks/layouts/generators.h).
 #include "engine/task_layout.h"
 
 #include <cassert>
 #include <stdexcept>
 
-#include "engine/tasks/generators.h"
+#include "engine/tasks/layouts/generators.h"
 
 namespace gridppo::engine {
 

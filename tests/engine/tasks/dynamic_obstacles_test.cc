@@ -1,11 +1,11 @@
-// Dynamic-Obstacles against envs/dynamicobstacles.py, both halves. The generator (engine/tasks/dynamic_obstacles.cc):
+// Dynamic-Obstacles against envs/dynamicobstacles.py, both halves. The generator (engine/tasks/layouts/dynamic_obstacles.cc):
 // each layout's invariants (checked on the real Minigrid's layouts of the golden traces too), the shares that follow
 // from _gen_grid over 20,000 layouts per id (every cell's share of balls and of the agent, ball 0's cell, the agent
 // facing a ball, also against the real Minigrid's), and the bound on place_obj's max_tries failure that the uniform
-// pick ignores. The step's moves (engine/tasks/dynamic_obstacles.h, MoveObstacles): from fixed states, each outcome's
+// pick ignores. The step's moves (engine/tasks/rules/dynamic_obstacles.h, MoveObstacles): from fixed states, each outcome's
 // share against the rule "with k of the square's n cells eligible, stay with probability (1 - k/n)^101, else a
 // uniform eligible cell; later balls see earlier moves", and the same moves for the same (seed, env, episode, step).
-#include "engine/tasks/dynamic_obstacles.h"
+#include "engine/tasks/rules/dynamic_obstacles.h"
 
 #include <gtest/gtest.h>
 

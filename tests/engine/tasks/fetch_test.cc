@@ -1,4 +1,4 @@
-// Fetch's generator (engine/tasks/fetch.cc) against envs/fetch.py: each layout's invariants (checked on the real
+// Fetch's generator (engine/tasks/layouts/fetch.cc) against envs/fetch.py: each layout's invariants (checked on the real
 // Minigrid's layouts of the golden traces too), and over 20,000 layouts per id the shares that follow from
 // _gen_grid (object types and colours, the target's look, the phrasing, the agent's cell and direction, how many
 // objects look like the target, the front cell), and the front-cell share against the real Minigrid's.
@@ -8,7 +8,7 @@
 #include <string>
 
 #include "engine/mission.h"
-#include "engine/tasks/placement.h"
+#include "engine/tasks/layouts/placement.h"
 #include "gen_test_util.h"
 
 namespace gridppo::engine::fetch_test {

@@ -1,4 +1,4 @@
-// GoToDoor's generator (engine/tasks/go_to_door.cc) against envs/gotodoor.py: each layout's invariants (checked on
+// GoToDoor's generator (engine/tasks/layouts/go_to_door.cc) against envs/gotodoor.py: each layout's invariants (checked on
 // the real Minigrid's layouts of the golden traces too: a walled room of 5..size from (0, 0) with one closed door
 // per side, distinct colours, nothing outside it), and over 20,000 layouts per id the shares that follow from
 // _gen_grid (room sizes, door positions along each wall, colours, target side, agent cell and direction, the agent

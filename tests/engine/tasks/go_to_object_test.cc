@@ -1,4 +1,4 @@
-// GoToObject's generator (engine/tasks/go_to_object.cc) against envs/gotoobject.py: each layout's invariants
+// GoToObject's generator (engine/tasks/layouts/go_to_object.cc) against envs/gotoobject.py: each layout's invariants
 // (checked on the real Minigrid's layouts of the golden traces too: n keys, balls or empty boxes of distinct
 // (type, colour), the target one of them), and over 20,000 layouts per id the shares that follow from _gen_grid
 // (types and colours, two objects alike in type or colour, the agent's cell and direction, the agent next to the

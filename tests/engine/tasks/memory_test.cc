@@ -1,4 +1,4 @@
-// Memory's generator (engine/tasks/memory.cc) against envs/memory.py: each layout cell by cell against the walls
+// Memory's generator (engine/tasks/layouts/memory.cc) against envs/memory.py: each layout cell by cell against the walls
 // and objects _gen_grid puts for its hallway_end and object choices (the same check passes the real Minigrid's
 // layouts of the golden traces), the agent's start and TaskState's success and failure cells, and over 20,000
 // layouts per id the shares that follow from _gen_grid: hallway_end uniform (random_length) or size - 3, the agent's

@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "engine/task_layout.h"
-#include "engine/tasks/draws.h"
-#include "engine/tasks/multi_room_chain.h"
+#include "engine/tasks/layouts/draws.h"
+#include "engine/tasks/layouts/multi_room_chain.h"
 
 namespace gridppo::engine::multi_room_test {
 

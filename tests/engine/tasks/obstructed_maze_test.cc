@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/tasks/placement.h"
+#include "engine/tasks/layouts/placement.h"
 #include "engine/tasks/room_grid_test_util.h"
 
 namespace gridppo::engine::room_grid_testing {

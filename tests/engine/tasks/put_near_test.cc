@@ -1,4 +1,4 @@
-// PutNear's generator (engine/tasks/put_near.cc) against envs/putnear.py: each layout's invariants (checked on the
+// PutNear's generator (engine/tasks/layouts/put_near.cc) against envs/putnear.py: each layout's invariants (checked on the
 // real Minigrid's layouts of the golden traces too: n objects of distinct (type, colour) at Chebyshev distance >= 2
 // from each other, the object to move and the target two different ones), and over 20,000 layouts per id the shares
 // that follow from _gen_grid: types and colours of both, the two alike, and the positions, whose exact distribution

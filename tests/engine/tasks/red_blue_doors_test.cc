@@ -1,4 +1,4 @@
-// RedBlueDoors' generator (engine/tasks/red_blue_doors.cc) against envs/redbluedoors.py: each layout's invariants
+// RedBlueDoors' generator (engine/tasks/layouts/red_blue_doors.cc) against envs/redbluedoors.py: each layout's invariants
 // (checked on the real Minigrid's layouts of the golden traces too: the 2 size x size grid, the size x size room
 // from x = size / 2, a closed red door in its left wall and a closed blue one in its right wall, TaskState on them),
 // and over 20,000 layouts per id the shares that follow from _gen_grid (door rows, the agent's cell and direction,

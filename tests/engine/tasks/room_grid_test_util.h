@@ -26,8 +26,8 @@
 #include "engine/mission.h"
 #include "engine/task.h"
 #include "engine/task_layout.h"
-#include "engine/tasks/draws.h"
-#include "engine/tasks/room_grid.h"
+#include "engine/tasks/layouts/draws.h"
+#include "engine/tasks/room_grid/room_grid.h"
 
 namespace gridppo::engine::room_grid_testing {
 
