@@ -187,10 +187,14 @@ void WriteRunFile(const std::string& path, const std::string& text) {
   }
 }
 
-std::string EvalJson(const EvalResult& clean, const EvalResult& study) {
+std::string EvalJson(const EvalResult& clean, const EvalResult& study, const EvalProvenance& from) {
   nlohmann::json j = nlohmann::json::parse(ToJson(clean));
   j["study_avg_reward"] = std::isfinite(study.study_avg_reward) ? nlohmann::json(study.study_avg_reward) : nullptr;
   j["study"] = nlohmann::json::parse(ToJson(study));
+  j["provenance"] = {{"written_by", from.written_by},
+                     {"run_identity", fmt::format("{:016x}", from.identity.config_hash)},
+                     {"seed", from.identity.seed},
+                     {"timesteps", from.timesteps}};
   return j.dump(2);
 }
 
@@ -426,7 +430,10 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
     // Every checkpoint is on disk already, so a stop here loses only the evaluation; a resume redoes it.
     if (EvaluateBoth(learner->net(), learner->vecnorm(), cfg, cfg.run.eval_episodes, true, result.clean,
                      result.study, opt.stop_requested)) {
-      WriteTextAtomically(dir / "eval.json", EvalJson(result.clean, result.study) + "\n");
+      WriteTextAtomically(dir / "eval.json",
+                          EvalJson(result.clean, result.study,
+                                   EvalProvenance{"train", IdentityOf(cfg), learner->num_timesteps()}) +
+                              "\n");
     } else {
       result.stopped = true;
       result.clean = result.study = EvalResult{};

@@ -44,6 +44,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "ppo/checkpoint.h"
 #include "ppo/communicator.h"
 #include "ppo/config.h"
 #include "ppo/evaluate.h"
@@ -108,12 +109,19 @@ struct SessionResult {
 
 SessionResult RunTrainingSession(const Config& cfg, const SessionOptions& options);
 
-// The clean-protocol result's keys plus study_avg_reward from the study protocol and the whole study result under
-// "study" (what `gridppo eval --json` prints and eval.json holds).
 // A whole run-directory file (eval.json, summary.md, ...) written atomically; throws CheckpointWriteError.
 void WriteRunFile(const std::string& path, const std::string& text);
 
-std::string EvalJson(const EvalResult& clean, const EvalResult& study);
+// Who wrote an eval.json, of which checkpoint: a sweep takes only its own run's final evaluation as the run's result
+// (an `eval --episodes 1 --stochastic` of the same run writes one too).
+struct EvalProvenance {
+  const char* written_by;  // "train": the run's own final evaluation; "eval": `gridppo eval` or gridppo.evaluate
+  RunIdentity identity;    // the checkpoint's run
+  std::int64_t timesteps = 0;  // the checkpoint's
+};
+// The clean-protocol result's keys plus study_avg_reward from the study protocol, the whole study result under
+// "study" and who wrote it under "provenance" (what `gridppo eval --json` prints and eval.json holds).
+std::string EvalJson(const EvalResult& clean, const EvalResult& study, const EvalProvenance& from);
 
 // Evaluates a learner's current policy: clean (deterministic unless told otherwise) and study protocols. False when
 // `stop` (polled every vector step; may be empty) ended it early: the results are then incomplete.

@@ -43,7 +43,8 @@ void RunEval(const EvalCmdOptions& o) {
   const int episodes = o.episodes.value_or(cfg.run.eval_episodes);
   ppo::EvalResult clean, study;
   EvaluateBoth(policy.net, policy.vecnorm, cfg, episodes, !o.stochastic, clean, study);
-  const std::string json = EvalJson(clean, study);
+  const ppo::CheckpointProgress from = ppo::ReadCheckpointProgress(target.checkpoint);
+  const std::string json = EvalJson(clean, study, ppo::EvalProvenance{"eval", from.identity, from.timesteps});
   // The result reaches stdout first, so a failed eval.json write (exit 2) does not lose it.
   if (o.json) {
     std::cout << nlohmann::json::parse(json).dump() << "\n";

@@ -32,12 +32,21 @@ std::string ReadSmallFile(const fs::path& p) {
   return ss.str();
 }
 
-// eval.json's two results (ppo::EvalJson's layout); nullopt for a missing or malformed file.
-std::optional<std::pair<ppo::EvalResult, ppo::EvalResult>> ReadEvalJson(const fs::path& p) {
+// eval.json's two results (ppo::EvalJson's layout) where it is the run's own final evaluation: written by the
+// training, of this run's identity at its final timesteps, with the config's episodes and argmax actions. nullopt
+// for anything else (missing, malformed, or an `eval` of the run with other settings), so a sweep evaluates again
+// rather than report another protocol's figures.
+std::optional<std::pair<ppo::EvalResult, ppo::EvalResult>> ReadEvalJson(const fs::path& p, const ppo::Config& cfg) {
   std::error_code ec;
   if (!fs::is_regular_file(p, ec) || fs::file_size(p, ec) > (1u << 20)) return std::nullopt;
   const nlohmann::json j = nlohmann::json::parse(ReadSmallFile(p), nullptr, /*allow_exceptions=*/false);
   if (!j.is_object() || !j.contains("study") || !j["study"].is_object()) return std::nullopt;
+  const ppo::RunIdentity own = ppo::IdentityOf(cfg);
+  const nlohmann::json expected = {{"written_by", "train"},
+                                   {"run_identity", fmt::format("{:016x}", own.config_hash)},
+                                   {"seed", own.seed},
+                                   {"timesteps", ppo::TrainedTimesteps(cfg)}};
+  if (!j.contains("provenance") || j["provenance"] != expected) return std::nullopt;
   const auto one = [](const nlohmann::json& o) -> std::optional<ppo::EvalResult> {
     const auto num = [&o](const char* k) {
       return o.contains(k) && o[k].is_number() ? o[k].get<double>() : std::numeric_limits<double>::quiet_NaN();
@@ -62,7 +71,7 @@ std::optional<std::pair<ppo::EvalResult, ppo::EvalResult>> ReadEvalJson(const fs
   };
   try {
     auto clean = one(j), study = one(j["study"]);
-    if (!clean || !study) return std::nullopt;
+    if (!clean || !study || clean->episodes != cfg.run.eval_episodes || !clean->deterministic) return std::nullopt;
     return std::make_pair(*clean, *study);
   } catch (const nlohmann::json::exception&) {
     return std::nullopt;
@@ -174,7 +183,7 @@ RunStatus RunDirStatus(const std::string& dir, const ppo::Config& cfg) {
   }
   st.state = RunState::kResumable;
   if (st.checkpoint->timesteps == ppo::TrainedTimesteps(cfg)) {
-    if (auto eval = ReadEvalJson(d / "eval.json")) {
+    if (auto eval = ReadEvalJson(d / "eval.json", cfg)) {
       st.state = RunState::kComplete;
       st.clean = eval->first;
       st.study = eval->second;

@@ -131,8 +131,8 @@ TEST_F(TinyRunOutputs, EvalJsonIsReplacedWholeAndAFailedWriteExitsTwo) {
   const fs::path eval_json = *run_ / "eval.json";
   WriteFile(eval_json, "{\"previous\": true}\n");
   SpawnOptions o;
-  // Between the compact JSON on stdout (about 590 bytes, also under the limit) and the indented eval.json (about 720).
-  o.file_size_limit = 660;
+  // Between the compact JSON on stdout (about 690 bytes, also under the limit) and the indented eval.json (about 860).
+  o.file_size_limit = 770;
   Child c({"eval", run_->string(), "--episodes", "10", "--json", "--quiet"}, tmp_->path() / "eval_full", o);
   EXPECT_EQ(c.Wait(), 2);
   EXPECT_EQ(c.err(), "gridppo: error: cannot write " + eval_json.string() + ": write failed: File too large\n");

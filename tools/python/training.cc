@@ -96,19 +96,24 @@ py::dict Train(const std::string& preset, std::optional<int64_t> seed, const std
   result["stopped"] = r.stopped;
   result["timesteps"] = r.timesteps;
   result["train_seconds"] = r.train_seconds;
-  result["eval_json"] = r.clean.episodes > 0 ? ppo::EvalJson(r.clean, r.study) : std::string();
+  result["eval_json"] = r.clean.episodes > 0 ? ppo::EvalJson(r.clean, r.study,
+                                                              ppo::EvalProvenance{"train", ppo::IdentityOf(target.config),
+                                                                                  r.timesteps})
+                                             : std::string();
   return result;
 }
 
 std::string Evaluate(const std::string& target, int episodes, std::optional<int64_t> seed, bool deterministic) {
   if (episodes < 1) throw std::invalid_argument(fmt::format("episodes must be >= 1 (got {})", episodes));
-  ppo::LoadedPolicy policy = ppo::LoadPolicy(Checkpoint(target).checkpoint);
+  const std::string checkpoint = Checkpoint(target).checkpoint;
+  ppo::LoadedPolicy policy = ppo::LoadPolicy(checkpoint);
+  const ppo::CheckpointProgress from = ppo::ReadCheckpointProgress(checkpoint);
   if (seed) policy.config.run.seed = *seed;
   py::gil_scoped_release release;
   tools::ThreadLimit threads(policy.config.run.threads);
   ppo::EvalResult clean, study;
   ppo::EvaluateBoth(policy.net, policy.vecnorm, policy.config, episodes, deterministic, clean, study);
-  return ppo::EvalJson(clean, study);
+  return ppo::EvalJson(clean, study, ppo::EvalProvenance{"eval", from.identity, from.timesteps});
 }
 
 template <typename T>
