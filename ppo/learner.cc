@@ -81,13 +81,12 @@ double ExplainedVariance(const std::vector<float>& y_pred, const std::vector<flo
   return vy == 0 ? std::nan("") : 1.0 - vd / vy;
 }
 
-// The config, validated and this rank's rollout storage checked against the free memory before any member
-// allocates (a message naming n_envs and n_steps instead of std::bad_alloc).
+// The config, checked (CheckTrainable: this rank's rollout storage against the free memory, before any member
+// allocates, a message naming n_envs and n_steps instead of std::bad_alloc) and cut to this rank's envs.
 Config RankConfig(const Config& cfg, const RankSlice& slice) {
-  Validate(cfg);
+  CheckTrainable(cfg, slice.ranks);
   Config c = cfg;
   c.env.n_envs = slice.n_envs;
-  CheckRolloutMemory(c);
   return c;
 }
 
@@ -95,6 +94,19 @@ double Mean(const std::vector<float>& v) {
   return v.empty() ? std::nan("") : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
 }
 }  // namespace
+
+void CheckTrainable(const Config& cfg, int ranks) {
+  Validate(cfg);
+  // Every rank's slice is the same size, so rank 0's stands for all of them.
+  const RankSlice slice = SliceOf(cfg, 0, std::max(ranks, 1));
+  if (cfg.run.mode == RunMode::kAsync && cfg.run.max_policy_lag < 1) {
+    throw ConfigError("run.max_policy_lag must be >= 1 when run.mode = \"async\" (got " +
+                      std::to_string(cfg.run.max_policy_lag) + ")");
+  }
+  Config c = cfg;
+  c.env.n_envs = slice.n_envs;
+  CheckRolloutMemory(c);
+}
 
 Learner::Learner(const Config& cfg, Communicator* comm)
     : comm_(SeveralRanks(comm)),
@@ -119,10 +131,6 @@ Learner::Learner(const Config& cfg, Communicator* comm)
     study_bonus_moments_ = std::make_unique<RankMoments>(*comm_, 1);
   }
   if (cfg_.run.mode == RunMode::kAsync) {
-    if (cfg_.run.max_policy_lag < 1) {
-      throw ConfigError("run.max_policy_lag must be >= 1 when run.mode = \"async\" (got " +
-                        std::to_string(cfg_.run.max_policy_lag) + ")");
-    }
     pool_ = std::make_unique<ActorPool>(rank_cfg_, rollout_, policy_);
     raw_obs_f_.resize(static_cast<size_t>(rank_cfg_.env.n_envs) * cfg_.env.ObsSize());
     norm_scratch_.resize(raw_obs_f_.size());

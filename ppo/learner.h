@@ -87,6 +87,13 @@ const std::vector<std::string>& LearnerLogKeys();
 // Maps the config's policy section onto the network's config (obs width from the env's view size).
 nn::ActorCriticConfig PolicyConfig(const Config& cfg);
 
+// Everything a Learner of `cfg` on `ranks` ranks would refuse before it allocates, without allocating: the config's
+// own rules, the split over the ranks (ppo/rank_slice.h), the async ring's lag, and one rank's rollout storage against
+// the free memory (ppo/memory_budget.h). Throws ConfigError naming the key and value. The Learner's constructor runs
+// exactly this, so a front-end that calls it first refuses a run before it touches the run directory (a --force
+// that would otherwise have replaced the old run already).
+void CheckTrainable(const Config& cfg, int ranks);
+
 class Learner {
  public:
   // Throws ConfigError for run.mode = "async" with run.max_policy_lag < 1, and for what SliceOf refuses when comm

@@ -28,6 +28,34 @@ Config TinyEmptyGrid() {
                                              "run.total_timesteps=16384", "run.seed=3"});
 }
 
+// CheckTrainable, the front-ends' check before they touch a run directory, refuses what the learner's constructor
+// refuses (the one function behind both), without allocating: the split over ranks, the elliptical bonus on several
+// ranks in sync mode, the async lag, and a rollout larger than any memory.
+TEST(LearnerTest, CheckTrainableRefusesWhatTheLearnerRefuses) {
+  const auto refusal = [](const Config& cfg, int ranks) -> std::string {
+    try {
+      CheckTrainable(cfg, ranks);
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_EQ(refusal(TinyEmptyGrid(), 1), "");
+  EXPECT_EQ(refusal(TinyEmptyGrid(), 2), "");
+  EXPECT_NE(refusal(TinyEmptyGrid(), 3).find("env.n_envs = 16 cannot be split over 3 ranks"), std::string::npos);
+  EXPECT_NE(refusal(LoadConfig("phase3", std::nullopt, {"env.n_envs=4"}), 2)
+                .find("oppo.bonus = \"elliptical\" with run.mode = \"sync\""),
+            std::string::npos);
+  Config lagless = TinyEmptyGrid();
+  lagless.run.mode = RunMode::kAsync;
+  lagless.run.max_policy_lag = 0;
+  EXPECT_NE(refusal(lagless, 1).find("run.max_policy_lag must be >= 1"), std::string::npos);
+  const Config huge = LoadConfig("phase1", std::nullopt,
+                                 {"env.n_envs=65536", "ppo.n_steps=16384", "ppo.batch_size=65536"});
+  EXPECT_NE(refusal(huge, 1).find("env.n_envs * ppo.n_steps = 65536 * 16384"), std::string::npos);
+  EXPECT_THROW(Learner learner(huge, nullptr), ConfigError);  // the constructor's own check, before it allocates
+}
+
 TEST(LearnerTest, TinyRunSolvesAnEmptyFiveByFiveGrid) {
   const Config cfg = TinyEmptyGrid();
   Learner learner(cfg);
