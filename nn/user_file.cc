@@ -65,6 +65,13 @@ std::string ReadUserFile(const std::string& path, std::size_t max_bytes, const s
   return bytes;
 }
 
+std::optional<std::string> ReadUserFileIfPresent(const std::string& path, std::size_t max_bytes,
+                                                 const std::string& what) {
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) != 0 && errno == ENOENT) return std::nullopt;
+  return ReadUserFile(path, max_bytes, what);
+}
+
 std::string ReadUserText(const std::string& path, std::size_t max_bytes, const std::string& what) {
   std::string bytes = ReadUserFile(path, max_bytes, what);
   if (bytes.size() < 2 || static_cast<unsigned char>(bytes[0]) != 0x1f || static_cast<unsigned char>(bytes[1]) != 0x8b) {

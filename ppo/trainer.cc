@@ -16,12 +16,14 @@
 #include <fstream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "nn/atomic_file.h"
 #include "nn/safetensors.h"
+#include "nn/user_file.h"
 #include "ppo/checkpoint.h"
 #include "ppo/config_keys.h"
 #include "ppo/progress_csv.h"
@@ -82,13 +84,23 @@ std::string NonFiniteQuantity(const Learner& learner, double* value) {
 
 // progress.csv checked and cut back to its header and the rows of updates 1..update (ppo/progress_csv.h): rows past
 // the checkpoint belong to updates a resume redoes, and a row cut short by a kill goes with them.
+// Read through the user-file helper: a FIFO or /dev/zero under the name is refused, not read for ever.
 void TruncateProgress(const fs::path& csv, const std::vector<std::string>& columns, int64_t update) {
-  std::ifstream in(csv, std::ios::binary);
-  if (!in) return;
-  std::stringstream text;
-  text << in.rdbuf();
-  in.close();
-  WriteTextAtomically(csv, ProgressToKeep(text.str(), columns, update, csv.string()));
+  const std::optional<std::string> text = nn::ReadUserFileIfPresent(csv.string(), nn::kMaxRunLogBytes, "progress file");
+  if (!text) return;
+  WriteTextAtomically(csv, ProgressToKeep(*text, columns, update, csv.string()));
+}
+
+// The one number of best_score.txt or best_pending.txt, or nullopt when the file is missing or holds none; the file
+// is read through the user-file helper (a FIFO planted there is an error, not a hang).
+template <typename T>
+std::optional<T> ReadRunNumber(const fs::path& path, const char* what) {
+  const std::optional<std::string> text = nn::ReadUserFileIfPresent(path.string(), nn::kMaxRunNoteBytes, what);
+  if (!text) return std::nullopt;
+  std::istringstream in(*text);
+  T v{};
+  if (in >> v) return v;
+  return std::nullopt;
 }
 
 // Before a resume touches anything: the checkpoint must be this run's (its identity is config.toml's) and within
@@ -120,7 +132,7 @@ void RemoveStaleTempFiles(const fs::path& checkpoints) {
 }
 
 size_t CountLines(const fs::path& path) {
-  std::ifstream in(path);
+  std::istringstream in(nn::ReadUserFileIfPresent(path.string(), nn::kMaxRunLogBytes, "rollback log").value_or(""));
   size_t n = 0;
   for (std::string line; std::getline(in, line);) n += !line.empty();
   return n;
@@ -283,8 +295,7 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
       // run.threads): config.toml keeps what the run now trains with.
       WriteTextAtomically(dir / "config.toml", ToToml(cfg));
       // The best score so far, so that a resumed run picks the same best checkpoint as an uninterrupted one.
-      std::ifstream in(best_score_file);
-      if (double s; in >> s) best_score = s;
+      if (const auto s = ReadRunNumber<double>(best_score_file, "best score file")) best_score = *s;
     });
   } else {
     on_root([&] { WriteTextAtomically(dir / "config.toml", ToToml(cfg)); });
@@ -338,9 +349,8 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
   result.out_dir = dir.string();
   if (opt.resume) {
     int64_t pending = -1;
-    if (root && fs::exists(best_pending)) {
-      std::ifstream in(best_pending);
-      in >> pending;
+    if (root) {
+      if (const auto p = ReadRunNumber<int64_t>(best_pending, "best-pick file")) pending = *p;
     }
     if (FromRoot(comm, pending == learner->update()) && opt.evaluate && !pick_best()) result.stopped = true;
     if (root && !result.stopped) {

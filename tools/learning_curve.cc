@@ -8,9 +8,11 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 #include <string_view>
 
+#include "nn/user_file.h"
 #include "ppo/progress_csv.h"
 #include "tools/plot.h"
 
@@ -36,8 +38,8 @@ double ParseCell(std::string_view view) {
 
 std::vector<std::vector<double>> ReadProgressColumns(const std::string& progress_csv,
                                                      const std::vector<std::string>& columns) {
-  std::ifstream in(progress_csv);
-  if (!in) throw std::runtime_error(fmt::format("cannot read progress file '{}'", progress_csv));
+  // Through the user-file helper: a FIFO or /dev/zero under the name is refused, not read for ever.
+  std::istringstream in(nn::ReadUserFile(progress_csv, nn::kMaxRunLogBytes, "progress file"));
   std::string line;
   if (!std::getline(in, line)) throw std::runtime_error(fmt::format("progress file '{}' has no header", progress_csv));
   const std::vector<std::string_view> header = ppo::SplitCsvCells(Chomped(line));

@@ -167,7 +167,8 @@ TEST(LearningCurve, ReadsNamedColumnsWithEmptyCellsAsNaN) {
     gridppo::tools::WriteLearningCurve(gridppo::test::TempPath("nowhere.csv"), gridppo::test::TempPath("x.png"));
     ADD_FAILURE() << "no throw";
   } catch (const std::runtime_error& e) {
-    EXPECT_EQ(std::string(e.what()), "cannot read progress file '" + gridppo::test::TempPath("nowhere.csv") + "'");
+    EXPECT_EQ(std::string(e.what()),
+              "cannot read progress file '" + gridppo::test::TempPath("nowhere.csv") + "' (No such file or directory)");
   }
   std::remove(path.c_str());
 }

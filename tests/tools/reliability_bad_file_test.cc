@@ -435,6 +435,48 @@ TEST(ReliabilityBadFileTest, CliLoadersRefuseNonRegularAndForeignFiles) {
   EXPECT_EQ(err, "gridppo: error: trace file '" + blank.string() + "' holds no trace (every line is blank)\n");
 }
 
+// The files a resume reads back from its run directory go through the same reader: a FIFO (which would block the
+// read for ever, SIGTERM or not) or /dev/zero (an endless read) under their names is refused with exit 2 in
+// seconds, and the run resumes once the file is back.
+TEST(ReliabilityBadFileTest, ResumeRefusesAFifoOrDeviceAmongItsRunFiles) {
+  TempDir tmp;
+  const fs::path run = tmp / "run";
+  std::string err;
+  ASSERT_EQ(RunCli(SmallRun(run, 1024), tmp / "train", &err), 0) << err;
+  WriteFile(run / "checkpoints" / "best_pending.txt", "0\n");  // an update the resume does not redo: no pick
+  struct Planted {
+    fs::path file;
+    bool fifo;  // else a symlink to /dev/zero
+    std::string what, kind;
+  };
+  const std::vector<Planted> planted = {
+      {run / "progress.csv", true, "progress file", "a FIFO"},
+      {run / "progress.csv", false, "progress file", "a character device"},
+      {run / "checkpoints" / "best_score.txt", true, "best score file", "a FIFO"},
+      {run / "checkpoints" / "best_pending.txt", true, "best-pick file", "a FIFO"},
+  };
+  int i = 0;
+  for (const Planted& p : planted) {
+    const std::string bytes = Slurp(p.file);
+    fs::remove(p.file);
+    if (p.fifo) {
+      ASSERT_EQ(::mkfifo(p.file.c_str(), 0600), 0);
+    } else {
+      fs::create_symlink("/dev/zero", p.file);
+    }
+    Child c({"train", "--resume", run.string(), "--quiet"}, tmp / ("resume" + std::to_string(i++)));
+    const auto until = std::chrono::steady_clock::now() + 60s;
+    while (!c.Exited() && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(10ms);
+    ASSERT_TRUE(c.Exited()) << p.file << ": the resume hangs on it";
+    EXPECT_EQ(c.Wait(), 2) << p.file;
+    EXPECT_EQ(c.err(), "gridppo: error: cannot read " + p.what + " '" + p.file.string() + "' (it is " + p.kind +
+                           ", not a regular file)\n");
+    fs::remove(p.file);
+    WriteFile(p.file, bytes);
+  }
+  EXPECT_EQ(RunCli({"train", "--resume", run.string(), "--quiet"}, tmp / "resume_ok", &err), 0) << err;
+}
+
 // ---------------------------------------------------------------------------------------------------------------
 // Inputs the fuzzers found (tests/fuzz/regressions/<target>/*): each must give a typed error or parse, not crash.
 
