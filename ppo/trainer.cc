@@ -248,6 +248,39 @@ void CheckSameParameters(Communicator& comm, const Learner& learner) {
 
 }  // namespace
 
+std::string ResumeCheckpoint(const std::string& dir) {
+  const fs::path checkpoints = fs::path(dir) / "checkpoints";
+  std::error_code ec;
+  const fs::path latest = checkpoints / "latest.safetensors";
+  if (fs::exists(fs::symlink_status(latest, ec))) return latest.string();
+  // No latest: the save order (best -> update_N -> latest) was cut before the first latest. The newest update_N by
+  // its number; best is written first in an update, so it is the newest when it is past that.
+  fs::path newest;
+  int64_t newest_update = -1;
+  for (const auto& e : fs::directory_iterator(checkpoints, ec)) {
+    const std::string name = e.path().filename().string();
+    constexpr std::string_view kPrefix = "update_", kSuffix = ".safetensors";
+    if (name.size() < kPrefix.size() + 6 + kSuffix.size() || name.size() > kPrefix.size() + 18 + kSuffix.size() ||
+        name.rfind(kPrefix, 0) != 0 || name.compare(name.size() - kSuffix.size(), kSuffix.size(), kSuffix) != 0) {
+      continue;
+    }
+    const std::string digits = name.substr(kPrefix.size(), name.size() - kPrefix.size() - kSuffix.size());
+    if (digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const int64_t update = std::stoll(digits);
+    if (update > newest_update) newest_update = update, newest = e.path();
+  }
+  const fs::path best = checkpoints / "best.safetensors";
+  if (fs::exists(fs::symlink_status(best, ec))) {
+    if (newest.empty()) return best.string();
+    try {
+      // The header's update: ReadCheckpointProgress refuses what is no whole checkpoint, and then update_N stands.
+      if (ReadCheckpointProgress(best.string()).update > newest_update) return best.string();
+    } catch (const std::exception&) {
+    }
+  }
+  return newest.string();
+}
+
 SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt) {
   Communicator* const comm = SeveralRanks(opt.comm);
   const bool root = comm == nullptr || comm->root();
@@ -280,15 +313,24 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
   log_keys.push_back("time/rss_mib");
   auto learner = std::make_unique<Learner>(cfg, comm);
   double best_score = -1e300;
+  // The newest whole checkpoint on disk (what a rollback reloads and a failed write leaves): latest once written, or
+  // the one a resume started from.
+  fs::path last_good;
   if (opt.resume) {
+    std::string from;
     on_root([&] {
-      if (!fs::exists(latest)) {
-        throw std::runtime_error(fmt::format("cannot resume: {} does not exist", latest.string()));
+      from = ResumeCheckpoint(dir.string());
+      if (from.empty()) {
+        throw std::runtime_error(fmt::format("cannot resume: {} holds no checkpoint (no latest.safetensors, "
+                                             "update_NNNNNN.safetensors or best.safetensors)",
+                                             (dir / "checkpoints").string()));
       }
-      CheckResumable(latest, dir / "config.toml", cfg);
+      CheckResumable(from, dir / "config.toml", cfg);
       RemoveStaleTempFiles(dir / "checkpoints");
     });
-    LoadCheckpoint(latest.string(), *learner);
+    if (comm != nullptr) from = BroadcastString(*comm, from);
+    LoadCheckpoint(from, *learner);
+    last_good = from;
     on_root([&] {
       TruncateProgress(progress_csv, log_keys, learner->update());
       // The config may differ from config.toml in the keys a resume may change (a raised run.total_timesteps,
@@ -317,10 +359,13 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
     try {
       SaveCheckpoint(path.string(), *learner);
     } catch (const nn::CheckpointError& e) {
-      throw CheckpointWriteError(fmt::format(
-          "update {}: cannot write checkpoint {} ({}); the previous checkpoint is unchanged", learner->update(),
-          path.string(), e.what()));
+      // Only a checkpoint there is can be unchanged: a first checkpoint that fails leaves nothing to resume from.
+      const std::string kept = last_good.empty() ? "no earlier checkpoint of this run exists"
+                                                 : "the previous checkpoint is unchanged";
+      throw CheckpointWriteError(fmt::format("update {}: cannot write checkpoint {} ({}); {}", learner->update(),
+                                             path.string(), e.what(), kept));
     }
+    if (path == latest) last_good = latest;
   };
 
   // A quick deterministic check picks the best checkpoint; the final evaluation is the full one. False when a stop
@@ -357,6 +402,9 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
       std::error_code ec;
       fs::remove(best_pending, ec);
     }
+    // Resumed from update_N or best (no latest): latest is written now, so that the run has one even when nothing
+    // is left to train (a finished run's best).
+    if (last_good != latest) save(latest);
   }
   while (!result.stopped && !learner->Done()) {
     // Recorded before the update so that it lands in the update's row: the RSS after the previous update.
@@ -369,7 +417,7 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
     double bad_value = 0;
     if (const std::string quantity = NonFiniteQuantity(*learner, &bad_value); !quantity.empty()) {
       const int64_t bad_update = learner->update();
-      const bool have_checkpoint = FromRoot(comm, root && fs::exists(latest)) != 0;
+      const bool have_checkpoint = FromRoot(comm, root && !last_good.empty() && fs::exists(last_good)) != 0;
       const auto rollbacks = static_cast<size_t>(FromRoot(comm, root ? static_cast<int64_t>(CountLines(rollback_log)) : 0));
       if (opt.on_nonfinite == NonFinitePolicy::kRollback && have_checkpoint &&
           rollbacks < static_cast<size_t>(std::max(opt.max_rollbacks, 0))) {
@@ -380,7 +428,7 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
         cfg.ppo.lr_floor *= 0.5;
         logger.reset();
         learner = std::make_unique<Learner>(cfg, comm);
-        LoadCheckpoint(latest.string(), *learner);
+        LoadCheckpoint(last_good.string(), *learner);
         const std::string line = fmt::format(
             "update {}: {} is {}; rolled back to the checkpoint of update {}, ppo.lr {} -> {}", bad_update, quantity,
             bad_value, learner->update(), FormatDouble(old_lr), FormatDouble(cfg.ppo.lr));
@@ -395,7 +443,7 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
         continue;
       }
       std::string kept = have_checkpoint
-                             ? fmt::format("the last good checkpoint {} was kept", latest.string())
+                             ? fmt::format("the last good checkpoint {} was kept", last_good.string())
                              : std::string("no checkpoint had been written yet");
       if (opt.on_nonfinite == NonFinitePolicy::kRollback && have_checkpoint) {
         kept += fmt::format(" (no rollback left: {} of {} used)", rollbacks, opt.max_rollbacks);

@@ -108,6 +108,11 @@ struct SessionResult {
 
 SessionResult RunTrainingSession(const Config& cfg, const SessionOptions& options);
 
+// The checkpoint a resume of run directory `dir` continues from: checkpoints/latest.safetensors, or, when a kill or a
+// full disk came before the first latest was written, the newest whole checkpoint there is (update_NNNNNN by its
+// number, or best when it is newer by its update). Empty when the run has no checkpoint at all.
+std::string ResumeCheckpoint(const std::string& dir);
+
 // The clean-protocol result's keys plus study_avg_reward from the study protocol and the whole study result under
 // "study" (what `gridppo eval --json` prints and eval.json holds).
 // A whole run-directory file (eval.json, summary.md, ...) written atomically; throws CheckpointWriteError.

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "nn/safetensors.h"
+#include "ppo/trainer.h"
 
 namespace gridppo::tools {
 namespace fs = std::filesystem;
@@ -147,7 +148,7 @@ RunStatus RunDirStatus(const std::string& dir, const ppo::Config& cfg) {
   RunStatus st;
   if (IsEmptyRunDir(dir)) return st;
   const fs::path d(dir);
-  const fs::path config_toml = d / "config.toml", latest = d / "checkpoints" / "latest.safetensors";
+  const fs::path config_toml = d / "config.toml";
   const ppo::RunIdentity own = ppo::IdentityOf(cfg);
   std::error_code ec;
   if (!fs::exists(config_toml, ec)) {
@@ -161,15 +162,17 @@ RunStatus RunDirStatus(const std::string& dir, const ppo::Config& cfg) {
                                          "output directory",
                                          dir, ppo::Describe(stored), ppo::Describe(own)));
   }
-  if (!fs::exists(latest, ec)) {
+  // latest, or the newest whole checkpoint when a kill came before the first latest (ppo::ResumeCheckpoint).
+  const std::string latest = ppo::ResumeCheckpoint(dir);
+  if (latest.empty()) {
     st.state = RunState::kStarted;
     return st;
   }
-  st.checkpoint = ppo::ReadCheckpointProgress(latest.string());
+  st.checkpoint = ppo::ReadCheckpointProgress(latest);
   if (st.checkpoint->identity != own) {
     throw std::runtime_error(fmt::format("{} is another run's checkpoint ({}) than this one ({}); remove {} or "
                                          "choose another output directory",
-                                         latest.string(), ppo::Describe(st.checkpoint->identity),
+                                         latest, ppo::Describe(st.checkpoint->identity),
                                          ppo::Describe(own), dir));
   }
   st.state = RunState::kResumable;

@@ -69,9 +69,7 @@ ppo::SessionResult RunTrainingSession(const ppo::Config& cfg, ppo::SessionOption
   int64_t start = 0;
   if (options.resume) {
     try {
-      start = ppo::ReadCheckpointProgress(
-                  (std::filesystem::path(options.out_dir) / "checkpoints" / "latest.safetensors").string())
-                  .timesteps;
+      start = ppo::ReadCheckpointProgress(ppo::ResumeCheckpoint(options.out_dir)).timesteps;
     } catch (const std::exception&) {
       // The session reports what is wrong with the checkpoint.
     }

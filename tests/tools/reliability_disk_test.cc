@@ -48,6 +48,21 @@ TEST(ReliabilityDiskTest, FileSizeLimitMakesTheCheckpointWriteFailCleanly) {
   EXPECT_EQ(ProgressIterations(run), OneTo(8));
 }
 
+// A full disk at the very first checkpoint: there is no previous checkpoint, and the message does not claim one.
+TEST(ReliabilityDiskTest, AFailedFirstCheckpointSaysThereIsNoneToKeep) {
+  TempDir tmp;
+  const fs::path run = tmp / "run";
+  SpawnOptions o;
+  o.file_size_limit = 100'000;  // below one checkpoint, far above config.toml and progress.csv
+  std::string err;
+  EXPECT_EQ(RunCli(SmallRun(run, 1024), tmp / "full", &err, o), 2);
+  EXPECT_EQ(err.rfind("gridppo: error: update 1: cannot write checkpoint " + run.string() + "/checkpoints/", 0), 0u)
+      << err;
+  EXPECT_NE(err.find("write failed: File too large); no earlier checkpoint of this run exists\n"), std::string::npos)
+      << err;
+  EXPECT_FALSE(fs::exists(Latest(run)));
+}
+
 // The real ENOSPC, on a tmpfs too small for the next checkpoints; needs root (mount), skipped elsewhere.
 TEST(ReliabilityDiskTest, FullTmpfsGivesEnospcAndKeepsThePreviousCheckpoint) {
   if (::geteuid() != 0) GTEST_SKIP() << "mounting a tmpfs needs root";

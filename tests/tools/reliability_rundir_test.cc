@@ -1,6 +1,8 @@
 // Reliability: the run directory as the unit of a run's progress. A non-empty --out is refused (or replaced whole
 // with --force), a second writer is locked out, resume checks the checkpoint's identity, progress.csv and the flags it
 // is given, times and progress output survive a stop and a resume, and reproduce resumes where it was interrupted.
+#include <functional>
+
 #include "reliability_support.h"
 
 namespace gridppo::reliability_test {
@@ -58,6 +60,36 @@ TEST(ReliabilityRunDirTest, TrainRefusesANonEmptyOutAndForceReplacesItWhole) {
   EXPECT_TRUE(Has(err, "run directory " + other.string() + " is not empty and holds no gridppo run (no config.toml): "
                        "--force replaces only a run")) << err;
   EXPECT_EQ(Slurp(other / "notes.txt"), "mine");
+}
+
+// A kill (or a full disk) between the first update_N or best and the first latest leaves no latest: the resume
+// continues from the newest whole checkpoint there is, and only a run with none at all is refused.
+TEST(ReliabilityRunDirTest, ResumeWithoutLatestContinuesFromTheNewestCheckpoint) {
+  TempDir tmp;
+  const fs::path run = tmp / "run";
+  std::string err;
+  ASSERT_EQ(RunCli(SmallRun(run, 2048), tmp / "first", &err), 0) << err;
+  ASSERT_EQ(LoadedUpdate(Latest(run)), 8);
+  const auto drop = [&run](const std::function<bool(const std::string&)>& which) {
+    for (const auto& e : fs::directory_iterator(run / "checkpoints")) {
+      if (which(e.path().filename().string())) fs::remove(e.path());
+    }
+  };
+  drop([](const std::string& n) { return n == "latest.safetensors" || n > "update_000004.safetensors"; });
+  EXPECT_EQ(RunCli({"train", "--resume", run.string(), "--quiet"}, tmp / "from_update", &err), 0) << err;
+  EXPECT_EQ(LoadedUpdate(Latest(run)), 8);
+  EXPECT_EQ(ProgressIterations(run), OneTo(8));
+  // Only best left.
+  drop([](const std::string& n) { return n != "best.safetensors" && n != "best_score.txt"; });
+  ASSERT_TRUE(fs::exists(run / "checkpoints" / "best.safetensors"));
+  EXPECT_EQ(RunCli({"train", "--resume", run.string(), "--quiet"}, tmp / "from_best", &err), 0) << err;
+  EXPECT_EQ(LoadedUpdate(Latest(run)), 8);
+  EXPECT_EQ(ProgressIterations(run), OneTo(8));
+  // None at all.
+  drop([](const std::string&) { return true; });
+  EXPECT_EQ(RunCli({"train", "--resume", run.string(), "--quiet"}, tmp / "none", &err), 2);
+  EXPECT_EQ(err, "gridppo: error: cannot resume: " + (run / "checkpoints").string() +
+                     " holds no checkpoint (no latest.safetensors, update_NNNNNN.safetensors or best.safetensors)\n");
 }
 
 TEST(ReliabilityRunDirTest, ASecondWriterIsRefusedWithTheOwnersPid) {
