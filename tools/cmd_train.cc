@@ -74,6 +74,7 @@ int RunTrain(const TrainOptions& o) {
     // Rank 0 owns the run directory: it alone resolves and claims it; its errors end every rank.
     ppo::OnRoot(comm, [&] {
       target = ResolveTrainTarget(o.config, o.out, o.resume, o.force);
+      target.ranks = comm.size();
       lock = ClaimRunDir(target);
     });
     ShareTarget(comm, target);

@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "engine/parallel_for.h"
+#include "ppo/learner.h"
 #include "tools/progress_bar.h"
 #include "tools/run_dir.h"
 #include "tools/stop_signal.h"
@@ -103,6 +104,24 @@ SweepResult RunSessions(const std::vector<RunSpec>& specs, int jobs, const std::
     }
   }
   const int ranks = comm.size(), rank = comm.rank();
+  // Every refusal before any run trains or any directory is claimed: a config the learner would refuse, a
+  // directory that is no run, and (in one process, where no other rank writes meanwhile) another run's directory.
+  for (const RunSpec& s : specs) {
+    try {
+      ppo::CheckTrainable(s.config, 1);
+      if (ranks == 1) {
+        // A started run (no checkpoint yet) is replaced: only a whole one can be, so a user's file in it is refused
+        // now, not after the other runs trained.
+        if (RunDirStatus(s.out_dir, s.config).state == RunState::kStarted) CheckReplaceable(s.out_dir);
+      } else if (!IsEmptyRunDir(s.out_dir) && !IsRunDir(s.out_dir)) {
+        throw std::runtime_error(fmt::format("{} is not empty and holds no gridppo run; remove it or choose another "
+                                             "output directory",
+                                             s.out_dir));
+      }
+    } catch (const std::exception& e) {
+      throw std::runtime_error(fmt::format("{}: {}", s.label, e.what()));
+    }
+  }
   const std::vector<int> owner = RankShares(specs, ranks);
   std::vector<size_t> mine;
   for (size_t i = 0; i < specs.size(); ++i) {

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "ppo/learner.h"
 #include "tools/learning_curve.h"
 #include "tools/progress_bar.h"
 #include "tools/stop_signal.h"
@@ -47,17 +48,14 @@ TrainTarget ResolveTrainTarget(const ConfigOptions& config, const std::string& o
 }
 
 RunDirLock ClaimRunDir(const TrainTarget& target) {
+  // Every refusal before any side effect: a run the learner would refuse must neither replace the old run (--force)
+  // nor create its directory.
+  ppo::CheckTrainable(target.config, target.ranks);
+  const bool replace = !target.resume && target.force && !IsEmptyRunDir(target.dir);
+  if (replace) CheckReplaceable(target.dir);
   RunDirLock lock(target.dir);
   if (target.resume || IsEmptyRunDir(target.dir)) return lock;
-  if (target.force) {
-    // Only a run is replaced: --force on a directory of other files (a typo'd --out) would delete them.
-    if (!std::filesystem::exists(std::filesystem::path(target.dir) / "config.toml")) {
-      throw std::runtime_error(fmt::format(
-          "run directory {} is not empty and holds no gridppo run (no config.toml): --force replaces only a run",
-          target.dir));
-    }
-    return ReplaceRunDir(target.dir, std::move(lock));
-  }
+  if (target.force) return ReplaceRunDir(target.dir, std::move(lock));
   throw std::runtime_error(fmt::format(
       "run directory {} is not empty: continue that run with `gridppo train --resume {}`, or replace it with --force",
       target.dir, target.dir));

@@ -27,6 +27,7 @@ struct TrainTarget {
   std::string dir;
   bool resume = false;
   bool force = false;  // a new run may replace a non-empty directory (whole)
+  int ranks = 1;       // data-parallel ranks the run trains on (what ClaimRunDir checks the config against)
 };
 // resume non-empty: that run directory with the config it was started with (its config.toml); a resumed run's
 // config is fixed, so --preset, --config, --set, --seed and --out are refused with it, but --set
@@ -38,8 +39,9 @@ TrainTarget ResolveTrainTarget(const ConfigOptions& config, const std::string& o
                                bool force = false);
 
 // Locks the target's run directory for the session; a new run's directory must be empty (or, with force, if it
-// holds a run, is replaced whole). Throws std::runtime_error: "run directory D is not empty ...", "... in use by
-// pid N".
+// holds a run and nothing else, is replaced whole). Everything the session would refuse about the config
+// (ppo::CheckTrainable: the memory budget, the split over the ranks) is refused first, before the directory is
+// touched. Throws ppo::ConfigError, std::runtime_error: "run directory D is not empty ...", "... in use by pid N".
 RunDirLock ClaimRunDir(const TrainTarget& target);
 
 // `lock` is the run directory's (ClaimRunDir, or a sweep's own claim): the proof that no other writer is in it.

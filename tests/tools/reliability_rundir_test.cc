@@ -36,8 +36,9 @@ TEST(ReliabilityRunDirTest, TrainRefusesANonEmptyOutAndForceReplacesItWhole) {
                        "--resume " + run.string() + "`, or replace it with --force")) << err;
   EXPECT_TRUE(Slurp(Latest(run)) == latest) << "the refused run touched the old one";
 
-  // A replacement a kill interrupted earlier left the old run aside: the next --force removes it.
+  // A replacement a kill interrupted earlier left the old run aside (with its marker): the next --force removes it.
   fs::create_directories(tmp / ".run.replaced-1" / "checkpoints");
+  WriteFile(tmp / ".run.replaced-1" / ".gridppo-run", "marker");
   std::vector<std::string> force = SmallRun(run, 1024);
   force.push_back("--force");
   ASSERT_EQ(RunCli(force, tmp / "force", &err), 0) << err;
@@ -57,8 +58,7 @@ TEST(ReliabilityRunDirTest, TrainRefusesANonEmptyOutAndForceReplacesItWhole) {
   force = SmallRun(other, 1024);
   force.push_back("--force");
   EXPECT_EQ(RunCli(force, tmp / "other", &err), 2);
-  EXPECT_TRUE(Has(err, "run directory " + other.string() + " is not empty and holds no gridppo run (no config.toml): "
-                       "--force replaces only a run")) << err;
+  EXPECT_TRUE(Has(err, "run directory " + other.string() + " is not empty and holds no gridppo run")) << err;
   EXPECT_EQ(Slurp(other / "notes.txt"), "mine");
 }
 
