@@ -1,5 +1,6 @@
 // `gridppo eval RUN_OR_CHECKPOINT`: checkpoint -> LoadPolicy -> clean + study evaluations -> report / JSON on
-// stdout, then (for a run directory) RUN/eval.json replaced atomically; a failed write exits 2 naming the file.
+// stdout (flushed and checked), then (for a run directory) RUN/eval.json replaced atomically; a failed write of
+// either exits 2, and a failed print leaves eval.json as it was.
 #include <fmt/format.h>
 
 #include <filesystem>
@@ -14,6 +15,7 @@
 #include "tools/commands.h"
 #include "tools/config_options.h"
 #include "tools/numeric_flags.h"
+#include "tools/standard_output.h"
 #include "tools/train_session.h"
 
 namespace gridppo::tools {
@@ -69,7 +71,9 @@ void RunEval(const EvalCmdOptions& o) {
         clean.mean_steps, cfg.env.MaxSteps(), clean.mean_steps_success, clean.mean_return, clean.optimality_ratio,
         100 * clean.solvable_fraction, undefined, 100 * study.success_rate, study.mean_steps, study.study_avg_reward);
   }
-  std::cout.flush();
+  // The result must have reached stdout before eval.json changes: a failed print (> /dev/full) exits 2 with the
+  // file as it was.
+  RequireStandardOutputWritten();
   if (!run_dir.empty()) ppo::WriteRunFile((run_dir / "eval.json").string(), json + "\n");
 }
 

@@ -19,6 +19,7 @@
 #include "ppo/config_keys.h"
 #include "ppo/errors.h"
 #include "tools/commands.h"
+#include "tools/standard_output.h"
 
 namespace {
 
@@ -43,17 +44,14 @@ std::string SubcommandError(CLI::App& app, int argc, char** argv) {
 
 // Every command's stdout (help, --print-config, tables, JSON lines) passes here on the way out: a write error
 // anywhere in it (a full disk, /dev/full) makes the exit non-zero instead of leaving a short file. stdout is buffered
-// whole up to 1 MiB when it is not a terminal, so the failing write is this flush and errno says why; replay, whose
-// output is larger, checks each of its writes itself. An error already reported keeps its own message and code.
+// whole up to 1 MiB when it is not a terminal, so the failing write is this flush and errno says why
+// (tools/standard_output.h); replay, whose output is larger, checks each of its writes itself. An error already
+// reported keeps its own message and code.
 int CheckedStdout(int code) {
-  errno = 0;
-  std::cout.flush();
-  const bool flushed = std::fflush(stdout) == 0;
-  const int err = errno;
-  if (flushed && !std::ferror(stdout) && !std::cout.fail()) return code;
+  const std::string why = gridppo::tools::FlushStandardOutput();
+  if (why.empty()) return code;
   if (code != 0) return code;
-  std::fprintf(stderr, "gridppo: error: cannot write to standard output (%s)\n",
-               err != 0 ? std::strerror(err) : "write error");
+  std::fprintf(stderr, "gridppo: error: cannot write to standard output (%s)\n", why.c_str());
   return 2;
 }
 

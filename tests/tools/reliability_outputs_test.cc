@@ -144,6 +144,23 @@ TEST_F(TinyRunOutputs, EvalJsonIsReplacedWholeAndAFailedWriteExitsTwo) {
   EXPECT_EQ(nlohmann::json::parse(Slurp(eval_json))["episodes"], 10);
 }
 
+// The result is printed first, and eval.json replaced only once the print has reached stdout: a failed print leaves
+// the file as it was.
+TEST_F(TinyRunOutputs, EvalToAFullStdoutLeavesEvalJsonAsItWas) {
+  const fs::path eval_json = *run_ / "eval.json";
+  WriteFile(eval_json, "{\"previous\": true}\n");
+  for (const std::string flags : {"", " --json"}) {
+    std::string err;
+    EXPECT_EQ(RunToDevFull("eval '" + run_->string() + "' --episodes 10 --quiet" + flags,
+                           tmp_->path() / "eval_dev_full.err", &err),
+              2)
+        << flags;
+    EXPECT_EQ(err, "gridppo: error: cannot write to standard output (No space left on device)\n") << flags;
+    EXPECT_EQ(Slurp(eval_json), "{\"previous\": true}\n") << flags;
+  }
+  EXPECT_EQ(TempFiles(*run_), std::vector<std::string>{});
+}
+
 TEST_F(TinyRunOutputs, EvalSeedMustLeaveRoomForTheEvalSeedOffset) {
   // eval --seed S evaluates on S + run.eval_seed_offset: the config's own rule, not a signed overflow.
   std::string err;
