@@ -2,11 +2,13 @@
 // flushed and checked -> exit code (0 ok, 2 for any user error: bad arguments, bad files, bad values, and output that
 // could not be written, stdout included).
 #include <CLI/CLI.hpp>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <iostream>
@@ -55,9 +57,22 @@ int CheckedStdout(int code) {
   return 2;
 }
 
+// File descriptors 0-2 taken by /dev/null when the caller started us with them closed (`>&-`): open() hands out the
+// lowest free number, so the run's first file (.lock, progress.csv) would otherwise become "standard output", and the
+// --verbose table or a message would be written into it. Before anything else opens a file.
+void HoldStandardDescriptors() {
+  for (int fd = 0; fd <= 2; ++fd) {
+    if (::fcntl(fd, F_GETFD) != -1 || errno != EBADF) continue;
+    // The lowest free descriptor is fd itself, since 0..fd-1 are open by now.
+    const int null_fd = ::open("/dev/null", fd == 0 ? O_RDONLY : O_WRONLY);
+    if (null_fd != fd) std::_Exit(2);  // cannot happen but for a missing /dev/null; nothing may be written then
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  HoldStandardDescriptors();
   // Under mpirun/srun this process is one MPI rank (reproduce and ablate spread their runs over the ranks); started
   // any other way it is a single process and MPI is never initialized. Finalized when main returns.
   gridppo::ppo::World world(&argc, &argv);

@@ -92,6 +92,31 @@ TEST(ReliabilityRunDirTest, ResumeWithoutLatestContinuesFromTheNewestCheckpoint)
                      " holds no checkpoint (no latest.safetensors, update_NNNNNN.safetensors or best.safetensors)\n");
 }
 
+// Started with stdout (and stderr) closed, the run's files never take descriptors 1 and 2: the --verbose table must
+// not land in .lock or progress.csv, and the run resumes.
+TEST(ReliabilityRunDirTest, ClosedStandardDescriptorsNeverBecomeRunFiles) {
+  TempDir tmp;
+  for (const std::string closed : {">&-", ">&- 2>&-", "<&- >&-"}) {
+    const fs::path run = tmp / ("run" + std::to_string(closed.size()));
+    std::string line = std::string("'") + GRIDPPO_CLI + "'";
+    for (const std::string& a : SmallRun(run, 512)) line += " '" + a + "'";
+    line += " --verbose 1 " + closed;
+    const int status = std::system(line.c_str());
+    ASSERT_TRUE(WIFEXITED(status)) << closed;
+    EXPECT_EQ(WEXITSTATUS(status), 0) << closed;
+    const std::string csv = Slurp(run / "progress.csv");
+    EXPECT_EQ(csv.rfind(ppo::LearnerLogKeys()[0], 0), 0u) << closed << ": " << csv.substr(0, 200);
+    EXPECT_EQ(Slurp(run / ".lock").find_first_not_of("0123456789"), std::string::npos) << closed;
+    EXPECT_EQ(ProgressIterations(run), OneTo(2)) << closed;
+    std::string err;
+    EXPECT_EQ(RunCli({"train", "--resume", run.string(), "--quiet", "--set", "run.total_timesteps=1024"},
+                     tmp / "resume", &err),
+              0)
+        << closed << ": " << err;
+    EXPECT_EQ(ProgressIterations(run), OneTo(4)) << closed;
+  }
+}
+
 TEST(ReliabilityRunDirTest, ASecondWriterIsRefusedWithTheOwnersPid) {
   TempDir tmp;
   const fs::path run = tmp / "run";
