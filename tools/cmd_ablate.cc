@@ -10,6 +10,7 @@
 
 #include "ppo/trainer.h"
 #include "tools/commands.h"
+#include "tools/name_flags.h"
 #include "tools/numeric_flags.h"
 #include "tools/interval_estimates.h"
 #include "tools/session_pool.h"
@@ -132,6 +133,7 @@ std::string Slug(const std::string& name) {
 }
 
 int RunAblate(const AblateOptions& o) {
+  o.CheckSets("ablate");
   for (const std::string& g : o.groups) {
     if (std::find(GroupNames().begin(), GroupNames().end(), g) == GroupNames().end()) {
       throw std::invalid_argument(fmt::format(
@@ -210,6 +212,7 @@ void RegisterAblate(CLI::App& app, int& exit_code) {
   cmd->add_option("--groups", opts->groups,
                   "Variant families: theory-off, theory-on, literal-off, vanilla-on, literal-on")
       ->delimiter(',')
+      ->check(NonEmpty("a group"))
       ->capture_default_str();
   opts->AddTo(*cmd, "Seeds per variant", "Deterministic eval episodes per run");
   cmd->footer(

@@ -33,6 +33,7 @@
 #include "tools/commands.h"
 #include "tools/config_options.h"
 #include "tools/gif_writer.h"
+#include "tools/name_flags.h"
 #include "tools/numeric_flags.h"
 #include "tools/stop_signal.h"
 
@@ -269,9 +270,11 @@ void RegisterRender(CLI::App& app, int& exit_code) {
       ->check(UnsignedUpTo());
   cmd->add_option("--out", o->out,
                   "Output file, replaced whole or not at all: a .png (default layout.png), or with --checkpoint a "
-                  ".gif (default episode.gif)");
+                  ".gif (default episode.gif)")
+      ->check(NonEmpty("a file"));
   cmd->add_option("--tile-px", o->tile_px, "Pixels per tile")->capture_default_str()->check(IntegerIn(4, 256));
-  CLI::Option* ckpt = cmd->add_option("--checkpoint", o->checkpoint, "Run directory or .safetensors: animate its policy");
+  CLI::Option* ckpt = cmd->add_option("--checkpoint", o->checkpoint, "Run directory or .safetensors: animate its policy")
+                          ->check(NonEmpty("a run directory or checkpoint"));
   cmd->add_option("--episodes", o->episodes, "Episodes to animate (with --checkpoint)")
       ->capture_default_str()
       ->check(IntegerIn(1, 100));

@@ -27,6 +27,7 @@
 #include "nn/precision.h"
 #include "ppo/trainer.h"
 #include "tools/commands.h"
+#include "tools/name_flags.h"
 #include "tools/numeric_flags.h"
 #include "tools/config_options.h"
 #include "tools/learning_curve.h"
@@ -163,6 +164,7 @@ void WriteReproduceFigure(const std::vector<std::string>& phases, int seeds, con
 }
 
 int RunReproduce(const ReproduceOptions& o) {
+  o.CheckSets("reproduce");
   const std::vector<std::string>& known = Readings();
   if (o.reading != "all" && std::find(known.begin(), known.end(), o.reading) == known.end()) {
     throw std::invalid_argument(
@@ -285,7 +287,10 @@ int RunReproduce(const ReproduceOptions& o) {
 void RegisterReproduce(CLI::App& app, int& exit_code) {
   auto opts = std::make_shared<ReproduceOptions>();
   CLI::App* cmd = app.add_subcommand("reproduce", "Train every phase for several seeds and print the study's table");
-  cmd->add_option("--phases", opts->phases, "Phase presets to run")->delimiter(',')->capture_default_str();
+  cmd->add_option("--phases", opts->phases, "Phase presets to run")
+      ->delimiter(',')
+      ->check(NonEmpty("a preset"))
+      ->capture_default_str();
   cmd->add_option("--reading", opts->reading,
                   "Reading of phases 3 and 4: theory (default), literal, published, or all side by side")
       ->capture_default_str();

@@ -27,6 +27,9 @@ struct SweepOptions {
   double rank_timeout = 600;  // under MPI: seconds without progress on disk before a waiting rank gives up
 
   void AddTo(CLI::App& cmd, const std::string& seeds_help, const std::string& episodes_help);
+  // Throws std::invalid_argument for a --set of a key the sweep sets per run itself (run.seed, run.eval_episodes,
+  // run.name), which it would silently override. `command` is "reproduce" or "ablate".
+  void CheckSets(const std::string& command) const;
 };
 
 struct ConfigOptions {

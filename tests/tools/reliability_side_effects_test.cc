@@ -1,6 +1,7 @@
 // Reliability: a refused invocation has no side effect. The built `gridppo` is given what it must refuse (a config the
-// learner would refuse with --force, a directory that is no run or not only a run) and the test checks the message,
-// the exit code and that every file and directory is as it was: nothing replaced, created, locked or trained.
+// learner would refuse with --force, a directory that is no run or not only a run, empty and contradictory values)
+// and the test checks the message, the exit code and that every file and
+// directory is as it was: nothing replaced, created, locked or trained.
 #include <map>
 
 #include "reliability_support.h"
@@ -18,6 +19,16 @@ std::map<std::string, std::string> SideEffectTree(const fs::path& dir) {
     t[rel] = e.is_regular_file() ? Slurp(e.path()) : std::string("(dir)");
   }
   return t;
+}
+
+// `cd DIR && gridppo ARGS`: exit code and stderr, for the commands whose default output lands in the current
+// directory.
+int SideEffectRunIn(const fs::path& dir, const std::string& args, const fs::path& logs, std::string* err) {
+  const std::string line = "cd '" + dir.string() + "' && '" + GRIDPPO_CLI + "' " + args + " >'" + logs.string() +
+                           ".out' 2>'" + logs.string() + ".err'";
+  const int status = std::system(line.c_str());
+  *err = Slurp(logs.string() + ".err");
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 // A rollout that needs far more memory than any host has: the learner's memory budget refuses it.
@@ -109,6 +120,45 @@ TEST(ReliabilitySideEffectsTest, ARefusedOutWritesNoLockAndSuggestsNoResume) {
             2);
   EXPECT_TRUE(SideEffectHas(err, (rep / "phase1" / "seed1").string() + " is not empty and holds no run")) << err;
   EXPECT_TRUE(SideEffectTree(rep) == rep_before);
+}
+
+TEST(ReliabilitySideEffectsTest, EmptyAndContradictoryValuesAreRefusedBeforeAnythingIsWritten) {
+  TempDir tmp;
+  const fs::path cwd = tmp / "cwd";
+  fs::create_directories(cwd);
+  const std::string out = (tmp / "out").string();
+  const struct {
+    std::string args, message;
+  } cases[] = {
+      {"reproduce --out '' --phases phase1 --seeds 1 --quiet", "--out: must name a directory (got '')"},
+      {"ablate --out '' --seeds 1 --quiet", "--out: must name a directory (got '')"},
+      {"reproduce --phases '' --seeds 1 --quiet --out '" + out + "'", "--phases: must name a preset (got '')"},
+      {"ablate --groups '' --seeds 1 --quiet --out '" + out + "'", "--groups: must name a group (got '')"},
+      {"train --config '' --print-config", "--config: must name a TOML file (got '')"},
+      {"train --config '' --out '" + out + "'", "--config: must name a TOML file (got '')"},
+      {"render --seed 1 --out ''", "--out: must name a file (got '')"},
+      {"render --checkpoint '' --out x.gif", "--checkpoint: must name a run directory or checkpoint (got '')"},
+      {"train --set run.name= --print-config",
+       "--set run.name=: run.name must not be empty (got \"\"); leave it out to name the run after its preset"},
+      {"train --set 'run.name=\"\"' --out '" + out + "'",
+       "--set run.name=\"\": run.name must not be empty (got \"\"); leave it out to name the run after its preset"},
+      {"reproduce --set run.seed=5 --phases phase1 --seeds 1 --quiet --out '" + out + "'",
+       "--set run.seed=5: reproduce sets run.seed for every run itself (seeds 1..N: use --seeds N)"},
+      {"reproduce --set run.eval_episodes=3 --phases phase1 --seeds 1 --quiet --out '" + out + "'",
+       "--set run.eval_episodes=3: reproduce sets run.eval_episodes for every run itself (use --episodes)"},
+      {"ablate --set ' run.seed =2' --seeds 1 --quiet --out '" + out + "'",
+       "--set  run.seed =2: ablate sets run.seed for every run itself (seeds 1..N: use --seeds N)"},
+      {"ablate --set run.name=x --seeds 1 --quiet --out '" + out + "'",
+       "--set run.name=x: ablate sets run.name for every run itself (each run is named after its variant)"},
+  };
+  int k = 0;
+  for (const auto& c : cases) {
+    std::string err;
+    EXPECT_EQ(SideEffectRunIn(cwd, c.args, tmp / ("case" + std::to_string(k++)), &err), 2) << c.args;
+    EXPECT_EQ(err, "gridppo: error: " + c.message + "\n") << c.args;
+    EXPECT_TRUE(fs::is_empty(cwd)) << c.args << ": wrote into the current directory";
+    EXPECT_FALSE(fs::exists(out)) << c.args;
+  }
 }
 
 }  // namespace
