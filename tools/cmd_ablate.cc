@@ -12,6 +12,7 @@
 #include "tools/commands.h"
 #include "tools/name_flags.h"
 #include "tools/numeric_flags.h"
+#include "tools/sweep_outputs.h"
 #include "tools/interval_estimates.h"
 #include "tools/session_pool.h"
 #include "tools/stop_signal.h"
@@ -134,6 +135,10 @@ std::string Slug(const std::string& name) {
 
 int RunAblate(const AblateOptions& o) {
   o.CheckSets("ablate");
+  // The table's files are replaced only where a sweep wrote them: a user's ablation.csv in --out is refused here,
+  // before anything trains.
+  SweepOutputs outputs(o.out, {"ablation.csv", "ablation.md"});
+  outputs.Check();
   for (const std::string& g : o.groups) {
     if (std::find(GroupNames().begin(), GroupNames().end(), g) == GroupNames().end()) {
       throw std::invalid_argument(fmt::format(
@@ -198,8 +203,9 @@ int RunAblate(const AblateOptions& o) {
         secs);
   }
   // Each file whole or not at all (the atomic writer); a failed write exits 2 naming it.
-  ppo::WriteRunFile((fs::path(o.out) / "ablation.csv").string(), csv);
-  ppo::WriteRunFile((fs::path(o.out) / "ablation.md").string(), md);
+  outputs.Check();  // again: the runs took a while, and the user may have put a file there meanwhile
+  outputs.Write("ablation.csv", csv);
+  outputs.Write("ablation.md", md);
   std::cout << md;
   return 0;
 }

@@ -34,6 +34,7 @@
 #include "tools/plot.h"
 #include "tools/session_pool.h"
 #include "tools/stop_signal.h"
+#include "tools/sweep_outputs.h"
 #include "tools/train_session.h"
 
 namespace gridppo::tools {
@@ -165,6 +166,10 @@ void WriteReproduceFigure(const std::vector<std::string>& phases, int seeds, con
 
 int RunReproduce(const ReproduceOptions& o) {
   o.CheckSets("reproduce");
+  // The table's files are replaced only where a sweep wrote them: a user's results.csv in --out is refused here,
+  // before anything trains.
+  SweepOutputs outputs(o.out, {"results.csv", "results.json", "results.md", "reproduce.png"});
+  outputs.Check();
   const std::vector<std::string>& known = Readings();
   if (o.reading != "all" && std::find(known.begin(), known.end(), o.reading) == known.end()) {
     throw std::invalid_argument(
@@ -238,9 +243,10 @@ int RunReproduce(const ReproduceOptions& o) {
                    {"study", nlohmann::json::parse(ppo::ToJson(r.study))}});
   }
   // Each file whole or not at all (the atomic writer); a failed write exits 2 naming it.
-  ppo::WriteRunFile((fs::path(o.out) / "results.csv").string(), csv);
-  ppo::WriteRunFile((fs::path(o.out) / "results.json").string(),
-                    nlohmann::json({{"runs", all}, {"wall_seconds", wall}, {"precision", ran_precision}}).dump(2) + "\n");
+  outputs.Check();  // again: the runs took a while, and the user may have put a file there meanwhile
+  outputs.Write("results.csv", csv);
+  outputs.Write("results.json",
+                nlohmann::json({{"runs", all}, {"wall_seconds", wall}, {"precision", ran_precision}}).dump(2) + "\n");
 
   std::string table = fmt::format(
       "gridppo reproduce{}: {} runs ({} seeds per phase, {} eval episodes, {}), wall time {:.1f} s{}\n\n"
@@ -276,8 +282,9 @@ int RunReproduce(const ReproduceOptions& o) {
                              : fmt::format("{:.3f} s / {:.3f} / {:.3f}", pub->second.seconds, pub->second.reward,
                                            pub->second.steps));
   }
-  ppo::WriteRunFile((fs::path(o.out) / "results.md").string(), table);
+  outputs.Write("results.md", table);
   WriteReproduceFigure(phases, o.seeds, o.out);
+  outputs.Record("reproduce.png");
   std::cout << table;
   return 0;
 }

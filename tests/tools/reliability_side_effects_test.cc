@@ -1,6 +1,6 @@
 // Reliability: a refused invocation has no side effect. The built `gridppo` is given what it must refuse (a config the
-// learner would refuse with --force, a directory that is no run or not only a run, empty and contradictory values)
-// and the test checks the message, the exit code and that every file and
+// learner would refuse with --force, a directory that is no run or not only a run, empty and contradictory values, a
+// user's file where a sweep writes its table) and the test checks the message, the exit code and that every file and
 // directory is as it was: nothing replaced, created, locked or trained.
 #include <map>
 
@@ -159,6 +159,44 @@ TEST(ReliabilitySideEffectsTest, EmptyAndContradictoryValuesAreRefusedBeforeAnyt
     EXPECT_TRUE(fs::is_empty(cwd)) << c.args << ": wrote into the current directory";
     EXPECT_FALSE(fs::exists(out)) << c.args;
   }
+}
+
+TEST(ReliabilitySideEffectsTest, SweepsReplaceOnlyTheTablesTheyWrote) {
+  TempDir tmp;
+  std::string err;
+  // A user's table where reproduce and ablate write theirs: refused before anything trains.
+  const fs::path rep = tmp / "rep";
+  fs::create_directories(rep);
+  WriteFile(rep / "results.csv", "the user's results");
+  const std::vector<std::string> reproduce = {
+      "reproduce", "--phases", "phase1", "--seeds", "1", "--episodes", "5", "--jobs", "1", "--quiet",
+      "--set", "env.size=5", "--set", "ppo.n_steps=64", "--set", "run.total_timesteps=64",
+      "--out", rep.string()};
+  EXPECT_EQ(RunCli(reproduce, tmp / "user_csv", &err), 2);
+  EXPECT_EQ(err, "gridppo: error: " + (rep / "results.csv").string() +
+                     " exists and is not the file a gridppo sweep wrote there (not in " +
+                     (rep / ".gridppo-outputs").string() +
+                     "): it is not replaced; move it away or choose another --out\n");
+  EXPECT_EQ(Slurp(rep / "results.csv"), "the user's results");
+  EXPECT_FALSE(fs::exists(rep / "phase1"));
+  const fs::path abl = tmp / "abl";
+  fs::create_directories(abl);
+  WriteFile(abl / "ablation.csv", "the user's ablation");
+  EXPECT_EQ(RunCli({"ablate", "--seeds", "1", "--quiet", "--out", abl.string()}, tmp / "user_abl", &err), 2);
+  EXPECT_TRUE(SideEffectHas(err, (abl / "ablation.csv").string() + " exists and is not the file a gridppo sweep wrote")) << err;
+  EXPECT_EQ(SideEffectTree(abl), (std::map<std::string, std::string>{{"ablation.csv", "the user's ablation"}}));
+
+  // Its own tables a sweep replaces (the same command again: the run is complete and read back) ...
+  fs::remove(rep / "results.csv");
+  ASSERT_EQ(RunCli(reproduce, tmp / "first", &err), 0) << err;
+  ASSERT_TRUE(fs::exists(rep / "results.md"));
+  ASSERT_EQ(RunCli(reproduce, tmp / "again", &err), 0) << err;
+  // ... but not once the user has edited one.
+  WriteFile(rep / "results.md", Slurp(rep / "results.md") + "my notes\n");
+  EXPECT_EQ(RunCli(reproduce, tmp / "edited", &err), 2);
+  EXPECT_TRUE(SideEffectHas(err, (rep / "results.md").string() + " exists and is not the file a gridppo sweep wrote there "
+                       "(changed since)")) << err;
+  EXPECT_TRUE(SideEffectHas(Slurp(rep / "results.md"), "my notes\n"));
 }
 
 }  // namespace
