@@ -36,6 +36,11 @@ constexpr const char* kRunMarkerText =
     "only while it holds this marker and nothing but the files of a run.\n";
 constexpr const char* kReplacedTag = ".replaced-";
 
+// The marker, or the atomic writer's temp file of it (a claim being written now, or one a kill cut short).
+bool IsMarkerFile(const std::string& name) {
+  return name == kRunMarkerFile || name.rfind(std::string(".") + kRunMarkerFile + ".tmp-", 0) == 0;
+}
+
 // The files a session writes at the top of a run directory (ppo/trainer.h's layout, the front-end's picture, the
 // claim's own files) and the atomic writer's temp files of any of them.
 bool IsRunFile(const std::string& name) {
@@ -78,7 +83,7 @@ bool IsUnclaimedDir(const std::string& dir) {
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     const std::string name = e.path().filename().string();
-    if (name == kRunMarkerFile && fs::is_regular_file(e.symlink_status(ec))) continue;
+    if (IsMarkerFile(name) && fs::is_regular_file(e.symlink_status(ec))) continue;
     if (name == kLockFile && fs::is_regular_file(e.symlink_status(ec)) && e.file_size(ec) <= 20) {
       const std::string pid = ReadSmallFile(e.path());
       if (!pid.empty() && pid.find_first_not_of("0123456789") == std::string::npos) continue;
@@ -223,7 +228,7 @@ bool IsEmptyRunDir(const std::string& dir) {
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     // What a session creates before its config.toml (a kill may land there): nothing of a run's yet.
     const std::string name = e.path().filename().string();
-    if (name == kLockFile || name == kRunMarkerFile || name == kWriteProbeFile) continue;
+    if (name == kLockFile || IsMarkerFile(name) || name == kWriteProbeFile) continue;
     if (name == "checkpoints" && fs::is_directory(e.symlink_status(ec)) && fs::is_empty(e.path(), ec)) continue;
     return false;
   }

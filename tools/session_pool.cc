@@ -104,24 +104,6 @@ SweepResult RunSessions(const std::vector<RunSpec>& specs, int jobs, const std::
     }
   }
   const int ranks = comm.size(), rank = comm.rank();
-  // Every refusal before any run trains or any directory is claimed: a config the learner would refuse, a
-  // directory that is no run, and (in one process, where no other rank writes meanwhile) another run's directory.
-  for (const RunSpec& s : specs) {
-    try {
-      ppo::CheckTrainable(s.config, 1);
-      if (ranks == 1) {
-        // A started run (no checkpoint yet) is replaced: only a whole one can be, so a user's file in it is refused
-        // now, not after the other runs trained.
-        if (RunDirStatus(s.out_dir, s.config).state == RunState::kStarted) CheckReplaceable(s.out_dir);
-      } else if (!IsEmptyRunDir(s.out_dir) && !IsRunDir(s.out_dir)) {
-        throw std::runtime_error(fmt::format("{} is not empty and holds no gridppo run; remove it or choose another "
-                                             "output directory",
-                                             s.out_dir));
-      }
-    } catch (const std::exception& e) {
-      throw std::runtime_error(fmt::format("{}: {}", s.label, e.what()));
-    }
-  }
   const std::vector<int> owner = RankShares(specs, ranks);
   std::vector<size_t> mine;
   for (size_t i = 0; i < specs.size(); ++i) {
@@ -133,6 +115,26 @@ SweepResult RunSessions(const std::vector<RunSpec>& specs, int jobs, const std::
     return specs[a].config.run.total_timesteps > specs[b].config.run.total_timesteps;
   });
 
+  // Every refusal before any of this rank's runs trains or any directory is claimed: a config the learner would
+  // refuse, a directory that is no run or another run's, a started run that is not whole (it would be replaced).
+  // Only this rank's runs: another rank may be claiming its own at this moment. On several ranks a refusal is this
+  // rank's failed run, so that every rank still meets the others in the collectives below.
+  std::string refused;
+  for (size_t i : mine) {
+    const RunSpec& s = specs[i];
+    try {
+      ppo::CheckTrainable(s.config, 1);
+      if (RunDirStatus(s.out_dir, s.config).state == RunState::kStarted) CheckReplaceable(s.out_dir);
+    } catch (const std::exception& e) {
+      refused = fmt::format("{}: {}", s.label, e.what());
+      break;
+    }
+  }
+  if (!refused.empty()) {
+    if (ranks == 1) throw std::runtime_error(refused);
+    mine.clear();
+  }
+
   SweepResult sweep;
   sweep.root = comm.root();
   sweep.results.resize(specs.size());
@@ -142,7 +144,7 @@ SweepResult RunSessions(const std::vector<RunSpec>& specs, int jobs, const std::
   std::atomic<int64_t> done{0};
   std::atomic<int> skipped{0}, resumed{0}, complete{0};
   std::mutex error_mu;
-  std::string first_error;
+  std::string first_error = refused;
   const int workers = std::min<int>(jobs, static_cast<int>(mine.size()));
   const int threads = SessionThreads(workers);
   auto run_queue = [&] {
