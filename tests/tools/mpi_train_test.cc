@@ -86,6 +86,28 @@ TEST(MpiTrainTest, AResumeOnAnotherRankCountIsRefused) {
       << two.err;
 }
 
+// --force on 2 ranks with a config the ranks cannot split (env.n_envs odd, the elliptical bonus in sync mode): the
+// refusal comes before the old run is replaced, and a new directory is not created.
+TEST(MpiTrainTest, AForceTheRanksCannotSplitKeepsTheOldRun) {
+  TempDir tmp("dp_force");
+  const fs::path run = tmp.path / "run";
+  ASSERT_EQ(RunShell(Mpirun(2) + " " + Train(run, 1), (tmp.path / "first").string()).code, 0);
+  const std::string before = State(run) + Slurp((run / "config.toml").string());
+  for (const std::string& bad : {std::string("--set env.n_envs=15 --set ppo.batch_size=64"),
+                                 std::string("--set oppo.bonus=elliptical --set run.mode=sync")}) {
+    const Result r = RunShell(Mpirun(2) + " " + Train(run, 1, bad + " --force"), (tmp.path / "force").string());
+    EXPECT_NE(r.code, 0) << bad;
+    EXPECT_NE(r.err.find(bad.find("n_envs=15") != std::string::npos ? "env.n_envs = 15 cannot be split over 2 ranks"
+                                                                   : "oppo.bonus = \"elliptical\" with run.mode"),
+              std::string::npos)
+        << bad << ": " << r.err;
+    EXPECT_TRUE(State(run) + Slurp((run / "config.toml").string()) == before) << bad << ": the old run was replaced";
+    const Result fresh = RunShell(Mpirun(2) + " " + Train(tmp.path / "new", 1, bad), (tmp.path / "new").string());
+    EXPECT_NE(fresh.code, 0) << bad;
+    EXPECT_FALSE(fs::exists(tmp.path / "new")) << bad;
+  }
+}
+
 // A 24-update run on 2 ranks started in the background; `signal` goes to rank `rank` once the run has written its
 // first checkpoint. Then the job must end (`expected` exit code, or any nonzero when -1) short of its budget, and
 // the same run resumed on 2 ranks must reach the bits of the same run left alone.
