@@ -10,7 +10,9 @@
 
 #include "ppo/trainer.h"
 #include "tools/commands.h"
+#include "tools/name_flags.h"
 #include "tools/numeric_flags.h"
+#include "tools/sweep_outputs.h"
 #include "tools/interval_estimates.h"
 #include "tools/session_pool.h"
 #include "tools/stop_signal.h"
@@ -132,6 +134,11 @@ std::string Slug(const std::string& name) {
 }
 
 int RunAblate(const AblateOptions& o) {
+  o.CheckSets("ablate");
+  // The table's files are replaced only where a sweep wrote them: a user's ablation.csv in --out is refused here,
+  // before anything trains.
+  SweepOutputs outputs(o.out, {"ablation.csv", "ablation.md"});
+  outputs.Check();
   for (const std::string& g : o.groups) {
     if (std::find(GroupNames().begin(), GroupNames().end(), g) == GroupNames().end()) {
       throw std::invalid_argument(fmt::format(
@@ -196,8 +203,9 @@ int RunAblate(const AblateOptions& o) {
         secs);
   }
   // Each file whole or not at all (the atomic writer); a failed write exits 2 naming it.
-  ppo::WriteRunFile((fs::path(o.out) / "ablation.csv").string(), csv);
-  ppo::WriteRunFile((fs::path(o.out) / "ablation.md").string(), md);
+  outputs.Check();  // again: the runs took a while, and the user may have put a file there meanwhile
+  outputs.Write("ablation.csv", csv);
+  outputs.Write("ablation.md", md);
   std::cout << md;
   return 0;
 }
@@ -210,6 +218,7 @@ void RegisterAblate(CLI::App& app, int& exit_code) {
   cmd->add_option("--groups", opts->groups,
                   "Variant families: theory-off, theory-on, literal-off, vanilla-on, literal-on")
       ->delimiter(',')
+      ->check(NonEmpty("a group"))
       ->capture_default_str();
   opts->AddTo(*cmd, "Seeds per variant", "Deterministic eval episodes per run");
   cmd->footer(

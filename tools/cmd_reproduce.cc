@@ -27,12 +27,14 @@
 #include "nn/precision.h"
 #include "ppo/trainer.h"
 #include "tools/commands.h"
+#include "tools/name_flags.h"
 #include "tools/numeric_flags.h"
 #include "tools/config_options.h"
 #include "tools/learning_curve.h"
 #include "tools/plot.h"
 #include "tools/session_pool.h"
 #include "tools/stop_signal.h"
+#include "tools/sweep_outputs.h"
 #include "tools/train_session.h"
 
 namespace gridppo::tools {
@@ -163,6 +165,11 @@ void WriteReproduceFigure(const std::vector<std::string>& phases, int seeds, con
 }
 
 int RunReproduce(const ReproduceOptions& o) {
+  o.CheckSets("reproduce");
+  // The table's files are replaced only where a sweep wrote them: a user's results.csv in --out is refused here,
+  // before anything trains.
+  SweepOutputs outputs(o.out, {"results.csv", "results.json", "results.md", "reproduce.png"});
+  outputs.Check();
   const std::vector<std::string>& known = Readings();
   if (o.reading != "all" && std::find(known.begin(), known.end(), o.reading) == known.end()) {
     throw std::invalid_argument(
@@ -236,9 +243,10 @@ int RunReproduce(const ReproduceOptions& o) {
                    {"study", nlohmann::json::parse(ppo::ToJson(r.study))}});
   }
   // Each file whole or not at all (the atomic writer); a failed write exits 2 naming it.
-  ppo::WriteRunFile((fs::path(o.out) / "results.csv").string(), csv);
-  ppo::WriteRunFile((fs::path(o.out) / "results.json").string(),
-                    nlohmann::json({{"runs", all}, {"wall_seconds", wall}, {"precision", ran_precision}}).dump(2) + "\n");
+  outputs.Check();  // again: the runs took a while, and the user may have put a file there meanwhile
+  outputs.Write("results.csv", csv);
+  outputs.Write("results.json",
+                nlohmann::json({{"runs", all}, {"wall_seconds", wall}, {"precision", ran_precision}}).dump(2) + "\n");
 
   std::string table = fmt::format(
       "gridppo reproduce{}: {} runs ({} seeds per phase, {} eval episodes, {}), wall time {:.1f} s{}\n\n"
@@ -274,8 +282,9 @@ int RunReproduce(const ReproduceOptions& o) {
                              : fmt::format("{:.3f} s / {:.3f} / {:.3f}", pub->second.seconds, pub->second.reward,
                                            pub->second.steps));
   }
-  ppo::WriteRunFile((fs::path(o.out) / "results.md").string(), table);
+  outputs.Write("results.md", table);
   WriteReproduceFigure(phases, o.seeds, o.out);
+  outputs.Record("reproduce.png");
   std::cout << table;
   return 0;
 }
@@ -285,7 +294,10 @@ int RunReproduce(const ReproduceOptions& o) {
 void RegisterReproduce(CLI::App& app, int& exit_code) {
   auto opts = std::make_shared<ReproduceOptions>();
   CLI::App* cmd = app.add_subcommand("reproduce", "Train every phase for several seeds and print the study's table");
-  cmd->add_option("--phases", opts->phases, "Phase presets to run")->delimiter(',')->capture_default_str();
+  cmd->add_option("--phases", opts->phases, "Phase presets to run")
+      ->delimiter(',')
+      ->check(NonEmpty("a preset"))
+      ->capture_default_str();
   cmd->add_option("--reading", opts->reading,
                   "Reading of phases 3 and 4: theory (default), literal, published, or all side by side")
       ->capture_default_str();

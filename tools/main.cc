@@ -2,11 +2,13 @@
 // flushed and checked -> exit code (0 ok, 2 for any user error: bad arguments, bad files, bad values, and output that
 // could not be written, stdout included).
 #include <CLI/CLI.hpp>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <iostream>
@@ -19,6 +21,7 @@
 #include "ppo/config_keys.h"
 #include "ppo/errors.h"
 #include "tools/commands.h"
+#include "tools/standard_output.h"
 
 namespace {
 
@@ -43,23 +46,33 @@ std::string SubcommandError(CLI::App& app, int argc, char** argv) {
 
 // Every command's stdout (help, --print-config, tables, JSON lines) passes here on the way out: a write error
 // anywhere in it (a full disk, /dev/full) makes the exit non-zero instead of leaving a short file. stdout is buffered
-// whole up to 1 MiB when it is not a terminal, so the failing write is this flush and errno says why; replay, whose
-// output is larger, checks each of its writes itself. An error already reported keeps its own message and code.
+// whole up to 1 MiB when it is not a terminal, so the failing write is this flush and errno says why
+// (tools/standard_output.h); replay, whose output is larger, checks each of its writes itself. An error already
+// reported keeps its own message and code.
 int CheckedStdout(int code) {
-  errno = 0;
-  std::cout.flush();
-  const bool flushed = std::fflush(stdout) == 0;
-  const int err = errno;
-  if (flushed && !std::ferror(stdout) && !std::cout.fail()) return code;
+  const std::string why = gridppo::tools::FlushStandardOutput();
+  if (why.empty()) return code;
   if (code != 0) return code;
-  std::fprintf(stderr, "gridppo: error: cannot write to standard output (%s)\n",
-               err != 0 ? std::strerror(err) : "write error");
+  std::fprintf(stderr, "gridppo: error: cannot write to standard output (%s)\n", why.c_str());
   return 2;
+}
+
+// File descriptors 0-2 taken by /dev/null when the caller started us with them closed (`>&-`): open() hands out the
+// lowest free number, so the run's first file (.lock, progress.csv) would otherwise become "standard output", and the
+// --verbose table or a message would be written into it. Before anything else opens a file.
+void HoldStandardDescriptors() {
+  for (int fd = 0; fd <= 2; ++fd) {
+    if (::fcntl(fd, F_GETFD) != -1 || errno != EBADF) continue;
+    // The lowest free descriptor is fd itself, since 0..fd-1 are open by now.
+    const int null_fd = ::open("/dev/null", fd == 0 ? O_RDONLY : O_WRONLY);
+    if (null_fd != fd) std::_Exit(2);  // cannot happen but for a missing /dev/null; nothing may be written then
+  }
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  HoldStandardDescriptors();
   // Under mpirun/srun this process is one MPI rank (reproduce and ablate spread their runs over the ranks); started
   // any other way it is a single process and MPI is never initialized. Finalized when main returns.
   gridppo::ppo::World world(&argc, &argv);

@@ -1,6 +1,8 @@
 // Reliability: the run directory as the unit of a run's progress. A non-empty --out is refused (or replaced whole
 // with --force), a second writer is locked out, resume checks the checkpoint's identity, progress.csv and the flags it
 // is given, times and progress output survive a stop and a resume, and reproduce resumes where it was interrupted.
+#include <functional>
+
 #include "reliability_support.h"
 
 namespace gridppo::reliability_test {
@@ -34,8 +36,9 @@ TEST(ReliabilityRunDirTest, TrainRefusesANonEmptyOutAndForceReplacesItWhole) {
                        "--resume " + run.string() + "`, or replace it with --force")) << err;
   EXPECT_TRUE(Slurp(Latest(run)) == latest) << "the refused run touched the old one";
 
-  // A replacement a kill interrupted earlier left the old run aside: the next --force removes it.
+  // A replacement a kill interrupted earlier left the old run aside (with its marker): the next --force removes it.
   fs::create_directories(tmp / ".run.replaced-1" / "checkpoints");
+  WriteFile(tmp / ".run.replaced-1" / ".gridppo-run", "marker");
   std::vector<std::string> force = SmallRun(run, 1024);
   force.push_back("--force");
   ASSERT_EQ(RunCli(force, tmp / "force", &err), 0) << err;
@@ -55,9 +58,63 @@ TEST(ReliabilityRunDirTest, TrainRefusesANonEmptyOutAndForceReplacesItWhole) {
   force = SmallRun(other, 1024);
   force.push_back("--force");
   EXPECT_EQ(RunCli(force, tmp / "other", &err), 2);
-  EXPECT_TRUE(Has(err, "run directory " + other.string() + " is not empty and holds no gridppo run (no config.toml): "
-                       "--force replaces only a run")) << err;
+  EXPECT_TRUE(Has(err, "run directory " + other.string() + " is not empty and holds no gridppo run")) << err;
   EXPECT_EQ(Slurp(other / "notes.txt"), "mine");
+}
+
+// A kill (or a full disk) between the first update_N or best and the first latest leaves no latest: the resume
+// continues from the newest whole checkpoint there is, and only a run with none at all is refused.
+TEST(ReliabilityRunDirTest, ResumeWithoutLatestContinuesFromTheNewestCheckpoint) {
+  TempDir tmp;
+  const fs::path run = tmp / "run";
+  std::string err;
+  ASSERT_EQ(RunCli(SmallRun(run, 2048), tmp / "first", &err), 0) << err;
+  ASSERT_EQ(LoadedUpdate(Latest(run)), 8);
+  const auto drop = [&run](const std::function<bool(const std::string&)>& which) {
+    for (const auto& e : fs::directory_iterator(run / "checkpoints")) {
+      if (which(e.path().filename().string())) fs::remove(e.path());
+    }
+  };
+  drop([](const std::string& n) { return n == "latest.safetensors" || n > "update_000004.safetensors"; });
+  EXPECT_EQ(RunCli({"train", "--resume", run.string(), "--quiet"}, tmp / "from_update", &err), 0) << err;
+  EXPECT_EQ(LoadedUpdate(Latest(run)), 8);
+  EXPECT_EQ(ProgressIterations(run), OneTo(8));
+  // Only best left.
+  drop([](const std::string& n) { return n != "best.safetensors" && n != "best_score.txt"; });
+  ASSERT_TRUE(fs::exists(run / "checkpoints" / "best.safetensors"));
+  EXPECT_EQ(RunCli({"train", "--resume", run.string(), "--quiet"}, tmp / "from_best", &err), 0) << err;
+  EXPECT_EQ(LoadedUpdate(Latest(run)), 8);
+  EXPECT_EQ(ProgressIterations(run), OneTo(8));
+  // None at all.
+  drop([](const std::string&) { return true; });
+  EXPECT_EQ(RunCli({"train", "--resume", run.string(), "--quiet"}, tmp / "none", &err), 2);
+  EXPECT_EQ(err, "gridppo: error: cannot resume: " + (run / "checkpoints").string() +
+                     " holds no checkpoint (no latest.safetensors, update_NNNNNN.safetensors or best.safetensors)\n");
+}
+
+// Started with stdout (and stderr) closed, the run's files never take descriptors 1 and 2: the --verbose table must
+// not land in .lock or progress.csv, and the run resumes.
+TEST(ReliabilityRunDirTest, ClosedStandardDescriptorsNeverBecomeRunFiles) {
+  TempDir tmp;
+  for (const std::string closed : {">&-", ">&- 2>&-", "<&- >&-"}) {
+    const fs::path run = tmp / ("run" + std::to_string(closed.size()));
+    std::string line = std::string("'") + GRIDPPO_CLI + "'";
+    for (const std::string& a : SmallRun(run, 512)) line += " '" + a + "'";
+    line += " --verbose 1 " + closed;
+    const int status = std::system(line.c_str());
+    ASSERT_TRUE(WIFEXITED(status)) << closed;
+    EXPECT_EQ(WEXITSTATUS(status), 0) << closed;
+    const std::string csv = Slurp(run / "progress.csv");
+    EXPECT_EQ(csv.rfind(ppo::LearnerLogKeys()[0], 0), 0u) << closed << ": " << csv.substr(0, 200);
+    EXPECT_EQ(Slurp(run / ".lock").find_first_not_of("0123456789"), std::string::npos) << closed;
+    EXPECT_EQ(ProgressIterations(run), OneTo(2)) << closed;
+    std::string err;
+    EXPECT_EQ(RunCli({"train", "--resume", run.string(), "--quiet", "--set", "run.total_timesteps=1024"},
+                     tmp / "resume", &err),
+              0)
+        << closed << ": " << err;
+    EXPECT_EQ(ProgressIterations(run), OneTo(4)) << closed;
+  }
 }
 
 TEST(ReliabilityRunDirTest, ASecondWriterIsRefusedWithTheOwnersPid) {
