@@ -2,6 +2,7 @@
 // stdout (flushed and checked), then (for a run directory) RUN/eval.json replaced atomically; a failed write of
 // either exits 2, and a failed print leaves eval.json as it was.
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <iostream>
@@ -15,6 +16,7 @@
 #include "tools/commands.h"
 #include "tools/config_options.h"
 #include "tools/numeric_flags.h"
+#include "tools/run_dir.h"
 #include "tools/standard_output.h"
 #include "tools/train_session.h"
 
@@ -35,6 +37,11 @@ void RunEval(const EvalCmdOptions& o) {
   const CheckpointTarget target = ResolveCheckpoint(o.target);
   const fs::path ckpt(target.checkpoint);
   const fs::path run_dir(target.run_dir);
+  // A run directory's eval.json is written under the run's lock, so an eval never races a training of the run (whose
+  // final evaluation would be replaced by a mid-run checkpoint's figures, or the other way round). A directory no
+  // one can write (a read-only archive) has no writer to race: the result is printed, and the write then fails.
+  std::optional<RunDirLock> lock;
+  if (!run_dir.empty() && ::access(run_dir.c_str(), W_OK) == 0) lock.emplace(run_dir.string());
   ppo::LoadedPolicy policy = ppo::LoadPolicy(target.checkpoint);
   ppo::Config& cfg = policy.config;
   if (o.seed) {

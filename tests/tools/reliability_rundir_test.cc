@@ -131,6 +131,10 @@ TEST(ReliabilityRunDirTest, ASecondWriterIsRefusedWithTheOwnersPid) {
   force.push_back("--force");
   EXPECT_EQ(RunCli(force, tmp / "force", &err), 2);
   EXPECT_TRUE(Has(err, in_use)) << err;
+  // An eval of the run writes its eval.json: it must not race the training that will write the final one.
+  EXPECT_EQ(RunCli({"eval", run.string(), "--episodes", "1", "--quiet"}, tmp / "eval", &err), 2);
+  EXPECT_TRUE(Has(err, in_use)) << err;
+  EXPECT_FALSE(fs::exists(run / "eval.json"));
   EXPECT_FALSE(owner.Exited()) << owner.err();
   owner.Signal(SIGINT);
   EXPECT_EQ(owner.Wait(), 130) << owner.err();
