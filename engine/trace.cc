@@ -15,6 +15,7 @@
 #include "engine/obs_encoder.h"
 #include "engine/cell_kernel.h"
 #include "engine/step.h"
+#include "support/json_dom.h"
 
 namespace gridppo::engine {
 namespace {
@@ -397,6 +398,7 @@ Trace ParseTaskTrace(Json& j, int line, Trace t) {
     }
   }
   if (auto it = j.find("seeds"); it != j.end()) t.seeds_json = it->dump();
+  if (auto it = j.find("steps"); it != j.end()) support::Teardown(*it);  // the assignment then frees an empty array
   j["steps"] = nullptr;  // keeps the key's place, so FormatTrace puts the engine's steps where they were
   t.header_json = j.dump();
   return t;
@@ -446,9 +448,10 @@ TaskLayout ParseTaskState(std::string_view text, Task task) {
   if (NestingDepth(text) > kMaxNesting) {
     throw TraceError(fmt::format("malformed JSON: nested deeper than {} levels", kMaxNesting));
   }
-  Json j;
+  support::OwnedJson<Json> owned;  // freed without allocating, whatever way this ends (support/json_dom.h)
+  Json& j = owned.value;
   try {
-    j = Json::parse(text.begin(), text.end());
+    support::ParseInto(j, text.begin(), text.end(), kMaxNesting);
   } catch (const Json::parse_error& e) {
     throw TraceError(fmt::format("malformed JSON: {}", e.what()));
   }
@@ -572,9 +575,12 @@ Trace ParseTraceLine(std::string_view text, int line, const EnvConfig& config) {
   if (NestingDepth(text) > kMaxNesting) {
     Fail(line, fmt::format("malformed JSON: nested deeper than {} levels", kMaxNesting));
   }
-  Json j;
+  // A line may hold millions of actions and steps: the tree is freed without allocating, whatever way this ends,
+  // std::bad_alloc half-way through the parse included (support/json_dom.h).
+  support::OwnedJson<Json> owned;
+  Json& j = owned.value;
   try {
-    j = Json::parse(text.begin(), text.end());
+    support::ParseInto(j, text.begin(), text.end(), kMaxNesting);
   } catch (const Json::parse_error& e) {
     Fail(line, fmt::format("malformed JSON: {}", e.what()));
   }
@@ -686,7 +692,9 @@ TraceWriter::TraceWriter(const Trace& trace, Sink sink) : sink_(std::move(sink))
   std::string& out = buffer_;
   if (task_) {
     // The header's fields in input order, "steps" (null in header_json) in its place: what j.dump() writes.
-    const Json j = Json::parse(trace.header_json);
+    support::OwnedJson<Json> owned;  // the header holds the actions: freed without allocating (json_dom.h)
+    Json& j = owned.value;
+    support::ParseInto(j, trace.header_json.begin(), trace.header_json.end(), kMaxNesting);
     std::string* part = &out;
     bool first = true;
     out += '{';
@@ -730,7 +738,11 @@ TraceWriter::TraceWriter(const Trace& trace, Sink sink) : sink_(std::move(sink))
   }
   out += "],\"steps\":[";
   tail_ = "]";
-  if (!trace.seeds_json.empty()) tail_ += ",\"seeds\":" + Json::parse(trace.seeds_json).dump();
+  if (!trace.seeds_json.empty()) {
+    support::OwnedJson<Json> seeds;
+    support::ParseInto(seeds.value, trace.seeds_json.begin(), trace.seeds_json.end(), kMaxNesting);
+    tail_ += ",\"seeds\":" + seeds.value.dump();
+  }
   tail_ += '}';
 }
 

@@ -15,6 +15,7 @@
 
 #include "nn/atomic_file.h"
 #include "nn/user_file.h"
+#include "support/json_dom.h"
 
 namespace gridppo::nn {
 namespace {
@@ -22,6 +23,8 @@ namespace {
 static_assert(std::endian::native == std::endian::little, "safetensors payloads are little-endian");
 
 constexpr std::uint64_t kMaxHeaderBytes = 100'000'000;  // the safetensors package's own limit
+// A header is {name: {dtype, shape: [...], data_offsets: [...]}, __metadata__: {...}}: 3 levels.
+constexpr int kMaxHeaderNesting = 8;
 
 std::uint32_t Crc32(std::uint32_t crc, const unsigned char* data, std::size_t n) {
   while (n > 0) {
@@ -201,11 +204,16 @@ SafetensorsFile SafetensorsFile::Parse(std::vector<unsigned char> bytes, const s
     Fail(path, "truncated: header length " + std::to_string(header_len) + " but only " + std::to_string(rest) +
                    " bytes follow");
   }
-  nlohmann::json header;
+  // Up to 100 MB of JSON: freed without allocating whatever way this ends (support/json_dom.h).
+  support::OwnedJson<nlohmann::json> owned;
+  nlohmann::json& header = owned.value;
   try {
-    header = nlohmann::json::parse(bytes.begin() + 8, bytes.begin() + 8 + static_cast<std::ptrdiff_t>(header_len));
+    support::ParseInto(header, bytes.begin() + 8, bytes.begin() + 8 + static_cast<std::ptrdiff_t>(header_len),
+                       kMaxHeaderNesting);
   } catch (const nlohmann::json::exception&) {
     Fail(path, "header is not valid JSON");
+  } catch (const support::NestingError& e) {
+    Fail(path, std::string("header is not a safetensors header: ") + e.what());
   }
   if (!header.is_object()) Fail(path, "header is not a JSON object");
   const std::size_t payload_size = static_cast<std::size_t>(rest - header_len);

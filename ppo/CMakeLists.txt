@@ -1,7 +1,8 @@
 # ppo: the PPO/OPPO+ learner and everything around it (normalization, schedules, presets, evaluation).
 # Explicit sources: adding a file is a reviewed change to this list, not a side effect of a glob.
 add_library(gridppo_ppo
-  actor_pool.cc checkpoint.cc communicator.cc config.cc config_keys.cc elliptical_bonus.cc errors.cc evaluate.cc gae.cc learner.cc
+  actor_pool.cc checkpoint.cc communicator.cc config.cc config_keys.cc doing.cc elliptical_bonus.cc errors.cc
+  evaluate.cc gae.cc learner.cc
   loss.cc memory_budget.cc obs_normalization.cc policy.cc policy_step.cc policy_store.cc preset_registry.cc
   progress_csv.cc progress_logger.cc
   random_stream.cc rank_moments.cc rank_slice.cc reward_scaling.cc reward_shaping.cc rollout.cc running_mean_std.cc schedule.cc state_registry.cc

@@ -14,6 +14,7 @@
 #include "engine/state_check.h"
 #include "nn/parameter_io.h"
 #include "nn/safetensors.h"
+#include "ppo/doing.h"
 #include "ppo/state_registry.h"
 
 namespace gridppo::ppo {
@@ -380,6 +381,7 @@ int CheckpointRanks(const nn::SafetensorsFile& f) {
 }  // namespace
 
 void LoadCheckpoint(const std::string& path, Learner& learner) {
+  Doing doing("reading checkpoint '" + path + "'");
   Communicator* comm = learner.communicator();
   const int ranks = comm != nullptr ? comm->size() : 1;
   // Rank 0 reads the file (it owns the run directory) and sends its bytes to the others; every rank then checks

@@ -1,6 +1,7 @@
 // ClassifyError: the typed classes first (they derive from the generic ones), then the standard roots.
 #include "ppo/errors.h"
 
+#include <new>
 #include <stdexcept>
 
 #include "engine/env_config.h"
@@ -28,6 +29,8 @@ ErrorKind ClassifyError(const std::exception& e) {
   }
   if (Is<std::invalid_argument>(e)) return ErrorKind::kInput;  // ConfigError and EnvConfigError among them
   if (Is<std::runtime_error>(e)) return ErrorKind::kRuntime;
+  // The machine's or the user's limit, not a bug: the input or the config asked for more memory than there is.
+  if (Is<std::bad_alloc>(e)) return ErrorKind::kMemory;
   return ErrorKind::kInternal;
 }
 

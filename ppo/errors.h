@@ -8,6 +8,7 @@
 //   kWrite     nn::FileWriteError, ppo::CheckpointWriteError                      exit 2    gridppo.WriteError
 //   kNonFinite ppo::NonFiniteError                                                exit 2    gridppo.NonFiniteError
 //   kRuntime   any other std::runtime_error (a PNG or GIF that cannot be written)  exit 2    gridppo.Error
+//   kMemory    std::bad_alloc: an allocation failed (a memory limit, a huge input)  exit 2    MemoryError
 //   kInternal  std::logic_error and anything else: a bug, not the user's doing     exit 70   RuntimeError
 //
 // engine/ and nn/ share no header (neither may include the other), so the family's root is the standard library's
@@ -19,7 +20,7 @@
 
 namespace gridppo::ppo {
 
-enum class ErrorKind { kInput, kFile, kWrite, kNonFinite, kRuntime, kInternal };
+enum class ErrorKind { kInput, kFile, kWrite, kNonFinite, kRuntime, kMemory, kInternal };
 
 ErrorKind ClassifyError(const std::exception& e);
 // The CLI's exit status for an error of this kind (2 for the user's errors, 70 for internal ones, as EX_SOFTWARE).

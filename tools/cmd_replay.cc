@@ -15,6 +15,7 @@
 
 #include "engine/trace.h"
 #include "nn/user_file.h"
+#include "ppo/doing.h"
 #include "tools/commands.h"
 
 namespace gridppo::tools {
@@ -36,8 +37,13 @@ void RegisterReplay(CLI::App& app) {
       "  gridppo replay ../shared/golden_more/MiniGrid-DoorKey-8x8-v0_public.jsonl\n"
       "  gridppo replay ../shared/golden_suite/MiniGrid-KeyCorridorS3R1-v0_public.jsonl.gz");
   cmd->callback([path] {
-    std::istringstream text(nn::ReadUserText(*path, nn::kMaxTraceBytes, "trace file"));
-    std::vector<engine::Trace> traces = engine::ParseTraces(text);
+    std::vector<engine::Trace> traces;
+    {
+      // A trace near the size limit can outgrow a memory limit: main's message then names the file.
+      ppo::Doing doing("reading trace file '" + *path + "'");
+      std::istringstream text(nn::ReadUserText(*path, nn::kMaxTraceBytes, "trace file"));
+      traces = engine::ParseTraces(text);
+    }
     if (traces.empty()) throw engine::TraceError("trace file '" + *path + "' holds no trace (every line is blank)");
     const auto out = [](std::string_view piece) {
       if (std::fwrite(piece.data(), 1, piece.size(), stdout) != piece.size()) {
@@ -45,6 +51,7 @@ void RegisterReplay(CLI::App& app) {
       }
     };
     for (engine::Trace& t : traces) {
+      ppo::Doing doing("replaying trace '" + t.id + "' of trace file '" + *path + "'");
       engine::TraceWriter line(t, out);
       engine::ReplaySteps(t, [&](const engine::TraceStep& s) { line.Step(s); });
       line.End();

@@ -1,6 +1,6 @@
 // gridppo: one entry point; argv -> subcommand check -> CLI11 subcommand -> the subcommand's callback -> stdout
 // flushed and checked -> exit code (0 ok, 2 for any user error: bad arguments, bad files, bad values, and output that
-// could not be written, stdout included).
+// could not be written, stdout included, and memory that ran out).
 #include <CLI/CLI.hpp>
 #include <unistd.h>
 
@@ -10,6 +10,7 @@
 #include <cstring>
 #include <exception>
 #include <iostream>
+#include <new>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -17,6 +18,7 @@
 
 #include "ppo/communicator.h"
 #include "ppo/config_keys.h"
+#include "ppo/doing.h"
 #include "ppo/errors.h"
 #include "tools/commands.h"
 
@@ -116,6 +118,13 @@ int main(int argc, char** argv) {
       return CheckedStdout(code);
     }
     std::fprintf(stderr, "gridppo: error: %s\n", e.what());
+    return CheckedStdout(2);
+  } catch (const std::bad_alloc& e) {
+    // Whatever ran out of memory unwound on its way here, so this message's few bytes are there again; the work
+    // that failed named itself on the way out (ppo::Doing).
+    const std::string doing = gridppo::ppo::Doing::TakeFailed();
+    std::fprintf(stderr, "gridppo: error: out of memory%s%s (%s): free memory, raise the limit or ask for less\n",
+                 doing.empty() ? "" : " ", doing.c_str(), e.what());
     return CheckedStdout(2);
   } catch (const std::exception& e) {
     const gridppo::ppo::ErrorKind kind = gridppo::ppo::ClassifyError(e);

@@ -70,8 +70,9 @@ class TempDir {
 };
 
 struct SpawnOptions {
-  std::vector<std::string> env;           // extra NAME=value entries
-  std::optional<rlim_t> file_size_limit;  // RLIMIT_FSIZE, with SIGXFSZ ignored so writes fail with EFBIG
+  std::vector<std::string> env;              // extra NAME=value entries
+  std::optional<rlim_t> file_size_limit;     // RLIMIT_FSIZE, with SIGXFSZ ignored so writes fail with EFBIG
+  std::optional<rlim_t> address_space_limit;  // RLIMIT_AS, as `prlimit --as` sets it
 };
 
 // One `gridppo` child; stdout/stderr go to files beside `log_prefix`.
@@ -102,6 +103,10 @@ class Child {
         ::signal(SIGXFSZ, SIG_IGN);
         const rlimit lim{*o.file_size_limit, *o.file_size_limit};
         ::setrlimit(RLIMIT_FSIZE, &lim);
+      }
+      if (o.address_space_limit) {
+        const rlimit lim{*o.address_space_limit, *o.address_space_limit};
+        ::setrlimit(RLIMIT_AS, &lim);
       }
       ::execve(argv[0], argv.data(), envp.data());
       ::_exit(127);

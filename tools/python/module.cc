@@ -49,6 +49,7 @@ PYBIND11_MODULE(_gridppo, m) {
         case ErrorKind::kWrite: type = write_error.ptr(); break;
         case ErrorKind::kNonFinite: type = nonfinite_error.ptr(); break;
         case ErrorKind::kRuntime: type = error.ptr(); break;
+        case ErrorKind::kMemory: type = PyExc_MemoryError; break;
         case ErrorKind::kInternal: type = PyExc_RuntimeError; break;
       }
       PyErr_SetString(type, e.what());
