@@ -96,7 +96,11 @@ void ProgressLogger::Dump() {
       throw std::runtime_error(std::string("cannot write progress.csv: ") + std::strerror(errno));
     }
   }
-  if (verbose_ >= 1) std::fputs(FormatTable(values_).c_str(), stdout), std::fflush(stdout);
+  if (verbose_ >= 1 && stdout_error_ == 0) {
+    const std::string table = FormatTable(values_);
+    errno = 0;
+    if (std::fputs(table.c_str(), stdout) < 0 || std::fflush(stdout) != 0) stdout_error_ = errno != 0 ? errno : EIO;
+  }
   values_.clear();
 }
 

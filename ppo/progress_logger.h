@@ -48,6 +48,10 @@ class ProgressLogger {
   // Writes the recorded values (CSV row and, when verbose >= 1, the console table on stdout) and clears them.
   void Dump();
   const std::vector<std::string>& keys() const { return keys_; }
+  // The errno of the console table's first failed write (a closed pipe, a full disk), 0 while stdout takes it. A
+  // failed table stops neither the update nor the CSV row: the trainer ends the run at this update's checkpoint, and
+  // the table is not written again.
+  int stdout_error() const { return stdout_error_; }
   // The values recorded since the last Dump.
   std::optional<double> Get(const std::string& key) const;
 
@@ -59,6 +63,7 @@ class ProgressLogger {
   std::map<std::string, double> values_;
   std::FILE* csv_ = nullptr;
   int verbose_;
+  int stdout_error_ = 0;
 };
 
 }  // namespace gridppo::ppo

@@ -348,6 +348,7 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
       fs::remove(best_pending, ec);
     }
   }
+  int stdout_error = 0;  // the errno of the console table's failed write, when one ended the run
   while (!result.stopped && !learner->Done()) {
     // Recorded before the update so that it lands in the update's row: the RSS after the previous update.
     if (logger) logger->Record("time/rss_mib", RssMib());
@@ -396,6 +397,12 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
     }
     const bool periodic = cfg.run.checkpoint_every > 0 && learner->update() % cfg.run.checkpoint_every == 0;
     bool stop = OnAnyRank(comm, opt.stop_requested && opt.stop_requested());
+    // The console table could not be written (`--verbose 1 | head -1`): stop at this update, checkpointed like a
+    // signal's stop, then report it. Asked of every rank only when the table is printed (verbose is every rank's).
+    if (opt.verbose >= 1 && OnAnyRank(comm, logger && logger->stdout_error() != 0)) {
+      stdout_error = logger ? logger->stdout_error() : EIO;
+      stop = true;
+    }
     // best, then update_N, then latest: latest is replaced last, so a kill anywhere before it makes a resume redo
     // this update (identically) and a kill after it leaves nothing to redo.
     if ((periodic || learner->Done()) && opt.evaluate && !pick_best()) {
@@ -433,6 +440,12 @@ SessionResult RunTrainingSession(const Config& config, const SessionOptions& opt
     }
   }
   if (root) WriteTextAtomically(dir / "summary.md", SummaryMarkdown(cfg, result, comm));
+  if (stdout_error != 0) {
+    throw nn::FileWriteError(fmt::format(
+        "cannot write to standard output ({}): training stopped after update {}, checkpointed in {}; continue it "
+        "with --resume {}",
+        std::strerror(stdout_error), learner->update(), latest.string(), dir.string()));
+  }
   return result;
 }
 

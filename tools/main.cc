@@ -2,6 +2,7 @@
 // flushed and checked -> exit code (0 ok, 2 for any user error: bad arguments, bad files, bad values, and output that
 // could not be written, stdout included, and memory that ran out).
 #include <CLI/CLI.hpp>
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -65,6 +66,9 @@ int main(int argc, char** argv) {
   // Under mpirun/srun this process is one MPI rank (reproduce and ablate spread their runs over the ranks); started
   // any other way it is a single process and MPI is never initialized. Finalized when main returns.
   gridppo::ppo::World world(&argc, &argv);
+  // A closed pipe (`gridppo train --verbose 1 | head -1`) is a write error like any other, which the writer reports
+  // and survives (training checkpoints and exits 2), not a signal that kills the process without a word.
+  ::signal(SIGPIPE, SIG_IGN);
   // Named, so the usage line reads "gridppo ..." rather than the path the program was started by.
   CLI::App app{"gridppo: batched Minigrid RobotToExit engine and PPO/OPPO+ trainer", "gridppo"};
   static char stdout_buffer[std::size_t{1} << 20];  // glibc ignores the size unless it is given the buffer

@@ -2,7 +2,7 @@
 gridppo_module_tests(tools gridppo::tools
   cli_bounds_test.cc cli_test.cc interval_estimates_test.cc pictures_test.cc
   reliability_bad_file_test.cc reliability_disk_test.cc reliability_kill_test.cc reliability_memory_test.cc
-  reliability_nonfinite_test.cc reliability_outputs_test.cc
+  reliability_nonfinite_test.cc reliability_outputs_test.cc reliability_pipe_test.cc
   reliability_rundir_test.cc reliability_signal_test.cc replay_cli_test.cc reproduce_precision_test.cc
   reproduce_task_test.cc
   session_pool_test.cc suite_cli_test.cc)

@@ -73,6 +73,7 @@ struct SpawnOptions {
   std::vector<std::string> env;              // extra NAME=value entries
   std::optional<rlim_t> file_size_limit;     // RLIMIT_FSIZE, with SIGXFSZ ignored so writes fail with EFBIG
   std::optional<rlim_t> address_space_limit;  // RLIMIT_AS, as `prlimit --as` sets it
+  bool stdout_to_closed_pipe = false;        // stdout a pipe nobody reads (`| head -1` after head has exited)
 };
 
 // One `gridppo` child; stdout/stderr go to files beside `log_prefix`.
@@ -91,9 +92,12 @@ class Child {
     std::vector<char*> envp;
     for (auto& e : env_s) envp.push_back(e.data());
     envp.push_back(nullptr);
+    int pipe_fds[2] = {-1, -1};
+    if (o.stdout_to_closed_pipe && ::pipe(pipe_fds) != 0) ADD_FAILURE() << "pipe failed";
     pid_ = ::fork();
     if (pid_ == 0) {  // only async-signal-safe calls until exec
-      const int fo = ::open(out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      const int fo = o.stdout_to_closed_pipe ? pipe_fds[1] : ::open(out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (o.stdout_to_closed_pipe) ::close(pipe_fds[0]);
       const int fe = ::open(err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       ::dup2(fo, 1);
       ::dup2(fe, 2);
@@ -108,9 +112,12 @@ class Child {
         const rlimit lim{*o.address_space_limit, *o.address_space_limit};
         ::setrlimit(RLIMIT_AS, &lim);
       }
+      // The child starts with SIGPIPE at its default (death), as from a shell: the program must change it itself.
+      ::signal(SIGPIPE, SIG_DFL);
       ::execve(argv[0], argv.data(), envp.data());
       ::_exit(127);
     }
+    if (o.stdout_to_closed_pipe) ::close(pipe_fds[0]), ::close(pipe_fds[1]);  // no reader is left anywhere
   }
   ~Child() {
     if (pid_ > 0 && !reaped_) {
