@@ -151,8 +151,11 @@ int RunAblate(const AblateOptions& o) {
       sets.push_back(fmt::format("run.eval_episodes={}", o.episodes));
       ppo::Config cfg = ppo::LoadConfig(v.preset, std::nullopt, sets);
       cfg.run.name = Slug(v.name);
-      specs.push_back({fmt::format("{} seed {}", v.name, s),
-                       (fs::path(o.out) / Slug(v.name) / fmt::format("seed{}", s)).string(), cfg});
+      // Under the group: names are unique within a group only (theory-on and literal-on both start from "phase1"
+      // and both add a "multi-batch", of K = 2 and K = 4), and a run's directory must not depend on which other
+      // groups were asked for, or the same command with another --groups would not find its runs again.
+      specs.push_back({fmt::format("{} ({}) seed {}", v.name, v.group, s),
+                       (fs::path(o.out) / v.group / Slug(v.name) / fmt::format("seed{}", s)).string(), cfg});
     }
   }
   InstallStopSignalHandlers();

@@ -1,6 +1,6 @@
 # tools_tests: the tests/tools/*_test.cc listed below (see gridppo_module_tests in tests/CMakeLists.txt).
 gridppo_module_tests(tools gridppo::tools
-  cli_bounds_test.cc cli_test.cc interval_estimates_test.cc pictures_test.cc
+  ablate_groups_test.cc cli_bounds_test.cc cli_test.cc interval_estimates_test.cc pictures_test.cc
   reliability_bad_file_test.cc reliability_disk_test.cc reliability_kill_test.cc reliability_memory_test.cc
   reliability_nonfinite_test.cc reliability_outputs_test.cc reliability_pipe_test.cc
   reliability_rundir_test.cc reliability_signal_test.cc replay_cli_test.cc reproduce_precision_test.cc
