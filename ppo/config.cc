@@ -73,9 +73,10 @@ std::string EnumListedRule(const KeySpec& spec, const toml::node& node) {
   return rule;
 }
 
-// One TOML node -> the key's value, or a ConfigError naming the key, the rule and the value.
-KeyValue Convert(const KeySpec& spec, const toml::node& node) {
-  const std::string got = Describe(node);
+// One TOML node -> the key's value, or a ConfigError naming the key, the rule and the value: as the user wrote it
+// when that is known (`1e3` is not an integer, though it is 1000; `1e-400` is not > 0, though it rounds to 0).
+KeyValue Convert(const KeySpec& spec, const toml::node& node, const std::string& written = {}) {
+  const std::string got = written.empty() ? Describe(node) : written;
   switch (spec.type) {
     case KeyType::kBool:
       if (const auto* b = node.as_boolean()) return b->get();
@@ -150,18 +151,49 @@ bool IsSectionPrefix(std::string_view path) {
   return false;
 }
 
-void ApplyTable(Config& cfg, const toml::table& table, const std::string& prefix, std::string_view source) {
+// The value's text in the TOML source, when its region is one line of plain ASCII (toml++ counts columns in code
+// points) and it reads back as the same value; "" otherwise, and the message describes the parsed value.
+std::string WrittenValue(std::string_view text, const toml::node& node) {
+  const toml::source_region& r = node.source();
+  if (!node.is_number() || text.empty() || r.begin.line == 0 || r.begin.line != r.end.line ||
+      r.end.column <= r.begin.column) {
+    return {};
+  }
+  size_t at = 0;
+  for (toml::source_index line = 1; line < r.begin.line; ++line) {
+    at = text.find('\n', at);
+    if (at == std::string_view::npos) return {};
+    ++at;
+  }
+  const std::string_view rest = text.substr(at, text.find('\n', at) - at);
+  if (r.end.column - 1 > rest.size()) return {};
+  const std::string_view prefix = rest.substr(0, r.end.column - 1);
+  const auto non_ascii = [](char c) { return static_cast<unsigned char>(c) >= 0x80; };
+  if (std::any_of(prefix.begin(), prefix.end(), non_ascii)) return {};
+  std::string written(prefix.substr(r.begin.column - 1));
+  try {
+    const toml::table t = toml::parse("v = " + written);
+    if (const toml::node* v = t.get("v"); v == nullptr || Describe(*v) != Describe(node)) return {};
+  } catch (const toml::parse_error&) {
+    return {};
+  }
+  return written;
+}
+
+void ApplyTable(Config& cfg, const toml::table& table, const std::string& prefix, std::string_view source,
+                std::string_view source_text) {
   for (const auto& [name, node] : table) {
     const std::string path = prefix.empty() ? std::string(name.str()) : prefix + "." + std::string(name.str());
     const KeySpec* spec = FindKey(path);
     if (spec != nullptr) {
       try {
-        spec->set(cfg, Convert(*spec, node));
+        spec->set(cfg, Convert(*spec, node, WrittenValue(source_text, node)));
       } catch (const ConfigError& e) {
         throw ConfigError(Location(source, node.source()) + e.what());
       }
     } else if (const auto* sub = node.as_table(); sub && (IsSectionPrefix(path) || !sub->empty())) {
-      ApplyTable(cfg, *sub, path, source);  // unknown sections still report their keys, with a suggestion each
+      // Unknown sections still report their keys, with a suggestion each.
+      ApplyTable(cfg, *sub, path, source, source_text);
     } else {
       throw ConfigError(Location(source, name.source()) + UnknownKeyMessage(path));
     }
@@ -194,7 +226,7 @@ void ApplyToml(Config& cfg, std::string_view toml_text, std::string_view source)
   } catch (const toml::parse_error& e) {
     throw ConfigFileError(Location(source, e.source()) + "TOML syntax error: " + std::string(e.description()));
   }
-  ApplyTable(cfg, table, "", source);
+  ApplyTable(cfg, table, "", source, toml_text);
 }
 
 void ApplyTomlFile(Config& cfg, const std::string& path) {
@@ -271,7 +303,10 @@ void ApplyOverride(Config& cfg, std::string_view key_equals_value) {
       }
     }
   }
-  spec->set(cfg, Convert(*spec, *holder.get("v")));
+  // A number is quoted as typed (the parsed value may differ: 1e3 is a float, 1e-400 is 0); the other types keep
+  // Describe's form, quotes included.
+  const toml::node& value = *holder.get("v");
+  spec->set(cfg, Convert(*spec, value, value.is_number() ? text : std::string()));
 }
 
 void Validate(const Config& cfg) {

@@ -74,6 +74,17 @@ TEST(ConfigErrorTest, OutOfRange) {
   EXPECT_EQ(OverrideError("policy.pi=[64, 0]"), "policy.pi entries must be in [1, 4096] (got [64, 0])");
 }
 
+TEST(ConfigErrorTest, ANumberIsQuotedAsTyped) {
+  // As parsed, these read "(got 1000)" and "(got 0)": true of the value, and no help finding what was wrong.
+  EXPECT_EQ(OverrideError("env.n_envs=1e3"), "env.n_envs must be an integer (got 1e3)");
+  EXPECT_EQ(OverrideError("ppo.lr=1e-400"), "ppo.lr must be > 0 (got 1e-400)");
+  EXPECT_EQ(OverrideError("ppo.gamma=1.50"), "ppo.gamma must be in [0, 1] (got 1.50)");
+  const std::string path = WriteTemp("as_typed.toml", "[env]\nn_envs = 1e3\n");
+  EXPECT_EQ(LoadError("", path, {}), path + ":2:10: env.n_envs must be an integer (got 1e3)");
+  const std::string gamma = WriteTemp("as_typed_gamma.toml", "ppo.gamma = 1.50 # comment\n");
+  EXPECT_EQ(LoadError("", gamma, {}), gamma + ":1:13: ppo.gamma must be in [0, 1] (got 1.50)");
+}
+
 TEST(ConfigErrorTest, EnumListsItsValues) {
   EXPECT_EQ(OverrideError("ppo.lr_schedule=cosine"),
             "ppo.lr_schedule must be one of constant, linear, study (got \"cosine\")");

@@ -60,6 +60,13 @@ TEST(CliErrors, BadTypeAndOutOfRangeNameTheKey) {
   });
 }
 
+TEST(CliErrors, ANumberIsQuotedAsTyped) {
+  ExpectErrors({
+      {"train --set env.n_envs=1e3 --print-config", "env.n_envs must be an integer (got 1e3)"},
+      {"train --set ppo.lr=1e-400 --print-config", "ppo.lr must be > 0 (got 1e-400)"},
+  });
+}
+
 TEST(CliErrors, MissingFiles) {
   const std::string missing = gridppo::test::TempPath("missing.toml");
   ExpectErrors({
