@@ -3,7 +3,8 @@
 add_library(gridppo_tools STATIC
   checkpoint_target.cc cmd_ablate.cc cmd_bench.cc cmd_bench_train.cc cmd_eval.cc cmd_render.cc cmd_replay.cc
   cmd_reproduce.cc cmd_tasks.cc cmd_train.cc config_options.cc gif_writer.cc host_scaling.cc interval_estimates.cc learning_curve.cc
-  numeric_flags.cc plot.cc process_usage.cc progress_bar.cc run_dir.cc session_pool.cc stop_signal.cc train_session.cc)
+  list_flags.cc numeric_flags.cc plot.cc process_usage.cc progress_bar.cc run_dir.cc session_pool.cc stop_signal.cc
+  train_session.cc)
 add_library(gridppo::tools ALIAS gridppo_tools)
 target_include_directories(gridppo_tools PUBLIC ${PROJECT_SOURCE_DIR})
 # Plots are drawn with cairo (Debian libcairo2-dev; text in DejaVu Sans from fonts-dejavu-core). libpng and giflib

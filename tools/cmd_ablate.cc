@@ -10,6 +10,7 @@
 
 #include "ppo/trainer.h"
 #include "tools/commands.h"
+#include "tools/list_flags.h"
 #include "tools/numeric_flags.h"
 #include "tools/interval_estimates.h"
 #include "tools/session_pool.h"
@@ -210,10 +211,8 @@ int RunAblate(const AblateOptions& o) {
 void RegisterAblate(CLI::App& app, int& exit_code) {
   auto opts = std::make_shared<AblateOptions>();
   CLI::App* cmd = app.add_subcommand("ablate", "Switch code-level optimizations and OPPO+ elements off/on one at a time");
-  cmd->add_option("--groups", opts->groups,
-                  "Variant families: theory-off, theory-on, literal-off, vanilla-on, literal-on")
-      ->delimiter(',')
-      ->capture_default_str();
+  AddListOption(*cmd, "--groups", opts->groups,
+                "Variant families: theory-off, theory-on, literal-off, vanilla-on, literal-on");
   opts->AddTo(*cmd, "Seeds per variant", "Deterministic eval episodes per run");
   cmd->footer(
       "Examples:\n"

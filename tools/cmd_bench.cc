@@ -29,6 +29,7 @@
 #include "engine/worker_team.h"
 #include "ppo/config.h"
 #include "tools/commands.h"
+#include "tools/list_flags.h"
 #include "tools/host_scaling.h"
 #include "tools/numeric_flags.h"
 #include "tools/process_usage.h"
@@ -343,7 +344,7 @@ void RegisterBench(CLI::App& app) {
   env->add_flag("--suite", o->suite,
                 "Every task id (or those of --tasks), each on --threads and on --compare-threads (default 2) threads "
                 "in alternating repeats: one table row per id");
-  env->add_option("--tasks", o->tasks, "With --suite: these task ids only (comma-separated)")->delimiter(',');
+  AddListOption(*env, "--tasks", o->tasks, "With --suite: these task ids only (comma-separated)");
   env->footer(
       "Prints each repeat, the median steps/s and ns/step, the host probe's FMA rates, then one JSON line with\n"
       "steps_per_s, ns_per_step, envs, threads, host (and compare, with --compare-threads).\n\nExamples:\n"

@@ -27,6 +27,7 @@
 #include "nn/precision.h"
 #include "ppo/trainer.h"
 #include "tools/commands.h"
+#include "tools/list_flags.h"
 #include "tools/numeric_flags.h"
 #include "tools/config_options.h"
 #include "tools/learning_curve.h"
@@ -285,7 +286,7 @@ int RunReproduce(const ReproduceOptions& o) {
 void RegisterReproduce(CLI::App& app, int& exit_code) {
   auto opts = std::make_shared<ReproduceOptions>();
   CLI::App* cmd = app.add_subcommand("reproduce", "Train every phase for several seeds and print the study's table");
-  cmd->add_option("--phases", opts->phases, "Phase presets to run")->delimiter(',')->capture_default_str();
+  AddListOption(*cmd, "--phases", opts->phases, "Phase presets to run");
   cmd->add_option("--reading", opts->reading,
                   "Reading of phases 3 and 4: theory (default), literal, published, or all side by side")
       ->capture_default_str();

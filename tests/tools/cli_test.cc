@@ -67,6 +67,19 @@ TEST(CliErrors, ANumberIsQuotedAsTyped) {
   });
 }
 
+TEST(CliErrors, AListFlagWithAnEmptyEntryIsRefusedAndTakesNoOtherFlag) {
+  // `--phases ,` had no entry left after CLI11's split, and took the next argument: "unknown preset '--seeds'".
+  ExpectErrors({
+      {"reproduce --phases , --seeds 1", "--phases: must be a comma-separated list with no empty entry (got ',')"},
+      {"reproduce --phases phase1,,phase2", "--phases: must be a comma-separated list with no empty entry (got "
+                                            "'phase1,,phase2')"},
+      {"reproduce --phases ''", "--phases: must be a comma-separated list with no empty entry (got '')"},
+      {"ablate --groups theory-on, --seeds 1",
+       "--groups: must be a comma-separated list with no empty entry (got 'theory-on,')"},
+      {"bench env --suite --tasks ,", "--tasks: must be a comma-separated list with no empty entry (got ',')"},
+  });
+}
+
 TEST(CliErrors, MissingFiles) {
   const std::string missing = gridppo::test::TempPath("missing.toml");
   ExpectErrors({
