@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <exception>
@@ -371,12 +372,16 @@ namespace {
 int CheckpointRanks(const nn::SafetensorsFile& f) {
   auto it = f.metadata().find(kRanksMetadata);
   if (it == f.metadata().end()) return 1;
-  try {
-    return std::stoi(it->second);
-  } catch (const std::exception&) {
-    throw nn::CheckpointError(f.path() + ": metadata '" + kRanksMetadata + "' is '" + it->second +
-                              "', not a rank count");
+  // The whole text, as the writer prints it, and at least one rank: "-1", "0", "2x" or " 2" come from an edit,
+  // and naming them as a launch ("use mpirun -np -1") would send the user the wrong way.
+  const std::string& text = it->second;
+  int ranks = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), ranks);
+  if (ec != std::errc() || end != text.data() + text.size() || ranks < 1) {
+    throw nn::CheckpointError(f.path() + ": metadata '" + kRanksMetadata + "' is '" + text +
+                              "', not a rank count (a whole number, 1 or more)");
   }
+  return ranks;
 }
 }  // namespace
 

@@ -24,9 +24,10 @@ Config Small() {
                      "env.max_steps=20"});
 }
 
-// The file rewritten (with a fresh CRC) with element `at` of tensor `name` set to `value`.
+// The file rewritten (with a fresh CRC) with element `at` of tensor `name` set to `value`, and the metadata `set`.
 template <typename T>
-void Poison(const std::string& path, const std::string& name, size_t at, T value) {
+void Poison(const std::string& path, const std::string& name, size_t at, T value,
+            const std::map<std::string, std::string>& set = {}) {
   const nn::SafetensorsFile f = nn::SafetensorsFile::Read(path);
   std::vector<std::vector<unsigned char>> keep;
   std::vector<nn::TensorToWrite> tensors;
@@ -52,6 +53,7 @@ void Poison(const std::string& path, const std::string& name, size_t at, T value
   std::map<std::string, std::string> metadata = f.metadata();
   metadata.erase("crc32");
   metadata.erase("format");
+  for (const auto& [k, v] : set) metadata[k] = v;
   nn::WriteSafetensors(path, tensors, metadata);
 }
 
@@ -142,6 +144,22 @@ TEST_F(CheckpointDomainTest, NaNOrNegativeTrainSecondsAreRefused) {
 TEST_F(CheckpointDomainTest, NegativeTrainSecondsAreRefused) {
   Poison<double>(path_, "learner.seconds", 1, -2.0);
   ExpectRefused("learner.seconds", "[1] = -2 must be >= 0", false);
+}
+
+TEST_F(CheckpointDomainTest, ARankCountThatIsNoCountIsRefusedAsSuch) {
+  // "-1" was read as -1 ranks and the message said "use mpirun -np -1"; "2x" was read as 2.
+  for (const std::string text : {"-1", "0", "2x", " 2", "99999999999"}) {
+    SCOPED_TRACE(text);
+    Poison<float>(path_, "", 0, 0.0f, {{kRanksMetadata, text}});
+    Learner fresh(Small());
+    try {
+      LoadCheckpoint(path_, fresh);
+      ADD_FAILURE() << "accepted";
+    } catch (const nn::CheckpointError& e) {
+      EXPECT_EQ(std::string(e.what()), path_ + ": metadata 'data_parallel_ranks' is '" + text +
+                                           "', not a rank count (a whole number, 1 or more)");
+    }
+  }
 }
 
 }  // namespace
