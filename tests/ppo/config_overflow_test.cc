@@ -88,9 +88,9 @@ TEST(MemoryBudget, RolloutStorageIsCountedFromTheSlabColumns) {
 TEST(MemoryBudget, TooLittleMemoryNamesTheKeysAndBothSizes) {
   const Config c = LoadConfig("", std::nullopt, {"env.n_envs=4", "ppo.n_steps=8", "ppo.batch_size=32"});
   const std::uint64_t need = RolloutBufferBytes(c);
-  EXPECT_NO_THROW(CheckRolloutMemory(c, need));
+  EXPECT_NO_THROW(CheckRolloutMemory(c, AvailableBytes{need, "MemAvailable"}));
   try {
-    CheckRolloutMemory(c, need - 1);
+    CheckRolloutMemory(c, AvailableBytes{need - 1, "MemAvailable"});
     ADD_FAILURE() << "no throw";
   } catch (const ConfigError& e) {
     EXPECT_EQ(std::string(e.what()),
@@ -103,15 +103,56 @@ TEST(MemoryBudget, TooLittleMemoryNamesTheKeysAndBothSizes) {
 TEST(MemoryBudget, ALearnerTooLargeForThisMachineIsRefusedBeforeItAllocates) {
   // 2^30 transitions of 779 bytes: about 840 GB, far beyond any test machine, and valid otherwise.
   const Config c = LoadConfig("", std::nullopt, {"env.n_envs=65536", "ppo.n_steps=16384", "ppo.batch_size=65536"});
-  ASSERT_TRUE(AvailableMemoryBytes().has_value());
-  ASSERT_GT(RolloutBufferBytes(c), *AvailableMemoryBytes());
+  ASSERT_TRUE(AvailableMemory().has_value());
+  ASSERT_GT(RolloutBufferBytes(c), AvailableMemory()->bytes);
   try {
     Learner learner(c);
     ADD_FAILURE() << "built a learner of " << RolloutBufferBytes(c) << " bytes";
   } catch (const ConfigError& e) {
     EXPECT_EQ(std::string(e.what()).rfind("env.n_envs * ppo.n_steps = 65536 * 16384 transitions per rollout", 0), 0u)
         << e.what();
-    EXPECT_NE(std::string(e.what()).find("available (MemAvailable)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("available (" + AvailableMemory()->limit.substr(0, 8)), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(MemoryBudget, TheTightestOfMemAvailableTheAddressSpaceLimitAndTheCgroupIsTheBudget) {
+  constexpr std::uint64_t kGB = 1'000'000'000;
+  MemoryLimits l;
+  EXPECT_FALSE(TightestLimit(l).has_value());
+  l.mem_available = 10 * kGB;
+  EXPECT_EQ(TightestLimit(l)->bytes, 10 * kGB);
+  EXPECT_EQ(TightestLimit(l)->limit, "MemAvailable");
+  // prlimit --as=2000000000 on a machine with 10 GB free: the limit less what the process maps already.
+  l.address_space_limit = 2 * kGB;
+  l.address_space_used = kGB / 2;
+  EXPECT_EQ(TightestLimit(l)->bytes, 3 * kGB / 2);
+  EXPECT_EQ(TightestLimit(l)->limit,
+            "RLIMIT_AS, the address-space limit of 2000000000 bytes less the 500000000 bytes this process maps");
+  l.cgroup_max = kGB;
+  l.cgroup_current = kGB / 5;
+  EXPECT_EQ(TightestLimit(l)->bytes, 4 * kGB / 5);
+  EXPECT_EQ(TightestLimit(l)->limit,
+            "the cgroup's memory.max of 1000000000 bytes less its memory.current of 200000000 bytes");
+  l.cgroup_current = 2 * kGB;  // over its limit already: nothing is left
+  EXPECT_EQ(TightestLimit(l)->bytes, 0u);
+}
+
+TEST(MemoryBudget, ALearnerBeyondTheAddressSpaceLimitIsRefusedNamingIt) {
+  // About 1 GB of rollout buffers, under a limit of the address space this process maps now plus 256 MiB.
+  const Config c = LoadConfig("", std::nullopt, {"env.n_envs=1024", "ppo.n_steps=1024", "ppo.batch_size=1024"});
+  MemoryLimits l = ReadMemoryLimits();
+  ASSERT_TRUE(l.mem_available.has_value());
+  l.address_space_used = std::uint64_t{1} << 30;
+  l.address_space_limit = *l.address_space_used + (std::uint64_t{256} << 20);
+  l.cgroup_max.reset();
+  try {
+    CheckRolloutMemory(c, TightestLimit(l));
+    ADD_FAILURE() << "no throw for " << RolloutBufferBytes(c) << " bytes";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("bytes (0.2 GiB) available (RLIMIT_AS, the address-space limit of "),
+              std::string::npos)
+        << e.what();
   }
 }
 

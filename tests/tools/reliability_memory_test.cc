@@ -1,7 +1,11 @@
 // Reliability under a memory limit (RLIMIT_AS, as `prlimit --as` or `ulimit -v` sets it): an allocation that fails
-// anywhere is exit 2 with "out of memory" and what was being read, never an abort (SIGABRT) or "internal error".
+// anywhere is exit 2 with "out of memory" and what was being read, never an abort (SIGABRT) or "internal error";
+// and the learner's memory budget counts the limit, not only the machine's MemAvailable.
+#include <cstdint>
+#include <optional>
 #include <string>
 
+#include "ppo/memory_budget.h"
 #include "reliability_support.h"
 
 namespace gridppo::reliability_test {
@@ -44,6 +48,25 @@ TEST(ReliabilityMemoryTest, ATraceTooLargeForTheLimitIsExit2NamingTheFileNotAnAb
   // The same limit replays a small trace: the failure above is the trace's size, not the limit itself.
   const std::string golden = std::string(GRIDPPO_SHARED_DIR) + "/golden/public.jsonl";
   EXPECT_EQ(RunCli({"replay", golden}, tmp / "small", &err, o), 0) << err;
+}
+
+TEST(ReliabilityMemoryTest, ARunLargerThanTheAddressSpaceLimitIsRefusedNamingTheLimit) {
+  // About 1.5 GB of rollout buffers, beyond a 1 GB address-space limit; the budget read only MemAvailable, and the
+  // learner then failed half-way with "internal error: std::bad_alloc".
+  const std::optional<std::uint64_t> free_bytes = ppo::ReadMemoryLimits().mem_available;
+  GRIDPPO_SKIP_UNDER_ASAN();
+  if (!free_bytes || *free_bytes < (std::uint64_t{3} << 30)) GTEST_SKIP() << "needs 3 GiB of MemAvailable";
+  TempDir tmp;
+  SpawnOptions o;
+  o.address_space_limit = rlim_t{1000000000};
+  std::string err;
+  const int code = RunCli({"train", "--preset", "phase1", "--set", "env.n_envs=1024", "--set", "ppo.n_steps=1024",
+                           "--set", "ppo.batch_size=1024", "--quiet", "--out", (tmp / "run").string()},
+                          tmp / "train", &err, o);
+  EXPECT_EQ(code, 2) << err;
+  EXPECT_NE(err.find("available (RLIMIT_AS, the address-space limit of 1000000000 bytes less the "), std::string::npos)
+      << err;
+  EXPECT_FALSE(fs::exists(Latest(tmp / "run"))) << "a refused run trained";
 }
 
 }  // namespace
