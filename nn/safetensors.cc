@@ -204,12 +204,20 @@ SafetensorsFile SafetensorsFile::Parse(std::vector<unsigned char> bytes, const s
     Fail(path, "truncated: header length " + std::to_string(header_len) + " but only " + std::to_string(rest) +
                    " bytes follow");
   }
-  // Up to 100 MB of JSON: freed without allocating whatever way this ends (support/json_dom.h).
+  // Up to 100 MB of JSON: freed without allocating whatever way this ends (support/json_dom.h). A name given twice
+  // would be merged by the parser (the last one wins), so it is refused here, as the reader of any other
+  // safetensors library would see a different file.
   support::OwnedJson<nlohmann::json> owned;
   nlohmann::json& header = owned.value;
+  const support::DuplicateKeyHandler on_duplicate = [&path](const std::string& key,
+                                                            const std::vector<std::string>& enclosing) {
+    if (enclosing.empty()) Fail(path, "duplicate tensor name '" + key + "'");
+    if (enclosing.size() == 1 && enclosing[0] == "__metadata__") Fail(path, "duplicate metadata key '" + key + "'");
+    Fail(path, "tensor '" + enclosing[0] + "' has the field \"" + key + "\" twice");
+  };
   try {
     support::ParseInto(header, bytes.begin() + 8, bytes.begin() + 8 + static_cast<std::ptrdiff_t>(header_len),
-                       kMaxHeaderNesting);
+                       kMaxHeaderNesting, &on_duplicate);
   } catch (const nlohmann::json::exception&) {
     Fail(path, "header is not valid JSON");
   } catch (const support::NestingError& e) {

@@ -315,6 +315,32 @@ TEST(SafetensorsTest, BadHeadersAreRejectedWithTheirReason) {
   EXPECT_EQ(SafetensorsFile::Read(path).Get<std::uint8_t>("a"), std::vector<std::uint8_t>(4, 0));
 }
 
+TEST(SafetensorsTest, ANameGivenTwiceIsRefusedWhetherTheEntriesAgreeOrNot) {
+  // The JSON parser keeps one of two equal keys, so both files read as one tensor: the identical pair was accepted,
+  // and the differing pair failed later as "payload has a hole". Signed, so only the duplicate can be the reason.
+  const std::string path = (testing::TempDir() / "twice.safetensors").string();
+  const std::vector<unsigned char> four(4, 0);
+  const std::string meta = "\"__metadata__\":{\"crc32\":\"00000000\"}";
+  const std::string a4 = "{\"dtype\":\"U8\",\"shape\":[4],\"data_offsets\":[0,4]}";
+  const std::string a2 = "{\"dtype\":\"U8\",\"shape\":[2],\"data_offsets\":[2,4]}";
+  for (const std::string& second : {a4, a2}) {
+    WriteSigned(path, "{\"a\":" + a4 + ",\"a\":" + second + "," + meta + "}", four);
+    EXPECT_EQ(ErrorOf(path), path + ": duplicate tensor name 'a'") << second;
+  }
+  WriteSigned(path, "{\"a\":" + a4 + ",\"__metadata__\":{\"k\":\"1\",\"k\":\"2\",\"crc32\":\"00000000\"}}", four);
+  EXPECT_EQ(ErrorOf(path), path + ": duplicate metadata key 'k'");
+  WriteSigned(path, "{\"a\":{\"dtype\":\"U8\",\"dtype\":\"U8\",\"shape\":[4],\"data_offsets\":[0,4]}," + meta + "}",
+              four);
+  EXPECT_EQ(ErrorOf(path), path + ": tensor 'a' has the field \"dtype\" twice");
+}
+
+TEST(SafetensorsTest, AHeaderNestedDeeperThanASafetensorsHeaderIsRefused) {
+  const std::string path = (testing::TempDir() / "deep.safetensors").string();
+  WriteRaw(path, "{\"a\":" + std::string(100000, '[') + std::string(100000, ']') + "}",
+           std::vector<unsigned char>(4, 0));
+  EXPECT_EQ(ErrorOf(path), path + ": header is not a safetensors header: nested deeper than 8 levels");
+}
+
 TEST(SafetensorsTest, HugeDeclaredHeaderIsRejectedWithoutAllocating) {
   const std::string path = (testing::TempDir() / "huge.safetensors").string();
   std::vector<unsigned char> bytes(16, '{');
