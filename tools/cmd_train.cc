@@ -61,13 +61,14 @@ int RunTrain(const TrainOptions& o) {
   if (o.out_option->count() > 0 && o.out.empty()) throw std::invalid_argument("--out needs a directory (got '')");
   ppo::Communicator& comm = ppo::WorldCommunicator();
   const bool ranks = comm.size() > 1;
+  // First: --print-config needs no run directory, so the --out rule below is not the one to give.
+  if (ranks && o.print_config) throw std::invalid_argument("--print-config runs without mpirun/srun");
   if (ranks && o.out.empty() && o.resume.empty()) {
     throw std::invalid_argument(fmt::format(
         "on {} MPI ranks, train needs --out DIR or --resume DIR (a default name has a timestamp, which the ranks "
         "would not agree on)",
         comm.size()));
   }
-  if (ranks && o.print_config) throw std::invalid_argument("--print-config runs without mpirun/srun");
   TrainTarget target;
   RunDirLock lock;
   if (ranks) {

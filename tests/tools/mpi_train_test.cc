@@ -66,6 +66,15 @@ TEST(MpiTrainTest, AResumeOnTheSameRanksContinuesBitExactly) {
   EXPECT_EQ(EvalWithoutSeconds(cut), EvalWithoutSeconds(whole));
 }
 
+TEST(MpiTrainTest, PrintConfigOnRanksIsRefusedForWhatItIs) {
+  // --print-config needs no --out; the refusal was "train needs --out DIR", a rule that does not apply to it.
+  TempDir tmp("dp_print");
+  const Result r = RunShell(Mpirun(2) + " train --print-config", (tmp.path / "p").string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("gridppo: error: --print-config runs without mpirun/srun"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("needs --out"), std::string::npos) << r.err;
+}
+
 TEST(MpiTrainTest, AResumeOnAnotherRankCountIsRefused) {
   TempDir tmp("dp_refused");
   const fs::path ranks = tmp.path / "ranks", single = tmp.path / "single";
