@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <filesystem>
 #include <iostream>
 #include <new>
 #include <sstream>
@@ -58,6 +59,19 @@ int CheckedStdout(int code) {
   std::fprintf(stderr, "gridppo: error: cannot write to standard output (%s)\n",
                err != 0 ? std::strerror(err) : "write error");
   return 2;
+}
+
+// std::filesystem's what() reads "filesystem error: status: Too many levels of symbolic links [loop/x]": say the
+// path first, then what is wrong with it, then the operation that found it.
+std::string FilesystemMessage(const std::filesystem::filesystem_error& e) {
+  std::string op = e.what();
+  const std::string prefix = "filesystem error: ";
+  if (op.rfind(prefix, 0) == 0) op.erase(0, prefix.size());
+  const std::string reason = e.code().message();
+  if (const size_t at = op.find(": " + reason); at != std::string::npos) op.erase(at);
+  std::string paths = "'" + e.path1().string() + "'";
+  if (!e.path2().empty()) paths += " and '" + e.path2().string() + "'";
+  return paths + ": " + reason + " (" + op + ")";
 }
 
 }  // namespace
@@ -129,6 +143,9 @@ int main(int argc, char** argv) {
     const std::string doing = gridppo::ppo::Doing::TakeFailed();
     std::fprintf(stderr, "gridppo: error: out of memory%s%s (%s): free memory, raise the limit or ask for less\n",
                  doing.empty() ? "" : " ", doing.c_str(), e.what());
+    return CheckedStdout(2);
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::fprintf(stderr, "gridppo: error: %s\n", FilesystemMessage(e).c_str());
     return CheckedStdout(2);
   } catch (const std::exception& e) {
     const gridppo::ppo::ErrorKind kind = gridppo::ppo::ClassifyError(e);

@@ -80,6 +80,17 @@ TEST(CliErrors, AListFlagWithAnEmptyEntryIsRefusedAndTakesNoOtherFlag) {
   });
 }
 
+TEST(CliErrors, AFileSystemErrorNamesThePathAndTheReason) {
+  // A symlink loop: std::filesystem throws from deep inside, and its what() started with "filesystem error:".
+  const std::string loop = gridppo::test::TempPath("loop");
+  std::filesystem::remove(loop);
+  std::filesystem::create_symlink(loop, loop);
+  const Result r = RunCli("eval '" + loop + "'");
+  std::filesystem::remove(loop);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "gridppo: error: '" + loop + "': Too many levels of symbolic links (status)\n");
+}
+
 TEST(CliErrors, MissingFiles) {
   const std::string missing = gridppo::test::TempPath("missing.toml");
   ExpectErrors({
