@@ -212,9 +212,9 @@ TEST(SafetensorsTest, CrcFieldMustAppearOnceInTheWritersForm) {
   // Spaced out, so the digits cannot be found where the writer puts them.
   WriteRaw(path, a + "\"__metadata__\":{\"crc32\": \"2144df1c\"}}", four);
   EXPECT_EQ(ErrorOf(path), path + ": __metadata__.crc32 must appear once, as 8 hex digits");
-  // Twice (JSON keeps the last duplicate): which digits were signed would be ambiguous.
+  // Twice: which digits were signed would be ambiguous. The parse refuses any repeated key first.
   WriteRaw(path, a + "\"__metadata__\":{\"crc32\":\"00000000\",\"crc32\":\"2144df1c\"}}", four);
-  EXPECT_EQ(ErrorOf(path), path + ": __metadata__.crc32 must appear once, as 8 hex digits");
+  EXPECT_EQ(ErrorOf(path), path + ": duplicate metadata key 'crc32'");
 }
 
 TEST(SafetensorsTest, NonSafetensorsBytesAreNamedAsSuch) {
