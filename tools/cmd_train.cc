@@ -15,6 +15,7 @@
 
 #include "ppo/checkpoint.h"
 #include "ppo/communicator.h"
+#include "ppo/doing.h"
 #include "tools/commands.h"
 #include "tools/config_options.h"
 #include "tools/numeric_flags.h"
@@ -99,7 +100,11 @@ int RunTrain(const TrainOptions& o) {
   so.max_rollbacks = o.max_rollbacks;
   so.comm = ranks ? &comm : nullptr;
   so.check_every = o.check_every;
-  const SessionResult r = RunTrainingSession(cfg, so, cfg.run.name, quiet, lock);
+  const SessionResult r = [&] {
+    // Building the learner and training allocate most of the run's memory: main's message names the run.
+    ppo::Doing doing("training run " + dir);
+    return RunTrainingSession(cfg, so, cfg.run.name, quiet, lock);
+  }();
   if (r.stopped) {
     // On several ranks the stop may have come from another rank's signal (mpirun forwards SIGTERM to every rank,
     // not always at once): a rank that saw none reports SIGTERM's code.

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <mutex>
+#include <new>
 #include <numeric>
 #include <set>
 #include <stdexcept>
@@ -150,7 +151,12 @@ SweepResult RunSessions(const std::vector<RunSpec>& specs, int jobs, const std::
         if (!r.stopped) ++complete;
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(error_mu);
-        if (first_error.empty()) first_error = fmt::format("{}: {}", spec.label, e.what());
+        // A session's std::bad_alloc ends the sweep as a user error, exit 2, saying what it is.
+        const bool memory = dynamic_cast<const std::bad_alloc*>(&e) != nullptr;
+        if (first_error.empty()) {
+          first_error = memory ? fmt::format("{}: out of memory ({})", spec.label, e.what())
+                               : fmt::format("{}: {}", spec.label, e.what());
+        }
       }
       if (!stopped) bar.Update(++done, spec.label);  // a stopped run is not done: the bar keeps its place
     }
