@@ -11,6 +11,7 @@
 #include "nn/clip_grad_norm.h"
 #include "nn/dense_forward.h"
 #include "nn/linear.h"
+#include "support/json_dom.h"
 
 namespace gridppo::nn {
 namespace {
@@ -57,15 +58,20 @@ std::string ToJson(const ActorCriticConfig& c) {
 
 ActorCriticConfig ActorCriticConfigFromJson(const std::string& json) {
   ActorCriticConfig c;
-  nlohmann::json j;
+  // From a checkpoint's metadata, which may be up to 100 MB: freed without allocating (support/json_dom.h), and
+  // {"pi_widths": [64, 64], ...} nests 2 levels.
+  support::OwnedJson<nlohmann::json> owned;
+  nlohmann::json& j = owned.value;
   try {
-    j = nlohmann::json::parse(json);
+    support::ParseInto(j, json.begin(), json.end(), 4);
     c.obs_dim = j.at("obs_dim").get<int>();
     c.n_actions = j.at("n_actions").get<int>();
     c.pi_widths = j.at("pi_widths").get<std::vector<int>>();
     c.vf_widths = j.at("vf_widths").get<std::vector<int>>();
     c.shared_trunk = j.at("shared_trunk").get<bool>();
   } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(std::string("nn config JSON is invalid: ") + e.what());
+  } catch (const support::NestingError& e) {
     throw std::invalid_argument(std::string("nn config JSON is invalid: ") + e.what());
   }
   try {

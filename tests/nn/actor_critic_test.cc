@@ -269,6 +269,14 @@ TEST(ActorCriticTest, ConfigErrorsNameTheField) {
   c.vf_widths = {64, 0};
   EXPECT_EQ(message(c), "nn.vf_widths entries must be > 0 (got [64, 0])");
   EXPECT_THROW(ActorCriticConfigFromJson("{\"obs_dim\": 3}"), std::invalid_argument);
+  // Nested past any config (a hostile checkpoint's metadata): refused while parsing, so the tree stays shallow
+  // enough to free leaves first.
+  try {
+    ActorCriticConfigFromJson("{\"obs_dim\": " + std::string(10000, '[') + std::string(10000, ']') + "}");
+    ADD_FAILURE() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "nn config JSON is invalid: nested deeper than 4 levels");
+  }
 }
 
 // A CPU without AVX512_BF16 (forced through the seam): bf16 is refused wherever a network config enters, with the
