@@ -263,10 +263,13 @@ TEST_F(CheckpointFiles, NonUtf8AndDeeplyNestedHeadersAreRejected) {
   EXPECT_EQ(Load(WithHeader(std::string(100000, '[') + std::string(100000, ']'))), kNotACheckpoint);
   EXPECT_EQ(Load(WithHeader("{" + std::string(100000, '[') + std::string(100000, ']') + "}")),
             "header is not valid JSON");
+  // Refused while parsing, past the 3 levels a header has: the tree is then shallow enough to free leaves first
+  // without allocating (support/json_dom.h).
   EXPECT_EQ(Load(WithHeader(R"({"__metadata__":{"x":)" + std::string(100000, '[') + std::string(100000, ']') + "}}")),
-            "__metadata__.x is not a string");
+            "header is not a safetensors header: nested deeper than 8 levels");
   EXPECT_EQ(Load(WithHeader(R"({"a":)" + std::string(100000, '[') + std::string(100000, ']') + "}")),
-            "tensor 'a' needs \"dtype\" (string), \"shape\" (array) and \"data_offsets\" ([begin, end])");
+            "header is not a safetensors header: nested deeper than 8 levels");
+  EXPECT_EQ(Load(WithHeader(R"({"__metadata__":{"x":[[[[[[]]]]]]}})")), "__metadata__.x is not a string");
 }
 
 TEST_F(CheckpointFiles, BadConfigInsideTheCheckpointIsRejected) {
