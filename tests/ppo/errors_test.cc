@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <new>
 #include <stdexcept>
 
 #include "engine/env_config.h"
@@ -28,12 +29,14 @@ TEST(ErrorsTest, EveryTypedErrorHasItsKind) {
   EXPECT_EQ(ClassifyError(NonFiniteError("loss is NaN")), ErrorKind::kNonFinite);
   EXPECT_EQ(ClassifyError(std::runtime_error("png")), ErrorKind::kRuntime);
   EXPECT_EQ(ClassifyError(std::logic_error("RunUpdate after the last update")), ErrorKind::kInternal);
-  EXPECT_EQ(ClassifyError(std::bad_alloc()), ErrorKind::kInternal);
+  // Running out of memory is the input's or the limit's doing (exit 2, Python's MemoryError), not a bug.
+  EXPECT_EQ(ClassifyError(std::bad_alloc()), ErrorKind::kMemory);
+  EXPECT_EQ(ClassifyError(std::bad_array_new_length()), ErrorKind::kMemory);
 }
 
 TEST(ErrorsTest, OnlyBugsLeaveTheUsersExitCode) {
   for (ErrorKind k : {ErrorKind::kInput, ErrorKind::kFile, ErrorKind::kWrite, ErrorKind::kNonFinite,
-                      ErrorKind::kRuntime}) {
+                      ErrorKind::kRuntime, ErrorKind::kMemory}) {
     EXPECT_EQ(ExitCodeFor(k), 2);
     EXPECT_STREQ(ErrorLabel(k), "error");
   }
