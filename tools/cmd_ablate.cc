@@ -4,6 +4,7 @@
 // with no results written; the same command again skips the complete runs and resumes the others.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <limits>
@@ -176,6 +177,12 @@ int RunAblate(const AblateOptions& o) {
       "| variant | clean success | clean mean steps | optimality ratio (clean) | study mean steps | train time (s) |\n"
       "|---|---|---|---|---|---|\n",
       variants.size(), o.seeds, o.episodes);
+  // A name two selected groups share ("phase1" of theory-on and of literal-on) gets its group in the markdown
+  // table, which has no group column; the CSV has one.
+  const auto shown = [&variants](const Variant& v) {
+    const auto same = [&v](const Variant& w) { return w.name == v.name; };
+    return std::count_if(variants.begin(), variants.end(), same) > 1 ? v.name + " (" + v.group + ")" : v.name;
+  };
   for (size_t v = 0; v < variants.size(); ++v) {
     std::vector<double> succ, steps, opt, study_steps;
     double secs = 0;
@@ -196,7 +203,7 @@ int RunAblate(const AblateOptions& o) {
     md += fmt::format(
         "| {} | {:.1f}% [{:.1f}, {:.1f}] | {:.1f} [{:.1f}, {:.1f}] | {:.2f} [{:.2f}, {:.2f}] | {:.1f} [{:.1f}, {:.1f}] "
         "| {:.1f} |\n",
-        variants[v].name, a.iqm, a.low, a.high, b.iqm, b.low, b.high, c.iqm, c.low, c.high, d.iqm, d.low, d.high,
+        shown(variants[v]), a.iqm, a.low, a.high, b.iqm, b.low, b.high, c.iqm, c.low, c.high, d.iqm, d.low, d.high,
         secs);
   }
   // Each file whole or not at all (the atomic writer); a failed write exits 2 naming it.

@@ -26,6 +26,11 @@ TEST(AblateGroupsTest, TheoryOnAndLiteralOnRunSideBySide) {
   const std::string csv = Slurp(out / "ablation.csv");
   EXPECT_NE(csv.find("\ntheory-on,phase1 + multi-batch,1,"), std::string::npos) << csv;
   EXPECT_NE(csv.find("\nliteral-on,phase1 + multi-batch,1,"), std::string::npos) << csv;
+  // The markdown table has no group column: a shared name carries its group, a name of one group does not.
+  const std::string md = Slurp(out / "ablation.md");
+  EXPECT_NE(md.find("\n| phase1 (theory-on) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("\n| phase1 + multi-batch (literal-on) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("\n| phase2 |"), std::string::npos) << md;
   // theory-on: phase1 and phase2, each bare, with 3 elements and with all; literal-on: phase1 bare and with 4.
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 10 + 5) << csv;
 }
