@@ -4,12 +4,14 @@
 // with no results written; the same command again skips the complete runs and resumes the others.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <limits>
 
 #include "ppo/trainer.h"
 #include "tools/commands.h"
+#include "tools/list_flags.h"
 #include "tools/name_flags.h"
 #include "tools/numeric_flags.h"
 #include "tools/sweep_outputs.h"
@@ -158,8 +160,11 @@ int RunAblate(const AblateOptions& o) {
       sets.push_back(fmt::format("run.eval_episodes={}", o.episodes));
       ppo::Config cfg = ppo::LoadConfig(v.preset, std::nullopt, sets);
       cfg.run.name = Slug(v.name);
-      specs.push_back({fmt::format("{} seed {}", v.name, s),
-                       (fs::path(o.out) / Slug(v.name) / fmt::format("seed{}", s)).string(), cfg});
+      // Under the group: names are unique within a group only (theory-on and literal-on both start from "phase1"
+      // and both add a "multi-batch", of K = 2 and K = 4), and a run's directory must not depend on which other
+      // groups were asked for, or the same command with another --groups would not find its runs again.
+      specs.push_back({fmt::format("{} ({}) seed {}", v.name, v.group, s),
+                       (fs::path(o.out) / v.group / Slug(v.name) / fmt::format("seed{}", s)).string(), cfg});
     }
   }
   InstallStopSignalHandlers();
@@ -179,6 +184,12 @@ int RunAblate(const AblateOptions& o) {
       "| variant | clean success | clean mean steps | optimality ratio (clean) | study mean steps | train time (s) |\n"
       "|---|---|---|---|---|---|\n",
       variants.size(), o.seeds, o.episodes);
+  // A name two selected groups share ("phase1" of theory-on and of literal-on) gets its group in the markdown
+  // table, which has no group column; the CSV has one.
+  const auto shown = [&variants](const Variant& v) {
+    const auto same = [&v](const Variant& w) { return w.name == v.name; };
+    return std::count_if(variants.begin(), variants.end(), same) > 1 ? v.name + " (" + v.group + ")" : v.name;
+  };
   for (size_t v = 0; v < variants.size(); ++v) {
     std::vector<double> succ, steps, opt, study_steps;
     double secs = 0;
@@ -199,7 +210,7 @@ int RunAblate(const AblateOptions& o) {
     md += fmt::format(
         "| {} | {:.1f}% [{:.1f}, {:.1f}] | {:.1f} [{:.1f}, {:.1f}] | {:.2f} [{:.2f}, {:.2f}] | {:.1f} [{:.1f}, {:.1f}] "
         "| {:.1f} |\n",
-        variants[v].name, a.iqm, a.low, a.high, b.iqm, b.low, b.high, c.iqm, c.low, c.high, d.iqm, d.low, d.high,
+        shown(variants[v]), a.iqm, a.low, a.high, b.iqm, b.low, b.high, c.iqm, c.low, c.high, d.iqm, d.low, d.high,
         secs);
   }
   // Each file whole or not at all (the atomic writer); a failed write exits 2 naming it.
@@ -215,11 +226,8 @@ int RunAblate(const AblateOptions& o) {
 void RegisterAblate(CLI::App& app, int& exit_code) {
   auto opts = std::make_shared<AblateOptions>();
   CLI::App* cmd = app.add_subcommand("ablate", "Switch code-level optimizations and OPPO+ elements off/on one at a time");
-  cmd->add_option("--groups", opts->groups,
-                  "Variant families: theory-off, theory-on, literal-off, vanilla-on, literal-on")
-      ->delimiter(',')
-      ->check(NonEmpty("a group"))
-      ->capture_default_str();
+  AddListOption(*cmd, "--groups", opts->groups,
+                "Variant families: theory-off, theory-on, literal-off, vanilla-on, literal-on");
   opts->AddTo(*cmd, "Seeds per variant", "Deterministic eval episodes per run");
   cmd->footer(
       "Examples:\n"

@@ -15,6 +15,7 @@
 
 #include "ppo/checkpoint.h"
 #include "ppo/communicator.h"
+#include "ppo/doing.h"
 #include "tools/commands.h"
 #include "tools/config_options.h"
 #include "tools/numeric_flags.h"
@@ -61,13 +62,14 @@ int RunTrain(const TrainOptions& o) {
   if (o.out_option->count() > 0 && o.out.empty()) throw std::invalid_argument("--out needs a directory (got '')");
   ppo::Communicator& comm = ppo::WorldCommunicator();
   const bool ranks = comm.size() > 1;
+  // First: --print-config needs no run directory, so the --out rule below is not the one to give.
+  if (ranks && o.print_config) throw std::invalid_argument("--print-config runs without mpirun/srun");
   if (ranks && o.out.empty() && o.resume.empty()) {
     throw std::invalid_argument(fmt::format(
         "on {} MPI ranks, train needs --out DIR or --resume DIR (a default name has a timestamp, which the ranks "
         "would not agree on)",
         comm.size()));
   }
-  if (ranks && o.print_config) throw std::invalid_argument("--print-config runs without mpirun/srun");
   TrainTarget target;
   RunDirLock lock;
   if (ranks) {
@@ -99,7 +101,11 @@ int RunTrain(const TrainOptions& o) {
   so.max_rollbacks = o.max_rollbacks;
   so.comm = ranks ? &comm : nullptr;
   so.check_every = o.check_every;
-  const SessionResult r = RunTrainingSession(cfg, so, cfg.run.name, quiet, lock);
+  const SessionResult r = [&] {
+    // Building the learner and training allocate most of the run's memory: main's message names the run.
+    ppo::Doing doing("training run " + dir);
+    return RunTrainingSession(cfg, so, cfg.run.name, quiet, lock);
+  }();
   if (r.stopped) {
     // On several ranks the stop may have come from another rank's signal (mpirun forwards SIGTERM to every rank,
     // not always at once): a rank that saw none reports SIGTERM's code.

@@ -1,8 +1,9 @@
 // gridppo: one entry point; argv -> subcommand check -> CLI11 subcommand -> the subcommand's callback -> stdout
 // flushed and checked -> exit code (0 ok, 2 for any user error: bad arguments, bad files, bad values, and output that
-// could not be written, stdout included).
+// could not be written, stdout included, and memory that ran out).
 #include <CLI/CLI.hpp>
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -11,7 +12,9 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <filesystem>
 #include <iostream>
+#include <new>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -19,6 +22,7 @@
 
 #include "ppo/communicator.h"
 #include "ppo/config_keys.h"
+#include "ppo/doing.h"
 #include "ppo/errors.h"
 #include "tools/commands.h"
 #include "tools/standard_output.h"
@@ -69,6 +73,19 @@ void HoldStandardDescriptors() {
   }
 }
 
+// std::filesystem's what() reads "filesystem error: status: Too many levels of symbolic links [loop/x]": say the
+// path first, then what is wrong with it, then the operation that found it.
+std::string FilesystemMessage(const std::filesystem::filesystem_error& e) {
+  std::string op = e.what();
+  const std::string prefix = "filesystem error: ";
+  if (op.rfind(prefix, 0) == 0) op.erase(0, prefix.size());
+  const std::string reason = e.code().message();
+  if (const size_t at = op.find(": " + reason); at != std::string::npos) op.erase(at);
+  std::string paths = "'" + e.path1().string() + "'";
+  if (!e.path2().empty()) paths += " and '" + e.path2().string() + "'";
+  return paths + ": " + reason + " (" + op + ")";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -76,6 +93,9 @@ int main(int argc, char** argv) {
   // Under mpirun/srun this process is one MPI rank (reproduce and ablate spread their runs over the ranks); started
   // any other way it is a single process and MPI is never initialized. Finalized when main returns.
   gridppo::ppo::World world(&argc, &argv);
+  // A closed pipe (`gridppo train --verbose 1 | head -1`) is a write error like any other, which the writer reports
+  // and survives (training checkpoints and exits 2), not a signal that kills the process without a word.
+  ::signal(SIGPIPE, SIG_IGN);
   // Named, so the usage line reads "gridppo ..." rather than the path the program was started by.
   CLI::App app{"gridppo: batched Minigrid RobotToExit engine and PPO/OPPO+ trainer", "gridppo"};
   static char stdout_buffer[std::size_t{1} << 20];  // glibc ignores the size unless it is given the buffer
@@ -129,6 +149,16 @@ int main(int argc, char** argv) {
       return CheckedStdout(code);
     }
     std::fprintf(stderr, "gridppo: error: %s\n", e.what());
+    return CheckedStdout(2);
+  } catch (const std::bad_alloc& e) {
+    // Whatever ran out of memory unwound on its way here, so this message's few bytes are there again; the work
+    // that failed named itself on the way out (ppo::Doing).
+    const std::string doing = gridppo::ppo::Doing::TakeFailed();
+    std::fprintf(stderr, "gridppo: error: out of memory%s%s (%s): free memory, raise the limit or ask for less\n",
+                 doing.empty() ? "" : " ", doing.c_str(), e.what());
+    return CheckedStdout(2);
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::fprintf(stderr, "gridppo: error: %s\n", FilesystemMessage(e).c_str());
     return CheckedStdout(2);
   } catch (const std::exception& e) {
     const gridppo::ppo::ErrorKind kind = gridppo::ppo::ClassifyError(e);

@@ -60,6 +60,37 @@ TEST(CliErrors, BadTypeAndOutOfRangeNameTheKey) {
   });
 }
 
+TEST(CliErrors, ANumberIsQuotedAsTyped) {
+  ExpectErrors({
+      {"train --set env.n_envs=1e3 --print-config", "env.n_envs must be an integer (got 1e3)"},
+      {"train --set ppo.lr=1e-400 --print-config", "ppo.lr must be > 0 (got 1e-400)"},
+  });
+}
+
+TEST(CliErrors, AListFlagWithAnEmptyEntryIsRefusedAndTakesNoOtherFlag) {
+  // `--phases ,` had no entry left after CLI11's split, and took the next argument: "unknown preset '--seeds'".
+  ExpectErrors({
+      {"reproduce --phases , --seeds 1", "--phases: must be a comma-separated list with no empty entry (got ',')"},
+      {"reproduce --phases phase1,,phase2", "--phases: must be a comma-separated list with no empty entry (got "
+                                            "'phase1,,phase2')"},
+      {"reproduce --phases ''", "--phases: must be a comma-separated list with no empty entry (got '')"},
+      {"ablate --groups theory-on, --seeds 1",
+       "--groups: must be a comma-separated list with no empty entry (got 'theory-on,')"},
+      {"bench env --suite --tasks ,", "--tasks: must be a comma-separated list with no empty entry (got ',')"},
+  });
+}
+
+TEST(CliErrors, AFileSystemErrorNamesThePathAndTheReason) {
+  // A symlink loop: std::filesystem throws from deep inside, and its what() started with "filesystem error:".
+  const std::string loop = gridppo::test::TempPath("loop");
+  std::filesystem::remove(loop);
+  std::filesystem::create_symlink(loop, loop);
+  const Result r = RunCli("eval '" + loop + "'");
+  std::filesystem::remove(loop);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "gridppo: error: '" + loop + "': Too many levels of symbolic links (status)\n");
+}
+
 TEST(CliErrors, MissingFiles) {
   const std::string missing = gridppo::test::TempPath("missing.toml");
   ExpectErrors({
