@@ -132,8 +132,8 @@ TEST(ReliabilitySideEffectsTest, EmptyAndContradictoryValuesAreRefusedBeforeAnyt
   } cases[] = {
       {"reproduce --out '' --phases phase1 --seeds 1 --quiet", "--out: must name a directory (got '')"},
       {"ablate --out '' --seeds 1 --quiet", "--out: must name a directory (got '')"},
-      {"reproduce --phases '' --seeds 1 --quiet --out '" + out + "'", "--phases: must name a preset (got '')"},
-      {"ablate --groups '' --seeds 1 --quiet --out '" + out + "'", "--groups: must name a group (got '')"},
+      {"reproduce --phases '' --seeds 1 --quiet --out '" + out + "'", "--phases: must be a comma-separated list with no empty entry (got '')"},
+      {"ablate --groups '' --seeds 1 --quiet --out '" + out + "'", "--groups: must be a comma-separated list with no empty entry (got '')"},
       {"train --config '' --print-config", "--config: must name a TOML file (got '')"},
       {"train --config '' --out '" + out + "'", "--config: must name a TOML file (got '')"},
       {"render --seed 1 --out ''", "--out: must name a file (got '')"},
