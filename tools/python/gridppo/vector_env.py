@@ -29,6 +29,7 @@ from .overrides import override_strings
 _gym = spaces.gymnasium()
 _Base = _gym.vector.VectorEnv if _gym else object
 
+_NO_RESET = object()  # no reset_async waits for its reset_wait (a seed may be None)
 SEED_MAX = 2**63 - 1  # the CLI's --seed range
 # The methods that act on one env, by its index first: call() and SB3's env_method run them per env.
 PER_ENV_METHODS = ("render", "get_state", "set_state", "agent_state", "set_layout")
@@ -98,7 +99,7 @@ class VectorEnv(_Base):
         self.closed = False
         self._needs_reset = True
         self._pending_actions = None
-        self._pending_reset = None
+        self._pending_reset = _NO_RESET
         self._views()
 
     def _views(self):
@@ -125,20 +126,19 @@ class VectorEnv(_Base):
                     "mission": self._out(self._mission_ints)}
         return self._out(self._obs)
 
-    def _mission_info(self, began, missions=None):
-        """info["mission"] / ["_mission"] for the envs that began an episode (bool mask)."""
-        if missions is None:
-            missions = np.empty(self.num_envs, dtype=object)
-        idx = began.nonzero()[0]
-        for i, m in zip(idx.tolist(), self._env.missions(idx.tolist())):
+    def _missions_into(self, missions, rows):
+        """Minigrid's env.mission of the envs `rows` (a list) into the object array `missions`; -> missions."""
+        for i, m in zip(rows, self._env.missions(rows)):
             missions[i] = m
-        return {"mission": missions, "_mission": began.copy()}
+        return missions
 
     def _ended_info(self, idx):
         """gymnasium 0.29's info for the envs idx whose episode ended (and the missions of those that began)."""
+        rows = idx.tolist()
         if self._info_arrays is None:
             final_obs, final_info, missions = (np.empty(self.num_envs, dtype=object) for _ in range(3))
-            terminal = self._terminal[idx]  # one gather; the object array holds views of the caller's copy
+            # One gather; the object array holds views of the caller's copy.
+            ended = zip(rows, self._terminal[idx])
         else:
             final_obs, final_info, missions = self._info_arrays
             old = self._info_set
@@ -146,13 +146,11 @@ class VectorEnv(_Base):
             final_info[old] = None
             missions[old] = None
             self._info_set = idx
-            terminal = self._terminal
-        rows = idx.tolist()
-        for k, i in enumerate(rows):
-            final_obs[i] = terminal[k] if self._info_arrays is None else terminal[i]
+            ended = ((i, self._terminal[i]) for i in rows)
+        for i, o in ended:
+            final_obs[i] = o
             final_info[i] = {}
-        for i, m in zip(rows, self._env.missions(rows)):
-            missions[i] = m
+        self._missions_into(missions, rows)
         done = self._out(self._done)
         return {"final_observation": final_obs, "_final_observation": done,
                 "final_info": final_info, "_final_info": done.copy(),
@@ -197,18 +195,20 @@ class VectorEnv(_Base):
         """gymnasium's first half of reset(): the arguments are checked here, before anything changes."""
         self._open()
         self._check_options(options)
-        self._pending_reset = (self._batch_seed(seed),)
+        self._pending_reset = self._batch_seed(seed)
 
     def reset_wait(self, seed=None, options=None):
         """-> (obs, info): the reset reset_async asked for."""
         env = self._open()
-        if self._pending_reset is None:
+        if self._pending_reset is _NO_RESET:
             raise RuntimeError("reset_wait() must follow reset_async()")
-        (batch_seed,), self._pending_reset = self._pending_reset, None
+        batch_seed, self._pending_reset = self._pending_reset, _NO_RESET
         env.reset(batch_seed)
         self._needs_reset = False
         self._views()
-        return self._observation(), self._mission_info(np.ones(self.num_envs, dtype=bool))
+        n = self.num_envs
+        return self._observation(), {"mission": self._missions_into(np.empty(n, dtype=object), list(range(n))),
+                                     "_mission": np.ones(n, dtype=bool)}
 
     def reset(self, *, seed=None, options=None):
         """-> (obs, info). A seed restarts every env's layout stream from its first episode; without one, every env
