@@ -199,14 +199,19 @@ void WriteRunFile(const std::string& path, const std::string& text) {
   }
 }
 
+std::string ProvenanceJson(const EvalProvenance& from) {
+  const nlohmann::json j = {{"written_by", from.written_by},
+                            {"run_identity", fmt::format("{:016x}", from.identity.config_hash)},
+                            {"seed", from.identity.seed},
+                            {"timesteps", from.timesteps}};
+  return j.dump();
+}
+
 std::string EvalJson(const EvalResult& clean, const EvalResult& study, const EvalProvenance& from) {
   nlohmann::json j = nlohmann::json::parse(ToJson(clean));
   j["study_avg_reward"] = std::isfinite(study.study_avg_reward) ? nlohmann::json(study.study_avg_reward) : nullptr;
   j["study"] = nlohmann::json::parse(ToJson(study));
-  j["provenance"] = {{"written_by", from.written_by},
-                     {"run_identity", fmt::format("{:016x}", from.identity.config_hash)},
-                     {"seed", from.identity.seed},
-                     {"timesteps", from.timesteps}};
+  j["provenance"] = nlohmann::json::parse(ProvenanceJson(from));
   return j.dump(2);
 }
 

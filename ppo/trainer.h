@@ -124,6 +124,9 @@ struct EvalProvenance {
   RunIdentity identity;    // the checkpoint's run
   std::int64_t timesteps = 0;  // the checkpoint's
 };
+// eval.json's "provenance" object as JSON text: EvalJson writes it, and a reader that asks whether an eval.json is
+// a given run's compares with it.
+std::string ProvenanceJson(const EvalProvenance& from);
 // The clean-protocol result's keys plus study_avg_reward from the study protocol, the whole study result under
 // "study" and who wrote it under "provenance" (what `gridppo eval --json` prints and eval.json holds).
 std::string EvalJson(const EvalResult& clean, const EvalResult& study, const EvalProvenance& from);

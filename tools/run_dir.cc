@@ -100,12 +100,9 @@ bool IsUnclaimedDir(const std::string& dir) {
 std::optional<std::pair<ppo::EvalResult, ppo::EvalResult>> ReadEvalJson(const fs::path& p, const ppo::Config& cfg) {
   const nlohmann::json j = nlohmann::json::parse(ReadSmallFile(p), nullptr, /*allow_exceptions=*/false);
   if (!j.is_object() || !j.contains("study") || !j["study"].is_object()) return std::nullopt;
-  const ppo::RunIdentity own = ppo::IdentityOf(cfg);
-  const nlohmann::json expected = {{"written_by", "train"},
-                                   {"run_identity", fmt::format("{:016x}", own.config_hash)},
-                                   {"seed", own.seed},
-                                   {"timesteps", ppo::TrainedTimesteps(cfg)}};
-  if (!j.contains("provenance") || j["provenance"] != expected) return std::nullopt;
+  const std::string own =
+      ppo::ProvenanceJson(ppo::EvalProvenance{"train", ppo::IdentityOf(cfg), ppo::TrainedTimesteps(cfg)});
+  if (!j.contains("provenance") || j["provenance"] != nlohmann::json::parse(own)) return std::nullopt;
   const auto one = [](const nlohmann::json& o) -> std::optional<ppo::EvalResult> {
     const auto num = [&o](const char* k) {
       return o.contains(k) && o[k].is_number() ? o[k].get<double>() : std::numeric_limits<double>::quiet_NaN();
