@@ -23,9 +23,6 @@ TaskLayout GenerateKeyCorridor(const TaskSpec& spec, Draws& d, RoomGridLoops& lo
   return l;
 }
 
-TaskLayout GenerateKeyCorridor(const TaskSpec& spec, Draws& d) {
-  RoomGridLoops loops;
-  return GenerateKeyCorridor(spec, d, loops);
-}
+TaskLayout GenerateKeyCorridor(const TaskSpec& spec, Draws& d) { return WithoutLoopCounts<GenerateKeyCorridor>(spec, d); }
 
 }  // namespace gridppo::engine

@@ -69,9 +69,6 @@ TaskLayout GenerateObstructedMaze(const TaskSpec& spec, Draws& d, RoomGridLoops&
   return l;
 }
 
-TaskLayout GenerateObstructedMaze(const TaskSpec& spec, Draws& d) {
-  RoomGridLoops loops;
-  return GenerateObstructedMaze(spec, d, loops);
-}
+TaskLayout GenerateObstructedMaze(const TaskSpec& spec, Draws& d) { return WithoutLoopCounts<GenerateObstructedMaze>(spec, d); }
 
 }  // namespace gridppo::engine

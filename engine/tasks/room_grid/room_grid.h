@@ -25,6 +25,13 @@ struct RoomGridLoops {
   int connect_all_picks = 0;  // the (room, wall) picks connect_all made (at most kConnectAllMaxPicks)
 };
 
+// Generator G without the loop counts, which only the tests read: the (TaskSpec, Draws) form a reset calls.
+template <TaskLayout (*G)(const TaskSpec&, Draws&, RoomGridLoops&)>
+TaskLayout WithoutLoopCounts(const TaskSpec& spec, Draws& d) {
+  RoomGridLoops loops;
+  return G(spec, d, loops);
+}
+
 // connect_all's max_itrs: it raises when the rooms are still not all reachable after this many picks.
 inline constexpr int kConnectAllMaxPicks = 5000;
 

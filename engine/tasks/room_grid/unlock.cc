@@ -17,9 +17,6 @@ TaskLayout GenerateUnlock(const TaskSpec& spec, Draws& d, RoomGridLoops& loops) 
   return l;
 }
 
-TaskLayout GenerateUnlock(const TaskSpec& spec, Draws& d) {
-  RoomGridLoops loops;
-  return GenerateUnlock(spec, d, loops);
-}
+TaskLayout GenerateUnlock(const TaskSpec& spec, Draws& d) { return WithoutLoopCounts<GenerateUnlock>(spec, d); }
 
 }  // namespace gridppo::engine
