@@ -23,6 +23,8 @@ TaskLayout GenerateKeyCorridor(const TaskSpec& spec, Draws& d, RoomGridLoops& lo
   return l;
 }
 
-TaskLayout GenerateKeyCorridor(const TaskSpec& spec, Draws& d) { return WithoutLoopCounts<GenerateKeyCorridor>(spec, d); }
+TaskLayout GenerateKeyCorridor(const TaskSpec& spec, Draws& d) {
+  return WithoutLoopCounts<GenerateKeyCorridor>(spec, d);
+}
 
 }  // namespace gridppo::engine

@@ -69,6 +69,8 @@ TaskLayout GenerateObstructedMaze(const TaskSpec& spec, Draws& d, RoomGridLoops&
   return l;
 }
 
-TaskLayout GenerateObstructedMaze(const TaskSpec& spec, Draws& d) { return WithoutLoopCounts<GenerateObstructedMaze>(spec, d); }
+TaskLayout GenerateObstructedMaze(const TaskSpec& spec, Draws& d) {
+  return WithoutLoopCounts<GenerateObstructedMaze>(spec, d);
+}
 
 }  // namespace gridppo::engine

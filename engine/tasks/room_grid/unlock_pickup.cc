@@ -27,12 +27,16 @@ TaskLayout GenerateUnlockPickup(const TaskSpec& spec, Draws& d, RoomGridLoops& l
   return UnlockPickupLayout(spec, d, loops, false);
 }
 
-TaskLayout GenerateUnlockPickup(const TaskSpec& spec, Draws& d) { return WithoutLoopCounts<GenerateUnlockPickup>(spec, d); }
+TaskLayout GenerateUnlockPickup(const TaskSpec& spec, Draws& d) {
+  return WithoutLoopCounts<GenerateUnlockPickup>(spec, d);
+}
 
 TaskLayout GenerateBlockedUnlockPickup(const TaskSpec& spec, Draws& d, RoomGridLoops& loops) {
   return UnlockPickupLayout(spec, d, loops, true);
 }
 
-TaskLayout GenerateBlockedUnlockPickup(const TaskSpec& spec, Draws& d) { return WithoutLoopCounts<GenerateBlockedUnlockPickup>(spec, d); }
+TaskLayout GenerateBlockedUnlockPickup(const TaskSpec& spec, Draws& d) {
+  return WithoutLoopCounts<GenerateBlockedUnlockPickup>(spec, d);
+}
 
 }  // namespace gridppo::engine
